@@ -1,0 +1,212 @@
+//! The holonomy method (METHOD §6, beyond the paper): the torsion condition solved
+//! symmetrically — at every face once with each corner as bottom-left — in
+//! labelling-independent frames; link angles averaged; curvature from the holonomy around
+//! each vertex, `K_v = Φ_v / A_v`. Second order, independent of seed and orientation, and
+//! `Σ_v Φ_v = 2π χ` exactly on closed meshes.
+
+use glam::DVec3;
+
+use super::labelling::{Direction, Labelling, Orientation};
+use super::torsion::{cell_system, polar, wrap, Solver};
+use super::zweibein::Frame;
+use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
+use crate::progress::{par_map, Cancelled, Progress, Stage};
+use crate::topology::{face_of, halfedge, local_edge, prev, Topology, NONE};
+
+/// The torsion solves of one face, by the local edge whose link they estimate:
+/// `estimate[k] = [from corner k−1 (as θ1), from corner k−2 (as θ2)]`, each
+/// `θ_{f←g}` for the face g across edge k; NaN where that solve could not run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaceSolves {
+    pub estimate: [[f64; 2]; 4],
+    /// Largest residual of the face's (up to four) solves.
+    pub residual: f64,
+    /// Most Newton iterations of the face's solves.
+    pub iterations: u32,
+    /// Whether every solve that ran converged.
+    pub converged: bool,
+}
+
+const NO_SOLVES: FaceSolves = FaceSolves {
+    estimate: [[f64::NAN; 2]; 4],
+    residual: f64::NAN,
+    iterations: 0,
+    converged: false,
+};
+
+/// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise).
+pub fn torsion(
+    topo: &Topology,
+    positions: &[DVec3],
+    frames: &[Frame],
+    solver: Solver,
+    progress: &dyn Progress,
+) -> Result<Vec<FaceSolves>, Cancelled> {
+    par_map(topo.num_faces(), NO_SOLVES, Stage::Torsion, progress, |f| {
+        let mut out = FaceSolves {
+            residual: 0.0,
+            converged: true,
+            ..NO_SOLVES
+        };
+        for c in 0..4 {
+            let Some(system) = cell_system(topo, positions, frames, f, Orientation::Anticlockwise, c)
+            else {
+                continue;
+            };
+            let s = system.problem.solve(solver);
+            let usable = solver == Solver::Closed || s.converged;
+            out.residual = out.residual.max(s.residual);
+            out.iterations = out.iterations.max(s.iterations);
+            out.converged &= s.converged;
+            if usable {
+                out.estimate[(c + 1) & 3][0] = s.theta[0];
+                out.estimate[(c + 2) & 3][1] = s.theta[1];
+            }
+        }
+        out
+    })
+}
+
+/// Link angles `θ_{f←g}` per half-edge `4 f + k` (g across edge k): the mean of the up to
+/// four estimates (two from each side, `θ_{g←f} = −θ_{f←g}`) taken relative to the link's
+/// Levi-Civita reference, so that wrapping cannot split them. NaN on the boundary.
+pub fn link_angles(
+    topo: &Topology,
+    positions: &[DVec3],
+    frames: &[Frame],
+    solves: &[FaceSolves],
+    progress: &dyn Progress,
+) -> Result<Vec<[f64; 4]>, Cancelled> {
+    par_map(topo.num_faces(), [f64::NAN; 4], Stage::Curvature, progress, |f| {
+        let mut links = [f64::NAN; 4];
+        for (k, link) in links.iter_mut().enumerate() {
+            let Some((g, kg)) = topo.across(f, k) else {
+                continue;
+            };
+            let face = &topo.faces[f];
+            let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
+            let reference =
+                wrap(polar(frames[g].project(edge)) - polar(frames[f].project(edge)));
+            let mine = solves[f].estimate[k];
+            let theirs = solves[g].estimate[kg];
+            let (mut sum, mut n) = (0.0, 0u32);
+            for e in [mine[0], mine[1], -theirs[0], -theirs[1]] {
+                if e.is_finite() {
+                    sum += wrap(e - reference);
+                    n += 1;
+                }
+            }
+            if n > 0 {
+                *link = reference + sum / n as f64;
+            }
+        }
+        links
+    })
+}
+
+/// Area of vertex `v`'s dual cell: in each incident quad the quadrilateral (v, midpoint of
+/// the next edge, centroid, midpoint of the previous edge), `½ |(c − v) × (m_next − m_prev)|`.
+pub fn dual_area(topo: &Topology, positions: &[DVec3], v: u32) -> f64 {
+    topo.vertex_ring(v)
+        .map(|h| {
+            let face = &topo.faces[face_of(h)];
+            let k = local_edge(h);
+            let p = |i: usize| positions[face[i & 3] as usize];
+            let centroid = (p(0) + p(1) + p(2) + p(3)) * 0.25;
+            let m_next = (p(k) + p(k + 1)) * 0.5;
+            let m_prev = (p(k) + p(k + 3)) * 0.5;
+            0.5 * (centroid - p(k)).cross(m_next - m_prev).length()
+        })
+        .sum()
+}
+
+/// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`,
+/// and per-face `K_f` = mean of its corners, `R = 2K`; faces touching the boundary are
+/// undefined.
+pub(crate) fn vertex_curvature(
+    method: Method,
+    topo: &Topology,
+    positions: &[DVec3],
+    progress: &dyn Progress,
+    angle: impl Fn(u32) -> f64 + Sync,
+) -> Result<Curvature, Cancelled> {
+    let per_vertex = par_map(
+        topo.num_vertices,
+        [f64::NAN; 3],
+        Stage::Curvature,
+        progress,
+        |v| {
+            let v = v as u32;
+            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
+                return [f64::NAN; 3];
+            }
+            let phi = angle(v);
+            let area = dual_area(topo, positions, v);
+            [phi, phi / area, area]
+        },
+    )?;
+    let n = topo.num_faces();
+    let mut faces = FaceValues {
+        theta1: vec![f64::NAN; n],
+        theta2: vec![f64::NAN; n],
+        residual: vec![f64::NAN; n],
+        iterations: vec![0; n],
+        phi: vec![f64::NAN; n],
+        r: Vec::with_capacity(n),
+        k: Vec::with_capacity(n),
+        undefined: Vec::with_capacity(n),
+    };
+    for face in &topo.faces {
+        let kf = face.iter().map(|&v| per_vertex[v as usize][1]).sum::<f64>() * 0.25;
+        let undefined = if face.iter().any(|&v| topo.is_boundary_vertex(v)) {
+            Some(Undefined::Boundary)
+        } else if !kf.is_finite() {
+            Some(Undefined::SolverFailure)
+        } else {
+            None
+        };
+        let kf = if undefined.is_some() { f64::NAN } else { kf };
+        faces.k.push(kf);
+        faces.r.push(2.0 * kf);
+        faces.undefined.push(undefined);
+    }
+    Ok(Curvature {
+        method,
+        faces,
+        vertices: Some(VertexValues {
+            phi: per_vertex.iter().map(|x| x[0]).collect(),
+            k: per_vertex.iter().map(|x| x[1]).collect(),
+            area: per_vertex.iter().map(|x| x[2]).collect(),
+        }),
+    })
+}
+
+/// The holonomy method's curvature from the faces' solves: `Φ_v = wrap(Σ θ_{g←h})` over
+/// consecutive faces g → h of v's ring, anticlockwise. The per-face θ1, θ2 reported are the
+/// link angles across the face's right and top edges under `labelling`.
+pub fn curvature(
+    topo: &Topology,
+    positions: &[DVec3],
+    frames: &[Frame],
+    solves: &[FaceSolves],
+    labelling: &Labelling,
+    progress: &dyn Progress,
+) -> Result<Curvature, Cancelled> {
+    let links = link_angles(topo, positions, frames, solves, progress)?;
+    let link = |h: u32| links[face_of(h)][local_edge(h)];
+    let mut result = vertex_curvature(Method::Holonomy, topo, positions, progress, |v| {
+        // From outgoing h the next face is across prev(h), the edge ending at v; the link
+        // angle stored on prev(h) is θ_{face(h) ← next face}.
+        wrap(topo.vertex_ring(v).map(|h| link(prev(h))).sum::<f64>())
+    })?;
+    let o = labelling.orientation;
+    for f in 0..topo.num_faces() {
+        let s = labelling.cells[f].start_edge as usize;
+        result.faces.theta1[f] = link(halfedge(f, o.edge(s, Direction::Right)));
+        result.faces.theta2[f] = link(halfedge(f, o.edge(s, Direction::Top)));
+        result.faces.residual[f] = solves[f].residual;
+        result.faces.iterations[f] = solves[f].iterations;
+    }
+    debug_assert!(topo.num_faces() < NONE as usize);
+    Ok(result)
+}

@@ -1,0 +1,256 @@
+//! The (n1, n2) labelling (METHOD §2): breadth-first propagation of a seed face's
+//! orientation and start edge over the mesh.
+//!
+//! Each face `f` gets a start edge `s(f)` (its local edge on the `-n2`, "bottom", side) and
+//! integer labels. The direction → local edge map is, all mod 4:
+//!
+//! | direction    | anticlockwise | clockwise |
+//! |--------------|---------------|-----------|
+//! | `-2` bottom  | `s`           | `s`       |
+//! | `+1` right   | `s + 1`       | `s - 1`   |
+//! | `+2` top     | `s + 2`       | `s - 2`   |
+//! | `-1` left    | `s + 3`       | `s - 3`   |
+
+use std::collections::VecDeque;
+
+use thiserror::Error;
+
+use crate::topology::{halfedge, Topology};
+
+/// Whether `+n1 → +n2` turns anticlockwise or clockwise relative to the faces' winding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum, serde::Serialize)]
+pub enum Orientation {
+    #[default]
+    #[value(name = "ccw", alias = "anticlockwise")]
+    #[serde(rename = "ccw")]
+    Anticlockwise,
+    #[value(name = "cw", alias = "clockwise")]
+    #[serde(rename = "cw")]
+    Clockwise,
+}
+
+/// The four lattice directions of a cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Direction {
+    /// `-2`, towards `n2 - 1`.
+    Bottom,
+    /// `+1`, towards `n1 + 1`.
+    Right,
+    /// `+2`, towards `n2 + 1`.
+    Top,
+    /// `-1`, towards `n1 - 1`.
+    Left,
+}
+
+impl Direction {
+    /// The paper's neighbour order -1, +2, +1, -2 (its f2, f3, f4, f5), used by the BFS.
+    pub const PAPER_ORDER: [Direction; 4] = [
+        Direction::Left,
+        Direction::Top,
+        Direction::Right,
+        Direction::Bottom,
+    ];
+
+    pub fn opposite(self) -> Direction {
+        match self {
+            Direction::Bottom => Direction::Top,
+            Direction::Right => Direction::Left,
+            Direction::Top => Direction::Bottom,
+            Direction::Left => Direction::Right,
+        }
+    }
+
+    /// The change of (n1, n2) when crossing the edge in this direction.
+    pub fn step(self) -> (i32, i32) {
+        match self {
+            Direction::Bottom => (0, -1),
+            Direction::Right => (1, 0),
+            Direction::Top => (0, 1),
+            Direction::Left => (-1, 0),
+        }
+    }
+}
+
+impl Orientation {
+    /// Offset of direction `d`'s local edge from the start edge.
+    #[inline]
+    pub fn offset(self, d: Direction) -> usize {
+        match (self, d) {
+            (_, Direction::Bottom) => 0,
+            (_, Direction::Top) => 2,
+            (Orientation::Anticlockwise, Direction::Right)
+            | (Orientation::Clockwise, Direction::Left) => 1,
+            (Orientation::Anticlockwise, Direction::Left)
+            | (Orientation::Clockwise, Direction::Right) => 3,
+        }
+    }
+
+    /// The local edge in direction `d` of a face with start edge `s`.
+    #[inline]
+    pub fn edge(self, s: usize, d: Direction) -> usize {
+        (s + self.offset(d)) & 3
+    }
+
+    /// Local corner indices of the cell's corners (bottom-left A, bottom-right B, top-right
+    /// D, top-left C) for start edge `s`.
+    #[inline]
+    pub fn corners(self, s: usize) -> [usize; 4] {
+        let o = match self {
+            Orientation::Anticlockwise => [0, 1, 2, 3],
+            Orientation::Clockwise => [1, 0, 3, 2],
+        };
+        o.map(|k| (s + k) & 3)
+    }
+
+    /// The start edge a neighbour gets when it is reached across its local edge `k` from
+    /// the direction `d` (so that edge is the neighbour's `d.opposite()` edge).
+    #[inline]
+    pub fn start_edge_across(self, k: usize, d: Direction) -> usize {
+        (k + 4 - self.offset(d.opposite())) & 3
+    }
+}
+
+/// Errors in the labelling's inputs.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum LabellingError {
+    #[error("seed face {seed} does not exist (the mesh has {num_faces} faces, 0..{num_faces})")]
+    InvalidSeed { seed: usize, num_faces: usize },
+    #[error("start edge {start_edge} is not a local edge of a quad, expected 0, 1, 2 or 3")]
+    InvalidStartEdge { start_edge: usize },
+}
+
+/// What a face is given by the labelling: its start edge and (n1, n2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct CellLabel {
+    pub start_edge: u8,
+    pub n1: i32,
+    pub n2: i32,
+}
+
+/// The labelling of every face from the seed(s).
+#[derive(Clone, Debug)]
+pub struct Labelling {
+    pub orientation: Orientation,
+    /// The user's seed face, then one seed per other connected component (its lowest face).
+    pub seeds: Vec<u32>,
+    /// Per face: start edge and (n1, n2).
+    pub cells: Vec<CellLabel>,
+    /// The faces in the order the breadth-first search reached them (the viewer animates it).
+    pub bfs_order: Vec<u32>,
+    /// Links where propagation disagrees with the label the far face got first, each as the
+    /// half-edge `4 f + k` of its lower-numbered side.
+    pub clashes: Vec<u32>,
+    /// Of those, the links where the start edge (the frame of the labelling) disagrees,
+    /// not only the integer labels (as on a torus's wrap-around seam).
+    pub frame_clashes: usize,
+}
+
+impl Labelling {
+    /// Labels `topo` from `seed` (start edge `start_edge`, `(n1, n2) = (1, 1)`), breadth
+    /// first in the paper's neighbour order; every other connected component is labelled
+    /// from its lowest-index face with start edge 0.
+    pub fn build(
+        topo: &Topology,
+        seed: usize,
+        orientation: Orientation,
+        start_edge: usize,
+    ) -> Result<Labelling, LabellingError> {
+        let n = topo.num_faces();
+        if seed >= n {
+            return Err(LabellingError::InvalidSeed { seed, num_faces: n });
+        }
+        if start_edge > 3 {
+            return Err(LabellingError::InvalidStartEdge { start_edge });
+        }
+        const UNSET: CellLabel = CellLabel {
+            start_edge: u8::MAX,
+            n1: 0,
+            n2: 0,
+        };
+        let mut cells = vec![UNSET; n];
+        let mut bfs_order = Vec::with_capacity(n);
+        let mut seeds = Vec::with_capacity(topo.num_components);
+        let mut queue = VecDeque::new();
+        let mut next_unlabelled = 0usize;
+        let mut current = Some((seed, start_edge));
+        while let Some((s_face, s_edge)) = current {
+            seeds.push(s_face as u32);
+            cells[s_face] = CellLabel {
+                start_edge: s_edge as u8,
+                n1: 1,
+                n2: 1,
+            };
+            queue.push_back(s_face);
+            while let Some(f) = queue.pop_front() {
+                bfs_order.push(f as u32);
+                let here = cells[f];
+                for d in Direction::PAPER_ORDER {
+                    let k = orientation.edge(here.start_edge as usize, d);
+                    if let Some((g, kg)) = topo.across(f, k) {
+                        if cells[g].start_edge == u8::MAX {
+                            cells[g] = propagate(orientation, here, d, kg);
+                            queue.push_back(g);
+                        }
+                    }
+                }
+            }
+            while next_unlabelled < n && cells[next_unlabelled].start_edge != u8::MAX {
+                next_unlabelled += 1;
+            }
+            current = (next_unlabelled < n).then_some((next_unlabelled, 0));
+        }
+
+        let mut clashes = Vec::new();
+        let mut frame_clashes = 0;
+        for f in 0..n {
+            let here = cells[f];
+            for d in Direction::PAPER_ORDER {
+                let k = orientation.edge(here.start_edge as usize, d);
+                let h = halfedge(f, k);
+                if let Some(t) = topo.twin(h) {
+                    if t < h {
+                        continue;
+                    }
+                    let (g, kg) = (crate::topology::face_of(t), crate::topology::local_edge(t));
+                    let predicted = propagate(orientation, here, d, kg);
+                    if predicted != cells[g] {
+                        clashes.push(h);
+                        if predicted.start_edge != cells[g].start_edge {
+                            frame_clashes += 1;
+                        }
+                    }
+                }
+            }
+        }
+        clashes.sort_unstable();
+        Ok(Labelling {
+            orientation,
+            seeds,
+            cells,
+            bfs_order,
+            clashes,
+            frame_clashes,
+        })
+    }
+
+    /// The face across `f`'s edge in direction `d` (under `f`'s own labelling), and the
+    /// label it would get by propagation from `f`.
+    pub fn neighbour(&self, topo: &Topology, f: usize, d: Direction) -> Option<(usize, CellLabel)> {
+        let here = self.cells[f];
+        let k = self.orientation.edge(here.start_edge as usize, d);
+        topo.across(f, k)
+            .map(|(g, kg)| (g, propagate(self.orientation, here, d, kg)))
+    }
+}
+
+/// The label face `g` gets when reached from a face labelled `from` across `from`'s edge in
+/// direction `d`, which is `g`'s local edge `kg`.
+#[inline]
+pub fn propagate(orientation: Orientation, from: CellLabel, d: Direction, kg: usize) -> CellLabel {
+    let (d1, d2) = d.step();
+    CellLabel {
+        start_edge: orientation.start_edge_across(kg, d) as u8,
+        n1: from.n1 + d1,
+        n2: from.n2 + d2,
+    }
+}

@@ -1,0 +1,162 @@
+//! The discrete-gravity engine (METHOD §2–6): labelling, zweibein, torsion, curvature.
+//!
+//! The flow is `labelling → zweibein (frames) → torsion → curvature`; each module takes the
+//! previous one's output. [`paper`] is the paper's first-order method (§5), [`holonomy`]
+//! the labelling-independent second-order variant (§6), [`reference`] the classical angle
+//! defect and the exact curvature of built-in surfaces.
+
+pub mod holonomy;
+pub mod labelling;
+pub mod paper;
+pub mod reference;
+pub mod torsion;
+pub mod zweibein;
+
+use std::f64::consts::TAU;
+
+pub use labelling::{Labelling, Orientation};
+pub use torsion::Solver;
+
+/// How curvature is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The paper's method: one torsion solve per cell, R = 4 sin(Φ/2)/A (first order).
+    Paper,
+    /// Vertex holonomy from four symmetric torsion solves per face (second order).
+    #[default]
+    Holonomy,
+    /// The classical angle defect on the same quads and dual areas (a reference).
+    AngleDefect,
+    /// The exact curvature of a built-in surface (mean of its corners).
+    Exact,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Holonomy => "holonomy",
+            Method::AngleDefect => "angle-defect",
+            Method::Exact => "exact",
+        }
+    }
+}
+
+/// Why a face has no curvature value (its R and K are NaN).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Undefined {
+    /// A neighbour the stencil needs is missing (the face is at or next to the boundary).
+    Boundary,
+    /// The plaquette does not close: the vertex it turns around does not have four faces.
+    IrregularPlaquette,
+    /// A torsion solve had no finite (or, with Newton, no converged) solution.
+    SolverFailure,
+}
+
+impl Undefined {
+    pub const ALL: [Undefined; 3] = [
+        Undefined::Boundary,
+        Undefined::IrregularPlaquette,
+        Undefined::SolverFailure,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Undefined::Boundary => "boundary",
+            Undefined::IrregularPlaquette => "irregular-plaquette",
+            Undefined::SolverFailure => "solver-failure",
+        }
+    }
+}
+
+/// Per-face results, one entry per face (index = face index).
+#[derive(Clone, Debug, Default)]
+pub struct FaceValues {
+    /// `θ1 = θ_{n←n+1}`, `θ2 = θ_{n←n+2}` across the face's own right and top edges.
+    pub theta1: Vec<f64>,
+    pub theta2: Vec<f64>,
+    /// Largest torsion residual of the face's own solve(s).
+    pub residual: Vec<f64>,
+    /// Newton iterations of the face's own solve(s) (0 for the closed form).
+    pub iterations: Vec<u32>,
+    /// Plaquette holonomy Φ (paper method; NaN for the vertex-based methods).
+    pub phi: Vec<f64>,
+    /// Scalar curvature R = 2K.
+    pub r: Vec<f64>,
+    /// Gaussian curvature K.
+    pub k: Vec<f64>,
+    /// Why R and K are NaN, where they are.
+    pub undefined: Vec<Option<Undefined>>,
+}
+
+/// Per-vertex results of the vertex-based methods (index = vertex index; NaN on the
+/// boundary and at isolated vertices).
+#[derive(Clone, Debug, Default)]
+pub struct VertexValues {
+    /// Holonomy Φ_v (holonomy method) or angle defect (angle-defect method).
+    pub phi: Vec<f64>,
+    /// K_v = Φ_v / A_v.
+    pub k: Vec<f64>,
+    /// A_v, the area of the vertex's dual cell.
+    pub area: Vec<f64>,
+}
+
+/// The result of one curvature method on one mesh.
+#[derive(Clone, Debug)]
+pub struct Curvature {
+    pub method: Method,
+    pub faces: FaceValues,
+    pub vertices: Option<VertexValues>,
+}
+
+/// Totals of a [`Curvature`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Summary {
+    pub defined_faces: usize,
+    pub undefined_faces: std::collections::BTreeMap<&'static str, usize>,
+    pub mean_r: f64,
+    pub min_r: f64,
+    pub max_r: f64,
+    /// Σ Φ_v over interior vertices, divided by 2π (vertex-based methods).
+    pub total_over_2pi: Option<f64>,
+    pub max_residual: f64,
+}
+
+impl Curvature {
+    pub fn summary(&self) -> Summary {
+        let mut undefined = std::collections::BTreeMap::new();
+        for reason in Undefined::ALL {
+            undefined.insert(reason.name(), 0);
+        }
+        let (mut n, mut sum, mut lo, mut hi) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for (r, u) in self.faces.r.iter().zip(&self.faces.undefined) {
+            match u {
+                Some(reason) => *undefined.entry(reason.name()).or_insert(0) += 1,
+                None => {
+                    n += 1;
+                    sum += r;
+                    lo = lo.min(*r);
+                    hi = hi.max(*r);
+                }
+            }
+        }
+        let nan_if_empty = |x: f64| if n == 0 { f64::NAN } else { x };
+        Summary {
+            defined_faces: n,
+            undefined_faces: undefined,
+            mean_r: nan_if_empty(sum / n as f64),
+            min_r: nan_if_empty(lo),
+            max_r: nan_if_empty(hi),
+            total_over_2pi: self.vertices.as_ref().map(|v| {
+                v.phi.iter().filter(|p| p.is_finite()).sum::<f64>() / TAU
+            }),
+            max_residual: self
+                .faces
+                .residual
+                .iter()
+                .filter(|r| r.is_finite())
+                .fold(0.0, |a: f64, &b| a.max(b)),
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! The paper's curvature (METHOD §5): one torsion solve per cell in its own labelling,
+//! `Φ(n) = wrap(θ1(n) + θ2(n+1) − θ1(n+2) − θ2(n))` around the plaquette at n's top-right
+//! vertex (n → n+1 → n+1+2 → n+2 → n) and `R(n) = 4 sin(Φ/2) / A(n)`, `K = R/2`.
+//! First order; depends (at that order) on the seed and orientation.
+
+use glam::DVec3;
+
+use super::labelling::{Direction, Labelling};
+use super::torsion::{cell_system, wrap, CellSystem, Solver, TorsionSolution};
+use super::zweibein::{Cell, Frame};
+use super::{Curvature, FaceValues, Method, Undefined};
+use crate::progress::{par_map, Cancelled, Progress, Stage};
+use crate::topology::{Topology, NONE};
+
+/// One cell's own torsion solve, with the faces it links to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellSolve {
+    pub solution: TorsionSolution,
+    /// The face across the right edge (n+1) and its local edge index there; `NONE` on the
+    /// boundary.
+    pub right: (u32, u8),
+    /// The face across the top edge (n+2) and its local edge index there.
+    pub top: (u32, u8),
+}
+
+impl CellSolve {
+    const MISSING: CellSolve = CellSolve {
+        solution: TorsionSolution::FAILED,
+        right: (NONE, 0),
+        top: (NONE, 0),
+    };
+
+    fn from_system(system: &CellSystem, solver: Solver) -> CellSolve {
+        CellSolve {
+            solution: system.problem.solve(solver),
+            right: (system.right.0 as u32, system.right.1 as u8),
+            top: (system.top.0 as u32, system.top.1 as u8),
+        }
+    }
+
+    fn exists(&self) -> bool {
+        self.right.0 != NONE
+    }
+}
+
+/// The torsion solve of every cell in its own labelling (`MISSING` where a neighbour is).
+pub fn torsion(
+    topo: &Topology,
+    positions: &[DVec3],
+    labelling: &Labelling,
+    frames: &[Frame],
+    solver: Solver,
+    progress: &dyn Progress,
+) -> Result<Vec<CellSolve>, Cancelled> {
+    par_map(
+        topo.num_faces(),
+        CellSolve::MISSING,
+        Stage::Torsion,
+        progress,
+        |f| {
+            let s = labelling.cells[f].start_edge as usize;
+            match cell_system(topo, positions, frames, f, labelling.orientation, s) {
+                Some(system) => CellSolve::from_system(&system, solver),
+                None => CellSolve::MISSING,
+            }
+        },
+    )
+}
+
+/// Per-face paper curvature from the cells' own solves.
+pub fn curvature(
+    topo: &Topology,
+    positions: &[DVec3],
+    labelling: &Labelling,
+    frames: &[Frame],
+    solves: &[CellSolve],
+    solver: Solver,
+    progress: &dyn Progress,
+) -> Result<Curvature, Cancelled> {
+    #[derive(Clone, Copy)]
+    struct Out {
+        phi: f64,
+        r: f64,
+        undefined: Option<Undefined>,
+    }
+    let orientation = labelling.orientation;
+    // The solve at a neighbour under the labelling propagated from n: its own solve when
+    // the labellings agree (everywhere but across a labelling clash), else a fresh one.
+    let neighbour_solve = |(g, k): (u32, u8), from: Direction| -> Option<CellSolve> {
+        let g = g as usize;
+        let s = orientation.start_edge_across(k as usize, from);
+        if s == labelling.cells[g].start_edge as usize {
+            Some(solves[g]).filter(CellSolve::exists)
+        } else {
+            cell_system(topo, positions, frames, g, orientation, s)
+                .map(|system| CellSolve::from_system(&system, solver))
+        }
+    };
+    let usable = |s: &CellSolve| {
+        let t = s.solution.theta;
+        t[0].is_finite() && t[1].is_finite() && (solver == Solver::Closed || s.solution.converged)
+    };
+    let out = par_map(
+        topo.num_faces(),
+        Out {
+            phi: f64::NAN,
+            r: f64::NAN,
+            undefined: None,
+        },
+        Stage::Curvature,
+        progress,
+        |f| {
+            let undefined = |reason| Out {
+                phi: f64::NAN,
+                r: f64::NAN,
+                undefined: Some(reason),
+            };
+            let own = solves[f];
+            if !own.exists() {
+                return undefined(Undefined::Boundary);
+            }
+            let (Some(right), Some(top)) = (
+                neighbour_solve(own.right, Direction::Right),
+                neighbour_solve(own.top, Direction::Top),
+            ) else {
+                return undefined(Undefined::Boundary);
+            };
+            // The plaquette closes when n+1's top neighbour is n+2's right neighbour.
+            if right.top.0 != top.right.0 {
+                return undefined(Undefined::IrregularPlaquette);
+            }
+            if !(usable(&own) && usable(&right) && usable(&top)) {
+                return undefined(Undefined::SolverFailure);
+            }
+            let [t1, t2] = own.solution.theta;
+            let phi = wrap(t1 + right.solution.theta[1] - top.solution.theta[0] - t2);
+            let s = labelling.cells[f].start_edge as usize;
+            let area = Cell::new(positions, &topo.faces[f], orientation, s).area();
+            Out {
+                phi,
+                r: 4.0 * (0.5 * phi).sin() / area,
+                undefined: None,
+            }
+        },
+    )?;
+    let faces = FaceValues {
+        theta1: solves.iter().map(|s| s.solution.theta[0]).collect(),
+        theta2: solves.iter().map(|s| s.solution.theta[1]).collect(),
+        residual: solves.iter().map(|s| s.solution.residual).collect(),
+        iterations: solves.iter().map(|s| s.solution.iterations).collect(),
+        phi: out.iter().map(|o| o.phi).collect(),
+        r: out.iter().map(|o| o.r).collect(),
+        k: out.iter().map(|o| 0.5 * o.r).collect(),
+        undefined: out.iter().map(|o| o.undefined).collect(),
+    };
+    Ok(Curvature {
+        method: Method::Paper,
+        faces,
+        vertices: None,
+    })
+}

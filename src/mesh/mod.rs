@@ -1,0 +1,301 @@
+//! Polygon soups: what a mesh file holds before any topology is built.
+//!
+//! Readers for OBJ ([`obj`]) and glTF/GLB ([`gltf`]) produce a [`PolygonSoup`]: f64 positions
+//! and faces as vertex loops of any length. Every reader error is a [`MeshError`] that names
+//! the file, the element (line, face or vertex) and what was expected.
+
+pub mod gltf;
+pub mod obj;
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use thiserror::Error;
+
+/// The most vertices or faces a file may declare. Counts are checked against it before
+/// anything of that size is allocated, so a hostile file fails fast instead of exhausting
+/// memory.
+pub const MAX_ELEMENTS: usize = 200_000_000;
+
+/// Faces as vertex loops of any length, with f64 positions.
+///
+/// `face_offsets` has one entry more than there are faces: face `f` is
+/// `face_indices[face_offsets[f]..face_offsets[f + 1]]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PolygonSoup {
+    pub positions: Vec<DVec3>,
+    pub face_offsets: Vec<u32>,
+    pub face_indices: Vec<u32>,
+    /// What the reader did to the data on the way in (welded vertices, flipped windings…).
+    pub notes: Vec<String>,
+}
+
+impl PolygonSoup {
+    pub fn new() -> Self {
+        PolygonSoup {
+            face_offsets: vec![0],
+            ..Default::default()
+        }
+    }
+
+    pub fn num_faces(&self) -> usize {
+        self.face_offsets.len().saturating_sub(1)
+    }
+
+    pub fn face(&self, f: usize) -> &[u32] {
+        &self.face_indices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
+    }
+
+    pub fn push_face(&mut self, loop_: &[u32]) {
+        self.face_indices.extend_from_slice(loop_);
+        self.face_offsets.push(self.face_indices.len() as u32);
+    }
+
+    /// Number of faces of each arity, as (arity, count) pairs sorted by arity.
+    pub fn faces_by_arity(&self) -> Vec<(usize, usize)> {
+        let mut counts = std::collections::BTreeMap::new();
+        for f in 0..self.num_faces() {
+            *counts.entry(self.face(f).len()).or_insert(0usize) += 1;
+        }
+        counts.into_iter().collect()
+    }
+
+    /// Axis-aligned bounding box (min, max) of the positions; `None` when there are none.
+    pub fn bounding_box(&self) -> Option<(DVec3, DVec3)> {
+        let first = *self.positions.first()?;
+        Some(
+            self.positions
+                .iter()
+                .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
+        )
+    }
+
+    /// The soup as a quad mesh, when every face has four vertices.
+    pub fn to_quad_mesh(&self) -> Result<QuadMesh, NotQuads> {
+        let mut faces = Vec::with_capacity(self.num_faces());
+        for f in 0..self.num_faces() {
+            match self.face(f) {
+                &[a, b, c, d] => faces.push([a, b, c, d]),
+                other => {
+                    return Err(NotQuads {
+                        face: f,
+                        arity: other.len(),
+                    })
+                }
+            }
+        }
+        Ok(QuadMesh {
+            positions: self.positions.clone(),
+            faces,
+        })
+    }
+
+    /// Checks what every reader guarantees: at least one face, every face with at least
+    /// three vertices, every index in range, every coordinate finite.
+    pub fn validate(&self, path: &Path) -> Result<(), MeshError> {
+        let path = path.to_path_buf();
+        if self.num_faces() == 0 || self.positions.is_empty() {
+            return Err(MeshError::Empty { path });
+        }
+        if let Some(v) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NonFinite {
+                path,
+                vertex: v,
+                line: None,
+            });
+        }
+        let n = self.positions.len();
+        for f in 0..self.num_faces() {
+            let loop_ = self.face(f);
+            if loop_.len() < 3 {
+                return Err(MeshError::FaceTooSmall {
+                    path,
+                    face: f,
+                    line: None,
+                    arity: loop_.len(),
+                });
+            }
+            if let Some(&i) = loop_.iter().find(|&&i| i as usize >= n) {
+                return Err(MeshError::IndexOutOfRange {
+                    path,
+                    face: f,
+                    line: None,
+                    index: i as i64,
+                    count: n,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A mesh whose faces are all quads, each a loop of four vertex indices; face-local edge `k`
+/// runs from corner `k` to corner `k + 1 (mod 4)`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct QuadMesh {
+    pub positions: Vec<DVec3>,
+    pub faces: Vec<[u32; 4]>,
+}
+
+impl QuadMesh {
+    pub fn to_soup(&self) -> PolygonSoup {
+        let mut soup = PolygonSoup::new();
+        soup.positions = self.positions.clone();
+        soup.face_indices.reserve(self.faces.len() * 4);
+        for f in &self.faces {
+            soup.push_face(f);
+        }
+        soup
+    }
+
+    /// The mesh with every position mapped through `map` (rigid motions, scaling in tests).
+    pub fn map_positions(&self, map: impl Fn(DVec3) -> DVec3) -> QuadMesh {
+        QuadMesh {
+            positions: self.positions.iter().map(|&p| map(p)).collect(),
+            faces: self.faces.clone(),
+        }
+    }
+}
+
+/// A face that is not a quad where only quads are accepted.
+#[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]
+#[error("face {face} has {arity} vertices, expected 4 (a quad mesh)")]
+pub struct NotQuads {
+    pub face: usize,
+    pub arity: usize,
+}
+
+fn line_suffix(line: &Option<usize>) -> String {
+    match line {
+        Some(l) => format!(" (line {l})"),
+        None => String::new(),
+    }
+}
+
+/// Everything that can go wrong reading a mesh file. Each variant names the file and the
+/// element, and says what was expected.
+#[derive(Debug, Error)]
+pub enum MeshError {
+    #[error("{}: cannot read the file: {source}", path.display())]
+    Unreadable {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: unknown extension {ext:?}, expected one of .obj, .gltf, .glb", path.display())]
+    UnknownExtension { path: PathBuf, ext: String },
+    #[error("{}: line {line}: {message}", path.display())]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    #[error("{}: face {face}{}: vertex index {index} is out of range, expected 1..={count} (or -{count}..=-1)", path.display(), line_suffix(line))]
+    IndexOutOfRange {
+        path: PathBuf,
+        face: usize,
+        line: Option<usize>,
+        index: i64,
+        count: usize,
+    },
+    #[error("{}: face {face}{}: has {arity} vertices, expected at least 3", path.display(), line_suffix(line))]
+    FaceTooSmall {
+        path: PathBuf,
+        face: usize,
+        line: Option<usize>,
+        arity: usize,
+    },
+    #[error("{}: vertex {vertex}{}: coordinate is NaN or infinite, expected a finite number", path.display(), line_suffix(line))]
+    NonFinite {
+        path: PathBuf,
+        vertex: usize,
+        line: Option<usize>,
+    },
+    #[error("{}: the file holds no faces, expected a surface", path.display())]
+    Empty { path: PathBuf },
+    #[error("{}: {what} count {count} exceeds the limit of {limit}", path.display())]
+    TooLarge {
+        path: PathBuf,
+        what: &'static str,
+        count: usize,
+        limit: usize,
+    },
+    #[error("{}: invalid glTF: {message}", path.display())]
+    Gltf { path: PathBuf, message: String },
+}
+
+/// Reads a mesh file, choosing the reader by extension (`.obj`, `.gltf`, `.glb`).
+pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let soup = match ext.as_str() {
+        "obj" => obj::read(path)?,
+        "gltf" | "glb" => gltf::read(path)?,
+        _ => {
+            return Err(MeshError::UnknownExtension {
+                path: path.to_path_buf(),
+                ext,
+            })
+        }
+    };
+    soup.validate(path)?;
+    Ok(soup)
+}
+
+/// Merges vertices whose positions are bitwise identical, keeping the first of each; faces
+/// are re-indexed. Returns the number of vertices removed.
+pub fn weld_identical(soup: &mut PolygonSoup) -> usize {
+    use std::collections::HashMap;
+    let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity(soup.positions.len());
+    let mut remap = Vec::with_capacity(soup.positions.len());
+    let mut kept = Vec::with_capacity(soup.positions.len());
+    for p in &soup.positions {
+        // +0.0 and -0.0 are the same point.
+        let key = [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(|c| c.to_bits());
+        let next = kept.len() as u32;
+        let id = *map.entry(key).or_insert(next);
+        if id == next {
+            kept.push(*p);
+        }
+        remap.push(id);
+    }
+    let removed = soup.positions.len() - kept.len();
+    if removed > 0 {
+        for i in &mut soup.face_indices {
+            *i = remap[*i as usize];
+        }
+        soup.positions = kept;
+    }
+    removed
+}
+
+/// Writes `contents` to `path` atomically: into a temporary file beside it, then renamed
+/// over it, so a reader never sees half a file and a failed write leaves the old one.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        file.write_all(contents)?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}

@@ -1,0 +1,240 @@
+//! The stages composed: topology → labelling → frames → torsion → curvature, with
+//! progress reports, cancellation and caching (a new seed re-runs the labelling onward;
+//! the holonomy method's solves do not depend on the labelling and are kept).
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use thiserror::Error;
+
+use crate::gravity::holonomy::{self, FaceSolves};
+use crate::gravity::labelling::{Labelling, LabellingError, Orientation};
+use crate::gravity::torsion::Solver;
+use crate::gravity::zweibein::{paper_frames, quad_frames, Frame};
+use crate::gravity::{paper, reference, Curvature, Method};
+use crate::mesh::QuadMesh;
+use crate::progress::{Cancelled, Progress, Stage};
+use crate::topology::{Topology, TopologyError};
+
+/// What to compute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub struct Options {
+    pub method: Method,
+    pub solver: Solver,
+    /// The seed face `f1`.
+    pub seed: usize,
+    pub orientation: Orientation,
+    /// The seed's local edge on its bottom (`-n2`) side, 0–3.
+    pub start_edge: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            method: Method::Holonomy,
+            solver: Solver::Closed,
+            seed: 0,
+            orientation: Orientation::Anticlockwise,
+            start_edge: 0,
+        }
+    }
+}
+
+#[derive(Debug, Error)]
+pub enum PipelineError {
+    #[error(transparent)]
+    Topology(#[from] TopologyError),
+    #[error(transparent)]
+    Labelling(#[from] LabellingError),
+    #[error("the exact curvature is known only for built-in surfaces")]
+    NoExact,
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl From<Cancelled> for PipelineError {
+    fn from(_: Cancelled) -> Self {
+        PipelineError::Cancelled
+    }
+}
+
+/// One run's results.
+#[derive(Clone, Debug)]
+pub struct Output {
+    pub options: Options,
+    pub topology: Arc<Topology>,
+    pub labelling: Arc<Labelling>,
+    pub curvature: Arc<Curvature>,
+    /// Wall-clock seconds of each stage run this time (cached stages are absent).
+    pub seconds: BTreeMap<Stage, f64>,
+}
+
+/// A mesh and the cached results of its stages.
+pub struct Pipeline {
+    mesh: Arc<QuadMesh>,
+    exact_gaussian: Option<Arc<Vec<f64>>>,
+    topology: Option<Arc<Topology>>,
+    labelling: Option<(Options, Arc<Labelling>)>,
+    holonomy: Option<(Solver, Arc<Vec<Frame>>, Arc<Vec<FaceSolves>>)>,
+}
+
+impl Pipeline {
+    pub fn new(mesh: QuadMesh) -> Pipeline {
+        Pipeline {
+            mesh: Arc::new(mesh),
+            exact_gaussian: None,
+            topology: None,
+            labelling: None,
+            holonomy: None,
+        }
+    }
+
+    /// Attaches the exact Gaussian curvature per vertex (built-in surfaces), which enables
+    /// [`Method::Exact`].
+    pub fn with_exact(mut self, exact_gaussian: Vec<f64>) -> Pipeline {
+        self.exact_gaussian = Some(Arc::new(exact_gaussian));
+        self
+    }
+
+    pub fn mesh(&self) -> &QuadMesh {
+        &self.mesh
+    }
+
+    pub fn exact_gaussian(&self) -> Option<&[f64]> {
+        self.exact_gaussian.as_deref().map(|v| &v[..])
+    }
+
+    /// The mesh's topology, built on first use.
+    pub fn topology(
+        &mut self,
+        progress: &dyn Progress,
+        seconds: &mut BTreeMap<Stage, f64>,
+    ) -> Result<Arc<Topology>, PipelineError> {
+        if let Some(t) = &self.topology {
+            return Ok(t.clone());
+        }
+        let t0 = Instant::now();
+        progress.report(Stage::Topology, 0.0);
+        let topo = Arc::new(Topology::build(&self.mesh)?);
+        progress.report(Stage::Topology, 1.0);
+        seconds.insert(Stage::Topology, t0.elapsed().as_secs_f64());
+        self.topology = Some(topo.clone());
+        Ok(topo)
+    }
+
+    /// Runs every stage whose inputs changed since the last run.
+    pub fn run(
+        &mut self,
+        options: Options,
+        progress: &dyn Progress,
+    ) -> Result<Output, PipelineError> {
+        let mut seconds = BTreeMap::new();
+        let topo = self.topology(progress, &mut seconds)?;
+        if progress.cancelled() {
+            return Err(PipelineError::Cancelled);
+        }
+
+        let same_labelling = |o: &Options| {
+            o.seed == options.seed
+                && o.orientation == options.orientation
+                && o.start_edge == options.start_edge
+        };
+        let labelling = match &self.labelling {
+            Some((o, l)) if same_labelling(o) => l.clone(),
+            _ => {
+                let t0 = Instant::now();
+                progress.report(Stage::Labelling, 0.0);
+                let l = Arc::new(Labelling::build(
+                    &topo,
+                    options.seed,
+                    options.orientation,
+                    options.start_edge,
+                )?);
+                progress.report(Stage::Labelling, 1.0);
+                seconds.insert(Stage::Labelling, t0.elapsed().as_secs_f64());
+                self.labelling = Some((options, l.clone()));
+                l
+            }
+        };
+        if progress.cancelled() {
+            return Err(PipelineError::Cancelled);
+        }
+
+        let positions = &self.mesh.positions;
+        let timed = |stage: Stage, seconds: &mut BTreeMap<Stage, f64>, t0: Instant| {
+            seconds.insert(stage, t0.elapsed().as_secs_f64());
+        };
+        let curvature = match options.method {
+            Method::Paper => {
+                let t0 = Instant::now();
+                let frames = paper_frames(&topo, positions, &labelling);
+                timed(Stage::Frames, &mut seconds, t0);
+                let t0 = Instant::now();
+                let solves = paper::torsion(
+                    &topo,
+                    positions,
+                    &labelling,
+                    &frames,
+                    options.solver,
+                    progress,
+                )?;
+                timed(Stage::Torsion, &mut seconds, t0);
+                let t0 = Instant::now();
+                let c = paper::curvature(
+                    &topo,
+                    positions,
+                    &labelling,
+                    &frames,
+                    &solves,
+                    options.solver,
+                    progress,
+                )?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::Holonomy => {
+                let (frames, solves) = match &self.holonomy {
+                    Some((solver, f, s)) if *solver == options.solver => (f.clone(), s.clone()),
+                    _ => {
+                        let t0 = Instant::now();
+                        let frames = Arc::new(quad_frames(&topo, positions));
+                        timed(Stage::Frames, &mut seconds, t0);
+                        let t0 = Instant::now();
+                        let solves = Arc::new(holonomy::torsion(
+                            &topo,
+                            positions,
+                            &frames,
+                            options.solver,
+                            progress,
+                        )?);
+                        timed(Stage::Torsion, &mut seconds, t0);
+                        self.holonomy = Some((options.solver, frames.clone(), solves.clone()));
+                        (frames, solves)
+                    }
+                };
+                let t0 = Instant::now();
+                let c = holonomy::curvature(&topo, positions, &frames, &solves, &labelling, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::AngleDefect => {
+                let t0 = Instant::now();
+                let c = reference::angle_defect(&topo, positions, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::Exact => {
+                let exact = self.exact_gaussian.as_ref().ok_or(PipelineError::NoExact)?;
+                reference::exact(&topo, exact)
+            }
+        };
+        Ok(Output {
+            options,
+            topology: topo,
+            labelling,
+            curvature: Arc::new(curvature),
+            seconds,
+        })
+    }
+}

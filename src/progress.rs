@@ -1,0 +1,94 @@
+//! Progress reports and cancellation for long stages, shared by the library's stages, the
+//! command line (a progress bar) and the viewer's worker thread.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+/// The stages of the pipeline, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Topology,
+    Labelling,
+    Frames,
+    Torsion,
+    Curvature,
+}
+
+impl Stage {
+    pub const ALL: [Stage; 5] = [
+        Stage::Topology,
+        Stage::Labelling,
+        Stage::Frames,
+        Stage::Torsion,
+        Stage::Curvature,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Topology => "topology",
+            Stage::Labelling => "labelling",
+            Stage::Frames => "frames",
+            Stage::Torsion => "torsion",
+            Stage::Curvature => "curvature",
+        }
+    }
+}
+
+/// Receives progress from a running stage and may ask it to stop. Called from worker
+/// threads, so it must be `Sync`.
+pub trait Progress: Sync {
+    /// `fraction` of `stage` is done (0 to 1).
+    fn report(&self, _stage: Stage, _fraction: f64) {}
+    /// True when the caller wants the work abandoned.
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// Reports nowhere and never cancels.
+pub struct Silent;
+impl Progress for Silent {}
+
+/// The work was abandoned at the caller's request.
+#[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]
+#[error("cancelled")]
+pub struct Cancelled;
+
+/// Chunk size of the parallel loops: large enough that reporting costs nothing, small
+/// enough for smooth progress and quick cancellation on a million faces.
+const CHUNK: usize = 8192;
+
+/// `(0..n).map(f)` in parallel, reporting progress of `stage` per chunk and stopping
+/// early when cancelled. `fill` is the value slots hold before they are computed.
+pub fn par_map<T, F>(
+    n: usize,
+    fill: T,
+    stage: Stage,
+    progress: &dyn Progress,
+    f: F,
+) -> Result<Vec<T>, Cancelled>
+where
+    T: Send + Sync + Copy,
+    F: Fn(usize) -> T + Sync,
+{
+    let mut out = vec![fill; n];
+    let done = AtomicUsize::new(0);
+    let chunks = n.div_ceil(CHUNK).max(1) as f64;
+    out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+        if progress.cancelled() {
+            return;
+        }
+        let start = c * CHUNK;
+        for (i, slot) in chunk.iter_mut().enumerate() {
+            *slot = f(start + i);
+        }
+        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress.report(stage, d as f64 / chunks);
+    });
+    if progress.cancelled() {
+        return Err(Cancelled);
+    }
+    Ok(out)
+}

@@ -1,0 +1,546 @@
+//! Quad connectivity: twins, boundaries, vertex rings, components, Euler characteristic.
+//!
+//! Half-edge `h = 4 f + k` is face `f`'s local edge `k`, running from corner `k` to corner
+//! `k + 1 (mod 4)`. Faces are consistently oriented after [`Topology::build`]: every
+//! interior edge is used once in each direction, so `twin(h)` runs the other way.
+
+use std::collections::VecDeque;
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::mesh::QuadMesh;
+
+/// The "no such element" index (a boundary half-edge's twin, an isolated vertex's edge).
+pub const NONE: u32 = u32::MAX;
+
+/// Why a quad mesh has no valid topology. Every variant names the faces, edges or vertices
+/// involved.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum TopologyError {
+    #[error("the mesh has no faces")]
+    Empty,
+    #[error("face {face}: vertex index {vertex} is out of range (the mesh has {num_vertices} vertices)")]
+    VertexOutOfRange {
+        face: usize,
+        vertex: u32,
+        num_vertices: usize,
+    },
+    #[error("face {face}: vertex {vertex} appears twice, expected four distinct corners")]
+    RepeatedVertex { face: usize, vertex: u32 },
+    #[error("face {face}: zero area, expected a non-degenerate quad")]
+    ZeroArea { face: usize },
+    #[error("edge ({a}, {b}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)", faces.len())]
+    NonManifoldEdge { a: u32, b: u32, faces: Vec<usize> },
+    #[error("the surface is not orientable: faces {face} and {other} cannot agree on the direction of edge ({a}, {b})")]
+    NonOrientable {
+        face: usize,
+        other: usize,
+        a: u32,
+        b: u32,
+    },
+    #[error("vertex {vertex} is non-manifold: its faces form {fans} separate fans, expected one")]
+    NonManifoldVertex { vertex: u32, fans: usize },
+    #[error("the mesh has {count} faces, more than the {limit} half-edge indices can address")]
+    TooLarge { count: usize, limit: usize },
+}
+
+/// Connectivity of a quad mesh. Built once per mesh and shared by every later stage.
+#[derive(Clone, Debug)]
+pub struct Topology {
+    /// The faces, consistently oriented (some may be reversed relative to the input; see
+    /// `reoriented_faces`).
+    pub faces: Vec<[u32; 4]>,
+    pub num_vertices: usize,
+    twin: Vec<u32>,
+    /// For each vertex an outgoing half-edge; for a boundary vertex the one whose edge is on
+    /// the boundary, so that walking the ring anticlockwise from it meets every face.
+    /// `NONE` for a vertex no face uses.
+    vertex_halfedge: Vec<u32>,
+    /// Connected component of each face (0-based, numbered by lowest face index).
+    pub face_component: Vec<u32>,
+    pub num_components: usize,
+    pub num_edges: usize,
+    pub num_boundary_edges: usize,
+    pub num_boundary_loops: usize,
+    pub num_isolated_vertices: usize,
+    /// Faces whose winding was reversed to make the orientation consistent.
+    pub reoriented_faces: usize,
+    pub notes: Vec<String>,
+}
+
+#[inline]
+pub fn face_of(h: u32) -> usize {
+    (h / 4) as usize
+}
+#[inline]
+pub fn local_edge(h: u32) -> usize {
+    (h % 4) as usize
+}
+#[inline]
+pub fn next(h: u32) -> u32 {
+    (h & !3) | ((h + 1) & 3)
+}
+#[inline]
+pub fn prev(h: u32) -> u32 {
+    (h & !3) | ((h + 3) & 3)
+}
+#[inline]
+pub fn halfedge(face: usize, k: usize) -> u32 {
+    (face * 4 + (k & 3)) as u32
+}
+
+impl Topology {
+    /// Builds the connectivity of `mesh`: checks every face (indices in range, four distinct
+    /// corners, non-zero area), pairs half-edges into twins by sorting them by their
+    /// vertices, reorients faces when the mesh is orientable but inconsistently wound,
+    /// then finds vertex rings, boundary loops and components.
+    pub fn build(mesh: &QuadMesh) -> Result<Topology, TopologyError> {
+        let num_faces = mesh.faces.len();
+        if num_faces == 0 {
+            return Err(TopologyError::Empty);
+        }
+        if num_faces >= (u32::MAX / 4) as usize {
+            return Err(TopologyError::TooLarge {
+                count: num_faces,
+                limit: (u32::MAX / 4) as usize - 1,
+            });
+        }
+        check_faces(mesh)?;
+        let num_vertices = mesh.positions.len();
+        let mut faces = mesh.faces.clone();
+        let mut pairing = pair_halfedges(&faces, num_vertices)?;
+        let mut reoriented = 0;
+        let mut notes = Vec::new();
+        if pairing.same_direction > 0 {
+            reoriented = reorient(&mut faces, &pairing)?;
+            notes.push(format!(
+                "reoriented {reoriented} faces so that every edge is used once in each direction"
+            ));
+            pairing = pair_halfedges(&faces, num_vertices)?;
+            debug_assert_eq!(pairing.same_direction, 0);
+        }
+        let twin = pairing.partner;
+        let num_boundary_edges = twin.iter().filter(|&&t| t == NONE).count();
+        let num_edges = (twin.len() - num_boundary_edges) / 2 + num_boundary_edges;
+
+        let mut topo = Topology {
+            faces,
+            num_vertices,
+            twin,
+            vertex_halfedge: Vec::new(),
+            face_component: Vec::new(),
+            num_components: 0,
+            num_edges,
+            num_boundary_edges,
+            num_boundary_loops: 0,
+            num_isolated_vertices: 0,
+            reoriented_faces: reoriented,
+            notes,
+        };
+        topo.build_vertex_rings()?;
+        topo.build_components();
+        topo.num_boundary_loops = topo.count_boundary_loops();
+        if topo.num_isolated_vertices > 0 {
+            topo.notes.push(format!(
+                "{} vertices are used by no face and are ignored",
+                topo.num_isolated_vertices
+            ));
+        }
+        Ok(topo)
+    }
+
+    pub fn num_faces(&self) -> usize {
+        self.faces.len()
+    }
+
+    pub fn num_halfedges(&self) -> usize {
+        self.twin.len()
+    }
+
+    /// The half-edge running the other way along the same edge, in the neighbouring face;
+    /// `None` on the boundary.
+    #[inline]
+    pub fn twin(&self, h: u32) -> Option<u32> {
+        let t = self.twin[h as usize];
+        (t != NONE).then_some(t)
+    }
+
+    /// The face across face `f`'s local edge `k`, with that edge's local index in it.
+    #[inline]
+    pub fn across(&self, f: usize, k: usize) -> Option<(usize, usize)> {
+        self.twin(halfedge(f, k))
+            .map(|t| (face_of(t), local_edge(t)))
+    }
+
+    /// The vertex a half-edge starts at.
+    #[inline]
+    pub fn tail(&self, h: u32) -> u32 {
+        self.faces[face_of(h)][local_edge(h)]
+    }
+
+    /// The vertex a half-edge ends at.
+    #[inline]
+    pub fn head(&self, h: u32) -> u32 {
+        self.faces[face_of(h)][(local_edge(h) + 1) & 3]
+    }
+
+    /// Number of vertices that at least one face uses.
+    pub fn num_used_vertices(&self) -> usize {
+        self.num_vertices - self.num_isolated_vertices
+    }
+
+    /// Euler characteristic V − E + F, counting only vertices that faces use.
+    pub fn euler_characteristic(&self) -> i64 {
+        self.num_used_vertices() as i64 - self.num_edges as i64 + self.num_faces() as i64
+    }
+
+    pub fn is_closed(&self) -> bool {
+        self.num_boundary_edges == 0
+    }
+
+    /// The outgoing half-edges of vertex `v`, anticlockwise around it (seen from the side
+    /// the faces' winding makes outward): from an outgoing `h` the next one is
+    /// `twin(prev(h))`, the edge of `h`'s face that ends at `v`, crossed. For a boundary
+    /// vertex the walk starts at the outgoing boundary edge and stops at the last face.
+    pub fn vertex_ring(&self, v: u32) -> VertexRing<'_> {
+        let start = self.vertex_halfedge[v as usize];
+        VertexRing {
+            topo: self,
+            start,
+            current: start,
+        }
+    }
+
+    /// True when vertex `v` is on the boundary (some edge at it has a face on one side only).
+    pub fn is_boundary_vertex(&self, v: u32) -> bool {
+        let h = self.vertex_halfedge[v as usize];
+        h != NONE && self.twin[h as usize] == NONE
+    }
+
+    /// Number of faces around vertex `v` (0 for an isolated vertex).
+    pub fn valence(&self, v: u32) -> usize {
+        self.vertex_ring(v).count()
+    }
+
+    /// Histograms of vertex valence (number of faces): (valence, count) for interior
+    /// vertices whose valence is not 4, and for boundary vertices whose valence is not 2
+    /// (a corner of a grid has valence 1 and counts as irregular too).
+    pub fn irregular_vertices(&self) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+        let mut interior = std::collections::BTreeMap::new();
+        let mut boundary = std::collections::BTreeMap::new();
+        for v in 0..self.num_vertices as u32 {
+            if self.vertex_halfedge[v as usize] == NONE {
+                continue;
+            }
+            let n = self.valence(v);
+            if self.is_boundary_vertex(v) {
+                if n != 2 {
+                    *boundary.entry(n).or_insert(0) += 1;
+                }
+            } else if n != 4 {
+                *interior.entry(n).or_insert(0) += 1;
+            }
+        }
+        (interior.into_iter().collect(), boundary.into_iter().collect())
+    }
+
+    /// The interior vertices whose valence is not 4.
+    pub fn irregular_interior_vertices(&self) -> Vec<u32> {
+        (0..self.num_vertices as u32)
+            .filter(|&v| {
+                self.vertex_halfedge[v as usize] != NONE
+                    && !self.is_boundary_vertex(v)
+                    && self.valence(v) != 4
+            })
+            .collect()
+    }
+
+    fn build_vertex_rings(&mut self) -> Result<(), TopologyError> {
+        let mut vh = vec![NONE; self.num_vertices];
+        let mut outgoing = vec![0u32; self.num_vertices];
+        let mut boundary_out = vec![0u32; self.num_vertices];
+        for h in 0..self.twin.len() as u32 {
+            let v = self.tail(h) as usize;
+            outgoing[v] += 1;
+            if self.twin[h as usize] == NONE {
+                boundary_out[v] += 1;
+                vh[v] = h;
+            } else if vh[v] == NONE {
+                vh[v] = h;
+            }
+        }
+        self.vertex_halfedge = vh;
+        self.num_isolated_vertices = outgoing.iter().filter(|&&n| n == 0).count();
+        for v in 0..self.num_vertices {
+            if outgoing[v] == 0 {
+                continue;
+            }
+            if boundary_out[v] > 1 {
+                return Err(TopologyError::NonManifoldVertex {
+                    vertex: v as u32,
+                    fans: boundary_out[v] as usize,
+                });
+            }
+            let ring = self.vertex_ring(v as u32).count();
+            if ring != outgoing[v] as usize {
+                return Err(TopologyError::NonManifoldVertex {
+                    vertex: v as u32,
+                    fans: 2,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn build_components(&mut self) {
+        let n = self.num_faces();
+        let mut comp = vec![NONE; n];
+        let mut queue = VecDeque::new();
+        let mut count = 0u32;
+        for seed in 0..n {
+            if comp[seed] != NONE {
+                continue;
+            }
+            comp[seed] = count;
+            queue.push_back(seed);
+            while let Some(f) = queue.pop_front() {
+                for k in 0..4 {
+                    if let Some((g, _)) = self.across(f, k) {
+                        if comp[g] == NONE {
+                            comp[g] = count;
+                            queue.push_back(g);
+                        }
+                    }
+                }
+            }
+            count += 1;
+        }
+        self.face_component = comp;
+        self.num_components = count as usize;
+    }
+
+    fn count_boundary_loops(&self) -> usize {
+        let mut seen = vec![false; self.twin.len()];
+        let mut loops = 0;
+        for start in 0..self.twin.len() as u32 {
+            if self.twin[start as usize] != NONE || seen[start as usize] {
+                continue;
+            }
+            loops += 1;
+            let mut h = start;
+            // Walk the boundary: from a boundary half-edge ending at `b`, rotate around `b`
+            // through interior edges until the next boundary half-edge leaving `b`.
+            loop {
+                seen[h as usize] = true;
+                let mut n = next(h);
+                while let Some(t) = self.twin(n) {
+                    n = next(t);
+                }
+                h = n;
+                if h == start || seen[h as usize] {
+                    break;
+                }
+            }
+        }
+        loops
+    }
+}
+
+/// Iterator over a vertex's outgoing half-edges, anticlockwise; see [`Topology::vertex_ring`].
+pub struct VertexRing<'a> {
+    topo: &'a Topology,
+    start: u32,
+    current: u32,
+}
+
+impl Iterator for VertexRing<'_> {
+    type Item = u32;
+    fn next(&mut self) -> Option<u32> {
+        if self.current == NONE {
+            return None;
+        }
+        let h = self.current;
+        self.current = match self.topo.twin(prev(h)) {
+            Some(t) if t != self.start => t,
+            _ => NONE,
+        };
+        Some(h)
+    }
+}
+
+fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
+    let n = mesh.positions.len();
+    let bad = mesh.faces.par_iter().enumerate().find_first(|(_, f)| {
+        f.iter().any(|&v| v as usize >= n)
+            || (0..4).any(|i| (i + 1..4).any(|j| f[i] == f[j]))
+            || quad_is_degenerate(mesh, f)
+    });
+    let Some((face, f)) = bad else {
+        return Ok(());
+    };
+    if let Some(&v) = f.iter().find(|&&v| v as usize >= n) {
+        return Err(TopologyError::VertexOutOfRange {
+            face,
+            vertex: v,
+            num_vertices: n,
+        });
+    }
+    for i in 0..4 {
+        for j in i + 1..4 {
+            if f[i] == f[j] {
+                return Err(TopologyError::RepeatedVertex { face, vertex: f[i] });
+            }
+        }
+    }
+    Err(TopologyError::ZeroArea { face })
+}
+
+/// A quad is degenerate when both of its triangulations have (relative) zero area.
+fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
+    let p = f.map(|v| mesh.positions[v as usize]);
+    let scale = (0..4)
+        .map(|i| (p[(i + 1) % 4] - p[i]).length_squared())
+        .fold(0.0f64, f64::max);
+    let area = (p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length();
+    let area2 = (p[2] - p[1]).cross(p[3] - p[1]).length() + (p[3] - p[1]).cross(p[0] - p[1]).length();
+    // 1e-12 relative: far below any real mesh's aspect ratio, far above rounding of exactly
+    // collinear corners.
+    !(area > 1e-12 * scale || area2 > 1e-12 * scale)
+}
+
+struct Pairing {
+    /// For each half-edge, the other half-edge on the same edge (or `NONE`).
+    partner: Vec<u32>,
+    /// Number of pairs that use their edge in the same direction.
+    same_direction: usize,
+}
+
+/// Pairs half-edges that join the same two vertices: a counting sort by the smaller vertex,
+/// then a match on the larger one within each (small) bucket. O(half-edges), no hashing.
+fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, TopologyError> {
+    let nh = faces.len() * 4;
+    let ends = |h: usize| {
+        let f = &faces[h / 4];
+        (f[h % 4], f[(h + 1) % 4])
+    };
+    let mut start = vec![0u32; num_vertices + 1];
+    for h in 0..nh {
+        let (a, b) = ends(h);
+        start[a.min(b) as usize + 1] += 1;
+    }
+    for v in 0..num_vertices {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; nh];
+    for h in 0..nh {
+        let (a, b) = ends(h);
+        let lo = a.min(b) as usize;
+        sorted[fill[lo] as usize] = h as u32;
+        fill[lo] += 1;
+    }
+    drop(fill);
+
+    let mut partner = vec![NONE; nh];
+    let mut same_direction = 0;
+    let mut bucket: Vec<(u32, u32)> = Vec::new();
+    for v in 0..num_vertices {
+        let range = start[v] as usize..start[v + 1] as usize;
+        if range.len() < 2 {
+            continue;
+        }
+        bucket.clear();
+        bucket.extend(sorted[range].iter().map(|&h| {
+            let (a, b) = ends(h as usize);
+            (a.max(b), h)
+        }));
+        bucket.sort_unstable();
+        let mut i = 0;
+        while i < bucket.len() {
+            let mut j = i + 1;
+            while j < bucket.len() && bucket[j].0 == bucket[i].0 {
+                j += 1;
+            }
+            match j - i {
+                1 => {}
+                2 => {
+                    let (h1, h2) = (bucket[i].1, bucket[i + 1].1);
+                    partner[h1 as usize] = h2;
+                    partner[h2 as usize] = h1;
+                    if ends(h1 as usize).0 == ends(h2 as usize).0 {
+                        same_direction += 1;
+                    }
+                }
+                _ => {
+                    return Err(TopologyError::NonManifoldEdge {
+                        a: v as u32,
+                        b: bucket[i].0,
+                        faces: bucket[i..j].iter().map(|&(_, h)| face_of(h)).collect(),
+                    })
+                }
+            }
+            i = j;
+        }
+    }
+    Ok(Pairing {
+        partner,
+        same_direction,
+    })
+}
+
+/// Flips faces so that every edge is used once in each direction; in each component the
+/// winding most faces already have is kept. Returns the number of faces flipped.
+fn reorient(faces: &mut [[u32; 4]], pairing: &Pairing) -> Result<usize, TopologyError> {
+    let n = faces.len();
+    let mut flip: Vec<Option<bool>> = vec![None; n];
+    let mut queue = VecDeque::new();
+    let mut flipped_total = 0;
+    for seed in 0..n {
+        if flip[seed].is_some() {
+            continue;
+        }
+        let mut members = vec![seed];
+        flip[seed] = Some(false);
+        queue.push_back(seed);
+        while let Some(f) = queue.pop_front() {
+            let ff = flip[f].unwrap_or(false);
+            for k in 0..4 {
+                let h = f * 4 + k;
+                let p = pairing.partner[h];
+                if p == NONE {
+                    continue;
+                }
+                let g = face_of(p);
+                let same = faces[f][k] == faces[g][local_edge(p)];
+                let want = ff ^ same;
+                match flip[g] {
+                    None => {
+                        flip[g] = Some(want);
+                        members.push(g);
+                        queue.push_back(g);
+                    }
+                    Some(have) if have != want => {
+                        return Err(TopologyError::NonOrientable {
+                            face: f,
+                            other: g,
+                            a: faces[f][k],
+                            b: faces[f][(k + 1) % 4],
+                        })
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+        let flipped = members.iter().filter(|&&f| flip[f] == Some(true)).count();
+        let invert = 2 * flipped > members.len();
+        for &f in &members {
+            if (flip[f] == Some(true)) != invert {
+                let [a, b, c, d] = faces[f];
+                faces[f] = [a, d, c, b];
+                flipped_total += 1;
+            }
+        }
+    }
+    Ok(flipped_total)
+}
