@@ -4,13 +4,31 @@ use zweibein::pipeline::*;
 use zweibein::progress::Silent;
 fn stats(name: &str, s: &Surface, method: Method) {
     let mut p = Pipeline::new(s.mesh.clone()).with_exact(s.exact_gaussian.clone());
-    let out = p.run(Options { method, ..Default::default() }, &Silent).unwrap();
-    let ex = p.run(Options { method: Method::Exact, ..Default::default() }, &Silent).unwrap();
+    let out = p
+        .run(
+            Options {
+                method,
+                ..Default::default()
+            },
+            &Silent,
+        )
+        .unwrap();
+    let ex = p
+        .run(
+            Options {
+                method: Method::Exact,
+                ..Default::default()
+            },
+            &Silent,
+        )
+        .unwrap();
     let c = &out.curvature;
     let (mut n, mut sr, mut se, mut sk) = (0, 0.0, 0.0, 0.0);
     for f in 0..c.faces.r.len() {
         if c.faces.undefined[f].is_none() {
-            n += 1; sr += c.faces.r[f]; se += (c.faces.r[f] - 2.0).powi(2);
+            n += 1;
+            sr += c.faces.r[f];
+            se += (c.faces.r[f] - 2.0).powi(2);
             sk += (c.faces.k[f] - ex.curvature.faces.k[f]).powi(2);
         }
     }

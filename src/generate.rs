@@ -82,9 +82,7 @@ impl BuiltIn {
             BuiltIn::Torus => torus(2.0, 1.0, 2 * n, n),
             BuiltIn::Peaks => peaks(n),
             BuiltIn::Saddle => height_field("saddle", |x, y| (x * x - y * y) * 0.5, 1.0, n),
-            BuiltIn::Paraboloid => {
-                height_field("paraboloid", |x, y| (x * x + y * y) * 0.5, 1.0, n)
-            }
+            BuiltIn::Paraboloid => height_field("paraboloid", |x, y| (x * x + y * y) * 0.5, 1.0, n),
             BuiltIn::Plane => height_field("plane", |x, _| x * 0.0, 1.0, n),
             BuiltIn::Cylinder => cylinder(1.0, 2.0, 2 * n, n),
         }

@@ -1,6 +1,22 @@
-pub mod mesh;
-pub mod pipeline;
+//! zweibein: the curvature of any surface with the discrete-gravity method of Chamseddine,
+//! Malaeb and Najem — spin connections from a torsion condition on a quad mesh labelled
+//! (n1, n2) from a seed face.
+//!
+//! The stages follow one line, each a module taking the previous one's output:
+//!
+//! ```text
+//! mesh (read) → topology → gravity::labelling → gravity::zweibein → gravity::torsion
+//!             → gravity::{paper, holonomy, reference} (curvature) → validate / cli
+//! ```
+//!
+//! [`pipeline`] composes them with progress and caching. Geometry is f64 throughout;
+//! undefined values are NaN on purpose. Nothing here needs the `gui` feature.
+
+pub mod cli;
 pub mod generate;
 pub mod gravity;
+pub mod mesh;
+pub mod pipeline;
 pub mod progress;
 pub mod topology;
+pub mod validate;

@@ -8,10 +8,10 @@ use std::time::Instant;
 
 use thiserror::Error;
 
-use crate::gravity::holonomy::{self, FaceSolves};
+use crate::gravity::holonomy::{self, Links};
 use crate::gravity::labelling::{Labelling, LabellingError, Orientation};
 use crate::gravity::torsion::Solver;
-use crate::gravity::zweibein::{paper_frames, quad_frames, Frame};
+use crate::gravity::zweibein::{paper_frames, quad_frames};
 use crate::gravity::{paper, reference, Curvature, Method};
 use crate::mesh::QuadMesh;
 use crate::progress::{Cancelled, Progress, Stage};
@@ -76,7 +76,7 @@ pub struct Pipeline {
     exact_gaussian: Option<Arc<Vec<f64>>>,
     topology: Option<Arc<Topology>>,
     labelling: Option<(Options, Arc<Labelling>)>,
-    holonomy: Option<(Solver, Arc<Vec<Frame>>, Arc<Vec<FaceSolves>>)>,
+    holonomy: Option<(Solver, Arc<Links>)>,
 }
 
 impl Pipeline {
@@ -194,14 +194,14 @@ impl Pipeline {
                 c
             }
             Method::Holonomy => {
-                let (frames, solves) = match &self.holonomy {
-                    Some((solver, f, s)) if *solver == options.solver => (f.clone(), s.clone()),
+                let links = match &self.holonomy {
+                    Some((solver, links)) if *solver == options.solver => links.clone(),
                     _ => {
                         let t0 = Instant::now();
-                        let frames = Arc::new(quad_frames(&topo, positions));
+                        let frames = quad_frames(&topo, positions);
                         timed(Stage::Frames, &mut seconds, t0);
                         let t0 = Instant::now();
-                        let solves = Arc::new(holonomy::torsion(
+                        let links = Arc::new(holonomy::links(
                             &topo,
                             positions,
                             &frames,
@@ -209,12 +209,12 @@ impl Pipeline {
                             progress,
                         )?);
                         timed(Stage::Torsion, &mut seconds, t0);
-                        self.holonomy = Some((options.solver, frames.clone(), solves.clone()));
-                        (frames, solves)
+                        self.holonomy = Some((options.solver, links.clone()));
+                        links
                     }
                 };
                 let t0 = Instant::now();
-                let c = holonomy::curvature(&topo, positions, &frames, &solves, &labelling, progress)?;
+                let c = holonomy::curvature(&topo, positions, &links, &labelling, progress)?;
                 timed(Stage::Curvature, &mut seconds, t0);
                 c
             }

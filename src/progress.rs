@@ -76,17 +76,19 @@ where
     let mut out = vec![fill; n];
     let done = AtomicUsize::new(0);
     let chunks = n.div_ceil(CHUNK).max(1) as f64;
-    out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-        if progress.cancelled() {
-            return;
-        }
-        let start = c * CHUNK;
-        for (i, slot) in chunk.iter_mut().enumerate() {
-            *slot = f(start + i);
-        }
-        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-        progress.report(stage, d as f64 / chunks);
-    });
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            if progress.cancelled() {
+                return;
+            }
+            let start = c * CHUNK;
+            for (i, slot) in chunk.iter_mut().enumerate() {
+                *slot = f(start + i);
+            }
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.report(stage, d as f64 / chunks);
+        });
     if progress.cancelled() {
         return Err(Cancelled);
     }

@@ -20,7 +20,9 @@ pub const NONE: u32 = u32::MAX;
 pub enum TopologyError {
     #[error("the mesh has no faces")]
     Empty,
-    #[error("face {face}: vertex index {vertex} is out of range (the mesh has {num_vertices} vertices)")]
+    #[error(
+        "face {face}: vertex index {vertex} is out of range (the mesh has {num_vertices} vertices)"
+    )]
     VertexOutOfRange {
         face: usize,
         vertex: u32,
@@ -242,7 +244,10 @@ impl Topology {
                 *interior.entry(n).or_insert(0) += 1;
             }
         }
-        (interior.into_iter().collect(), boundary.into_iter().collect())
+        (
+            interior.into_iter().collect(),
+            boundary.into_iter().collect(),
+        )
     }
 
     /// The interior vertices whose valence is not 4.
@@ -402,8 +407,10 @@ fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
     let scale = (0..4)
         .map(|i| (p[(i + 1) % 4] - p[i]).length_squared())
         .fold(0.0f64, f64::max);
-    let area = (p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length();
-    let area2 = (p[2] - p[1]).cross(p[3] - p[1]).length() + (p[3] - p[1]).cross(p[0] - p[1]).length();
+    let area =
+        (p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length();
+    let area2 =
+        (p[2] - p[1]).cross(p[3] - p[1]).length() + (p[3] - p[1]).cross(p[0] - p[1]).length();
     // 1e-12 relative: far below any real mesh's aspect ratio, far above rounding of exactly
     // collinear corners.
     !(area > 1e-12 * scale || area2 > 1e-12 * scale)

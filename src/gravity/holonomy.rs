@@ -11,7 +11,7 @@ use super::torsion::{cell_system, polar, wrap, Solver};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
 use crate::progress::{par_map, Cancelled, Progress, Stage};
-use crate::topology::{face_of, halfedge, local_edge, prev, Topology, NONE};
+use crate::topology::{face_of, halfedge, local_edge, prev, Topology};
 
 /// The torsion solves of one face, by the local edge whose link they estimate:
 /// `estimate[k] = [from corner k−1 (as θ1), from corner k−2 (as θ2)]`, each
@@ -49,7 +49,8 @@ pub fn torsion(
             ..NO_SOLVES
         };
         for c in 0..4 {
-            let Some(system) = cell_system(topo, positions, frames, f, Orientation::Anticlockwise, c)
+            let Some(system) =
+                cell_system(topo, positions, frames, f, Orientation::Anticlockwise, c)
             else {
                 continue;
             };
@@ -77,31 +78,37 @@ pub fn link_angles(
     solves: &[FaceSolves],
     progress: &dyn Progress,
 ) -> Result<Vec<[f64; 4]>, Cancelled> {
-    par_map(topo.num_faces(), [f64::NAN; 4], Stage::Curvature, progress, |f| {
-        let mut links = [f64::NAN; 4];
-        for (k, link) in links.iter_mut().enumerate() {
-            let Some((g, kg)) = topo.across(f, k) else {
-                continue;
-            };
-            let face = &topo.faces[f];
-            let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
-            let reference =
-                wrap(polar(frames[g].project(edge)) - polar(frames[f].project(edge)));
-            let mine = solves[f].estimate[k];
-            let theirs = solves[g].estimate[kg];
-            let (mut sum, mut n) = (0.0, 0u32);
-            for e in [mine[0], mine[1], -theirs[0], -theirs[1]] {
-                if e.is_finite() {
-                    sum += wrap(e - reference);
-                    n += 1;
+    par_map(
+        topo.num_faces(),
+        [f64::NAN; 4],
+        Stage::Curvature,
+        progress,
+        |f| {
+            let mut links = [f64::NAN; 4];
+            for (k, link) in links.iter_mut().enumerate() {
+                let Some((g, kg)) = topo.across(f, k) else {
+                    continue;
+                };
+                let face = &topo.faces[f];
+                let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
+                let reference =
+                    wrap(polar(frames[g].project(edge)) - polar(frames[f].project(edge)));
+                let mine = solves[f].estimate[k];
+                let theirs = solves[g].estimate[kg];
+                let (mut sum, mut n) = (0.0, 0u32);
+                for e in [mine[0], mine[1], -theirs[0], -theirs[1]] {
+                    if e.is_finite() {
+                        sum += wrap(e - reference);
+                        n += 1;
+                    }
+                }
+                if n > 0 {
+                    *link = reference + sum / n as f64;
                 }
             }
-            if n > 0 {
-                *link = reference + sum / n as f64;
-            }
-        }
-        links
-    })
+            links
+        },
+    )
 }
 
 /// Area of vertex `v`'s dual cell: in each incident quad the quadrilateral (v, midpoint of
@@ -181,32 +188,65 @@ pub(crate) fn vertex_curvature(
     })
 }
 
-/// The holonomy method's curvature from the faces' solves: `Φ_v = wrap(Σ θ_{g←h})` over
+/// The labelling-independent part of the holonomy method: every face's four solves,
+/// reduced at once to link angles (the solves themselves are dropped to save memory).
+#[derive(Clone, Debug)]
+pub struct Links {
+    /// `θ_{f←g}` per half-edge `4 f + k`; see [`link_angles`].
+    pub angle: Vec<[f64; 4]>,
+    /// Largest residual of each face's solves.
+    pub residual: Vec<f64>,
+    /// Most Newton iterations of each face's solves.
+    pub iterations: Vec<u32>,
+}
+
+impl Links {
+    /// `θ_{face(h) ← face(twin h)}`.
+    #[inline]
+    pub fn at(&self, h: u32) -> f64 {
+        self.angle[face_of(h)][local_edge(h)]
+    }
+}
+
+/// Frames → four torsion solves per face → link angles.
+pub fn links(
+    topo: &Topology,
+    positions: &[DVec3],
+    frames: &[Frame],
+    solver: Solver,
+    progress: &dyn Progress,
+) -> Result<Links, Cancelled> {
+    let solves = torsion(topo, positions, frames, solver, progress)?;
+    let angle = link_angles(topo, positions, frames, &solves, progress)?;
+    Ok(Links {
+        angle,
+        residual: solves.iter().map(|s| s.residual).collect(),
+        iterations: solves.iter().map(|s| s.iterations).collect(),
+    })
+}
+
+/// The holonomy method's curvature from the link angles: `Φ_v = wrap(Σ θ_{g←h})` over
 /// consecutive faces g → h of v's ring, anticlockwise. The per-face θ1, θ2 reported are the
 /// link angles across the face's right and top edges under `labelling`.
 pub fn curvature(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
-    solves: &[FaceSolves],
+    links: &Links,
     labelling: &Labelling,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let links = link_angles(topo, positions, frames, solves, progress)?;
-    let link = |h: u32| links[face_of(h)][local_edge(h)];
     let mut result = vertex_curvature(Method::Holonomy, topo, positions, progress, |v| {
         // From outgoing h the next face is across prev(h), the edge ending at v; the link
         // angle stored on prev(h) is θ_{face(h) ← next face}.
-        wrap(topo.vertex_ring(v).map(|h| link(prev(h))).sum::<f64>())
+        wrap(topo.vertex_ring(v).map(|h| links.at(prev(h))).sum::<f64>())
     })?;
     let o = labelling.orientation;
     for f in 0..topo.num_faces() {
         let s = labelling.cells[f].start_edge as usize;
-        result.faces.theta1[f] = link(halfedge(f, o.edge(s, Direction::Right)));
-        result.faces.theta2[f] = link(halfedge(f, o.edge(s, Direction::Top)));
-        result.faces.residual[f] = solves[f].residual;
-        result.faces.iterations[f] = solves[f].iterations;
+        result.faces.theta1[f] = links.at(halfedge(f, o.edge(s, Direction::Right)));
+        result.faces.theta2[f] = links.at(halfedge(f, o.edge(s, Direction::Top)));
     }
-    debug_assert!(topo.num_faces() < NONE as usize);
+    result.faces.residual.clone_from(&links.residual);
+    result.faces.iterations.clone_from(&links.iterations);
     Ok(result)
 }

@@ -148,9 +148,10 @@ impl Curvature {
             mean_r: nan_if_empty(sum / n as f64),
             min_r: nan_if_empty(lo),
             max_r: nan_if_empty(hi),
-            total_over_2pi: self.vertices.as_ref().map(|v| {
-                v.phi.iter().filter(|p| p.is_finite()).sum::<f64>() / TAU
-            }),
+            total_over_2pi: self
+                .vertices
+                .as_ref()
+                .map(|v| v.phi.iter().filter(|p| p.is_finite()).sum::<f64>() / TAU),
             max_residual: self
                 .faces
                 .residual

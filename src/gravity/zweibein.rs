@@ -78,9 +78,7 @@ impl Cell {
     /// The corners of quad `face` for start edge `s` and the given orientation.
     #[inline]
     pub fn new(positions: &[DVec3], face: &[u32; 4], orientation: Orientation, s: usize) -> Cell {
-        let [a, b, d, c] = orientation
-            .corners(s)
-            .map(|k| positions[face[k] as usize]);
+        let [a, b, d, c] = orientation.corners(s).map(|k| positions[face[k] as usize]);
         Cell { a, b, d, c }
     }
     /// `E1 = B − A`, along n1.
@@ -135,7 +133,10 @@ impl Zweibein {
         let q = (1.0 + be * be).sqrt();
         Some(Zweibein {
             e: [
-                [((1.0 + al * al + be * be) / (1.0 + be * be)).sqrt(), al * be / q],
+                [
+                    ((1.0 + al * al + be * be) / (1.0 + be * be)).sqrt(),
+                    al * be / q,
+                ],
                 [0.0, q],
             ],
         })
@@ -159,7 +160,12 @@ pub fn paper_frames(topo: &Topology, positions: &[DVec3], labelling: &Labelling)
         .par_iter()
         .zip(labelling.cells.par_iter())
         .map(|(face, label)| {
-            let cell = Cell::new(positions, face, labelling.orientation, label.start_edge as usize);
+            let cell = Cell::new(
+                positions,
+                face,
+                labelling.orientation,
+                label.start_edge as usize,
+            );
             Frame::triangular_gauge(cell.e1(), cell.e2()).unwrap_or(Frame::NAN)
         })
         .collect()

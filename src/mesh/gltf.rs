@@ -13,9 +13,9 @@ use super::{weld_identical, MeshError, PolygonSoup, MAX_ELEMENTS};
 /// with bitwise-identical positions are welded, since glTF splits vertices wherever a
 /// normal or texture coordinate changes and the surface would otherwise fall apart.
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Unreadable {
+    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     let invalid = |message: String| MeshError::Gltf {
         path: path.to_path_buf(),
@@ -34,11 +34,7 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
     }));
     let mut soup = match result {
         Ok(r) => r?,
-        Err(_) => {
-            return Err(invalid(
-                "an accessor points outside its buffer".to_string(),
-            ))
-        }
+        Err(_) => return Err(invalid("an accessor points outside its buffer".to_string())),
     };
     let welded = weld_identical(&mut soup);
     if welded > 0 {
@@ -75,7 +71,14 @@ fn collect(
         }
         None => {
             for mesh in document.meshes() {
-                add_mesh(path, &mut soup, &mesh, &DMat4::IDENTITY, buffers, &mut skipped)?;
+                add_mesh(
+                    path,
+                    &mut soup,
+                    &mesh,
+                    &DMat4::IDENTITY,
+                    buffers,
+                    &mut skipped,
+                )?;
             }
         }
     }
@@ -100,7 +103,10 @@ fn add_mesh(
     let mirrored = world.determinant() < 0.0;
     for primitive in mesh.primitives() {
         let mode = primitive.mode();
-        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
             *skipped += 1;
             continue;
         }
@@ -118,9 +124,10 @@ fn add_mesh(
                 limit: MAX_ELEMENTS,
             });
         }
-        soup.positions.extend(positions.map(|p| {
-            world.transform_point3(DVec3::new(p[0].into(), p[1].into(), p[2].into()))
-        }));
+        soup.positions
+            .extend(positions.map(|p| {
+                world.transform_point3(DVec3::new(p[0].into(), p[1].into(), p[2].into()))
+            }));
         let indices: Vec<u32> = match reader.read_indices() {
             Some(ix) => ix.into_u32().collect(),
             None => (0..count as u32).collect(),

@@ -6,6 +6,7 @@
 
 pub mod gltf;
 pub mod obj;
+pub mod stats;
 
 use std::path::{Path, PathBuf};
 
@@ -176,11 +177,10 @@ fn line_suffix(line: &Option<usize>) -> String {
 /// element, and says what was expected.
 #[derive(Debug, Error)]
 pub enum MeshError {
-    #[error("{}: cannot read the file: {source}", path.display())]
+    #[error("{}: cannot read the file: {cause}", path.display())]
     Unreadable {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     #[error("{}: unknown extension {ext:?}, expected one of .obj, .gltf, .glb", path.display())]
     UnknownExtension { path: PathBuf, ext: String },

@@ -12,9 +12,9 @@ use super::{weld_identical, MeshError, PolygonSoup, MAX_ELEMENTS};
 /// negative relative indices), any number of objects and groups merged into one soup,
 /// comments and blank lines ignored. Vertices no face uses are dropped (with a note).
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Unreadable {
+    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     read_bytes(path, &bytes)
 }
@@ -22,7 +22,10 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
 /// As [`read`], from the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+        let line = 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
         MeshError::Parse {
             path: path.to_path_buf(),
             line,
@@ -38,13 +41,14 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
         ignore_lines: true,
     };
     let mut reader = std::io::Cursor::new(bytes);
-    let (models, _materials) =
-        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::GenericFailure))
-            .map_err(|e| MeshError::Parse {
-                path: path.to_path_buf(),
-                line: 0,
-                message: format!("OBJ reader: {e}"),
-            })?;
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
+        Err(tobj::LoadError::GenericFailure)
+    })
+    .map_err(|e| MeshError::Parse {
+        path: path.to_path_buf(),
+        line: 0,
+        message: format!("OBJ reader: {e}"),
+    })?;
 
     let mut soup = PolygonSoup::new();
     for model in &models {
@@ -85,9 +89,8 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     }
     let isolated = declared_vertices.saturating_sub(soup.positions.len());
     if isolated > 0 {
-        soup.notes.push(format!(
-            "dropped {isolated} vertices that no face uses"
-        ));
+        soup.notes
+            .push(format!("dropped {isolated} vertices that no face uses"));
     }
     Ok(soup)
 }

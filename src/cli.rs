@@ -1,0 +1,716 @@
+//! The headless command line: `generate`, `info`, `compute`, `validate`, `bench`.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+use crate::generate::{BuiltIn, Surface};
+use crate::gravity::{Method, Orientation, Solver};
+use crate::mesh::{self, PolygonSoup, QuadMesh};
+use crate::pipeline::{Options, Output, Pipeline};
+use crate::progress::{Progress, Silent, Stage};
+use crate::validate;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "zweibein",
+    version,
+    about = "Curvature of any surface with the discrete-gravity method (Chamseddine, Malaeb, Najem)",
+    long_about = "Curvature of any surface with the discrete-gravity method of Chamseddine, \
+                  Malaeb and Najem: spin connections from a torsion condition on a quad mesh \
+                  labelled (n1, n2) from a seed face.\n\nWith no command, opens the viewer on a \
+                  built-in surface."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Open the viewer, on FILE or on a built-in surface.
+    View {
+        /// A mesh file (.obj, .gltf, .glb).
+        file: Option<PathBuf>,
+    },
+    /// Write a built-in surface as an OBJ quad mesh.
+    Generate {
+        /// Which surface.
+        #[arg(value_enum)]
+        surface: BuiltIn,
+        /// Resolution (sphere: k with 6k² faces; torus and cylinder: 2n × n grid; height
+        /// fields: M × M samples). Default depends on the surface.
+        #[arg(short, long)]
+        resolution: Option<usize>,
+        /// Output file (.obj).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Describe a mesh file: counts, faces by arity, boundary, components, χ, valences.
+    Info {
+        #[command(flatten)]
+        input: Input,
+        /// Print a JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Compute curvature and print a summary (text or JSON); optionally write a CSV.
+    Compute {
+        #[command(flatten)]
+        input: Input,
+        #[command(flatten)]
+        options: ComputeOptions,
+        /// Write one row per face: face,n1,n2,theta1,theta2,residual,R,K.
+        #[arg(long, value_name = "OUT.csv")]
+        csv: Option<PathBuf>,
+        /// Print a JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Accuracy of every method against exact curvature on the built-in surfaces at two
+    /// resolutions, with convergence orders.
+    Validate {
+        /// Print JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Time the pipeline (topology, labelling, torsion, curvature) on a large cube-sphere:
+    /// medians of several runs, and peak memory per face.
+    Bench {
+        /// Cube-sphere resolution k (6k² faces); 408 gives about 1M faces.
+        #[arg(long, default_value_t = 408)]
+        resolution: usize,
+        /// Number of runs.
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Methods to time.
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Method::Paper, Method::Holonomy])]
+        method: Vec<Method>,
+    },
+}
+
+/// A mesh file or a built-in surface.
+#[derive(Args, Debug)]
+pub struct Input {
+    /// A mesh file (.obj, .gltf, .glb).
+    #[arg(required_unless_present = "builtin", conflicts_with = "builtin")]
+    pub file: Option<PathBuf>,
+    /// Use a built-in surface instead of a file.
+    #[arg(long, value_enum)]
+    pub builtin: Option<BuiltIn>,
+    /// Resolution of the built-in surface.
+    #[arg(long, requires = "builtin")]
+    pub resolution: Option<usize>,
+}
+
+#[derive(Args, Debug, Clone, Copy)]
+pub struct ComputeOptions {
+    /// Curvature method.
+    #[arg(long, value_enum, default_value_t = Method::Holonomy)]
+    pub method: Method,
+    /// Seed face index.
+    #[arg(long, default_value_t = 0)]
+    pub seed: usize,
+    /// Orientation of the labelling.
+    #[arg(long, value_enum, default_value_t = Orientation::Anticlockwise)]
+    pub orientation: Orientation,
+    /// The seed face's local edge (0–3) on its bottom (−n2) side.
+    #[arg(long, default_value_t = 0)]
+    pub start_edge: usize,
+    /// Torsion solver.
+    #[arg(long, value_enum, default_value_t = Solver::Closed)]
+    pub solver: Solver,
+}
+
+impl ComputeOptions {
+    fn options(&self) -> Options {
+        Options {
+            method: self.method,
+            solver: self.solver,
+            seed: self.seed,
+            orientation: self.orientation,
+            start_edge: self.start_edge,
+        }
+    }
+}
+
+/// What an [`Input`] resolved to.
+pub struct Loaded {
+    pub name: String,
+    pub path: Option<PathBuf>,
+    pub soup: PolygonSoup,
+    pub surface: Option<Surface>,
+}
+
+impl Input {
+    pub fn load(&self) -> Result<Loaded> {
+        if let Some(kind) = self.builtin {
+            let surface = kind.generate(self.resolution.unwrap_or(kind.default_resolution()));
+            return Ok(Loaded {
+                name: surface.name.clone(),
+                path: None,
+                soup: surface.mesh.to_soup(),
+                surface: Some(surface),
+            });
+        }
+        let path = self.file.clone().context("no input file")?;
+        let soup = mesh::read(&path)?;
+        Ok(Loaded {
+            name: path.display().to_string(),
+            path: Some(path),
+            soup,
+            surface: None,
+        })
+    }
+}
+
+impl Loaded {
+    pub fn quad_mesh(&self) -> Result<QuadMesh> {
+        self.soup.to_quad_mesh().map_err(|e| {
+            anyhow::anyhow!(
+                "{}: {e}; the discrete-gravity method needs a quad mesh",
+                self.name
+            )
+        })
+    }
+}
+
+/// Runs the command line; returns the process exit code (0 success, 1 bad input; clap
+/// exits with 2 on bad usage).
+pub fn run(cli: Cli) -> std::process::ExitCode {
+    match dispatch(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::from(1)
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => view(None),
+        Some(Command::View { file }) => view(file),
+        Some(Command::Generate {
+            surface,
+            resolution,
+            output,
+        }) => {
+            let s = surface.generate(resolution.unwrap_or(surface.default_resolution()));
+            mesh::obj::write(&s.mesh.to_soup(), &output)
+                .with_context(|| format!("{}: cannot write", output.display()))?;
+            println!(
+                "wrote {} ({} vertices, {} quads) to {}",
+                s.name,
+                s.mesh.positions.len(),
+                s.mesh.faces.len(),
+                output.display()
+            );
+            Ok(())
+        }
+        Some(Command::Info { input, json }) => info(&input, json),
+        Some(Command::Compute {
+            input,
+            options,
+            csv,
+            json,
+        }) => compute(&input, options.options(), csv.as_deref(), json),
+        Some(Command::Validate { json }) => validate_all(json),
+        Some(Command::Bench {
+            resolution,
+            runs,
+            method,
+        }) => bench(resolution, runs, &method),
+    }
+}
+
+fn view(file: Option<PathBuf>) -> Result<()> {
+    match file {
+        Some(f) => println!(
+            "The viewer is not part of this build yet. It will open {} and show its \
+             curvature; meanwhile try `zweibein compute {}`.",
+            f.display(),
+            f.display()
+        ),
+        None => println!(
+            "The viewer is not part of this build yet. It will open on the built-in peaks \
+             surface coloured by curvature; meanwhile try `zweibein compute --builtin peaks` \
+             or `zweibein --help`."
+        ),
+    }
+    Ok(())
+}
+
+fn info(input: &Input, json: bool) -> Result<()> {
+    let loaded = input.load()?;
+    let s = mesh::stats::stats(&loaded.soup);
+    if json {
+        let mut v = serde_json::to_value(&s)?;
+        v["file"] = serde_json::Value::String(loaded.name.clone());
+        v["closed"] = serde_json::Value::Bool(s.closed());
+        v["notes"] = serde_json::to_value(&loaded.soup.notes)?;
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    let arity_name = |a: usize| match a {
+        3 => "triangles".to_string(),
+        4 => "quads".to_string(),
+        n => format!("{n}-gons"),
+    };
+    println!("file: {}", loaded.name);
+    println!("vertices: {}", s.vertices);
+    if s.isolated_vertices > 0 {
+        println!(
+            "  of which isolated (used by no face): {}",
+            s.isolated_vertices
+        );
+    }
+    let by_arity: Vec<String> = s
+        .faces_by_arity
+        .iter()
+        .map(|&(a, n)| format!("{n} {}", arity_name(a)))
+        .collect();
+    println!("faces: {} ({})", s.faces, by_arity.join(", "));
+    println!("edges: {}", s.edges);
+    if s.closed() {
+        println!("boundary: none (closed)");
+    } else {
+        println!(
+            "boundary: {} edges in {} loops",
+            s.boundary_edges, s.boundary_loops
+        );
+    }
+    if s.non_manifold_edges > 0 {
+        println!("non-manifold edges: {}", s.non_manifold_edges);
+    }
+    if s.inconsistent_edges > 0 {
+        println!("edges with inconsistent winding: {}", s.inconsistent_edges);
+    }
+    println!("components: {}", s.components);
+    println!("Euler characteristic: {}", s.euler_characteristic);
+    let regular = if s.faces_by_arity == [(3, s.faces)] {
+        Some(6)
+    } else if s.faces_by_arity == [(4, s.faces)] {
+        Some(4)
+    } else {
+        None
+    };
+    let fmt_hist = |h: &[(usize, usize)], skip: Option<usize>| -> String {
+        let parts: Vec<String> = h
+            .iter()
+            .filter(|(v, _)| Some(*v) != skip)
+            .map(|(v, n)| format!("{n} of valence {v}"))
+            .collect();
+        if parts.is_empty() {
+            "none".into()
+        } else {
+            parts.join(", ")
+        }
+    };
+    match regular {
+        Some(r) => println!(
+            "irregular interior vertices (valence ≠ {r}): {}",
+            fmt_hist(&s.interior_valence, Some(r))
+        ),
+        None => println!(
+            "interior vertex valences: {}",
+            fmt_hist(&s.interior_valence, None)
+        ),
+    }
+    if !s.closed() {
+        let skip = regular.map(|r| r / 2);
+        println!(
+            "irregular boundary vertices (valence ≠ {}): {}",
+            skip.map_or("-".into(), |s| s.to_string()),
+            fmt_hist(&s.boundary_valence, skip)
+        );
+    }
+    if let Some((lo, hi)) = s.bounding_box {
+        println!(
+            "bounding box: [{:.6}, {:.6}, {:.6}] – [{:.6}, {:.6}, {:.6}]",
+            lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+        );
+    }
+    for note in &loaded.soup.notes {
+        println!("note: {note}");
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr for big meshes, when stderr is a terminal.
+struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    fn for_faces(faces: usize) -> Option<Bar> {
+        if faces <= 100_000 || !std::io::stderr().is_terminal() {
+            return None;
+        }
+        let bar = indicatif::ProgressBar::new(1000);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{msg:>10} [{bar:40}] {percent:>3}%")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(Bar(bar))
+    }
+}
+
+impl Progress for Bar {
+    fn report(&self, stage: Stage, fraction: f64) {
+        self.0.set_message(stage.name());
+        self.0
+            .set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    }
+}
+
+fn compute(input: &Input, options: Options, csv: Option<&Path>, json: bool) -> Result<()> {
+    let loaded = input.load()?;
+    let quads = loaded.quad_mesh()?;
+    if let (Some(out), Some(inp)) = (csv, loaded.path.as_deref()) {
+        refuse_overwrite(inp, out)?;
+    }
+    let mut pipeline = Pipeline::new(quads);
+    if let Some(s) = &loaded.surface {
+        pipeline = pipeline.with_exact(s.exact_gaussian.clone());
+    }
+    let bar = Bar::for_faces(pipeline.mesh().faces.len());
+    let progress: &dyn Progress = match &bar {
+        Some(b) => b,
+        None => &Silent,
+    };
+    let t0 = Instant::now();
+    let out = pipeline
+        .run(options, progress)
+        .with_context(|| loaded.name.clone())?;
+    let total = t0.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.0.finish_and_clear();
+    }
+    if let Some(path) = csv {
+        write_csv(&out, path).with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    let report = Report::new(&loaded, &out, pipeline.mesh().positions.len(), total);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        report.print();
+        for note in loaded.soup.notes.iter().chain(&out.topology.notes) {
+            println!("note: {note}");
+        }
+        if let Some(path) = csv {
+            println!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// Refuses to write an output over the input file.
+pub fn refuse_overwrite(input: &Path, output: &Path) -> Result<()> {
+    let same = match (input.canonicalize(), output.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        bail!(
+            "{}: refusing to write the output over the input file",
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+/// The summary `compute` prints; its JSON keys are part of the command line's interface.
+#[derive(serde::Serialize)]
+struct Report {
+    file: String,
+    vertices: usize,
+    faces: usize,
+    euler_characteristic: i64,
+    method: Method,
+    solver: Solver,
+    seed: usize,
+    orientation: Orientation,
+    start_edge: usize,
+    defined_faces: usize,
+    undefined_faces: BTreeMap<&'static str, usize>,
+    #[serde(rename = "mean_R")]
+    mean_r: f64,
+    #[serde(rename = "min_R")]
+    min_r: f64,
+    #[serde(rename = "max_R")]
+    max_r: f64,
+    holonomy_total_over_2pi: Option<f64>,
+    labelling_clashes: usize,
+    max_residual: f64,
+    seconds: BTreeMap<&'static str, f64>,
+    /// RMS of K − exact K over defined faces, for built-in surfaces.
+    rms_error_vs_exact: Option<f64>,
+}
+
+impl Report {
+    fn new(loaded: &Loaded, out: &Output, vertices: usize, total: f64) -> Report {
+        let s = out.curvature.summary();
+        let mut seconds: BTreeMap<&'static str, f64> =
+            out.seconds.iter().map(|(k, v)| (k.name(), *v)).collect();
+        seconds.insert("total", total);
+        let rms_error_vs_exact = loaded.surface.as_ref().map(|surface| {
+            let exact = crate::gravity::reference::exact(&out.topology, &surface.exact_gaussian);
+            validate::compare(&surface.name, &out.curvature, &exact).rms_k_error
+        });
+        Report {
+            file: loaded.name.clone(),
+            vertices,
+            faces: out.topology.num_faces(),
+            euler_characteristic: out.topology.euler_characteristic(),
+            method: out.options.method,
+            solver: out.options.solver,
+            seed: out.options.seed,
+            orientation: out.options.orientation,
+            start_edge: out.options.start_edge,
+            defined_faces: s.defined_faces,
+            undefined_faces: s.undefined_faces,
+            mean_r: s.mean_r,
+            min_r: s.min_r,
+            max_r: s.max_r,
+            holonomy_total_over_2pi: s.total_over_2pi,
+            labelling_clashes: out.labelling.clashes.len(),
+            max_residual: s.max_residual,
+            seconds,
+            rms_error_vs_exact,
+        }
+    }
+
+    fn print(&self) {
+        println!("file: {}", self.file);
+        println!(
+            "vertices: {}   faces: {}   χ: {}",
+            self.vertices, self.faces, self.euler_characteristic
+        );
+        println!(
+            "method: {}   solver: {:?}   seed: {}   orientation: {:?}   start edge: {}",
+            self.method.name(),
+            self.solver,
+            self.seed,
+            self.orientation,
+            self.start_edge
+        );
+        let undefined: Vec<String> = self
+            .undefined_faces
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect();
+        println!(
+            "defined faces: {}   undefined: {}",
+            self.defined_faces,
+            undefined.join(", ")
+        );
+        println!(
+            "R: mean {:.6}   min {:.6}   max {:.6}",
+            self.mean_r, self.min_r, self.max_r
+        );
+        match self.holonomy_total_over_2pi {
+            Some(t) => println!("Σ Φ_v / 2π: {t:.12}   (χ = {})", self.euler_characteristic),
+            None => println!("Σ Φ_v / 2π: – (the paper method has no vertex holonomy)"),
+        }
+        if let Some(e) = self.rms_error_vs_exact {
+            println!("RMS(K − exact K): {e:.6}");
+        }
+        println!(
+            "labelling clashes: {}   max torsion residual: {:.3e}",
+            self.labelling_clashes, self.max_residual
+        );
+        let secs: Vec<String> = self
+            .seconds
+            .iter()
+            .map(|(k, v)| format!("{k} {:.3}", v))
+            .collect();
+        println!("seconds: {}", secs.join(", "));
+    }
+}
+
+/// One row per face: `face,n1,n2,theta1,theta2,residual,R,K` (NaN as `NaN`), written
+/// atomically.
+pub fn write_csv(out: &Output, path: &Path) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let c = &out.curvature.faces;
+    let mut s = String::with_capacity(c.r.len() * 80);
+    s.push_str("face,n1,n2,theta1,theta2,residual,R,K\n");
+    for f in 0..c.r.len() {
+        let l = out.labelling.cells[f];
+        let _ = writeln!(
+            s,
+            "{f},{},{},{},{},{},{},{}",
+            l.n1, l.n2, c.theta1[f], c.theta2[f], c.residual[f], c.r[f], c.k[f]
+        );
+    }
+    mesh::write_atomic(path, s.as_bytes())
+}
+
+/// The surfaces and resolutions of the accuracy table.
+pub fn validation_cases() -> Vec<(Surface, Surface, f64)> {
+    use crate::generate::{cube_sphere, peaks, torus};
+    vec![
+        (cube_sphere(32), cube_sphere(64), 2.0),
+        (torus(2.0, 1.0, 96, 48), torus(2.0, 1.0, 192, 96), 2.0),
+        // The paper's N = 40 000 and 250 000 samples; spacing ratio 499/199.
+        (peaks(200), peaks(500), 499.0 / 199.0),
+    ]
+}
+
+fn validate_all(json: bool) -> Result<()> {
+    let methods = [Method::Paper, Method::Holonomy, Method::AngleDefect];
+    let mut rows = Vec::new();
+    for (coarse, fine, ratio) in validation_cases() {
+        for method in methods {
+            let a = validate::accuracy(&coarse, method, Options::default())?;
+            let b = validate::accuracy(&fine, method, Options::default())?;
+            let order = validate::order(a.rms_k_error, b.rms_k_error, ratio);
+            rows.push((a, b, order));
+        }
+    }
+    if json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|(a, b, o)| serde_json::json!({"coarse": a, "fine": b, "order": o}))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!("Accuracy against exact Gaussian curvature (K̄_f = mean of the exact K at a face's corners).");
+    println!("RMS and max of K_f − K̄_f over the faces where the method is defined; order = log of the RMS ratio / log of the spacing ratio.\n");
+    println!(
+        "| surface | faces | method | defined | mean R | RMS(K−K̄) | max abs error | Σ Φ_v / 2π | order |"
+    );
+    println!("|---|---:|---|---:|---:|---:|---:|---:|---:|");
+    for (a, b, order) in &rows {
+        for (i, x) in [a, b].into_iter().enumerate() {
+            let total = x
+                .total_over_2pi
+                .map_or("–".to_string(), |t| format!("{t:.9}"));
+            let ord = if i == 1 {
+                format!("{order:.2}")
+            } else {
+                String::new()
+            };
+            println!(
+                "| {} | {} | {} | {} | {:.6} | {:.3e} | {:.3e} | {} | {} |",
+                x.surface,
+                x.faces,
+                x.method.name(),
+                x.defined_faces,
+                x.mean_r,
+                x.rms_k_error,
+                x.max_k_error,
+                total,
+                ord
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Peak resident memory of this process (VmHWM), in bytes; 0 where unknown.
+fn peak_rss() -> u64 {
+    read_status_kb("VmHWM:") * 1024
+}
+
+fn current_rss() -> u64 {
+    read_status_kb("VmRSS:") * 1024
+}
+
+fn read_status_kb(key: &str) -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with(key))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|n| n.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// Resets the peak-RSS counter (Linux), so the next peak is the pipeline's own.
+fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_by(|a, b| a.total_cmp(b));
+    let n = xs.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+fn bench(resolution: usize, runs: usize, methods: &[Method]) -> Result<()> {
+    let runs = runs.max(1);
+    let t0 = Instant::now();
+    let surface = crate::generate::cube_sphere(resolution);
+    let faces = surface.mesh.faces.len();
+    println!(
+        "{}: {} faces, {} vertices (generated in {:.2} s); {} threads; {} runs each",
+        surface.name,
+        faces,
+        surface.mesh.positions.len(),
+        t0.elapsed().as_secs_f64(),
+        rayon::current_num_threads(),
+        runs
+    );
+    for &method in methods {
+        let mut per_stage: BTreeMap<Stage, Vec<f64>> = BTreeMap::new();
+        let mut totals = Vec::new();
+        let mut peak_extra = 0u64;
+        let mut peak_total = 0u64;
+        for _ in 0..runs {
+            let before = current_rss();
+            let resettable = reset_peak_rss();
+            let mut pipeline = Pipeline::new(surface.mesh.clone());
+            let t = Instant::now();
+            let out = pipeline.run(
+                Options {
+                    method,
+                    ..Options::default()
+                },
+                &Silent,
+            )?;
+            totals.push(t.elapsed().as_secs_f64());
+            for (stage, s) in &out.seconds {
+                per_stage.entry(*stage).or_default().push(*s);
+            }
+            if resettable {
+                let peak = peak_rss();
+                peak_total = peak_total.max(peak);
+                peak_extra = peak_extra.max(peak.saturating_sub(before));
+            }
+            drop(out);
+        }
+        let stages: Vec<String> = per_stage
+            .iter_mut()
+            .map(|(stage, v)| format!("{} {:.3}", stage.name(), median(v)))
+            .collect();
+        println!(
+            "{:>12}: median {:.3} s  ({})",
+            method.name(),
+            median(&mut totals),
+            stages.join(", ")
+        );
+        if peak_total > 0 {
+            println!(
+                "{:>12}  peak RSS {:.0} MB = {:.0} bytes/face (mesh included); the pipeline's own {:.0} bytes/face",
+                "",
+                peak_total as f64 / 1e6,
+                peak_total as f64 / faces as f64,
+                peak_extra as f64 / faces as f64
+            );
+        }
+    }
+    Ok(())
+}
