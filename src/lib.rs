@@ -12,6 +12,10 @@
 //! [`pipeline`] composes them with progress and caching. Geometry is f64 throughout;
 //! undefined values are NaN on purpose. Nothing here needs the `gui` feature.
 
+// `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN must take the
+// failure branch, which `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod cli;
 pub mod generate;
 pub mod gravity;

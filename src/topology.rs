@@ -47,6 +47,9 @@ pub enum TopologyError {
     TooLarge { count: usize, limit: usize },
 }
 
+/// (value, count) pairs sorted by value.
+pub type Histogram = Vec<(usize, usize)>;
+
 /// Connectivity of a quad mesh. Built once per mesh and shared by every later stage.
 #[derive(Clone, Debug)]
 pub struct Topology {
@@ -228,7 +231,7 @@ impl Topology {
     /// Histograms of vertex valence (number of faces): (valence, count) for interior
     /// vertices whose valence is not 4, and for boundary vertices whose valence is not 2
     /// (a corner of a grid has valence 1 and counts as irregular too).
-    pub fn irregular_vertices(&self) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+    pub fn irregular_vertices(&self) -> (Histogram, Histogram) {
         let mut interior = std::collections::BTreeMap::new();
         let mut boundary = std::collections::BTreeMap::new();
         for v in 0..self.num_vertices as u32 {

@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use super::labelling::{Direction, Labelling, Orientation};
-use super::torsion::{cell_system, polar, wrap, Solver};
+use super::torsion::{cell_system_with, link_reference, wrap, Solver};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
 use crate::progress::{par_map, Cancelled, Progress, Stage};
@@ -34,11 +34,32 @@ const NO_SOLVES: FaceSolves = FaceSolves {
     converged: false,
 };
 
+/// The Levi-Civita reference angle `θ_ref(f ← g)` of every link, per half-edge `4 f + k`
+/// (g across edge k); NaN on the boundary.
+pub fn link_references(
+    topo: &Topology,
+    positions: &[DVec3],
+    frames: &[Frame],
+    progress: &dyn Progress,
+) -> Result<Vec<[f64; 4]>, Cancelled> {
+    par_map(topo.num_faces(), [f64::NAN; 4], Stage::Frames, progress, |f| {
+        let face = &topo.faces[f];
+        std::array::from_fn(|k| match topo.across(f, k) {
+            Some((g, _)) => {
+                let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
+                link_reference(&frames[f], &frames[g], edge)
+            }
+            None => f64::NAN,
+        })
+    })
+}
+
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise).
 pub fn torsion(
     topo: &Topology,
     positions: &[DVec3],
     frames: &[Frame],
+    references: &[[f64; 4]],
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Vec<FaceSolves>, Cancelled> {
@@ -49,9 +70,18 @@ pub fn torsion(
             ..NO_SOLVES
         };
         for c in 0..4 {
-            let Some(system) =
-                cell_system(topo, positions, frames, f, Orientation::Anticlockwise, c)
-            else {
+            // Corner c's right edge is local edge c + 1, its top edge c + 2.
+            let r = references[f];
+            let reference = Some([r[(c + 1) & 3], r[(c + 2) & 3]]);
+            let Some(system) = cell_system_with(
+                topo,
+                positions,
+                frames,
+                f,
+                Orientation::Anticlockwise,
+                c,
+                reference,
+            ) else {
                 continue;
             };
             let s = system.problem.solve(solver);
@@ -73,8 +103,7 @@ pub fn torsion(
 /// Levi-Civita reference, so that wrapping cannot split them. NaN on the boundary.
 pub fn link_angles(
     topo: &Topology,
-    positions: &[DVec3],
-    frames: &[Frame],
+    references: &[[f64; 4]],
     solves: &[FaceSolves],
     progress: &dyn Progress,
 ) -> Result<Vec<[f64; 4]>, Cancelled> {
@@ -89,10 +118,7 @@ pub fn link_angles(
                 let Some((g, kg)) = topo.across(f, k) else {
                     continue;
                 };
-                let face = &topo.faces[f];
-                let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
-                let reference =
-                    wrap(polar(frames[g].project(edge)) - polar(frames[f].project(edge)));
+                let reference = references[f][k];
                 let mine = solves[f].estimate[k];
                 let theirs = solves[g].estimate[kg];
                 let (mut sum, mut n) = (0.0, 0u32);
@@ -216,8 +242,9 @@ pub fn links(
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Links, Cancelled> {
-    let solves = torsion(topo, positions, frames, solver, progress)?;
-    let angle = link_angles(topo, positions, frames, &solves, progress)?;
+    let references = link_references(topo, positions, frames, progress)?;
+    let solves = torsion(topo, positions, frames, &references, solver, progress)?;
+    let angle = link_angles(topo, &references, &solves, progress)?;
     Ok(Links {
         angle,
         residual: solves.iter().map(|s| s.residual).collect(),

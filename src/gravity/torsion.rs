@@ -45,12 +45,28 @@ fn rot_derivative(theta: f64, x: DVec2) -> DVec2 {
 #[inline]
 pub fn wrap(x: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    let y = x.rem_euclid(TAU);
+    if x > -PI && x <= PI {
+        return x;
+    }
+    let y = x - TAU * (x / TAU).round();
     if y > PI {
         y - TAU
+    } else if y <= -PI {
+        y + TAU
     } else {
         y
     }
+}
+
+/// Complex product of 2D vectors read as complex numbers.
+#[inline]
+fn cmul(a: DVec2, b: DVec2) -> DVec2 {
+    DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
+}
+
+#[inline]
+fn conj(a: DVec2) -> DVec2 {
+    DVec2::new(a.x, -a.y)
 }
 
 /// Polar angle of a 2D vector.
@@ -118,37 +134,51 @@ impl TorsionProblem {
     /// `θ2 = φ_v − φ_w ∓ acos c` and `θ1 = φ_u − φ(w + Rot(θ2) v)`; of the two pairs the one
     /// nearest the reference angles is the continuum branch. `|c| > 1` (no exact root) is
     /// clamped, which is the least-squares solution.
+    ///
+    /// Computed in unit complex numbers (`Rot(θ) x` is `x e^{−iθ}`), so each candidate
+    /// costs two `atan2` and no other transcendental function.
     pub fn solve_closed(&self) -> TorsionSolution {
         let (lu, lv, lw) = (self.u.length(), self.v.length(), self.w.length());
-        if !(lv > 0.0 && lw > 0.0 && lu > 0.0) {
+        if !(lv > 0.0 && lw > 0.0 && lu > 0.0) || !(lu + lv + lw).is_finite() {
             return TorsionSolution::FAILED;
         }
         let c = (lu * lu - lw * lw - lv * lv) / (2.0 * lw * lv);
         // Beyond rounding (a few ulps of c) there is no exact root.
         let exact = c.abs() <= 1.0 + 1e-12;
-        let alpha = c.clamp(-1.0, 1.0).acos();
-        let base = polar(self.v) - polar(self.w);
-        let phi_u = polar(self.u);
-        let mut best = TorsionSolution::FAILED;
-        let mut best_distance = f64::INFINITY;
+        let c = c.clamp(-1.0, 1.0);
+        let sin_alpha = (1.0 - c * c).max(0.0).sqrt();
+        // e^{i(φ_v − φ_w)}
+        let base = cmul(self.v / lv, conj(self.w / lw));
+        let (s1, c1) = self.reference[0].sin_cos();
+        let (s2, c2) = self.reference[1].sin_cos();
+        let (ref1, ref2) = (DVec2::new(c1, -s1), DVec2::new(c2, -s2)); // e^{−i ref}
+        let mut best = (f64::INFINITY, [0.0; 2], DVec2::ZERO, DVec2::ZERO);
         for sign in [-1.0, 1.0] {
-            let t2 = wrap(base + sign * alpha);
-            let q = self.w + rot(t2, self.v);
-            let t1 = wrap(phi_u - polar(q));
-            let d1 = wrap(t1 - self.reference[0]);
-            let d2 = wrap(t2 - self.reference[1]);
+            // θ2 = φ_v − φ_w + sign α; Rot(θ2) v = v e^{−iθ2}.
+            let e2 = cmul(base, DVec2::new(c, sign * sin_alpha));
+            let q = self.w + cmul(self.v, conj(e2));
+            // θ1 = φ_u − φ(q).
+            let e1 = cmul(self.u, conj(q));
+            let d1 = polar(cmul(e1, ref1));
+            let d2 = polar(cmul(e2, ref2));
             let distance = d1 * d1 + d2 * d2;
-            if distance < best_distance {
-                best_distance = distance;
-                best = TorsionSolution {
-                    theta: [t1, t2],
-                    residual: self.residual([t1, t2]),
-                    converged: exact,
-                    iterations: 0,
-                };
+            if distance < best.0 {
+                best = (distance, [d1, d2], e1, e2);
             }
         }
-        best
+        let (_, [d1, d2], e1, e2) = best;
+        let theta = [
+            wrap(self.reference[0] + d1),
+            wrap(self.reference[1] + d2),
+        ];
+        let e1 = e1.normalize_or_zero();
+        let defect = cmul(self.u, conj(e1)) - cmul(self.v, conj(e2)) - self.w;
+        TorsionSolution {
+            theta,
+            residual: defect.length(),
+            converged: exact,
+            iterations: 0,
+        }
     }
 
     /// Newton's method on the 2 × 2 system from the reference angles. `history`, when
@@ -229,6 +259,27 @@ pub fn cell_system(
     orientation: Orientation,
     s: usize,
 ) -> Option<CellSystem> {
+    cell_system_with(topo, positions, frames, f, orientation, s, None)
+}
+
+/// The Levi-Civita reference angle of the link f ← g for a vector `edge` along their
+/// shared edge: `wrap(angle of edge in g's frame − angle in f's frame)` (either direction
+/// of the edge gives the same angle).
+#[inline]
+pub fn link_reference(own: &Frame, other: &Frame, edge: DVec3) -> f64 {
+    polar(cmul(other.project(edge), conj(own.project(edge))))
+}
+
+/// As [`cell_system`], with the two reference angles given when the caller has them.
+pub fn cell_system_with(
+    topo: &Topology,
+    positions: &[DVec3],
+    frames: &[Frame],
+    f: usize,
+    orientation: Orientation,
+    s: usize,
+    reference: Option<[f64; 2]>,
+) -> Option<CellSystem> {
     let right = topo.across(f, orientation.edge(s, Direction::Right))?;
     let top = topo.across(f, orientation.edge(s, Direction::Top))?;
     let cell = Cell::new(positions, &topo.faces[f], orientation, s);
@@ -238,10 +289,12 @@ pub fn cell_system(
     let u = fr.project(right_edge);
     let v = ft.project(top_edge);
     let w = own.project(cell.c - cell.b);
-    let reference = [
-        wrap(polar(u) - polar(own.project(right_edge))),
-        wrap(polar(v) - polar(own.project(top_edge))),
-    ];
+    let reference = reference.unwrap_or_else(|| {
+        [
+            link_reference(own, fr, right_edge),
+            link_reference(own, ft, top_edge),
+        ]
+    });
     Some(CellSystem {
         problem: TorsionProblem { u, v, w, reference },
         right,

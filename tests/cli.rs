@@ -1,0 +1,206 @@
+//! The command line, run as a user would: exit codes, output, files.
+
+mod common;
+
+use std::process::{Command, Output};
+
+fn zweibein(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_zweibein"))
+        .args(args)
+        .output()
+        .expect("run zweibein")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn info_on_spot_reports_its_triangles() {
+    let Some(p) = common::shared_mesh("spot_triangulated_quads.obj") else {
+        return;
+    };
+    let o = zweibein(&["info", p.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("vertices: 2930"), "{out}");
+    assert!(out.contains("faces: 5856 (5856 triangles)"), "{out}");
+    assert!(out.contains("closed"), "{out}");
+    assert!(out.contains("Euler characteristic: 2"), "{out}");
+
+    let o = zweibein(&["info", "--json", p.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["vertices"], 2930);
+    assert_eq!(v["euler_characteristic"], 2);
+    assert_eq!(v["closed"], true);
+}
+
+#[test]
+fn generate_then_info_and_compute() {
+    let dir = common::scratch("cli_generate");
+    let file = dir.join("torus.obj");
+    let o = zweibein(&[
+        "generate",
+        "torus",
+        "--resolution",
+        "12",
+        "-o",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = zweibein(&["info", file.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert!(out.contains("faces: 288 (288 quads)"), "{out}");
+    assert!(out.contains("Euler characteristic: 0"), "{out}");
+    assert!(out.contains("valence ≠ 4): none"), "{out}");
+
+    let csv = dir.join("torus.csv");
+    let o = zweibein(&[
+        "compute",
+        file.to_str().unwrap(),
+        "--method",
+        "paper",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "vertices",
+        "faces",
+        "euler_characteristic",
+        "method",
+        "seed",
+        "orientation",
+        "start_edge",
+        "defined_faces",
+        "undefined_faces",
+        "mean_R",
+        "min_R",
+        "max_R",
+        "holonomy_total_over_2pi",
+        "labelling_clashes",
+        "max_residual",
+        "seconds",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key} in {v}");
+    }
+    assert_eq!(v["faces"], 288);
+    assert_eq!(v["method"], "paper");
+    assert!(v["holonomy_total_over_2pi"].is_null());
+    assert!(v["undefined_faces"]["boundary"].is_number());
+    assert!(v["seconds"]["torsion"].as_f64().unwrap() >= 0.0);
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("face,n1,n2,theta1,theta2,residual,R,K"));
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), 288);
+    assert_eq!(rows[0][1..3], ["1".to_string(), "1".to_string()]);
+    for r in &rows {
+        assert_eq!(r.len(), 8);
+        let big_r: f64 = r[6].parse().unwrap();
+        let k: f64 = r[7].parse().unwrap();
+        assert!((big_r - 2.0 * k).abs() <= 1e-12 * k.abs().max(1.0));
+    }
+}
+
+#[test]
+fn compute_holonomy_on_a_builtin_reports_gauss_bonnet() {
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "sphere",
+        "--resolution",
+        "10",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["euler_characteristic"], 2);
+    let t = v["holonomy_total_over_2pi"].as_f64().unwrap();
+    assert!((t - 2.0).abs() < 1e-9, "{t}");
+    let o = zweibein(&["compute", "--builtin", "peaks", "--resolution", "30"]);
+    let out = stdout(&o);
+    assert!(out.contains("Σ Φ_v / 2π"), "{out}");
+    assert!(out.contains("RMS(K − exact K)"), "{out}");
+}
+
+#[test]
+fn exit_codes_bad_usage_two_bad_input_one() {
+    for args in [
+        &["frobnicate"][..],
+        &["compute"],
+        &["compute", "--method", "wrong", "x.obj"],
+        &["generate", "sphere"],
+    ] {
+        let o = zweibein(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    }
+    let dir = common::scratch("cli_errors");
+    let missing = dir.join("missing.obj");
+    let o = zweibein(&["info", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("missing.obj"), "{}", stderr(&o));
+
+    let tri = dir.join("tri.obj");
+    std::fs::write(&tri, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let o = zweibein(&["compute", tri.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("tri.obj") && e.contains("face 0") && e.contains("expected 4"),
+        "{e}"
+    );
+
+    let bad = dir.join("bad.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 4\n").unwrap();
+    let o = zweibein(&["info", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("line 4"), "{}", stderr(&o));
+
+    let o = zweibein(&["compute", "--builtin", "plane", "--seed", "100000"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("seed face 100000"), "{}", stderr(&o));
+}
+
+#[test]
+fn csv_never_overwrites_the_input() {
+    let dir = common::scratch("cli_overwrite");
+    let file = dir.join("plane.obj");
+    zweibein(&["generate", "plane", "-o", file.to_str().unwrap()]);
+    let before = std::fs::read(&file).unwrap();
+    let o = zweibein(&[
+        "compute",
+        file.to_str().unwrap(),
+        "--csv",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("refusing"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&file).unwrap(), before);
+    let o = zweibein(&[
+        "compute",
+        file.to_str().unwrap(),
+        "--csv",
+        dir.join("no/such/dir/x.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("cannot write"), "{}", stderr(&o));
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in ["view", "generate", "info", "compute", "validate", "bench"] {
+        let o = zweibein(&[sub, "--help"]);
+        assert!(o.status.success(), "{sub}");
+        assert!(stdout(&o).contains("Usage"), "{sub}");
+    }
+}
