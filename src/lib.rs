@@ -17,6 +17,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cli;
+pub mod colour;
 pub mod generate;
 pub mod gravity;
 pub mod mesh;

@@ -42,16 +42,22 @@ pub fn link_references(
     frames: &[Frame],
     progress: &dyn Progress,
 ) -> Result<Vec<[f64; 4]>, Cancelled> {
-    par_map(topo.num_faces(), [f64::NAN; 4], Stage::Frames, progress, |f| {
-        let face = &topo.faces[f];
-        std::array::from_fn(|k| match topo.across(f, k) {
-            Some((g, _)) => {
-                let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
-                link_reference(&frames[f], &frames[g], edge)
-            }
-            None => f64::NAN,
-        })
-    })
+    par_map(
+        topo.num_faces(),
+        [f64::NAN; 4],
+        Stage::Frames,
+        progress,
+        |f| {
+            let face = &topo.faces[f];
+            std::array::from_fn(|k| match topo.across(f, k) {
+                Some((g, _)) => {
+                    let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
+                    link_reference(&frames[f], &frames[g], edge)
+                }
+                None => f64::NAN,
+            })
+        },
+    )
 }
 
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise).

@@ -167,10 +167,7 @@ impl TorsionProblem {
             }
         }
         let (_, [d1, d2], e1, e2) = best;
-        let theta = [
-            wrap(self.reference[0] + d1),
-            wrap(self.reference[1] + d2),
-        ];
+        let theta = [wrap(self.reference[0] + d1), wrap(self.reference[1] + d2)];
         let e1 = e1.normalize_or_zero();
         let defect = cmul(self.u, conj(e1)) - cmul(self.v, conj(e2)) - self.w;
         TorsionSolution {

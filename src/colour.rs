@@ -1,0 +1,302 @@
+//! Colour mapping: colormaps, value ranges and the colours of values outside them.
+//!
+//! This is computation, not display: the viewer uploads [`Colormap::table`] as a texture and
+//! its shader mirrors [`ColourScale::colour`]; exports call the same function, so a face has
+//! the same colour everywhere. Colours are sRGB-encoded 8-bit unless a name says linear.
+
+/// The colormaps on offer.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+pub enum Colormap {
+    /// Diverging blue–white–red (Moreland), for signed values centred on zero.
+    #[default]
+    CoolWarm,
+    /// Diverging red–blue (ColorBrewer RdBu, reversed so that positive is red).
+    RdBu,
+    /// Perceptually uniform, for unsigned values.
+    Viridis,
+    /// Google's Turbo rainbow.
+    Turbo,
+    /// Black to white.
+    Grey,
+}
+
+impl Colormap {
+    pub const ALL: [Colormap; 5] = [
+        Colormap::CoolWarm,
+        Colormap::RdBu,
+        Colormap::Viridis,
+        Colormap::Turbo,
+        Colormap::Grey,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Colormap::CoolWarm => "coolwarm",
+            Colormap::RdBu => "RdBu",
+            Colormap::Viridis => "viridis",
+            Colormap::Turbo => "turbo",
+            Colormap::Grey => "grey",
+        }
+    }
+
+    /// Whether the map is meant for signed data (centred on zero).
+    pub fn diverging(self) -> bool {
+        matches!(self, Colormap::CoolWarm | Colormap::RdBu)
+    }
+
+    fn stops(self) -> &'static [[u8; 3]] {
+        match self {
+            Colormap::CoolWarm => &[
+                [59, 76, 192],
+                [98, 130, 234],
+                [141, 176, 254],
+                [184, 208, 249],
+                [221, 221, 221],
+                [245, 196, 173],
+                [244, 154, 123],
+                [222, 96, 77],
+                [180, 4, 38],
+            ],
+            Colormap::RdBu => &[
+                [5, 48, 97],
+                [33, 102, 172],
+                [67, 147, 195],
+                [146, 197, 222],
+                [209, 229, 240],
+                [247, 247, 247],
+                [253, 219, 199],
+                [244, 165, 130],
+                [214, 96, 77],
+                [178, 24, 43],
+                [103, 0, 31],
+            ],
+            Colormap::Viridis => &[
+                [68, 1, 84],
+                [72, 40, 120],
+                [62, 74, 137],
+                [49, 104, 142],
+                [38, 130, 142],
+                [31, 158, 137],
+                [53, 183, 121],
+                [109, 205, 89],
+                [180, 222, 44],
+                [253, 231, 37],
+            ],
+            Colormap::Turbo => &[
+                [48, 18, 59],
+                [70, 107, 227],
+                [40, 187, 236],
+                [49, 242, 153],
+                [162, 252, 60],
+                [237, 208, 58],
+                [251, 128, 34],
+                [208, 47, 5],
+                [122, 4, 3],
+            ],
+            Colormap::Grey => &[[0, 0, 0], [255, 255, 255]],
+        }
+    }
+
+    /// The colour at `t` ∈ [0, 1] (clamped), interpolated between the map's stops in sRGB.
+    pub fn sample(self, t: f64) -> [u8; 3] {
+        let stops = self.stops();
+        let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+        let x = t * (stops.len() - 1) as f64;
+        let i = (x.floor() as usize).min(stops.len() - 2);
+        let f = x - i as f64;
+        let (a, b) = (stops[i], stops[i + 1]);
+        std::array::from_fn(|c| (a[c] as f64 + (b[c] as f64 - a[c] as f64) * f).round() as u8)
+    }
+
+    /// `n` samples at the centres of `n` equal bins: what the GPU's colormap texture holds.
+    pub fn table(self, n: usize) -> Vec<[u8; 3]> {
+        (0..n)
+            .map(|i| self.sample((i as f64 + 0.5) / n as f64))
+            .collect()
+    }
+}
+
+/// Colour of undefined (NaN) values: a neutral dark grey that no colormap contains.
+pub const NAN_COLOUR: [u8; 3] = [64, 64, 64];
+
+/// How values map to colours: a colormap on [min, max], with their own colours for values
+/// below and above the range (by default the map's ends) and for NaN.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ColourScale {
+    pub colormap: Colormap,
+    pub min: f64,
+    pub max: f64,
+    pub below: Option<[u8; 3]>,
+    pub above: Option<[u8; 3]>,
+    pub nan: [u8; 3],
+}
+
+/// Size of the colormap lookup table (and texture).
+pub const TABLE_SIZE: usize = 256;
+
+impl ColourScale {
+    pub fn new(colormap: Colormap, min: f64, max: f64) -> ColourScale {
+        ColourScale {
+            colormap,
+            min,
+            max,
+            below: None,
+            above: None,
+            nan: NAN_COLOUR,
+        }
+    }
+
+    /// Position of `v` in the range, 0 at min and 1 at max (unclamped; NaN stays NaN).
+    pub fn normalise(&self, v: f64) -> f64 {
+        let span = self.max - self.min;
+        if span > 0.0 {
+            (v - self.min) / span
+        } else {
+            0.5
+        }
+    }
+
+    /// The colour of `v`. Quantised to the [`TABLE_SIZE`]-entry table, exactly as the
+    /// viewer's shader looks it up.
+    pub fn colour(&self, v: f64) -> [u8; 3] {
+        if v.is_nan() {
+            return self.nan;
+        }
+        let t = self.normalise(v);
+        if t < 0.0 {
+            if let Some(c) = self.below {
+                return c;
+            }
+        }
+        if t > 1.0 {
+            if let Some(c) = self.above {
+                return c;
+            }
+        }
+        let i = ((t.clamp(0.0, 1.0) * TABLE_SIZE as f64) as usize).min(TABLE_SIZE - 1);
+        self.colormap.sample((i as f64 + 0.5) / TABLE_SIZE as f64)
+    }
+}
+
+/// How the range of a colour scale is chosen from the data.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum RangeMode {
+    /// Between two percentiles of the finite values (e.g. 1 and 99).
+    Percentile { low: f64, high: f64 },
+    /// The full extent of the finite values.
+    MinMax,
+    /// Fixed by the user.
+    Manual { min: f64, max: f64 },
+}
+
+/// The `p`-th percentile (0–100) of the finite values, by linear interpolation between
+/// order statistics; NaN when there are none.
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let x = (p / 100.0).clamp(0.0, 1.0) * (v.len() - 1) as f64;
+    let i = x.floor() as usize;
+    let j = (i + 1).min(v.len() - 1);
+    v[i] + (v[j] - v[i]) * (x - i as f64)
+}
+
+/// The range for `values` under `mode`; `symmetric` widens it to [−m, m] around zero
+/// (m the larger magnitude), as diverging maps want. Never empty: a constant field gets a
+/// small range around its value.
+pub fn range(values: &[f64], mode: RangeMode, symmetric: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = match mode {
+        RangeMode::Percentile { low, high } => (percentile(values, low), percentile(values, high)),
+        RangeMode::MinMax => values
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            }),
+        RangeMode::Manual { min, max } => return (min, max),
+    };
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (-1.0, 1.0);
+    }
+    if symmetric {
+        let m = lo.abs().max(hi.abs());
+        (lo, hi) = (-m, m);
+    }
+    if hi - lo <= 1e-12 * lo.abs().max(hi.abs()).max(1e-300) {
+        let pad = lo.abs().max(1.0) * 1e-6;
+        (lo, hi) = (lo - pad, hi + pad);
+    }
+    (lo, hi)
+}
+
+/// sRGB-encoded component (0–255) to linear light (0–1), as glTF's `COLOR_0` and GPUs
+/// want.
+pub fn srgb_to_linear(c: u8) -> f32 {
+    let c = c as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// "Nice" tick values covering [lo, hi], about `count` of them (1, 2 or 5 × 10^k steps).
+pub fn ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+    if !(hi > lo) || count == 0 {
+        return vec![lo];
+    }
+    let raw = (hi - lo) / count as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|i| i as f64 * step).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn maps_hit_their_end_stops_and_diverging_maps_are_neutral_at_zero() {
+        for m in Colormap::ALL {
+            assert_eq!(m.sample(0.0), m.stops()[0]);
+            assert_eq!(m.sample(1.0), *m.stops().last().unwrap());
+        }
+        let s = ColourScale::new(Colormap::CoolWarm, -2.0, 2.0);
+        let c = s.colour(0.0);
+        assert!(c.iter().all(|&x| (210..=235).contains(&x)), "{c:?}");
+        assert_eq!(s.colour(f64::NAN), NAN_COLOUR);
+    }
+
+    #[test]
+    fn percentiles_and_symmetric_ranges() {
+        let v: Vec<f64> = (0..=100).map(|i| i as f64).chain([f64::NAN]).collect();
+        assert_eq!(percentile(&v, 1.0), 1.0);
+        assert_eq!(percentile(&v, 99.0), 99.0);
+        assert_eq!(range(&v, RangeMode::MinMax, true), (-100.0, 100.0));
+        let (lo, hi) = range(&[3.0; 5], RangeMode::MinMax, false);
+        assert!(lo < 3.0 && hi > 3.0);
+        assert_eq!(ticks(-1.0, 1.0, 4), vec![-1.0, -0.5, 0.0, 0.5, 1.0]);
+    }
+
+    #[test]
+    fn out_of_range_colours() {
+        let mut s = ColourScale::new(Colormap::Viridis, 0.0, 1.0);
+        assert_eq!(s.colour(-5.0), Colormap::Viridis.sample(0.5 / 256.0));
+        s.below = Some([0, 0, 255]);
+        s.above = Some([255, 0, 255]);
+        assert_eq!(s.colour(-5.0), [0, 0, 255]);
+        assert_eq!(s.colour(5.0), [255, 0, 255]);
+        assert!((srgb_to_linear(255) - 1.0).abs() < 1e-6);
+        assert!((srgb_to_linear(188) - 0.5029).abs() < 1e-3);
+    }
+}
