@@ -139,7 +139,7 @@ impl TorsionProblem {
     /// costs two `atan2` and no other transcendental function.
     pub fn solve_closed(&self) -> TorsionSolution {
         let (lu, lv, lw) = (self.u.length(), self.v.length(), self.w.length());
-        if !(lv > 0.0 && lw > 0.0 && lu > 0.0) || !(lu + lv + lw).is_finite() {
+        if !(lv > 0.0 && lw > 0.0 && lu > 0.0 && (lu + lv + lw).is_finite()) {
             return TorsionSolution::FAILED;
         }
         let c = (lu * lu - lw * lw - lv * lv) / (2.0 * lw * lv);
