@@ -228,16 +228,22 @@ fn dispatch(cli: Cli) -> Result<()> {
     }
 }
 
+#[cfg(feature = "gui")]
+fn view(file: Option<PathBuf>) -> Result<()> {
+    crate::app::run(file)
+}
+
+#[cfg(not(feature = "gui"))]
 fn view(file: Option<PathBuf>) -> Result<()> {
     match file {
         Some(f) => println!(
-            "The viewer is not part of this build yet. It will open {} and show its \
+            "This build has no viewer (built without the `gui` feature). It will open {} and show its \
              curvature; meanwhile try `zweibein compute {}`.",
             f.display(),
             f.display()
         ),
         None => println!(
-            "The viewer is not part of this build yet. It will open on the built-in peaks \
+            "This build has no viewer (built without the `gui` feature). It will open on the built-in peaks \
              surface coloured by curvature; meanwhile try `zweibein compute --builtin peaks` \
              or `zweibein --help`."
         ),

@@ -20,8 +20,12 @@ pub mod cli;
 pub mod colour;
 pub mod generate;
 pub mod gravity;
+pub mod levelplot;
 pub mod mesh;
+pub mod pick;
 pub mod pipeline;
 pub mod progress;
 pub mod topology;
 pub mod validate;
+#[cfg(feature = "gui")]
+pub mod app;

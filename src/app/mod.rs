@@ -1,0 +1,776 @@
+//! The desktop viewer (feature `gui`): eframe/egui with a custom wgpu 3D view.
+//!
+//! Shape, as in egui's own apps: [`Settings`] is what persists between runs; [`App`] holds
+//! the runtime state and resources; the UI never changes the world directly but returns
+//! [`Command`]s, applied after the frame; long work runs on the [`worker`] thread, which
+//! asks for a repaint when it reports progress; GPU objects live in the paint callback's
+//! resources ([`render::Gpu`]) and each frame's data rides in the callback.
+
+pub mod camera;
+pub mod render;
+mod ui;
+pub mod worker;
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use eframe::egui;
+use glam::DVec3;
+
+use crate::colour::{self, ColourScale, Colormap, RangeMode};
+use crate::generate::BuiltIn;
+use crate::gravity::labelling::{Direction, Orientation};
+use crate::gravity::torsion::Solver;
+use crate::gravity::Method;
+use crate::levelplot::Plane;
+use crate::pipeline::Options;
+
+use camera::Camera;
+use render::{LineVertex, Uniforms};
+use worker::{Loaded, Reply, Results, Source, Worker};
+
+/// What the faces are coloured by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum Quantity {
+    /// Scalar curvature R = 2K of the chosen method.
+    R,
+    /// Gaussian curvature K of the chosen method.
+    K,
+    /// K of the chosen method minus K of the comparison method.
+    Difference,
+    N1,
+    N2,
+    /// (n1 + n2) mod 2.
+    Checker,
+    /// Position in the labelling's breadth-first order.
+    BfsOrder,
+    /// log10 of the torsion residual.
+    LogResidual,
+}
+
+impl Quantity {
+    pub const ALL: [Quantity; 8] = [
+        Quantity::R,
+        Quantity::K,
+        Quantity::Difference,
+        Quantity::N1,
+        Quantity::N2,
+        Quantity::Checker,
+        Quantity::BfsOrder,
+        Quantity::LogResidual,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::R => "R (scalar curvature)",
+            Quantity::K => "K (Gaussian curvature)",
+            Quantity::Difference => "K difference",
+            Quantity::N1 => "label n1",
+            Quantity::N2 => "label n2",
+            Quantity::Checker => "labels (checkerboard)",
+            Quantity::BfsOrder => "BFS order",
+            Quantity::LogResidual => "log10 torsion residual",
+        }
+    }
+    /// Signed quantities get a diverging map centred on zero.
+    pub fn signed(self) -> bool {
+        matches!(self, Quantity::R | Quantity::K | Quantity::Difference)
+    }
+    pub fn unit(self) -> &'static str {
+        if self.signed() {
+            "1/L²"
+        } else {
+            ""
+        }
+    }
+}
+
+/// How the colour range is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum RangeChoice {
+    Percentile,
+    MinMax,
+    Manual,
+}
+
+/// What persists between runs (eframe storage).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub colormap: Colormap,
+    pub quantity: Quantity,
+    pub method: Method,
+    pub compare_with: Method,
+    pub range: RangeChoice,
+    pub percentile: [f64; 2],
+    pub symmetric: bool,
+    pub manual: [f64; 2],
+    pub lock_range: bool,
+    pub out_of_range_colours: bool,
+    pub show_edges: bool,
+    pub show_clashes: bool,
+    pub show_label_text: bool,
+    pub show_level_plot: bool,
+    pub show_inspector: bool,
+    pub show_histogram: bool,
+    pub area_weighted: bool,
+    pub plane: Plane,
+    pub levels: usize,
+    pub orthographic: bool,
+    pub solver: Solver,
+    pub orientation: Orientation,
+    pub click_sets_seed: bool,
+    pub recent: Vec<PathBuf>,
+    pub last_dir: Option<PathBuf>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            colormap: Colormap::CoolWarm,
+            quantity: Quantity::R,
+            method: Method::Holonomy,
+            compare_with: Method::Exact,
+            range: RangeChoice::Percentile,
+            percentile: [1.0, 99.0],
+            symmetric: true,
+            manual: [-1.0, 1.0],
+            lock_range: false,
+            out_of_range_colours: false,
+            show_edges: false,
+            show_clashes: true,
+            show_label_text: true,
+            show_level_plot: true,
+            show_inspector: true,
+            show_histogram: true,
+            area_weighted: false,
+            plane: Plane::XY,
+            levels: 12,
+            orthographic: false,
+            solver: Solver::Closed,
+            orientation: Orientation::Anticlockwise,
+            click_sets_seed: false,
+            recent: Vec::new(),
+            last_dir: None,
+        }
+    }
+}
+
+/// Which extreme to jump to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extreme {
+    Min,
+    Max,
+}
+
+/// What the UI asks for; applied after the frame by [`App::apply`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    Open(PathBuf),
+    OpenDialog,
+    OpenExample(BuiltIn, usize),
+    /// Select a face (inspector, stencil), or clear the selection.
+    Pick(Option<usize>),
+    /// Make a face the seed and re-run the labelling onward.
+    SetSeed(usize),
+    SetOrientation(Orientation),
+    SetStartEdge(usize),
+    SetSolver(Solver),
+    Cancel,
+    FitView,
+    ResetView,
+    JumpTo(Extreme),
+    SaveScreenshot(Option<PathBuf>),
+}
+
+/// The mesh on screen and its results.
+pub struct Doc {
+    pub loaded: Loaded,
+    pub results: Option<Results>,
+    pub seed: usize,
+    pub start_edge: usize,
+    /// Bumped whenever the mesh changes (GPU geometry).
+    pub generation: u64,
+}
+
+impl Doc {
+    pub fn options(&self, settings: &Settings) -> Options {
+        Options {
+            method: settings.method,
+            solver: settings.solver,
+            seed: self.seed,
+            orientation: settings.orientation,
+            start_edge: self.start_edge,
+        }
+    }
+}
+
+/// Data derived from the document and settings, rebuilt only when its key changes.
+#[derive(Default)]
+struct Derived {
+    key: Option<(u64, u64, Quantity, Method, Method)>,
+    values: Arc<Vec<f64>>,
+    values_f32: Arc<Vec<f32>>,
+    generation: u64,
+}
+
+/// The viewer.
+pub struct App {
+    pub settings: Settings,
+    pub doc: Option<Doc>,
+    pub worker: Worker,
+    pub camera: Camera,
+    pub picked: Option<usize>,
+    pub error: Option<String>,
+    /// True when eframe gave us a wgpu device (false in GPU-less UI tests).
+    pub has_gpu: bool,
+    /// BFS animation: faces past this step are drawn blank; `None` shows all.
+    pub bfs_step: Option<usize>,
+    pub playing: bool,
+    /// The colour range in use.
+    pub range: (f64, f64),
+    pub commands: Vec<Command>,
+    pub started: Instant,
+    pub first_frame_seconds: Option<f64>,
+    pub frame_ms: f64,
+    derived: Derived,
+    results_generation: u64,
+    next_generation: u64,
+    flags_key: Option<(u64, Option<usize>, usize, u64)>,
+    flags: (u64, Arc<Vec<u32>>),
+    lines_key: Option<(u64, u64, bool)>,
+    lines: (u64, Arc<Vec<LineVertex>>),
+    rank: (u64, Arc<Vec<u32>>),
+    colormap_table: (Colormap, u64, Arc<Vec<[u8; 3]>>),
+    level: ui::LevelPlotCache,
+    viewport_rect: Option<egui::Rect>,
+    screenshot: Arc<Mutex<Option<(PathBuf, Arc<egui::ColorImage>)>>>,
+    pending_screenshot: Option<PathBuf>,
+    pub messages: Vec<String>,
+}
+
+const SETTINGS_KEY: &str = "zweibein-settings";
+
+impl App {
+    /// Creates the viewer, on `source` or the default surface (peaks).
+    pub fn new(cc: &eframe::CreationContext<'_>, source: Option<Source>) -> App {
+        let settings: Settings = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
+            .unwrap_or_default();
+        let has_gpu = match cc.wgpu_render_state.as_ref() {
+            Some(rs) => {
+                let gpu = render::Gpu::new(&rs.device, Some(rs.target_format));
+                rs.renderer.write().callback_resources.insert(gpu);
+                true
+            }
+            None => false,
+        };
+        let ctx = cc.egui_ctx.clone();
+        let worker = Worker::spawn(move || ctx.request_repaint());
+        worker.load(source.unwrap_or(Source::Builtin(BuiltIn::Peaks, 100)));
+        App {
+            camera: Camera {
+                orthographic: settings.orthographic,
+                ..Camera::default()
+            },
+            settings,
+            doc: None,
+            worker,
+            picked: None,
+            error: None,
+            has_gpu,
+            bfs_step: None,
+            playing: false,
+            range: (-1.0, 1.0),
+            commands: Vec::new(),
+            started: Instant::now(),
+            first_frame_seconds: None,
+            frame_ms: 0.0,
+            derived: Derived::default(),
+            results_generation: 0,
+            next_generation: 1,
+            flags_key: None,
+            flags: (0, Arc::new(Vec::new())),
+            lines_key: None,
+            lines: (0, Arc::new(Vec::new())),
+            rank: (0, Arc::new(Vec::new())),
+            colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
+            level: ui::LevelPlotCache::default(),
+            viewport_rect: None,
+            screenshot: Arc::new(Mutex::new(None)),
+            pending_screenshot: None,
+            messages: Vec::new(),
+        }
+    }
+
+    fn generation(&mut self) -> u64 {
+        self.next_generation += 1;
+        self.next_generation
+    }
+
+    /// True while the worker is loading or computing.
+    pub fn busy(&self) -> bool {
+        self.worker.status().busy
+    }
+
+    pub fn results(&self) -> Option<&Results> {
+        self.doc.as_ref().and_then(|d| d.results.as_ref())
+    }
+
+    /// Applies one command (the UI's, or a test's).
+    pub fn apply(&mut self, command: Command) {
+        match command {
+            Command::Open(path) => {
+                if let Some(dir) = path.parent() {
+                    self.settings.last_dir = Some(dir.to_path_buf());
+                }
+                self.settings.recent.retain(|p| p != &path);
+                self.settings.recent.insert(0, path.clone());
+                self.settings.recent.truncate(10);
+                self.worker.load(Source::File(path));
+            }
+            Command::OpenDialog => {
+                let mut dialog = rfd::FileDialog::new()
+                    .add_filter("meshes", &["obj", "gltf", "glb"])
+                    .add_filter("all files", &["*"]);
+                if let Some(dir) = &self.settings.last_dir {
+                    dialog = dialog.set_directory(dir);
+                }
+                if let Some(path) = dialog.pick_file() {
+                    self.apply(Command::Open(path));
+                }
+            }
+            Command::OpenExample(kind, res) => self.worker.load(Source::Builtin(kind, res)),
+            Command::Pick(face) => {
+                self.picked = face.filter(|&f| self.doc.as_ref().is_some_and(|d| f < d.loaded.mesh.faces.len()));
+            }
+            Command::SetSeed(face) => {
+                if let Some(doc) = &mut self.doc {
+                    if face < doc.loaded.mesh.faces.len() {
+                        doc.seed = face;
+                        self.recompute();
+                    }
+                }
+            }
+            Command::SetOrientation(o) => {
+                self.settings.orientation = o;
+                self.recompute();
+            }
+            Command::SetStartEdge(k) => {
+                if let Some(doc) = &mut self.doc {
+                    doc.start_edge = k.min(3);
+                    self.recompute();
+                }
+            }
+            Command::SetSolver(s) => {
+                self.settings.solver = s;
+                self.recompute();
+            }
+            Command::Cancel => self.worker.cancel(),
+            Command::FitView => {
+                if let Some(doc) = &self.doc {
+                    self.camera.frame(doc.loaded.centre, doc.loaded.radius);
+                }
+            }
+            Command::ResetView => {
+                if let Some(doc) = &self.doc {
+                    self.camera =
+                        Camera::fit(doc.loaded.centre, doc.loaded.radius, self.settings.orthographic);
+                }
+            }
+            Command::JumpTo(extreme) => {
+                let v = &self.derived.values;
+                let best = v
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, x)| x.is_finite())
+                    .reduce(|a, b| match extreme {
+                        Extreme::Min if b.1 < a.1 => b,
+                        Extreme::Max if b.1 > a.1 => b,
+                        _ => a,
+                    })
+                    .map(|(f, _)| f);
+                if let Some(f) = best {
+                    self.picked = Some(f);
+                    self.look_at_face(f);
+                }
+            }
+            Command::SaveScreenshot(path) => {
+                let path = path
+                    .or_else(|| {
+                        rfd::FileDialog::new()
+                            .add_filter("PNG", &["png"])
+                            .set_file_name("zweibein.png")
+                            .save_file()
+                    })
+                    .unwrap_or_else(|| {
+                        let t = std::time::SystemTime::now()
+                            .duration_since(std::time::UNIX_EPOCH)
+                            .map(|d| d.as_secs())
+                            .unwrap_or(0);
+                        PathBuf::from(format!("zweibein-{t}.png"))
+                    });
+                self.pending_screenshot = Some(path);
+            }
+        }
+    }
+
+    /// Re-runs the labelling onward with the current options, on the worker.
+    pub fn recompute(&mut self) {
+        if let Some(doc) = &self.doc {
+            self.worker.compute(doc.options(&self.settings));
+        }
+    }
+
+    fn look_at_face(&mut self, f: usize) {
+        if let Some(doc) = &self.doc {
+            let q = doc.loaded.topology.faces[f];
+            let c = q
+                .iter()
+                .map(|&v| doc.loaded.mesh.positions[v as usize])
+                .sum::<DVec3>()
+                * 0.25;
+            self.camera.target = c;
+        }
+    }
+
+    /// Handles the worker's replies.
+    fn poll_worker(&mut self) {
+        for reply in self.worker.poll() {
+            match reply {
+                Reply::Loaded(loaded) => {
+                    let generation = self.generation();
+                    self.camera =
+                        Camera::fit(loaded.centre, loaded.radius, self.settings.orthographic);
+                    self.messages = loaded.notes.clone();
+                    self.doc = Some(Doc {
+                        loaded: *loaded,
+                        results: None,
+                        seed: 0,
+                        start_edge: 0,
+                        generation,
+                    });
+                    self.picked = None;
+                    self.bfs_step = None;
+                    self.error = None;
+                }
+                Reply::Computed(results) => {
+                    self.results_generation = self.generation();
+                    if let Some(doc) = &mut self.doc {
+                        doc.results = Some(*results);
+                    }
+                }
+                Reply::Failed(e) => self.error = Some(e),
+                Reply::Cancelled => self.messages.push("computation cancelled".into()),
+            }
+        }
+    }
+
+    /// The per-face values shown, for the current settings (NaN where undefined).
+    pub fn values(&self) -> &[f64] {
+        &self.derived.values
+    }
+
+    fn update_derived(&mut self) {
+        let Some(doc) = &self.doc else {
+            return;
+        };
+        let key = (
+            doc.generation,
+            self.results_generation,
+            self.settings.quantity,
+            self.settings.method,
+            self.settings.compare_with,
+        );
+        if self.derived.key == Some(key) {
+            return;
+        }
+        let n = doc.loaded.mesh.faces.len();
+        let values: Vec<f64> = match doc.results.as_ref() {
+            None => vec![f64::NAN; n],
+            Some(r) => {
+                let c = r.curvature.get(&self.settings.method);
+                let labels = &r.labelling.cells;
+                match self.settings.quantity {
+                    Quantity::R => c.map_or(vec![f64::NAN; n], |c| c.faces.r.clone()),
+                    Quantity::K => c.map_or(vec![f64::NAN; n], |c| c.faces.k.clone()),
+                    Quantity::Difference => match (c, r.curvature.get(&self.settings.compare_with)) {
+                        (Some(a), Some(b)) => {
+                            a.faces.k.iter().zip(&b.faces.k).map(|(x, y)| x - y).collect()
+                        }
+                        _ => vec![f64::NAN; n],
+                    },
+                    Quantity::N1 => labels.iter().map(|l| l.n1 as f64).collect(),
+                    Quantity::N2 => labels.iter().map(|l| l.n2 as f64).collect(),
+                    Quantity::Checker => labels
+                        .iter()
+                        .map(|l| (l.n1 + l.n2).rem_euclid(2) as f64)
+                        .collect(),
+                    Quantity::BfsOrder => {
+                        let mut v = vec![f64::NAN; n];
+                        for (i, &f) in r.labelling.bfs_order.iter().enumerate() {
+                            v[f as usize] = i as f64;
+                        }
+                        v
+                    }
+                    Quantity::LogResidual => c.map_or(vec![f64::NAN; n], |c| {
+                        c.faces
+                            .residual
+                            .iter()
+                            .map(|r| if *r > 0.0 { r.log10() } else { -20.0 })
+                            .collect()
+                    }),
+                }
+            }
+        };
+        self.derived.values_f32 = Arc::new(values.iter().map(|&v| v as f32).collect());
+        self.derived.values = Arc::new(values);
+        self.derived.key = Some(key);
+        self.derived.generation = self.generation();
+        if !self.settings.lock_range {
+            self.range = self.auto_range();
+        }
+    }
+
+    /// The range the settings ask for, from the current values.
+    pub fn auto_range(&self) -> (f64, f64) {
+        let v = &self.derived.values;
+        let mode = match self.settings.range {
+            RangeChoice::Percentile => RangeMode::Percentile {
+                low: self.settings.percentile[0],
+                high: self.settings.percentile[1],
+            },
+            RangeChoice::MinMax => RangeMode::MinMax,
+            RangeChoice::Manual => RangeMode::Manual {
+                min: self.settings.manual[0],
+                max: self.settings.manual[1],
+            },
+        };
+        colour::range(v, mode, self.settings.symmetric && self.settings.quantity.signed())
+    }
+
+    /// The colour scale in use (the shader mirrors it).
+    pub fn scale(&self) -> ColourScale {
+        let mut s = ColourScale::new(self.settings.colormap, self.range.0, self.range.1);
+        if self.settings.out_of_range_colours {
+            s.below = Some([0, 0, 0]);
+            s.above = Some([255, 0, 255]);
+        }
+        s
+    }
+
+    fn update_gpu_inputs(&mut self) {
+        let (map, g, _) = &self.colormap_table;
+        if *map != self.settings.colormap || *g == 0 {
+            let g = self.generation();
+            self.colormap_table = (
+                self.settings.colormap,
+                g,
+                Arc::new(self.settings.colormap.table(colour::TABLE_SIZE)),
+            );
+        }
+        // Fresh generation numbers, taken before the document is borrowed.
+        let (g_flags, g_lines) = (self.generation(), self.generation());
+        let Some(doc) = &self.doc else {
+            return;
+        };
+        let n = doc.loaded.mesh.faces.len();
+        let labelling = doc.results.as_ref().map(|r| r.labelling.clone());
+        let seed = labelling
+            .as_ref()
+            .map_or(usize::MAX, |l| l.seeds.first().copied().unwrap_or(0) as usize);
+        let fkey = (doc.generation, self.picked, seed, self.results_generation);
+        if self.flags_key != Some(fkey) {
+            let mut flags = vec![0u32; n];
+            if seed < n {
+                flags[seed] |= 1;
+            }
+            if let (Some(p), Some(l)) = (self.picked, &labelling) {
+                flags[p] |= 2;
+                for f in ui::stencil(&doc.loaded.topology, l, p).into_iter().flatten() {
+                    if f != p {
+                        flags[f] |= 4;
+                    }
+                }
+            }
+            let g = g_flags;
+            self.flags = (g, Arc::new(flags));
+            // The BFS rank of every face, for the animation.
+            let mut rank = vec![0u32; n];
+            if let Some(l) = &labelling {
+                for (i, &f) in l.bfs_order.iter().enumerate() {
+                    rank[f as usize] = i as u32;
+                }
+            }
+            self.rank = (g, Arc::new(rank));
+            self.flags_key = Some(fkey);
+        }
+        let lkey = (doc.generation, self.results_generation, self.settings.show_clashes);
+        if self.lines_key != Some(lkey) {
+            let lines = match &labelling {
+                Some(l) => ui::overlay_lines(&doc.loaded, l, self.settings.show_clashes),
+                None => Vec::new(),
+            };
+            self.lines = (g_lines, Arc::new(lines));
+            self.lines_key = Some(lkey);
+        }
+    }
+
+    /// Everything the 3D view draws this frame, for a target of `size` pixels.
+    pub fn frame_data(&self, size: [u32; 2]) -> Option<render::Frame> {
+        let doc = self.doc.as_ref()?;
+        let aspect = size[0] as f64 / size[1].max(1) as f64;
+        let centre = doc.loaded.centre;
+        let vp = self.camera.view_projection(aspect)
+            * glam::DMat4::from_translation(centre);
+        let light = (self.camera.eye() - self.camera.target).normalize()
+            + self.camera.view().inverse().transform_vector3(DVec3::new(-0.3, 0.5, 0.0));
+        let scale = self.scale();
+        let lin = |c: [u8; 3], on: bool| {
+            let [r, g, b] = c.map(colour::srgb_to_linear);
+            [r, g, b, if on { 1.0 } else { 0.0 }]
+        };
+        let step = self.bfs_step.map_or(f32::INFINITY, |s| s as f32);
+        let uniforms = Uniforms {
+            view_proj: vp.as_mat4().to_cols_array_2d(),
+            light: [light.x as f32, light.y as f32, light.z as f32, 0.3],
+            range: [scale.min as f32, scale.max as f32, step, 2e-4],
+            below: lin(scale.below.unwrap_or([0; 3]), scale.below.is_some()),
+            above: lin(scale.above.unwrap_or([0; 3]), scale.above.is_some()),
+            nan: lin(scale.nan, true),
+            edge_colour: [0.02, 0.02, 0.02, 0.6],
+            misc: [0.0; 4],
+        };
+        Some(render::Frame {
+            uniforms,
+            mesh: Some((doc.generation, doc.loaded.upload.clone())),
+            values: Some((self.derived.generation, self.derived.values_f32.clone())),
+            flags: Some(self.flags.clone()),
+            rank: Some(self.rank.clone()),
+            lines: Some(self.lines.clone()),
+            colormap: (self.colormap_table.1, self.colormap_table.2.clone()),
+            show_edges: self.settings.show_edges,
+            background: [0.16, 0.17, 0.19],
+            size,
+        })
+    }
+
+    /// The face under normalised device coordinates in the 3D view.
+    pub fn pick_at(&self, ndc: [f64; 2], aspect: f64) -> Option<usize> {
+        let doc = self.doc.as_ref()?;
+        let (origin, dir) = self.camera.ray(ndc, aspect);
+        doc.loaded
+            .bvh
+            .ray_cast(&doc.loaded.mesh, origin, dir)
+            .map(|h| h.face)
+    }
+
+    fn save_pending_screenshot(&mut self, ctx: &egui::Context) {
+        if let Some(path) = self.pending_screenshot.take() {
+            let slot = self.screenshot.clone();
+            let repaint = ctx.clone();
+            ctx.request_screenshot(move |image| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some((path, image));
+                }
+                repaint.request_repaint();
+            });
+        }
+        let done = self.screenshot.lock().ok().and_then(|mut s| s.take());
+        if let Some((path, image)) = done {
+            let ppp = ctx.pixels_per_point();
+            let crop = self.viewport_rect.map(|r| {
+                [
+                    (r.min.x * ppp) as usize,
+                    (r.min.y * ppp) as usize,
+                    (r.width() * ppp) as usize,
+                    (r.height() * ppp) as usize,
+                ]
+            });
+            match ui::save_png(&image, crop, &path) {
+                Ok(()) => self.messages.push(format!("saved {}", path.display())),
+                Err(e) => self.error = Some(format!("{}: cannot save the screenshot: {e}", path.display())),
+            }
+        }
+    }
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let t0 = Instant::now();
+        self.poll_worker();
+        self.update_derived();
+        self.update_gpu_inputs();
+        let dropped: Vec<PathBuf> = ui
+            .ctx()
+            .input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).filter(|p| !p.as_os_str().is_empty()).collect());
+        for p in dropped {
+            self.commands.push(Command::Open(p));
+        }
+        ui::show(self, ui);
+        let commands = std::mem::take(&mut self.commands);
+        for c in commands {
+            self.apply(c);
+        }
+        self.save_pending_screenshot(ui.ctx());
+        if self.playing {
+            if let Some(n) = self.doc.as_ref().map(|d| d.loaded.mesh.faces.len()) {
+                let s = self.bfs_step.unwrap_or(0) + (n / 240).max(1);
+                if s >= n {
+                    self.playing = false;
+                    self.bfs_step = None;
+                } else {
+                    self.bfs_step = Some(s);
+                }
+                ui.ctx().request_repaint();
+            }
+        }
+        if self.busy() {
+            ui.ctx().request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        if self.first_frame_seconds.is_none() {
+            self.first_frame_seconds = Some(self.started.elapsed().as_secs_f64());
+            if std::env::var_os("ZWEIBEIN_TIMING").is_some() {
+                eprintln!(
+                    "first frame after {:.3} s",
+                    self.first_frame_seconds.unwrap_or(0.0)
+                );
+            }
+        }
+        self.frame_ms = t0.elapsed().as_secs_f64() * 1e3;
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.settings.orthographic = self.camera.orthographic;
+        eframe::set_value(storage, SETTINGS_KEY, &self.settings);
+    }
+}
+
+/// Opens the viewer window on `file` (or the default surface) and runs until it closes.
+pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1600.0, 1000.0])
+            .with_title("zweibein")
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "zweibein",
+        options,
+        Box::new(move |cc| {
+            let mut app = App::new(cc, file.map(Source::File));
+            app.started = started;
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
+}
+
+/// Silences unused-import lints in configurations that use only part of the module.
+#[allow(unused)]
+fn _uses(_: Direction, _: BTreeMap<u8, u8>) {}

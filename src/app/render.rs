@@ -1,0 +1,747 @@
+//! The 3D renderer behind a small interface: GPU objects live in egui-wgpu's callback
+//! resources; each frame's data rides in the paint callback. The mesh is drawn into the
+//! viewport's own colour + depth textures in `prepare`, and `paint` blits that texture into
+//! egui's pass (which has no depth attachment). The same offscreen path renders
+//! screenshots.
+
+use std::sync::Arc;
+
+use eframe::egui_wgpu::{self, wgpu};
+use wgpu::util::DeviceExt;
+
+use crate::colour::TABLE_SIZE;
+
+const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Uniforms {
+    pub view_proj: [[f32; 4]; 4],
+    pub light: [f32; 4],
+    pub range: [f32; 4],
+    pub below: [f32; 4],
+    pub above: [f32; 4],
+    pub nan: [f32; 4],
+    pub edge_colour: [f32; 4],
+    pub misc: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MeshVertex {
+    pub pos: [f32; 3],
+    pub face: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LineVertex {
+    pub pos: [f32; 3],
+    pub colour: [f32; 4],
+}
+
+/// Geometry of a mesh ready for the GPU: 4 unwelded vertices per quad, so faces never share
+/// colours, with triangle and edge indices.
+pub struct MeshUpload {
+    pub vertices: Vec<MeshVertex>,
+    pub triangles: Vec<u32>,
+    pub edges: Vec<u32>,
+}
+
+impl MeshUpload {
+    /// `positions` are f32 relative to the mesh's centre (f32 keeps ~7 digits; relative
+    /// coordinates keep them where the mesh is).
+    pub fn new(positions: &[[f32; 3]], faces: &[[u32; 4]]) -> MeshUpload {
+        let mut vertices = Vec::with_capacity(faces.len() * 4);
+        let mut triangles = Vec::with_capacity(faces.len() * 6);
+        let mut edges = Vec::with_capacity(faces.len() * 8);
+        for (f, q) in faces.iter().enumerate() {
+            let base = (f * 4) as u32;
+            for &v in q {
+                vertices.push(MeshVertex {
+                    pos: positions[v as usize],
+                    face: f as u32,
+                });
+            }
+            triangles.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+            edges.extend_from_slice(&[
+                base,
+                base + 1,
+                base + 1,
+                base + 2,
+                base + 2,
+                base + 3,
+                base + 3,
+                base,
+            ]);
+        }
+        MeshUpload {
+            vertices,
+            triangles,
+            edges,
+        }
+    }
+
+    /// Bytes of GPU memory the mesh takes (vertices, indices, and the per-face value, flag
+    /// and rank buffers).
+    pub fn gpu_bytes(&self) -> usize {
+        let faces = self.vertices.len() / 4;
+        self.vertices.len() * std::mem::size_of::<MeshVertex>()
+            + (self.triangles.len() + self.edges.len()) * 4
+            + faces * 12
+    }
+}
+
+/// Everything one frame draws. Large parts are shared (`Arc`) and carry a generation
+/// number; the GPU copy is refreshed only when the generation changes.
+#[derive(Clone)]
+pub struct Frame {
+    pub uniforms: Uniforms,
+    pub mesh: Option<(u64, Arc<MeshUpload>)>,
+    pub values: Option<(u64, Arc<Vec<f32>>)>,
+    pub flags: Option<(u64, Arc<Vec<u32>>)>,
+    pub rank: Option<(u64, Arc<Vec<u32>>)>,
+    pub lines: Option<(u64, Arc<Vec<LineVertex>>)>,
+    pub colormap: (u64, Arc<Vec<[u8; 3]>>),
+    pub show_edges: bool,
+    pub background: [f64; 3],
+    /// Size of the target in physical pixels.
+    pub size: [u32; 2],
+}
+
+struct MeshBuffers {
+    vertex: wgpu::Buffer,
+    triangles: wgpu::Buffer,
+    edges: wgpu::Buffer,
+    n_triangles: u32,
+    n_edges: u32,
+    faces: usize,
+}
+
+struct Target {
+    size: [u32; 2],
+    colour: wgpu::Texture,
+    colour_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    blit: wgpu::BindGroup,
+}
+
+/// The renderer's GPU objects.
+pub struct Gpu {
+    mesh_pipeline: wgpu::RenderPipeline,
+    edge_pipeline: wgpu::RenderPipeline,
+    line_pipeline: wgpu::RenderPipeline,
+    blit_pipeline: Option<wgpu::RenderPipeline>,
+    layout: wgpu::BindGroupLayout,
+    blit_layout: wgpu::BindGroupLayout,
+    uniforms: wgpu::Buffer,
+    blit_uniforms: wgpu::Buffer,
+    cmap: wgpu::Texture,
+    mesh: Option<MeshBuffers>,
+    values: wgpu::Buffer,
+    flags: wgpu::Buffer,
+    rank: wgpu::Buffer,
+    lines: Option<(wgpu::Buffer, u32)>,
+    bind_group: Option<wgpu::BindGroup>,
+    generations: [u64; 6],
+    target: Option<Target>,
+}
+
+impl Gpu {
+    /// Creates the pipelines. `target_format` is egui's output format (the blit's target);
+    /// `None` for headless use.
+    pub fn new(device: &wgpu::Device, target_format: Option<wgpu::TextureFormat>) -> Gpu {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("zweibein shader"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+        });
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage(1),
+                storage(2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                storage(4),
+            ],
+        });
+        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blit"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let depth = |write: bool| {
+            Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(write),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            })
+        };
+        let mesh_vertex = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<MeshVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Uint32],
+        };
+        let line_vertex = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
+        };
+        let pipeline = |label: &str,
+                        vs: &str,
+                        fs: &str,
+                        vertex: wgpu::VertexBufferLayout,
+                        topology: wgpu::PrimitiveTopology,
+                        write_depth: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&scene_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex)],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    ..Default::default()
+                },
+                depth_stencil: depth(write_depth),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOUR_FORMAT,
+                        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let mesh_pipeline = pipeline(
+            "mesh",
+            "vs_mesh",
+            "fs_mesh",
+            mesh_vertex.clone(),
+            wgpu::PrimitiveTopology::TriangleList,
+            true,
+        );
+        let edge_pipeline = pipeline(
+            "edges",
+            "vs_edges",
+            "fs_lines",
+            mesh_vertex,
+            wgpu::PrimitiveTopology::LineList,
+            false,
+        );
+        let line_pipeline = pipeline(
+            "lines",
+            "vs_lines",
+            "fs_lines",
+            line_vertex,
+            wgpu::PrimitiveTopology::LineList,
+            false,
+        );
+        let blit_pipeline = target_format.map(|format| {
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("blit"),
+                bind_group_layouts: &[Some(&blit_layout)],
+                immediate_size: 0,
+            });
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("blit"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_blit"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_blit"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        });
+        let encode = target_format.is_some_and(|f| !f.is_srgb());
+        let blit_uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("blit uniforms"),
+            contents: bytemuck::cast_slice(&[if encode { 1.0f32 } else { 0.0 }, 0.0, 0.0, 0.0]),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let cmap = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("colormap"),
+            size: wgpu::Extent3d {
+                width: TABLE_SIZE as u32,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let empty = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        Gpu {
+            mesh_pipeline,
+            edge_pipeline,
+            line_pipeline,
+            blit_pipeline,
+            layout,
+            blit_layout,
+            uniforms,
+            blit_uniforms,
+            cmap,
+            mesh: None,
+            values: empty("values"),
+            flags: empty("flags"),
+            rank: empty("rank"),
+            lines: None,
+            bind_group: None,
+            generations: [u64::MAX; 6],
+            target: None,
+        }
+    }
+
+    fn storage_buffer(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+        let mut padded = bytes.to_vec();
+        padded.resize(bytes.len().max(16), 0);
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: &padded,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        })
+    }
+
+    /// Brings the GPU copies up to date with `frame` (only what changed).
+    fn sync(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &Frame) {
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&frame.uniforms));
+        let mut rebind = self.bind_group.is_none();
+        if let Some((g, mesh)) = &frame.mesh {
+            if self.generations[0] != *g {
+                self.generations[0] = *g;
+                let init = |label, contents: &[u8], usage| {
+                    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some(label),
+                        contents,
+                        usage,
+                    })
+                };
+                self.mesh = Some(MeshBuffers {
+                    vertex: init(
+                        "vertices",
+                        bytemuck::cast_slice(&mesh.vertices),
+                        wgpu::BufferUsages::VERTEX,
+                    ),
+                    triangles: init(
+                        "triangles",
+                        bytemuck::cast_slice(&mesh.triangles),
+                        wgpu::BufferUsages::INDEX,
+                    ),
+                    edges: init(
+                        "edges",
+                        bytemuck::cast_slice(&mesh.edges),
+                        wgpu::BufferUsages::INDEX,
+                    ),
+                    n_triangles: mesh.triangles.len() as u32,
+                    n_edges: mesh.edges.len() as u32,
+                    faces: mesh.vertices.len() / 4,
+                });
+            }
+        }
+        let faces = self.mesh.as_ref().map_or(0, |m| m.faces);
+        let mut per_face = |slot: usize, data: Option<&(u64, Arc<Vec<u32>>)>, fill: u32| {
+            let (g, bytes): (u64, Vec<u8>) = match data {
+                Some((g, v)) if v.len() == faces => (*g, bytemuck::cast_slice(v).to_vec()),
+                _ => (u64::MAX - 1, bytemuck::cast_slice(&vec![fill; faces]).to_vec()),
+            };
+            if self.generations[slot] != g {
+                self.generations[slot] = g;
+                rebind = true;
+                Some(Gpu::storage_buffer(device, "per-face", &bytes))
+            } else {
+                None
+            }
+        };
+        let values_u32 = frame
+            .values
+            .as_ref()
+            .map(|(g, v)| (*g, Arc::new(v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>())));
+        if let Some(b) = per_face(1, values_u32.as_ref(), f32::NAN.to_bits()) {
+            self.values = b;
+        }
+        if let Some(b) = per_face(2, frame.flags.as_ref(), 0) {
+            self.flags = b;
+        }
+        if let Some(b) = per_face(3, frame.rank.as_ref(), 0) {
+            self.rank = b;
+        }
+        if let Some((g, lines)) = &frame.lines {
+            if self.generations[4] != *g {
+                self.generations[4] = *g;
+                self.lines = (!lines.is_empty()).then(|| {
+                    (
+                        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                            label: Some("lines"),
+                            contents: bytemuck::cast_slice(lines),
+                            usage: wgpu::BufferUsages::VERTEX,
+                        }),
+                        lines.len() as u32,
+                    )
+                });
+            }
+        } else {
+            self.lines = None;
+        }
+        let (g, table) = &frame.colormap;
+        if self.generations[5] != *g {
+            self.generations[5] = *g;
+            let rgba: Vec<u8> = table.iter().flat_map(|c| [c[0], c[1], c[2], 255]).collect();
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.cmap,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &rgba,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * TABLE_SIZE as u32),
+                    rows_per_image: Some(1),
+                },
+                wgpu::Extent3d {
+                    width: TABLE_SIZE as u32,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        if rebind {
+            let cmap_view = self.cmap.create_view(&Default::default());
+            self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("scene"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: self.values.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: self.flags.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&cmap_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: self.rank.as_entire_binding(),
+                    },
+                ],
+            }));
+        }
+        if self.target.as_ref().map(|t| t.size) != Some(frame.size) {
+            self.target = Some(self.make_target(device, frame.size));
+        }
+    }
+
+    fn make_target(&self, device: &wgpu::Device, size: [u32; 2]) -> Target {
+        let extent = wgpu::Extent3d {
+            width: size[0].max(1),
+            height: size[1].max(1),
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let colour = texture(
+            "viewport colour",
+            COLOUR_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = texture(
+            "viewport depth",
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let colour_view = colour.create_view(&Default::default());
+        let blit = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blit"),
+            layout: &self.blit_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&colour_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.blit_uniforms.as_entire_binding(),
+                },
+            ],
+        });
+        Target {
+            size,
+            colour,
+            colour_view,
+            depth_view: depth.create_view(&Default::default()),
+            blit,
+        }
+    }
+
+    /// Draws `frame` into the offscreen target.
+    pub fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &Frame,
+    ) {
+        self.sync(device, queue, frame);
+        let (Some(target), Some(bind_group)) = (&self.target, &self.bind_group) else {
+            return;
+        };
+        let [r, g, b] = frame.background;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("viewport"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &target.colour_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &target.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, bind_group, &[]);
+        if let Some(mesh) = &self.mesh {
+            pass.set_pipeline(&self.mesh_pipeline);
+            pass.set_vertex_buffer(0, mesh.vertex.slice(..));
+            pass.set_index_buffer(mesh.triangles.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.n_triangles, 0, 0..1);
+            if frame.show_edges {
+                pass.set_pipeline(&self.edge_pipeline);
+                pass.set_index_buffer(mesh.edges.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.n_edges, 0, 0..1);
+            }
+        }
+        if let Some((lines, n)) = &self.lines {
+            pass.set_pipeline(&self.line_pipeline);
+            pass.set_vertex_buffer(0, lines.slice(..));
+            pass.draw(0..*n, 0..1);
+        }
+    }
+
+    /// Draws `frame` and reads the result back as RGBA8 (sRGB) pixels, row by row.
+    pub fn read_back(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+    ) -> Result<Vec<u8>, String> {
+        let mut encoder = device.create_command_encoder(&Default::default());
+        self.draw(device, queue, &mut encoder, frame);
+        let target = self.target.as_ref().ok_or("no target")?;
+        let [w, h] = [target.size[0].max(1), target.size[1].max(1)];
+        let row = (4 * w).div_ceil(256) * 256;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read back"),
+            size: (row * h) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &target.colour,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit([encoder.finish()]);
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: Some(std::time::Duration::from_secs(30)),
+            })
+            .map_err(|e| e.to_string())?;
+        rx.recv()
+            .map_err(|e| e.to_string())?
+            .map_err(|e| e.to_string())?;
+        let data = slice.get_mapped_range().map_err(|e| e.to_string())?;
+        let mut out = Vec::with_capacity((4 * w * h) as usize);
+        for y in 0..h as usize {
+            out.extend_from_slice(&data[y * row as usize..y * row as usize + 4 * w as usize]);
+        }
+        Ok(out)
+    }
+}
+
+/// The paint callback: per-frame data; the GPU objects are in the callback resources.
+pub struct Callback(pub Frame);
+
+impl egui_wgpu::CallbackTrait for Callback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        if let Some(gpu) = resources.get_mut::<Gpu>() {
+            gpu.draw(device, queue, encoder, &self.0);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(gpu) = resources.get::<Gpu>() else {
+            return;
+        };
+        if let (Some(pipeline), Some(target)) = (&gpu.blit_pipeline, &gpu.target) {
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &target.blit, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}
+
+use eframe::egui;

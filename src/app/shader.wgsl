@@ -1,0 +1,153 @@
+// The 3D view: flat-shaded faces coloured on the GPU from a per-face scalar buffer and a
+// colormap texture, an edge overlay, overlay lines (seed arrows, clashes), and a blit of the
+// offscreen colour target into egui's pass. The colour lookup mirrors
+// `colour::ColourScale::colour` (256 bins, nearest).
+
+struct Uniforms {
+    view_proj: mat4x4<f32>,
+    // xyz: direction towards the light (world), w: ambient.
+    light: vec4<f32>,
+    // x: min, y: max, z: BFS step (faces with rank >= step are hidden), w: edge z-offset.
+    range: vec4<f32>,
+    // rgb + a = 1 when used.
+    below: vec4<f32>,
+    above: vec4<f32>,
+    nan: vec4<f32>,
+    edge_colour: vec4<f32>,
+    // x: 1 when the blit target wants sRGB encoding done by the shader.
+    misc: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> u: Uniforms;
+@group(0) @binding(1) var<storage, read> values: array<f32>;
+@group(0) @binding(2) var<storage, read> flags: array<u32>;
+@group(0) @binding(3) var cmap: texture_2d<f32>;
+@group(0) @binding(4) var<storage, read> rank: array<u32>;
+
+struct MeshOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) face: u32,
+};
+
+@vertex
+fn vs_mesh(@location(0) pos: vec3<f32>, @location(1) face: u32) -> MeshOut {
+    var out: MeshOut;
+    out.clip = u.view_proj * vec4<f32>(pos, 1.0);
+    out.world = pos;
+    out.face = face;
+    return out;
+}
+
+fn lookup(v: f32) -> vec3<f32> {
+    if (v != v) {
+        return u.nan.rgb;
+    }
+    let span = u.range.y - u.range.x;
+    var t = 0.5;
+    if (span > 0.0) {
+        t = (v - u.range.x) / span;
+    }
+    if (t < 0.0 && u.below.a > 0.5) {
+        return u.below.rgb;
+    }
+    if (t > 1.0 && u.above.a > 0.5) {
+        return u.above.rgb;
+    }
+    let i = min(u32(clamp(t, 0.0, 1.0) * 256.0), 255u);
+    return textureLoad(cmap, vec2<u32>(i, 0u), 0).rgb;
+}
+
+@fragment
+fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
+    let n = normalize(cross(dpdx(in.world), dpdy(in.world)));
+    var c = lookup(values[in.face]);
+    if (f32(rank[in.face]) >= u.range.z) {
+        c = vec3<f32>(0.82, 0.82, 0.80);
+    }
+    let f = flags[in.face];
+    // bit 0: seed, bit 1: picked, bit 2: stencil neighbour, bit 3: next to a clash.
+    if ((f & 4u) != 0u) {
+        c = mix(c, vec3<f32>(0.1, 0.9, 0.2), 0.55);
+    }
+    if ((f & 8u) != 0u) {
+        c = mix(c, vec3<f32>(1.0, 0.85, 0.0), 0.6);
+    }
+    if ((f & 1u) != 0u) {
+        c = mix(c, vec3<f32>(1.0, 0.0, 1.0), 0.7);
+    }
+    if ((f & 2u) != 0u) {
+        c = mix(c, vec3<f32>(1.0, 1.0, 0.0), 0.7);
+    }
+    // Two-sided headlight-style shading: ambient plus diffuse, so shape always shows.
+    let diffuse = abs(dot(n, normalize(u.light.xyz)));
+    let shade = u.light.w + (1.0 - u.light.w) * diffuse;
+    return vec4<f32>(c * shade, 1.0);
+}
+
+struct LineOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) colour: vec4<f32>,
+};
+
+@vertex
+fn vs_edges(@location(0) pos: vec3<f32>, @location(1) face: u32) -> LineOut {
+    var out: LineOut;
+    var clip = u.view_proj * vec4<f32>(pos, 1.0);
+    // Pull the edges slightly towards the eye so they win the depth test on their faces.
+    clip.z = clip.z - u.range.w * clip.w;
+    out.clip = clip;
+    out.colour = u.edge_colour;
+    return out;
+}
+
+@vertex
+fn vs_lines(@location(0) pos: vec3<f32>, @location(1) colour: vec4<f32>) -> LineOut {
+    var out: LineOut;
+    var clip = u.view_proj * vec4<f32>(pos, 1.0);
+    clip.z = clip.z - 2.0 * u.range.w * clip.w;
+    out.clip = clip;
+    out.colour = colour;
+    return out;
+}
+
+@fragment
+fn fs_lines(in: LineOut) -> @location(0) vec4<f32> {
+    return in.colour;
+}
+
+// Blit: a full-viewport triangle sampling the offscreen colour target.
+@group(0) @binding(0) var blit_src: texture_2d<f32>;
+@group(0) @binding(1) var<uniform> blit_u: vec4<f32>;
+
+struct BlitOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+};
+
+@vertex
+fn vs_blit(@builtin(vertex_index) i: u32) -> BlitOut {
+    var out: BlitOut;
+    let x = f32((i << 1u) & 2u);
+    let y = f32(i & 2u);
+    out.clip = vec4<f32>(x * 2.0 - 1.0, 1.0 - y * 2.0, 0.0, 1.0);
+    out.uv = vec2<f32>(x, y);
+    return out;
+}
+
+fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
+    let lo = c * 12.92;
+    let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, c <= vec3<f32>(0.0031308));
+}
+
+@fragment
+fn fs_blit(in: BlitOut) -> @location(0) vec4<f32> {
+    let size = textureDimensions(blit_src);
+    let p = vec2<u32>(min(vec2<f32>(size) - 1.0, in.uv * vec2<f32>(size)));
+    let c = textureLoad(blit_src, p, 0);
+    if (blit_u.x > 0.5) {
+        return vec4<f32>(encode_srgb(c.rgb), 1.0);
+    }
+    return vec4<f32>(c.rgb, 1.0);
+}

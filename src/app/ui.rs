@@ -1,0 +1,942 @@
+//! The viewer's panels. Functions here read the app and push [`Command`]s; the only state
+//! they change directly is view state (settings, camera, selection of what to show).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use eframe::egui::{self, Color32, RichText};
+use eframe::egui_wgpu;
+use egui_plot::{Bar, BarChart, Line, Plot, PlotImage, PlotPoint, PlotPoints, Points};
+use glam::DVec3;
+
+use super::render::LineVertex;
+use super::worker::Loaded;
+use super::{App, Command, Extreme, Quantity, RangeChoice};
+use crate::colour::{self, Colormap};
+use crate::generate::BuiltIn;
+use crate::gravity::labelling::{Direction, Labelling, Orientation};
+use crate::gravity::torsion::{cell_system, Solver};
+use crate::gravity::zweibein::{Cell, Frame, Zweibein};
+use crate::gravity::Method;
+use crate::levelplot::{self, Plane, Raster};
+use crate::progress::Stage;
+use crate::topology::Topology;
+
+/// The faces of the stencil of `f`: n+1, n+2, n+1+2, n−1, n−2 (walking through shared
+/// edges with the propagated labelling).
+pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
+    let right = l.neighbour(topo, f, Direction::Right);
+    let top = l.neighbour(topo, f, Direction::Top);
+    let diagonal = right.and_then(|(g, label)| {
+        let k = l.orientation.edge(label.start_edge as usize, Direction::Top);
+        topo.across(g, k).map(|(h, _)| h)
+    });
+    [
+        right.map(|x| x.0),
+        top.map(|x| x.0),
+        diagonal,
+        l.neighbour(topo, f, Direction::Left).map(|x| x.0),
+        l.neighbour(topo, f, Direction::Bottom).map(|x| x.0),
+    ]
+}
+
+fn face_centre(d: &Loaded, f: usize) -> DVec3 {
+    d.topology.faces[f]
+        .iter()
+        .map(|&v| d.mesh.positions[v as usize])
+        .sum::<DVec3>()
+        * 0.25
+}
+
+fn face_normal(d: &Loaded, f: usize) -> DVec3 {
+    let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
+    (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
+}
+
+/// Overlay lines: the seed's +n1 (red) and +n2 (green) arrows, and, when asked, the
+/// labelling clashes (orange, along the shared edges) and the irregular vertices (yellow
+/// crosses).
+pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex> {
+    let mut out = Vec::new();
+    let lift = d.radius * 3e-3;
+    let rel = |p: DVec3| (p - d.centre).as_vec3().to_array();
+    let mut push = |a: DVec3, b: DVec3, colour: [f32; 4]| {
+        out.push(LineVertex { pos: rel(a), colour });
+        out.push(LineVertex { pos: rel(b), colour });
+    };
+    if let Some(&seed) = l.seeds.first() {
+        let f = seed as usize;
+        let c = face_centre(d, f);
+        let n = face_normal(d, f) * lift;
+        let q = d.topology.faces[f];
+        let s = l.cells[f].start_edge as usize;
+        for (dir, colour) in [
+            (Direction::Right, [1.0, 0.15, 0.1, 1.0]),
+            (Direction::Top, [0.1, 1.0, 0.2, 1.0]),
+        ] {
+            let k = l.orientation.edge(s, dir);
+            let m = (d.mesh.positions[q[k] as usize] + d.mesh.positions[q[(k + 1) & 3] as usize])
+                * 0.5;
+            let tip = c + (m - c) * 0.9;
+            push(c + n, tip + n, colour);
+            // Arrow head.
+            let back = (c - tip) * 0.3;
+            let side = (m - c).cross(face_normal(d, f)) * 0.25;
+            push(tip + n, tip + back + side + n, colour);
+            push(tip + n, tip + back - side + n, colour);
+        }
+    }
+    if clashes {
+        for &h in &l.clashes {
+            let a = d.mesh.positions[d.topology.tail(h) as usize];
+            let b = d.mesh.positions[d.topology.head(h) as usize];
+            let n = face_normal(d, crate::topology::face_of(h)) * lift;
+            push(a + n, b + n, [1.0, 0.55, 0.0, 1.0]);
+        }
+        let size = d.radius * 0.02;
+        for v in d.topology.irregular_interior_vertices() {
+            let p = d.mesh.positions[v as usize];
+            let h = d.topology.vertex_ring(v).next().unwrap_or(0);
+            let n = face_normal(d, crate::topology::face_of(h));
+            let t = (d.mesh.positions[d.topology.head(h) as usize] - p).normalize_or_zero();
+            let b = n.cross(t);
+            let p = p + n * lift;
+            for axis in [t, b, n] {
+                push(p - axis * size, p + axis * size, [1.0, 1.0, 0.0, 1.0]);
+            }
+        }
+    }
+    out
+}
+
+/// Saves (a crop of) an image as PNG, atomically.
+pub fn save_png(
+    image: &egui::ColorImage,
+    crop: Option<[usize; 4]>,
+    path: &Path,
+) -> Result<(), String> {
+    let [w, h] = image.size;
+    let [x0, y0, cw, ch] = crop.unwrap_or([0, 0, w, h]);
+    let (x0, y0) = (x0.min(w), y0.min(h));
+    let (cw, ch) = (cw.min(w - x0).max(1), ch.min(h - y0).max(1));
+    let mut rgba = Vec::with_capacity(cw * ch * 4);
+    for y in y0..y0 + ch {
+        for x in x0..x0 + cw {
+            rgba.extend_from_slice(&image.pixels[y * w + x].to_array());
+        }
+    }
+    let img = image::RgbaImage::from_raw(cw as u32, ch as u32, rgba).ok_or("bad image size")?;
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| e.to_string())?;
+    crate::mesh::write_atomic(path, &bytes).map_err(|e| e.to_string())
+}
+
+/// The level plot's texture, rebuilt only when what it shows changes.
+#[derive(Default)]
+pub struct LevelPlotCache {
+    key: Option<(u64, u64, Plane, usize, u64, Colormap)>,
+    texture: Option<egui::TextureHandle>,
+    raster: Option<Raster>,
+}
+
+pub fn show(app: &mut App, ui: &mut egui::Ui) {
+    menu_bar(app, ui);
+    status_bar(app, ui);
+    egui::Panel::left("controls")
+        .resizable(true)
+        .default_size(300.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| controls(app, ui));
+        });
+    if app.settings.show_inspector {
+        egui::Panel::right("inspector")
+            .resizable(true)
+            .default_size(330.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| inspector(app, ui));
+            });
+    }
+    if app.settings.show_level_plot {
+        egui::Panel::bottom("level plot")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| level_plot(app, ui));
+    }
+    egui::CentralPanel::default().show(ui, |ui| viewport(app, ui));
+}
+
+fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
+    egui::Panel::top("menu").show(ui, |ui| {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…").clicked() {
+                    app.commands.push(Command::OpenDialog);
+                }
+                ui.menu_button("Examples", |ui| {
+                    for kind in BuiltIn::ALL {
+                        ui.menu_button(format!("{kind:?}"), |ui| {
+                            let d = kind.default_resolution();
+                            for res in [d / 2, d, d * 2, d * 4] {
+                                let res = res.max(kind.min_resolution());
+                                let faces = kind.generate(res.min(8)).mesh.faces.len()
+                                    * if res > 8 { (res * res) / 64 } else { 1 };
+                                if ui
+                                    .button(format!("resolution {res} (≈{faces} faces)"))
+                                    .clicked()
+                                {
+                                    app.commands.push(Command::OpenExample(kind, res));
+                                }
+                            }
+                        });
+                    }
+                });
+                ui.menu_button("Recent", |ui| {
+                    if app.settings.recent.is_empty() {
+                        ui.label("(none)");
+                    }
+                    for p in app.settings.recent.clone() {
+                        if ui.button(p.display().to_string()).clicked() {
+                            app.commands.push(Command::Open(p));
+                        }
+                    }
+                });
+            });
+            ui.menu_button("View", |ui| {
+                ui.checkbox(&mut app.settings.show_edges, "Edges");
+                ui.checkbox(&mut app.settings.show_clashes, "Clashes and irregular vertices");
+                ui.checkbox(&mut app.settings.show_label_text, "Labels on faces when zoomed in");
+                ui.checkbox(&mut app.settings.show_level_plot, "Level plot");
+                ui.checkbox(&mut app.settings.show_inspector, "Inspector");
+                ui.checkbox(&mut app.settings.show_histogram, "Histogram");
+                ui.checkbox(&mut app.camera.orthographic, "Orthographic");
+                ui.separator();
+                if ui.button("Fit to view (F)").clicked() {
+                    app.commands.push(Command::FitView);
+                }
+                if ui.button("Reset view (R)").clicked() {
+                    app.commands.push(Command::ResetView);
+                }
+                if ui.button("Save screenshot…").clicked() {
+                    app.commands.push(Command::SaveScreenshot(None));
+                }
+            });
+        });
+    });
+}
+
+fn status_bar(app: &mut App, ui: &mut egui::Ui) {
+    egui::Panel::bottom("status").show(ui, |ui| {
+        ui.horizontal_wrapped(|ui| {
+            let Some(doc) = &app.doc else {
+                ui.label("loading…");
+                return;
+            };
+            let t = &doc.loaded.topology;
+            ui.label(format!(
+                "{}   {} faces   {} vertices   χ = {}",
+                doc.loaded.name,
+                t.num_faces(),
+                t.num_used_vertices(),
+                t.euler_characteristic()
+            ));
+            if let Some(r) = &doc.results {
+                if let Some(total) = r
+                    .curvature
+                    .get(&Method::Holonomy)
+                    .and_then(|c| c.summary().total_over_2pi)
+                {
+                    ui.separator();
+                    ui.label(format!("Σ Φ_v / 2π = {total:.9} (χ = {})", t.euler_characteristic()));
+                }
+                ui.separator();
+                ui.label(format!(
+                    "clashes {} ({} frame)",
+                    r.labelling.clashes.len(),
+                    r.labelling.frame_clashes
+                ));
+                ui.separator();
+                let total: f64 = r.seconds.values().sum();
+                ui.label(format!("computed in {:.3} s, loaded in {:.3} s", total, doc.loaded.seconds));
+            }
+            ui.separator();
+            ui.label(format!("frame {:.1} ms", app.frame_ms));
+            for m in &app.messages {
+                ui.separator();
+                ui.label(RichText::new(m).italics());
+            }
+        });
+    });
+}
+
+fn controls(app: &mut App, ui: &mut egui::Ui) {
+    ui.heading("Labelling");
+    if let Some(doc) = &app.doc {
+        let n = doc.loaded.mesh.faces.len();
+        let mut seed = doc.seed;
+        ui.horizontal(|ui| {
+            ui.label("seed face");
+            if ui
+                .add(egui::DragValue::new(&mut seed).range(0..=n.saturating_sub(1)))
+                .changed()
+            {
+                app.commands.push(Command::SetSeed(seed));
+            }
+            if let Some(p) = app.picked {
+                if ui.button("use picked").clicked() {
+                    app.commands.push(Command::SetSeed(p));
+                }
+            }
+        });
+        let mut start = doc.start_edge;
+        ui.horizontal(|ui| {
+            ui.label("start edge");
+            for k in 0..4 {
+                if ui.selectable_value(&mut start, k, k.to_string()).clicked() {
+                    app.commands.push(Command::SetStartEdge(k));
+                }
+            }
+        });
+    }
+    let mut o = app.settings.orientation;
+    ui.horizontal(|ui| {
+        if ui.radio_value(&mut o, Orientation::Anticlockwise, "anticlockwise").clicked()
+            || ui.radio_value(&mut o, Orientation::Clockwise, "clockwise").clicked()
+        {
+            app.commands.push(Command::SetOrientation(o));
+        }
+    });
+    ui.checkbox(&mut app.settings.click_sets_seed, "a click sets the seed");
+    ui.horizontal(|ui| {
+        let n = app.doc.as_ref().map_or(0, |d| d.loaded.mesh.faces.len());
+        let mut step = app.bfs_step.unwrap_or(n);
+        ui.label("BFS wave");
+        if ui.add(egui::Slider::new(&mut step, 0..=n)).changed() {
+            app.bfs_step = (step < n).then_some(step);
+        }
+        let label = if app.playing { "⏸" } else { "▶" };
+        if ui.button(label).clicked() {
+            app.playing = !app.playing;
+            if app.playing && app.bfs_step.is_none() {
+                app.bfs_step = Some(0);
+            }
+        }
+    });
+
+    ui.separator();
+    ui.heading("Solver");
+    let mut s = app.settings.solver;
+    ui.horizontal(|ui| {
+        if ui.radio_value(&mut s, Solver::Closed, "closed form").clicked()
+            || ui.radio_value(&mut s, Solver::Newton, "Newton").clicked()
+        {
+            app.commands.push(Command::SetSolver(s));
+        }
+    });
+    progress(app, ui);
+
+    ui.separator();
+    ui.heading("Colour");
+    egui::ComboBox::from_label("quantity")
+        .selected_text(app.settings.quantity.name())
+        .show_ui(ui, |ui| {
+            for q in Quantity::ALL {
+                ui.selectable_value(&mut app.settings.quantity, q, q.name());
+            }
+        });
+    let methods: Vec<Method> = app
+        .results()
+        .map(|r| r.curvature.keys().copied().collect())
+        .unwrap_or_else(|| vec![Method::Paper, Method::Holonomy, Method::AngleDefect]);
+    egui::ComboBox::from_label("method")
+        .selected_text(app.settings.method.name())
+        .show_ui(ui, |ui| {
+            for m in &methods {
+                ui.selectable_value(&mut app.settings.method, *m, m.name());
+            }
+        });
+    if app.settings.quantity == Quantity::Difference {
+        egui::ComboBox::from_label("minus")
+            .selected_text(app.settings.compare_with.name())
+            .show_ui(ui, |ui| {
+                for m in &methods {
+                    ui.selectable_value(&mut app.settings.compare_with, *m, m.name());
+                }
+            });
+    }
+    egui::ComboBox::from_label("colormap")
+        .selected_text(app.settings.colormap.name())
+        .show_ui(ui, |ui| {
+            for c in Colormap::ALL {
+                ui.selectable_value(&mut app.settings.colormap, c, c.name());
+            }
+        });
+    let before = (
+        app.settings.range,
+        app.settings.percentile,
+        app.settings.symmetric,
+        app.settings.manual,
+    );
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut app.settings.range, RangeChoice::Percentile, "percentile");
+        ui.selectable_value(&mut app.settings.range, RangeChoice::MinMax, "min–max");
+        ui.selectable_value(&mut app.settings.range, RangeChoice::Manual, "manual");
+    });
+    match app.settings.range {
+        RangeChoice::Percentile => {
+            ui.add(egui::Slider::new(&mut app.settings.percentile[0], 0.0..=50.0).text("low %"));
+            ui.add(egui::Slider::new(&mut app.settings.percentile[1], 50.0..=100.0).text("high %"));
+        }
+        RangeChoice::Manual => {
+            ui.horizontal(|ui| {
+                ui.add(egui::DragValue::new(&mut app.settings.manual[0]).speed(0.01).prefix("min "));
+                ui.add(egui::DragValue::new(&mut app.settings.manual[1]).speed(0.01).prefix("max "));
+            });
+        }
+        RangeChoice::MinMax => {}
+    }
+    ui.checkbox(&mut app.settings.symmetric, "symmetric about zero (signed quantities)");
+    ui.checkbox(&mut app.settings.lock_range, "lock range");
+    ui.checkbox(
+        &mut app.settings.out_of_range_colours,
+        "own colours below (black) and above (magenta) the range",
+    );
+    let after = (
+        app.settings.range,
+        app.settings.percentile,
+        app.settings.symmetric,
+        app.settings.manual,
+    );
+    if before != after && !app.settings.lock_range {
+        app.range = app.auto_range();
+    }
+    ui.label(format!("range [{:.4}, {:.4}] {}", app.range.0, app.range.1, app.settings.quantity.unit()));
+    if app.settings.show_histogram {
+        histogram(app, ui);
+    }
+}
+
+fn progress(app: &mut App, ui: &mut egui::Ui) {
+    let status = app.worker.status();
+    if status.busy {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label(format!("{}…", status.task));
+            if ui.button("Cancel").clicked() {
+                app.commands.push(Command::Cancel);
+            }
+        });
+        for stage in Stage::ALL {
+            if let Some(&f) = status.stages.get(&stage) {
+                ui.add(egui::ProgressBar::new(f as f32).text(stage.name()).show_percentage());
+            }
+        }
+    } else if let Some(r) = app.results() {
+        let mut s: Vec<String> = r
+            .seconds
+            .iter()
+            .map(|(k, v)| format!("{} {:.3} s", k.name(), v))
+            .collect();
+        if s.is_empty() {
+            s.push("cached".into());
+        }
+        ui.label(format!("last run: {}", s.join(", ")));
+    }
+    if let Some(trace) = app.results().and_then(|r| r.newton.clone()) {
+        ui.label(format!("Newton residual per iteration ({} cells sampled)", trace.cells));
+        let to_points = |v: &[f64]| -> PlotPoints {
+            v.iter()
+                .enumerate()
+                .map(|(i, r)| [i as f64, r.max(1e-20).log10()])
+                .collect()
+        };
+        Plot::new("newton")
+            .height(120.0)
+            .y_axis_label("log10 residual")
+            .x_axis_label("iteration")
+            .show(ui, |p| {
+                p.line(Line::new("max", to_points(&trace.max)));
+                p.line(Line::new("median", to_points(&trace.median)));
+            });
+    }
+}
+
+fn histogram(app: &App, ui: &mut egui::Ui) {
+    let values = app.values();
+    let (lo, hi) = app.range;
+    if !(hi > lo) || values.is_empty() {
+        return;
+    }
+    let bins = 40;
+    let mut counts = vec![0.0; bins];
+    let areas = app
+        .settings
+        .area_weighted
+        .then(|| app.doc.as_ref().map(|d| face_areas(&d.loaded)))
+        .flatten();
+    for (f, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            continue;
+        }
+        let t = ((v - lo) / (hi - lo) * bins as f64).floor();
+        if t < 0.0 || t >= bins as f64 {
+            continue;
+        }
+        counts[t as usize] += areas.as_ref().map_or(1.0, |a| a[f]);
+    }
+    let scale = app.scale();
+    let width = (hi - lo) / bins as f64;
+    let bars: Vec<Bar> = counts
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| {
+            let x = lo + (i as f64 + 0.5) * width;
+            let [r, g, b] = scale.colour(x);
+            Bar::new(x, c).width(width).fill(Color32::from_rgb(r, g, b))
+        })
+        .collect();
+    Plot::new("histogram")
+        .height(110.0)
+        .show_axes([true, false])
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .show(ui, |p| p.bar_chart(BarChart::new("faces", bars)));
+}
+
+fn face_areas(d: &Loaded) -> Vec<f64> {
+    d.topology
+        .faces
+        .iter()
+        .map(|q| {
+            let p = q.map(|v| d.mesh.positions[v as usize]);
+            0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
+        })
+        .collect()
+}
+
+fn viewport(app: &mut App, ui: &mut egui::Ui) {
+    if let Some(e) = app.error.clone() {
+        ui.horizontal(|ui| {
+            ui.colored_label(Color32::from_rgb(255, 110, 100), format!("⚠ {e}"));
+            if ui.small_button("dismiss").clicked() {
+                app.error = None;
+            }
+        });
+    }
+    let rect = ui.available_rect_before_wrap();
+    let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    app.viewport_rect = Some(rect);
+    let ppp = ui.ctx().pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round().max(1.0) as u32,
+        (rect.height() * ppp).round().max(1.0) as u32,
+    ];
+    let aspect = rect.width() as f64 / rect.height().max(1.0) as f64;
+
+    // Camera: drag orbits, right/middle drag or shift-drag pans, scroll/pinch zooms.
+    let shift = ui.input(|i| i.modifiers.shift);
+    let delta = response.drag_delta();
+    if response.dragged_by(egui::PointerButton::Primary) && !shift {
+        app.camera.orbit(delta.x as f64, delta.y as f64);
+    } else if response.dragged_by(egui::PointerButton::Secondary)
+        || response.dragged_by(egui::PointerButton::Middle)
+        || (response.dragged() && shift)
+    {
+        app.camera.pan(delta.x as f64, delta.y as f64, rect.height() as f64);
+    }
+    if response.hovered() {
+        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        if scroll != 0.0 {
+            app.camera.zoom((scroll as f64 * 0.002).exp());
+        }
+        if zoom != 1.0 {
+            app.camera.zoom(zoom as f64);
+        }
+        if ui.input(|i| i.key_pressed(egui::Key::F)) {
+            app.commands.push(Command::FitView);
+        }
+        if ui.input(|i| i.key_pressed(egui::Key::R)) {
+            app.commands.push(Command::ResetView);
+        }
+    }
+    let to_ndc = |p: egui::Pos2| {
+        [
+            ((p.x - rect.min.x) / rect.width() * 2.0 - 1.0) as f64,
+            (1.0 - (p.y - rect.min.y) / rect.height() * 2.0) as f64,
+        ]
+    };
+    if response.clicked() || response.double_clicked() {
+        if let Some(pos) = response.interact_pointer_pos() {
+            let face = app.pick_at(to_ndc(pos), aspect);
+            app.commands.push(Command::Pick(face));
+            if let Some(f) = face {
+                if app.settings.click_sets_seed || response.double_clicked() {
+                    app.commands.push(Command::SetSeed(f));
+                }
+            }
+        }
+    }
+
+    if app.has_gpu {
+        if let Some(frame) = app.frame_data(size) {
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                rect,
+                super::render::Callback(frame),
+            ));
+        }
+    } else {
+        ui.painter()
+            .rect_filled(rect, 0.0, Color32::from_rgb(41, 43, 48));
+        ui.painter().text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "no GPU adapter: the 3D view is off",
+            egui::FontId::proportional(16.0),
+            Color32::GRAY,
+        );
+    }
+    face_labels(app, ui, rect, aspect);
+    colour_bar(app, ui, rect);
+}
+
+/// Integer labels drawn on faces that are big enough on screen.
+fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
+    if !app.settings.show_label_text {
+        return;
+    }
+    let (Some(doc), Some(r)) = (&app.doc, app.results()) else {
+        return;
+    };
+    let d = &doc.loaded;
+    if d.mesh.faces.len() > 300_000 {
+        return;
+    }
+    let eye = app.camera.eye();
+    let to_screen = |p: DVec3| {
+        app.camera.project(p, aspect).map(|n| {
+            egui::pos2(
+                rect.min.x + ((n[0] + 1.0) * 0.5) as f32 * rect.width(),
+                rect.min.y + ((1.0 - n[1]) * 0.5) as f32 * rect.height(),
+            )
+        })
+    };
+    let mut drawn = 0;
+    for f in 0..d.mesh.faces.len() {
+        let c = face_centre(d, f);
+        if face_normal(d, f).dot(eye - c) <= 0.0 {
+            continue;
+        }
+        let (Some(sc), Some(sv)) = (
+            to_screen(c),
+            to_screen(d.mesh.positions[d.topology.faces[f][0] as usize]),
+        ) else {
+            continue;
+        };
+        if !rect.contains(sc) || sc.distance(sv) < 26.0 {
+            continue;
+        }
+        let l = r.labelling.cells[f];
+        ui.painter().text(
+            sc,
+            egui::Align2::CENTER_CENTER,
+            format!("{},{}", l.n1, l.n2),
+            egui::FontId::monospace(10.0),
+            Color32::BLACK,
+        );
+        drawn += 1;
+        if drawn >= 400 {
+            break;
+        }
+    }
+}
+
+fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
+    let (lo, hi) = app.range;
+    let scale = app.scale();
+    let bar = egui::Rect::from_min_size(
+        egui::pos2(rect.max.x - 90.0, rect.min.y + 40.0),
+        egui::vec2(18.0, (rect.height() * 0.55).max(60.0)),
+    );
+    let p = ui.painter();
+    p.rect_filled(bar.expand2(egui::vec2(8.0, 30.0)).translate(egui::vec2(18.0, 0.0)), 4.0, Color32::from_black_alpha(120));
+    let n = 128;
+    for i in 0..n {
+        let t0 = i as f32 / n as f32;
+        let v = lo + (hi - lo) * (1.0 - (i as f64 + 0.5) / n as f64);
+        let [r, g, b] = scale.colour(v);
+        let y0 = bar.min.y + t0 * bar.height();
+        p.rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(bar.min.x, y0),
+                egui::pos2(bar.max.x, y0 + bar.height() / n as f32 + 0.5),
+            ),
+            0.0,
+            Color32::from_rgb(r, g, b),
+        );
+    }
+    for t in colour::ticks(lo, hi, 6) {
+        let y = bar.max.y - ((t - lo) / (hi - lo)) as f32 * bar.height();
+        p.line_segment(
+            [egui::pos2(bar.max.x, y), egui::pos2(bar.max.x + 5.0, y)],
+            egui::Stroke::new(1.0, Color32::WHITE),
+        );
+        p.text(
+            egui::pos2(bar.max.x + 8.0, y),
+            egui::Align2::LEFT_CENTER,
+            format_tick(t),
+            egui::FontId::proportional(11.0),
+            Color32::WHITE,
+        );
+    }
+    let title = format!(
+        "{} {}\n{}",
+        short_quantity(app.settings.quantity),
+        app.settings.quantity.unit(),
+        if app.settings.quantity.signed() || app.settings.quantity == Quantity::LogResidual {
+            app.settings.method.name()
+        } else {
+            "labelling"
+        }
+    );
+    p.text(
+        egui::pos2(bar.center().x + 10.0, bar.min.y - 6.0),
+        egui::Align2::CENTER_BOTTOM,
+        title,
+        egui::FontId::proportional(12.0),
+        Color32::WHITE,
+    );
+    let [r, g, b] = scale.nan;
+    let nan = egui::Rect::from_min_size(egui::pos2(bar.min.x, bar.max.y + 10.0), egui::vec2(18.0, 10.0));
+    p.rect_filled(nan, 0.0, Color32::from_rgb(r, g, b));
+    p.text(
+        egui::pos2(nan.max.x + 8.0, nan.center().y),
+        egui::Align2::LEFT_CENTER,
+        "undefined",
+        egui::FontId::proportional(11.0),
+        Color32::WHITE,
+    );
+}
+
+fn short_quantity(q: Quantity) -> &'static str {
+    match q {
+        Quantity::R => "R",
+        Quantity::K => "K",
+        Quantity::Difference => "ΔK",
+        Quantity::N1 => "n1",
+        Quantity::N2 => "n2",
+        Quantity::Checker => "n1+n2 mod 2",
+        Quantity::BfsOrder => "BFS order",
+        Quantity::LogResidual => "log10 residual",
+    }
+}
+
+fn format_tick(t: f64) -> String {
+    if t == 0.0 {
+        "0".into()
+    } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
+        format!("{t:.1e}")
+    } else {
+        let s = format!("{t:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+fn level_plot(app: &mut App, ui: &mut egui::Ui) {
+    ui.horizontal(|ui| {
+        ui.label("Level plot:");
+        for p in Plane::ALL {
+            ui.selectable_value(&mut app.settings.plane, p, p.name());
+        }
+        ui.add(egui::Slider::new(&mut app.settings.levels, 2..=40).text("levels"));
+    });
+    let Some(doc) = &app.doc else {
+        return;
+    };
+    let scale = app.scale();
+    let range_bits = scale.min.to_bits() ^ scale.max.to_bits().rotate_left(17)
+        ^ (scale.below.is_some() as u64);
+    let key = (
+        doc.generation,
+        app.derived.generation,
+        app.settings.plane,
+        app.settings.levels,
+        range_bits,
+        app.settings.colormap,
+    );
+    if app.level.key != Some(key) {
+        let labelling = doc.results.as_ref().map(|r| r.labelling.as_ref());
+        let raster = levelplot::level_plot(
+            &doc.loaded.mesh,
+            &doc.loaded.topology.faces,
+            labelling,
+            app.values(),
+            &scale,
+            app.settings.plane,
+            app.settings.levels,
+            480,
+        );
+        let image = egui::ColorImage::from_rgba_unmultiplied([raster.width, raster.height], &raster.rgba);
+        let options = egui::TextureOptions::NEAREST;
+        match &mut app.level.texture {
+            Some(t) => t.set(image, options),
+            None => app.level.texture = Some(ui.ctx().load_texture("level plot", image, options)),
+        }
+        app.level.raster = Some(raster);
+        app.level.key = Some(key);
+    }
+    let (Some(texture), Some(raster)) = (&app.level.texture, &app.level.raster) else {
+        return;
+    };
+    let [u0, v0, u1, v1] = raster.bounds;
+    let (xa, ya) = app.settings.plane.axes();
+    let picked = app.picked;
+    let d = &doc.loaded;
+    let response = Plot::new("level plot")
+        .data_aspect(1.0)
+        .x_axis_label(xa)
+        .y_axis_label(ya)
+        .show(ui, |p| {
+            p.image(PlotImage::new(
+                "values",
+                texture.id(),
+                PlotPoint::new((u0 + u1) * 0.5, (v0 + v1) * 0.5),
+                egui::vec2((u1 - u0) as f32, (v1 - v0) as f32),
+            ));
+            if let Some(f) = picked {
+                let c = match app.settings.plane {
+                    Plane::XY => {
+                        let c = face_centre(d, f);
+                        [c.x, c.y]
+                    }
+                    Plane::YZ => {
+                        let c = face_centre(d, f);
+                        [c.y, c.z]
+                    }
+                    Plane::XZ => {
+                        let c = face_centre(d, f);
+                        [c.x, c.z]
+                    }
+                    Plane::Labels => doc
+                        .results
+                        .as_ref()
+                        .map(|r| {
+                            let l = r.labelling.cells[f];
+                            [l.n1 as f64, l.n2 as f64]
+                        })
+                        .unwrap_or([0.0, 0.0]),
+                };
+                p.points(
+                    Points::new("picked", vec![c])
+                        .radius(5.0)
+                        .color(Color32::YELLOW),
+                );
+            }
+            p.pointer_coordinate()
+        });
+    if let Some(coord) = response.inner {
+        if let Some(f) = raster.face_at(coord.x, coord.y) {
+            let value = app.values().get(f).copied().unwrap_or(f64::NAN);
+            response.response.clone().on_hover_text(format!("face {f}: {value:.6}"));
+            if response.response.clicked() {
+                app.commands.push(Command::Pick(Some(f)));
+            }
+        }
+    }
+}
+
+fn vec3(v: DVec3) -> String {
+    format!("({:.5}, {:.5}, {:.5})", v.x, v.y, v.z)
+}
+
+fn inspector(app: &mut App, ui: &mut egui::Ui) {
+    ui.heading("Inspector");
+    ui.horizontal(|ui| {
+        if ui.button("jump to min").clicked() {
+            app.commands.push(Command::JumpTo(Extreme::Min));
+        }
+        if ui.button("jump to max").clicked() {
+            app.commands.push(Command::JumpTo(Extreme::Max));
+        }
+    });
+    let (Some(doc), Some(f)) = (&app.doc, app.picked) else {
+        ui.label("Click a face to inspect it.");
+        return;
+    };
+    let d = &doc.loaded;
+    ui.label(RichText::new(format!("face {f}")).strong());
+    let Some(r) = &doc.results else {
+        return;
+    };
+    let l = &r.labelling;
+    let label = l.cells[f];
+    ui.label(format!("(n1, n2) = ({}, {}),  start edge {}", label.n1, label.n2, label.start_edge));
+    let st = stencil(&d.topology, l, f);
+    let name = |x: Option<usize>| x.map_or("–".to_string(), |g| g.to_string());
+    ui.label(format!(
+        "n+1: {}   n+2: {}   n+1+2: {}\nn−1: {}   n−2: {}",
+        name(st[0]),
+        name(st[1]),
+        name(st[2]),
+        name(st[3]),
+        name(st[4])
+    ));
+    let cell = Cell::new(&d.mesh.positions, &d.topology.faces[f], l.orientation, label.start_edge as usize);
+    ui.separator();
+    ui.label(format!("E1 = {}", vec3(cell.e1())));
+    ui.label(format!("E2 = {}", vec3(cell.e2())));
+    ui.label(format!("area |E1 × E2| = {:.6e}", cell.area()));
+    if let Some(frame) = Frame::triangular_gauge(cell.e1(), cell.e2()) {
+        let z = Zweibein::new(&frame, cell.e1(), cell.e2());
+        let g = z.metric();
+        ui.label(format!(
+            "zweibein e_μ^a = [[{:.5}, {:.5}], [{:.5}, {:.5}]]",
+            z.e[0][0], z.e[0][1], z.e[1][0], z.e[1][1]
+        ));
+        ui.label(format!(
+            "metric g_μν = [[{:.5}, {:.5}], [{:.5}, {:.5}]]",
+            g[0][0], g[0][1], g[1][0], g[1][1]
+        ));
+        if let Some(c) = Zweibein::in_xy_chart(cell.a, cell.b, cell.c) {
+            let h = cell.e1().length();
+            ui.label(format!(
+                "(x, y)-chart form × |E1|: [[{:.5}, {:.5}], [{:.5}, {:.5}]]",
+                c.e[0][0] * h,
+                c.e[0][1] * h,
+                c.e[1][0] * h,
+                c.e[1][1] * h
+            ));
+        }
+        let frames: Vec<Frame> = Vec::new();
+        let _ = frames;
+    }
+    ui.separator();
+    for (m, c) in &r.curvature {
+        let fv = &c.faces;
+        let why = fv.undefined[f].map(|u| format!(" — undefined: {}", u.name())).unwrap_or_default();
+        let mut line = format!("{}: R = {:.6}, K = {:.6}{}", m.name(), fv.r[f], fv.k[f], why);
+        if *m == Method::Paper || *m == Method::Holonomy {
+            line.push_str(&format!(
+                "\n   θ1 = {:.6}, θ2 = {:.6}, residual {:.2e}",
+                fv.theta1[f], fv.theta2[f], fv.residual[f]
+            ));
+            if fv.phi[f].is_finite() {
+                line.push_str(&format!(", Φ = {:.6e}", fv.phi[f]));
+            }
+        }
+        let text = if *m == app.settings.method {
+            RichText::new(line).strong()
+        } else {
+            RichText::new(line)
+        };
+        ui.label(text);
+    }
+    if let Some(e) = &d.exact {
+        let q = d.topology.faces[f];
+        let k: f64 = q.iter().map(|&v| e[v as usize]).sum::<f64>() * 0.25;
+        ui.label(format!("exact K̄ = {k:.6} (mean of the corners)"));
+    }
+    // The torsion system of this cell (paper method frames).
+    let _ = cell_system;
+    let _ = Arc::<u8>::new;
+}

@@ -1,0 +1,373 @@
+//! The worker thread: loading, topology, the pipeline and the curvature methods run here,
+//! never on the UI thread. The UI sends jobs, polls replies, reads progress, and may cancel.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use glam::DVec3;
+
+use crate::generate::BuiltIn;
+use crate::gravity::labelling::Labelling;
+use crate::gravity::paper;
+use crate::gravity::torsion::{cell_system, Solver};
+use crate::gravity::zweibein::paper_frames;
+use crate::gravity::{Curvature, Method};
+use crate::mesh::{self, QuadMesh};
+use crate::pick::Bvh;
+use crate::pipeline::{Options, Pipeline};
+use crate::progress::{Progress, Stage};
+use crate::topology::Topology;
+
+use super::render::MeshUpload;
+
+/// Where a mesh comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    File(PathBuf),
+    Builtin(BuiltIn, usize),
+}
+
+/// A loaded mesh and what every later stage needs of it.
+pub struct Loaded {
+    pub name: String,
+    pub source: Source,
+    pub mesh: Arc<QuadMesh>,
+    pub exact: Option<Arc<Vec<f64>>>,
+    pub topology: Arc<Topology>,
+    pub bvh: Arc<Bvh>,
+    pub centre: DVec3,
+    pub radius: f64,
+    pub upload: Arc<MeshUpload>,
+    pub notes: Vec<String>,
+    pub seconds: f64,
+}
+
+/// Residual per Newton iteration over a sample of cells.
+#[derive(Clone, Debug, Default)]
+pub struct NewtonTrace {
+    pub cells: usize,
+    pub max: Vec<f64>,
+    pub median: Vec<f64>,
+}
+
+/// One computation's results: every method for one labelling.
+pub struct Results {
+    pub options: Options,
+    pub labelling: Arc<Labelling>,
+    pub curvature: BTreeMap<Method, Arc<Curvature>>,
+    pub seconds: BTreeMap<Stage, f64>,
+    pub newton: Option<NewtonTrace>,
+}
+
+pub enum Reply {
+    Loaded(Box<Loaded>),
+    Computed(Box<Results>),
+    Failed(String),
+    Cancelled,
+}
+
+enum Job {
+    Load(Source),
+    Compute(Options),
+}
+
+/// Progress as the UI shows it.
+#[derive(Clone, Debug, Default)]
+pub struct Status {
+    pub busy: bool,
+    pub task: String,
+    /// Fraction done per stage.
+    pub stages: BTreeMap<Stage, f64>,
+    pub current: Option<Stage>,
+}
+
+struct Shared {
+    status: Mutex<Status>,
+    cancel: AtomicBool,
+    repaint: Box<dyn Fn() + Send + Sync>,
+}
+
+impl Progress for Shared {
+    fn report(&self, stage: Stage, fraction: f64) {
+        if let Ok(mut s) = self.status.lock() {
+            s.stages.insert(stage, fraction);
+            s.current = Some(stage);
+        }
+        (self.repaint)();
+    }
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+pub struct Worker {
+    jobs: Sender<Job>,
+    replies: Receiver<Reply>,
+    shared: Arc<Shared>,
+}
+
+impl Worker {
+    /// Starts the thread; `repaint` is called whenever there is something new to show.
+    pub fn spawn(repaint: impl Fn() + Send + Sync + 'static) -> Worker {
+        let (jobs, job_rx) = channel::<Job>();
+        let (reply_tx, replies) = channel::<Reply>();
+        let shared = Arc::new(Shared {
+            status: Mutex::new(Status::default()),
+            cancel: AtomicBool::new(false),
+            repaint: Box::new(repaint),
+        });
+        let s = shared.clone();
+        std::thread::Builder::new()
+            .name("zweibein worker".into())
+            .spawn(move || worker_loop(job_rx, reply_tx, s))
+            .expect("spawn the worker thread");
+        Worker {
+            jobs,
+            replies,
+            shared,
+        }
+    }
+
+    pub fn load(&self, source: Source) {
+        self.shared.cancel.store(false, Ordering::Relaxed);
+        let _ = self.jobs.send(Job::Load(source));
+    }
+
+    pub fn compute(&self, options: Options) {
+        self.shared.cancel.store(false, Ordering::Relaxed);
+        let _ = self.jobs.send(Job::Compute(options));
+    }
+
+    pub fn cancel(&self) {
+        self.shared.cancel.store(true, Ordering::Relaxed);
+    }
+
+    pub fn status(&self) -> Status {
+        self.shared
+            .status
+            .lock()
+            .map(|s| s.clone())
+            .unwrap_or_default()
+    }
+
+    pub fn poll(&self) -> Vec<Reply> {
+        self.replies.try_iter().collect()
+    }
+}
+
+fn set_status(shared: &Shared, busy: bool, task: &str) {
+    if let Ok(mut s) = shared.status.lock() {
+        s.busy = busy;
+        s.task = task.to_string();
+        if busy {
+            s.stages.clear();
+            s.current = None;
+        }
+    }
+    (shared.repaint)();
+}
+
+fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>) {
+    let mut pipeline: Option<Pipeline> = None;
+    let mut pending: Vec<Job> = Vec::new();
+    loop {
+        let job = match pending.pop() {
+            Some(j) => j,
+            None => match jobs.recv() {
+                Ok(j) => j,
+                Err(_) => return,
+            },
+        };
+        // Only the latest compute request matters; a load supersedes everything before it.
+        let mut job = job;
+        for next in jobs.try_iter() {
+            job = match (&job, next) {
+                (_, Job::Load(s)) => Job::Load(s),
+                (Job::Load(s), Job::Compute(o)) => {
+                    pending.push(Job::Compute(o));
+                    Job::Load(s.clone())
+                }
+                (_, c) => c,
+            };
+        }
+        let reply = match job {
+            Job::Load(source) => {
+                set_status(&shared, true, "loading");
+                match load(&source, &*shared) {
+                    Ok((loaded, p)) => {
+                        pipeline = Some(p);
+                        pending.retain(|j| !matches!(j, Job::Load(_)));
+                        if pending.is_empty() {
+                            pending.push(Job::Compute(Options::default()));
+                        }
+                        Reply::Loaded(Box::new(loaded))
+                    }
+                    Err(e) => Reply::Failed(e),
+                }
+            }
+            Job::Compute(options) => match pipeline.as_mut() {
+                Some(p) => {
+                    set_status(&shared, true, "computing");
+                    match compute(p, options, &*shared) {
+                        Ok(r) => Reply::Computed(Box::new(r)),
+                        Err(None) => Reply::Cancelled,
+                        Err(Some(e)) => Reply::Failed(e),
+                    }
+                }
+                None => Reply::Failed("no mesh is loaded".into()),
+            },
+        };
+        set_status(&shared, false, "");
+        if replies.send(reply).is_err() {
+            return;
+        }
+        (shared.repaint)();
+    }
+}
+
+fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), String> {
+    let t0 = Instant::now();
+    let (name, mesh, exact, notes) = match source {
+        Source::Builtin(kind, res) => {
+            let s = kind.generate(*res);
+            (s.name.clone(), s.mesh, Some(Arc::new(s.exact_gaussian)), Vec::new())
+        }
+        Source::File(path) => {
+            let soup = mesh::read(path).map_err(|e| e.to_string())?;
+            let quads = soup.to_quad_mesh().map_err(|e| {
+                format!(
+                    "{}: {e}; the discrete-gravity method needs a quad mesh",
+                    path.display()
+                )
+            })?;
+            (path.display().to_string(), quads, None, soup.notes.clone())
+        }
+    };
+    progress.report(Stage::Topology, 0.0);
+    let topology = Topology::build(&mesh).map_err(|e| format!("{name}: {e}"))?;
+    progress.report(Stage::Topology, 1.0);
+    let mut notes = notes;
+    notes.extend(topology.notes.iter().cloned());
+    let (lo, hi) = mesh
+        .positions
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| (a.min(*p), b.max(*p)));
+    let centre = (lo + hi) * 0.5;
+    let radius = mesh
+        .positions
+        .iter()
+        .fold(0.0f64, |r, p| r.max((*p - centre).length()));
+    let rel: Vec<[f32; 3]> = mesh
+        .positions
+        .iter()
+        .map(|p| (*p - centre).as_vec3().to_array())
+        .collect();
+    // Upload in the topology's (possibly reoriented) winding.
+    let upload = Arc::new(MeshUpload::new(&rel, &topology.faces));
+    let bvh = Arc::new(Bvh::build(&mesh));
+    let topology = Arc::new(topology);
+    let mut pipeline = Pipeline::new(mesh.clone());
+    if let Some(e) = &exact {
+        pipeline = pipeline.with_exact(e.to_vec());
+    }
+    Ok((
+        Loaded {
+            name,
+            source: source.clone(),
+            mesh: Arc::new(mesh),
+            exact,
+            topology,
+            bvh,
+            centre,
+            radius,
+            upload,
+            notes,
+            seconds: t0.elapsed().as_secs_f64(),
+        },
+        pipeline,
+    ))
+}
+
+/// Runs every method for one labelling. `Err(None)` when cancelled.
+fn compute(
+    pipeline: &mut Pipeline,
+    options: Options,
+    progress: &dyn Progress,
+) -> Result<Results, Option<String>> {
+    let mut methods = vec![Method::Holonomy, Method::Paper, Method::AngleDefect];
+    if pipeline.exact_gaussian().is_some() {
+        methods.push(Method::Exact);
+    }
+    let mut curvature = BTreeMap::new();
+    let mut seconds = BTreeMap::new();
+    let mut labelling = None;
+    for m in methods {
+        let out = pipeline
+            .run(Options { method: m, ..options }, progress)
+            .map_err(|e| match e {
+                crate::pipeline::PipelineError::Cancelled => None,
+                other => Some(other.to_string()),
+            })?;
+        for (stage, s) in &out.seconds {
+            *seconds.entry(*stage).or_insert(0.0) += s;
+        }
+        labelling = Some(out.labelling.clone());
+        curvature.insert(m, out.curvature.clone());
+    }
+    let labelling = labelling.ok_or(Some("nothing computed".to_string()))?;
+    let newton = (options.solver == Solver::Newton).then(|| {
+        let mut seconds = BTreeMap::new();
+        let topo = pipeline
+            .topology(&crate::progress::Silent, &mut seconds)
+            .ok();
+        topo.map(|t| newton_trace(&t, &pipeline.mesh().positions, &labelling))
+            .unwrap_or_default()
+    });
+    Ok(Results {
+        options,
+        labelling,
+        curvature,
+        seconds,
+        newton,
+    })
+}
+
+/// Re-runs Newton with its residual history on up to 2 000 evenly spread cells (paper
+/// method's systems) and takes the max and median per iteration.
+fn newton_trace(topo: &Topology, positions: &[DVec3], labelling: &Labelling) -> NewtonTrace {
+    let frames = paper_frames(topo, positions, labelling);
+    let n = topo.num_faces();
+    let step = (n / 2000).max(1);
+    let mut histories = Vec::new();
+    for f in (0..n).step_by(step) {
+        let s = labelling.cells[f].start_edge as usize;
+        if let Some(system) = cell_system(topo, positions, &frames, f, labelling.orientation, s)
+        {
+            let mut h = Vec::new();
+            system.problem.solve_newton(Some(&mut h));
+            histories.push(h);
+        }
+    }
+    let len = histories.iter().map(Vec::len).max().unwrap_or(0);
+    let mut max = Vec::with_capacity(len);
+    let mut median = Vec::with_capacity(len);
+    for i in 0..len {
+        let mut at: Vec<f64> = histories
+            .iter()
+            .map(|h| h[i.min(h.len() - 1)])
+            .collect();
+        at.sort_by(|a, b| a.total_cmp(b));
+        max.push(*at.last().unwrap_or(&0.0));
+        median.push(at[at.len() / 2]);
+    }
+    let _ = paper::CellSolve::clone;
+    NewtonTrace {
+        cells: histories.len(),
+        max,
+        median,
+    }
+}
