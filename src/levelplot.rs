@@ -7,7 +7,9 @@ use crate::gravity::labelling::Labelling;
 use crate::mesh::QuadMesh;
 
 /// The plane the surface is projected onto.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 pub enum Plane {
     #[default]
     XY,
@@ -88,6 +90,8 @@ pub fn vertex_values(mesh: &QuadMesh, faces: &[[u32; 4]], face_values: &[f64]) -
 /// geometric planes values are interpolated from vertex means and the face nearest the
 /// viewer (largest third coordinate) wins; on the label plane each (n1, n2) cell shows its
 /// face's value.
+// Each argument is one independent choice of the plot; a struct would only rename them.
+#[allow(clippy::too_many_arguments)]
 pub fn level_plot(
     mesh: &QuadMesh,
     faces: &[[u32; 4]],
@@ -116,7 +120,12 @@ pub fn level_plot(
             let w = (b.0 - a.0 + 1).max(1) as usize;
             let h = (b.1 - a.1 + 1).max(1) as usize;
             (
-                [a.0 as f64 - 0.5, a.1 as f64 - 0.5, b.0 as f64 + 0.5, b.1 as f64 + 0.5],
+                [
+                    a.0 as f64 - 0.5,
+                    a.1 as f64 - 0.5,
+                    b.0 as f64 + 0.5,
+                    b.1 as f64 + 0.5,
+                ],
                 w,
                 h,
             )
@@ -176,7 +185,11 @@ pub fn level_plot(
                     if d >= depth[k] {
                         depth[k] = d;
                         face[k] = f as u32;
-                        value[k] = if face_values[f].is_nan() { f64::NAN } else { val };
+                        value[k] = if face_values[f].is_nan() {
+                            f64::NAN
+                        } else {
+                            val
+                        };
                     }
                 });
             }
@@ -279,7 +292,16 @@ mod tests {
         let s = BuiltIn::Plane.generate(11); // 10 × 10 faces on [-1, 1]²
         let values: Vec<f64> = (0..100).map(|f| (f % 10) as f64).collect();
         let scale = ColourScale::new(Colormap::Viridis, 0.0, 9.0);
-        let r = level_plot(&s.mesh, &s.mesh.faces, None, &values, &scale, Plane::XY, 10, 100);
+        let r = level_plot(
+            &s.mesh,
+            &s.mesh.faces,
+            None,
+            &values,
+            &scale,
+            Plane::XY,
+            10,
+            100,
+        );
         assert_eq!((r.width, r.height), (100, 100));
         assert!(r.face.iter().all(|&f| f != u32::MAX));
         // Face (i, j) = (3, 7) covers x ∈ [-0.4, -0.2], y ∈ [0.4, 0.6].

@@ -16,6 +16,8 @@
 // failure branch, which `x <= 0.0` would not.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 pub mod colour;
 pub mod generate;
@@ -27,5 +29,3 @@ pub mod pipeline;
 pub mod progress;
 pub mod topology;
 pub mod validate;
-#[cfg(feature = "gui")]
-pub mod app;

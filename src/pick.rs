@@ -41,7 +41,10 @@ impl Bvh {
             .iter()
             .map(|f| {
                 let q = f.map(|v| p[v as usize]);
-                (q[0].min(q[1]).min(q[2]).min(q[3]), q[0].max(q[1]).max(q[2]).max(q[3]))
+                (
+                    q[0].min(q[1]).min(q[2]).min(q[3]),
+                    q[0].max(q[1]).max(q[2]).max(q[3]),
+                )
             })
             .collect();
         let mut faces: Vec<u32> = (0..mesh.faces.len() as u32).collect();
@@ -175,12 +178,18 @@ mod tests {
         let s = cube_sphere(12);
         let bvh = Bvh::build(&s.mesh);
         for (f, face) in s.mesh.faces.iter().enumerate() {
-            let c = face.iter().map(|&v| s.mesh.positions[v as usize]).sum::<DVec3>() * 0.25;
+            let c = face
+                .iter()
+                .map(|&v| s.mesh.positions[v as usize])
+                .sum::<DVec3>()
+                * 0.25;
             // From outside, straight at the centre.
             let origin = c * 3.0;
             let hit = bvh.ray_cast(&s.mesh, origin, -c).unwrap();
             assert_eq!(hit.face, f);
-            assert!((hit.point - c).length() < 1e-3);
+            // The quad is not planar: the hit is on its two triangles, within its bulge
+            // (~h²/8 for spacing h ≈ 0.13) of the corner average.
+            assert!((hit.point - c).length() < 5e-3, "{}", (hit.point - c).length());
         }
         assert!(bvh
             .ray_cast(&s.mesh, DVec3::splat(5.0), DVec3::new(1.0, 0.0, 0.0))

@@ -148,7 +148,8 @@ impl Camera {
     /// Zooms by `factor` (> 1 moves closer).
     pub fn zoom(&mut self, factor: f64) {
         if factor > 0.0 {
-            self.distance = (self.distance / factor).clamp(self.scene_radius * 1e-4, self.scene_radius * 1e3);
+            self.distance =
+                (self.distance / factor).clamp(self.scene_radius * 1e-4, self.scene_radius * 1e3);
         }
     }
 }

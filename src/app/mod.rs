@@ -11,7 +11,6 @@ pub mod render;
 mod ui;
 pub mod worker;
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -19,9 +18,9 @@ use std::time::Instant;
 use eframe::egui;
 use glam::DVec3;
 
-use crate::colour::{self, ColourScale, Colormap, RangeMode};
+use crate::colour::{self, Colormap, ColourScale, RangeMode};
 use crate::generate::BuiltIn;
-use crate::gravity::labelling::{Direction, Orientation};
+use crate::gravity::labelling::Orientation;
 use crate::gravity::torsion::Solver;
 use crate::gravity::Method;
 use crate::levelplot::Plane;
@@ -245,10 +244,13 @@ pub struct App {
     colormap_table: (Colormap, u64, Arc<Vec<[u8; 3]>>),
     level: ui::LevelPlotCache,
     viewport_rect: Option<egui::Rect>,
-    screenshot: Arc<Mutex<Option<(PathBuf, Arc<egui::ColorImage>)>>>,
+    screenshot: ScreenshotSlot,
     pending_screenshot: Option<PathBuf>,
     pub messages: Vec<String>,
 }
+
+/// Where the screenshot callback leaves the captured window for the next frame to save.
+type ScreenshotSlot = Arc<Mutex<Option<(PathBuf, Arc<egui::ColorImage>)>>>;
 
 const SETTINGS_KEY: &str = "zweibein-settings";
 
@@ -344,7 +346,11 @@ impl App {
             }
             Command::OpenExample(kind, res) => self.worker.load(Source::Builtin(kind, res)),
             Command::Pick(face) => {
-                self.picked = face.filter(|&f| self.doc.as_ref().is_some_and(|d| f < d.loaded.mesh.faces.len()));
+                self.picked = face.filter(|&f| {
+                    self.doc
+                        .as_ref()
+                        .is_some_and(|d| f < d.loaded.mesh.faces.len())
+                });
             }
             Command::SetSeed(face) => {
                 if let Some(doc) = &mut self.doc {
@@ -376,8 +382,11 @@ impl App {
             }
             Command::ResetView => {
                 if let Some(doc) = &self.doc {
-                    self.camera =
-                        Camera::fit(doc.loaded.centre, doc.loaded.radius, self.settings.orthographic);
+                    self.camera = Camera::fit(
+                        doc.loaded.centre,
+                        doc.loaded.radius,
+                        self.settings.orthographic,
+                    );
                 }
             }
             Command::JumpTo(extreme) => {
@@ -496,10 +505,15 @@ impl App {
                 match self.settings.quantity {
                     Quantity::R => c.map_or(vec![f64::NAN; n], |c| c.faces.r.clone()),
                     Quantity::K => c.map_or(vec![f64::NAN; n], |c| c.faces.k.clone()),
-                    Quantity::Difference => match (c, r.curvature.get(&self.settings.compare_with)) {
-                        (Some(a), Some(b)) => {
-                            a.faces.k.iter().zip(&b.faces.k).map(|(x, y)| x - y).collect()
-                        }
+                    Quantity::Difference => match (c, r.curvature.get(&self.settings.compare_with))
+                    {
+                        (Some(a), Some(b)) => a
+                            .faces
+                            .k
+                            .iter()
+                            .zip(&b.faces.k)
+                            .map(|(x, y)| x - y)
+                            .collect(),
                         _ => vec![f64::NAN; n],
                     },
                     Quantity::N1 => labels.iter().map(|l| l.n1 as f64).collect(),
@@ -548,7 +562,11 @@ impl App {
                 max: self.settings.manual[1],
             },
         };
-        colour::range(v, mode, self.settings.symmetric && self.settings.quantity.signed())
+        colour::range(
+            v,
+            mode,
+            self.settings.symmetric && self.settings.quantity.signed(),
+        )
     }
 
     /// The colour scale in use (the shader mirrors it).
@@ -578,9 +596,9 @@ impl App {
         };
         let n = doc.loaded.mesh.faces.len();
         let labelling = doc.results.as_ref().map(|r| r.labelling.clone());
-        let seed = labelling
-            .as_ref()
-            .map_or(usize::MAX, |l| l.seeds.first().copied().unwrap_or(0) as usize);
+        let seed = labelling.as_ref().map_or(usize::MAX, |l| {
+            l.seeds.first().copied().unwrap_or(0) as usize
+        });
         let fkey = (doc.generation, self.picked, seed, self.results_generation);
         if self.flags_key != Some(fkey) {
             let mut flags = vec![0u32; n];
@@ -589,7 +607,10 @@ impl App {
             }
             if let (Some(p), Some(l)) = (self.picked, &labelling) {
                 flags[p] |= 2;
-                for f in ui::stencil(&doc.loaded.topology, l, p).into_iter().flatten() {
+                for f in ui::stencil(&doc.loaded.topology, l, p)
+                    .into_iter()
+                    .flatten()
+                {
                     if f != p {
                         flags[f] |= 4;
                     }
@@ -607,7 +628,11 @@ impl App {
             self.rank = (g, Arc::new(rank));
             self.flags_key = Some(fkey);
         }
-        let lkey = (doc.generation, self.results_generation, self.settings.show_clashes);
+        let lkey = (
+            doc.generation,
+            self.results_generation,
+            self.settings.show_clashes,
+        );
         if self.lines_key != Some(lkey) {
             let lines = match &labelling {
                 Some(l) => ui::overlay_lines(&doc.loaded, l, self.settings.show_clashes),
@@ -623,10 +648,13 @@ impl App {
         let doc = self.doc.as_ref()?;
         let aspect = size[0] as f64 / size[1].max(1) as f64;
         let centre = doc.loaded.centre;
-        let vp = self.camera.view_projection(aspect)
-            * glam::DMat4::from_translation(centre);
-        let light = (self.camera.eye() - self.camera.target).normalize()
-            + self.camera.view().inverse().transform_vector3(DVec3::new(-0.3, 0.5, 0.0));
+        let vp = self.camera.view_projection(aspect) * glam::DMat4::from_translation(centre);
+        // A light above-left of the eye, fixed to the camera, so shape always shows.
+        let light = self
+            .camera
+            .view()
+            .inverse()
+            .transform_vector3(DVec3::new(-0.45, 0.6, 1.0).normalize());
         let scale = self.scale();
         let lin = |c: [u8; 3], on: bool| {
             let [r, g, b] = c.map(colour::srgb_to_linear);
@@ -635,7 +663,7 @@ impl App {
         let step = self.bfs_step.map_or(f32::INFINITY, |s| s as f32);
         let uniforms = Uniforms {
             view_proj: vp.as_mat4().to_cols_array_2d(),
-            light: [light.x as f32, light.y as f32, light.z as f32, 0.3],
+            light: [light.x as f32, light.y as f32, light.z as f32, 0.25],
             range: [scale.min as f32, scale.max as f32, step, 2e-4],
             below: lin(scale.below.unwrap_or([0; 3]), scale.below.is_some()),
             above: lin(scale.above.unwrap_or([0; 3]), scale.above.is_some()),
@@ -652,7 +680,8 @@ impl App {
             lines: Some(self.lines.clone()),
             colormap: (self.colormap_table.1, self.colormap_table.2.clone()),
             show_edges: self.settings.show_edges,
-            background: [0.16, 0.17, 0.19],
+            // Linear light: about sRGB (42, 44, 48).
+            background: [0.023, 0.025, 0.03],
             size,
         })
     }
@@ -691,7 +720,12 @@ impl App {
             });
             match ui::save_png(&image, crop, &path) {
                 Ok(()) => self.messages.push(format!("saved {}", path.display())),
-                Err(e) => self.error = Some(format!("{}: cannot save the screenshot: {e}", path.display())),
+                Err(e) => {
+                    self.error = Some(format!(
+                        "{}: cannot save the screenshot: {e}",
+                        path.display()
+                    ))
+                }
             }
         }
     }
@@ -703,9 +737,14 @@ impl eframe::App for App {
         self.poll_worker();
         self.update_derived();
         self.update_gpu_inputs();
-        let dropped: Vec<PathBuf> = ui
-            .ctx()
-            .input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).filter(|p| !p.as_os_str().is_empty()).collect());
+        let dropped: Vec<PathBuf> = ui.ctx().input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
         for p in dropped {
             self.commands.push(Command::Open(p));
         }
@@ -728,7 +767,8 @@ impl eframe::App for App {
             }
         }
         if self.busy() {
-            ui.ctx().request_repaint_after(std::time::Duration::from_millis(50));
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(50));
         }
         if self.first_frame_seconds.is_none() {
             self.first_frame_seconds = Some(self.started.elapsed().as_secs_f64());
@@ -770,7 +810,3 @@ pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
     )
     .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
 }
-
-/// Silences unused-import lints in configurations that use only part of the module.
-#[allow(unused)]
-fn _uses(_: Direction, _: BTreeMap<u8, u8>) {}

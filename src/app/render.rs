@@ -439,7 +439,10 @@ impl Gpu {
         let mut per_face = |slot: usize, data: Option<&(u64, Arc<Vec<u32>>)>, fill: u32| {
             let (g, bytes): (u64, Vec<u8>) = match data {
                 Some((g, v)) if v.len() == faces => (*g, bytemuck::cast_slice(v).to_vec()),
-                _ => (u64::MAX - 1, bytemuck::cast_slice(&vec![fill; faces]).to_vec()),
+                _ => (
+                    u64::MAX - 1,
+                    bytemuck::cast_slice(&vec![fill; faces]).to_vec(),
+                ),
             };
             if self.generations[slot] != g {
                 self.generations[slot] = g;
@@ -449,10 +452,12 @@ impl Gpu {
                 None
             }
         };
-        let values_u32 = frame
-            .values
-            .as_ref()
-            .map(|(g, v)| (*g, Arc::new(v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>())));
+        let values_u32 = frame.values.as_ref().map(|(g, v)| {
+            (
+                *g,
+                Arc::new(v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>()),
+            )
+        });
         if let Some(b) = per_face(1, values_u32.as_ref(), f32::NAN.to_bits()) {
             self.values = b;
         }

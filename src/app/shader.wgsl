@@ -39,8 +39,13 @@ fn vs_mesh(@location(0) pos: vec3<f32>, @location(1) face: u32) -> MeshOut {
     return out;
 }
 
+// NaN by its bits: compilers may assume `v != v` is false.
+fn is_nan(v: f32) -> bool {
+    return (bitcast<u32>(v) & 0x7fffffffu) > 0x7f800000u;
+}
+
 fn lookup(v: f32) -> vec3<f32> {
-    if (v != v) {
+    if (is_nan(v)) {
         return u.nan.rgb;
     }
     let span = u.range.y - u.range.x;

@@ -2,7 +2,6 @@
 //! they change directly is view state (settings, camera, selection of what to show).
 
 use std::path::Path;
-use std::sync::Arc;
 
 use eframe::egui::{self, Color32, RichText};
 use eframe::egui_wgpu;
@@ -15,7 +14,7 @@ use super::{App, Command, Extreme, Quantity, RangeChoice};
 use crate::colour::{self, Colormap};
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::{Direction, Labelling, Orientation};
-use crate::gravity::torsion::{cell_system, Solver};
+use crate::gravity::torsion::Solver;
 use crate::gravity::zweibein::{Cell, Frame, Zweibein};
 use crate::gravity::Method;
 use crate::levelplot::{self, Plane, Raster};
@@ -28,7 +27,9 @@ pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
     let right = l.neighbour(topo, f, Direction::Right);
     let top = l.neighbour(topo, f, Direction::Top);
     let diagonal = right.and_then(|(g, label)| {
-        let k = l.orientation.edge(label.start_edge as usize, Direction::Top);
+        let k = l
+            .orientation
+            .edge(label.start_edge as usize, Direction::Top);
         topo.across(g, k).map(|(h, _)| h)
     });
     [
@@ -61,8 +62,14 @@ pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex
     let lift = d.radius * 3e-3;
     let rel = |p: DVec3| (p - d.centre).as_vec3().to_array();
     let mut push = |a: DVec3, b: DVec3, colour: [f32; 4]| {
-        out.push(LineVertex { pos: rel(a), colour });
-        out.push(LineVertex { pos: rel(b), colour });
+        out.push(LineVertex {
+            pos: rel(a),
+            colour,
+        });
+        out.push(LineVertex {
+            pos: rel(b),
+            colour,
+        });
     };
     if let Some(&seed) = l.seeds.first() {
         let f = seed as usize;
@@ -75,8 +82,8 @@ pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex
             (Direction::Top, [0.1, 1.0, 0.2, 1.0]),
         ] {
             let k = l.orientation.edge(s, dir);
-            let m = (d.mesh.positions[q[k] as usize] + d.mesh.positions[q[(k + 1) & 3] as usize])
-                * 0.5;
+            let m =
+                (d.mesh.positions[q[k] as usize] + d.mesh.positions[q[(k + 1) & 3] as usize]) * 0.5;
             let tip = c + (m - c) * 0.9;
             push(c + n, tip + n, colour);
             // Arrow head.
@@ -127,8 +134,11 @@ pub fn save_png(
     }
     let img = image::RgbaImage::from_raw(cw as u32, ch as u32, rgba).ok_or("bad image size")?;
     let mut bytes = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| e.to_string())?;
     crate::mesh::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
@@ -160,7 +170,8 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     if app.settings.show_level_plot {
         egui::Panel::bottom("level plot")
             .resizable(true)
-            .default_size(300.0)
+            .default_size(320.0)
+            .min_size(300.0)
             .show(ui, |ui| level_plot(app, ui));
     }
     egui::CentralPanel::default().show(ui, |ui| viewport(app, ui));
@@ -204,8 +215,14 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
             });
             ui.menu_button("View", |ui| {
                 ui.checkbox(&mut app.settings.show_edges, "Edges");
-                ui.checkbox(&mut app.settings.show_clashes, "Clashes and irregular vertices");
-                ui.checkbox(&mut app.settings.show_label_text, "Labels on faces when zoomed in");
+                ui.checkbox(
+                    &mut app.settings.show_clashes,
+                    "Clashes and irregular vertices",
+                );
+                ui.checkbox(
+                    &mut app.settings.show_label_text,
+                    "Labels on faces when zoomed in",
+                );
                 ui.checkbox(&mut app.settings.show_level_plot, "Level plot");
                 ui.checkbox(&mut app.settings.show_inspector, "Inspector");
                 ui.checkbox(&mut app.settings.show_histogram, "Histogram");
@@ -247,7 +264,10 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                     .and_then(|c| c.summary().total_over_2pi)
                 {
                     ui.separator();
-                    ui.label(format!("Σ Φ_v / 2π = {total:.9} (χ = {})", t.euler_characteristic()));
+                    ui.label(format!(
+                        "Σ Φ_v / 2π = {total:.9} (χ = {})",
+                        t.euler_characteristic()
+                    ));
                 }
                 ui.separator();
                 ui.label(format!(
@@ -257,7 +277,10 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                 ));
                 ui.separator();
                 let total: f64 = r.seconds.values().sum();
-                ui.label(format!("computed in {:.3} s, loaded in {:.3} s", total, doc.loaded.seconds));
+                ui.label(format!(
+                    "computed in {:.3} s, loaded in {:.3} s",
+                    total, doc.loaded.seconds
+                ));
             }
             ui.separator();
             ui.label(format!("frame {:.1} ms", app.frame_ms));
@@ -275,9 +298,10 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
         let n = doc.loaded.mesh.faces.len();
         let mut seed = doc.seed;
         ui.horizontal(|ui| {
-            ui.label("seed face");
+            let label = ui.label("seed face");
             if ui
                 .add(egui::DragValue::new(&mut seed).range(0..=n.saturating_sub(1)))
+                .labelled_by(label.id)
                 .changed()
             {
                 app.commands.push(Command::SetSeed(seed));
@@ -300,8 +324,12 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     }
     let mut o = app.settings.orientation;
     ui.horizontal(|ui| {
-        if ui.radio_value(&mut o, Orientation::Anticlockwise, "anticlockwise").clicked()
-            || ui.radio_value(&mut o, Orientation::Clockwise, "clockwise").clicked()
+        if ui
+            .radio_value(&mut o, Orientation::Anticlockwise, "anticlockwise")
+            .clicked()
+            || ui
+                .radio_value(&mut o, Orientation::Clockwise, "clockwise")
+                .clicked()
         {
             app.commands.push(Command::SetOrientation(o));
         }
@@ -310,11 +338,13 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         let n = app.doc.as_ref().map_or(0, |d| d.loaded.mesh.faces.len());
         let mut step = app.bfs_step.unwrap_or(n);
-        ui.label("BFS wave");
-        if ui.add(egui::Slider::new(&mut step, 0..=n)).changed() {
+        if ui
+            .add(egui::Slider::new(&mut step, 0..=n).text("BFS wave"))
+            .changed()
+        {
             app.bfs_step = (step < n).then_some(step);
         }
-        let label = if app.playing { "⏸" } else { "▶" };
+        let label = if app.playing { "pause" } else { "play" };
         if ui.button(label).clicked() {
             app.playing = !app.playing;
             if app.playing && app.bfs_step.is_none() {
@@ -327,7 +357,9 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     ui.heading("Solver");
     let mut s = app.settings.solver;
     ui.horizontal(|ui| {
-        if ui.radio_value(&mut s, Solver::Closed, "closed form").clicked()
+        if ui
+            .radio_value(&mut s, Solver::Closed, "closed form")
+            .clicked()
             || ui.radio_value(&mut s, Solver::Newton, "Newton").clicked()
         {
             app.commands.push(Command::SetSolver(s));
@@ -378,7 +410,11 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
         app.settings.manual,
     );
     ui.horizontal(|ui| {
-        ui.selectable_value(&mut app.settings.range, RangeChoice::Percentile, "percentile");
+        ui.selectable_value(
+            &mut app.settings.range,
+            RangeChoice::Percentile,
+            "percentile",
+        );
         ui.selectable_value(&mut app.settings.range, RangeChoice::MinMax, "min–max");
         ui.selectable_value(&mut app.settings.range, RangeChoice::Manual, "manual");
     });
@@ -389,13 +425,24 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
         }
         RangeChoice::Manual => {
             ui.horizontal(|ui| {
-                ui.add(egui::DragValue::new(&mut app.settings.manual[0]).speed(0.01).prefix("min "));
-                ui.add(egui::DragValue::new(&mut app.settings.manual[1]).speed(0.01).prefix("max "));
+                ui.add(
+                    egui::DragValue::new(&mut app.settings.manual[0])
+                        .speed(0.01)
+                        .prefix("min "),
+                );
+                ui.add(
+                    egui::DragValue::new(&mut app.settings.manual[1])
+                        .speed(0.01)
+                        .prefix("max "),
+                );
             });
         }
         RangeChoice::MinMax => {}
     }
-    ui.checkbox(&mut app.settings.symmetric, "symmetric about zero (signed quantities)");
+    ui.checkbox(
+        &mut app.settings.symmetric,
+        "symmetric about zero (signed quantities)",
+    );
     ui.checkbox(&mut app.settings.lock_range, "lock range");
     ui.checkbox(
         &mut app.settings.out_of_range_colours,
@@ -410,7 +457,12 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     if before != after && !app.settings.lock_range {
         app.range = app.auto_range();
     }
-    ui.label(format!("range [{:.4}, {:.4}] {}", app.range.0, app.range.1, app.settings.quantity.unit()));
+    ui.label(format!(
+        "range [{:.4}, {:.4}] {}",
+        app.range.0,
+        app.range.1,
+        app.settings.quantity.unit()
+    ));
     if app.settings.show_histogram {
         histogram(app, ui);
     }
@@ -428,7 +480,11 @@ fn progress(app: &mut App, ui: &mut egui::Ui) {
         });
         for stage in Stage::ALL {
             if let Some(&f) = status.stages.get(&stage) {
-                ui.add(egui::ProgressBar::new(f as f32).text(stage.name()).show_percentage());
+                ui.add(egui::ProgressBar::new(f as f32).text(format!(
+                    "{} {:.0}%",
+                    stage.name(),
+                    f * 100.0
+                )));
             }
         }
     } else if let Some(r) = app.results() {
@@ -443,7 +499,10 @@ fn progress(app: &mut App, ui: &mut egui::Ui) {
         ui.label(format!("last run: {}", s.join(", ")));
     }
     if let Some(trace) = app.results().and_then(|r| r.newton.clone()) {
-        ui.label(format!("Newton residual per iteration ({} cells sampled)", trace.cells));
+        ui.label(format!(
+            "Newton residual per iteration ({} cells sampled)",
+            trace.cells
+        ));
         let to_points = |v: &[f64]| -> PlotPoints {
             v.iter()
                 .enumerate()
@@ -518,7 +577,7 @@ fn face_areas(d: &Loaded) -> Vec<f64> {
 fn viewport(app: &mut App, ui: &mut egui::Ui) {
     if let Some(e) = app.error.clone() {
         ui.horizontal(|ui| {
-            ui.colored_label(Color32::from_rgb(255, 110, 100), format!("⚠ {e}"));
+            ui.colored_label(Color32::from_rgb(255, 110, 100), format!("Error: {e}"));
             if ui.small_button("dismiss").clicked() {
                 app.error = None;
             }
@@ -543,7 +602,8 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
         || response.dragged_by(egui::PointerButton::Middle)
         || (response.dragged() && shift)
     {
-        app.camera.pan(delta.x as f64, delta.y as f64, rect.height() as f64);
+        app.camera
+            .pan(delta.x as f64, delta.y as f64, rect.height() as f64);
     }
     if response.hovered() {
         let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
@@ -659,7 +719,12 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
         egui::vec2(18.0, (rect.height() * 0.55).max(60.0)),
     );
     let p = ui.painter();
-    p.rect_filled(bar.expand2(egui::vec2(8.0, 30.0)).translate(egui::vec2(18.0, 0.0)), 4.0, Color32::from_black_alpha(120));
+    p.rect_filled(
+        bar.expand2(egui::vec2(8.0, 30.0))
+            .translate(egui::vec2(18.0, 0.0)),
+        4.0,
+        Color32::from_black_alpha(120),
+    );
     let n = 128;
     for i in 0..n {
         let t0 = i as f32 / n as f32;
@@ -707,7 +772,10 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
         Color32::WHITE,
     );
     let [r, g, b] = scale.nan;
-    let nan = egui::Rect::from_min_size(egui::pos2(bar.min.x, bar.max.y + 10.0), egui::vec2(18.0, 10.0));
+    let nan = egui::Rect::from_min_size(
+        egui::pos2(bar.min.x, bar.max.y + 10.0),
+        egui::vec2(18.0, 10.0),
+    );
     p.rect_filled(nan, 0.0, Color32::from_rgb(r, g, b));
     p.text(
         egui::pos2(nan.max.x + 8.0, nan.center().y),
@@ -754,8 +822,8 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
         return;
     };
     let scale = app.scale();
-    let range_bits = scale.min.to_bits() ^ scale.max.to_bits().rotate_left(17)
-        ^ (scale.below.is_some() as u64);
+    let range_bits =
+        scale.min.to_bits() ^ scale.max.to_bits().rotate_left(17) ^ (scale.below.is_some() as u64);
     let key = (
         doc.generation,
         app.derived.generation,
@@ -776,7 +844,8 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
             app.settings.levels,
             480,
         );
-        let image = egui::ColorImage::from_rgba_unmultiplied([raster.width, raster.height], &raster.rgba);
+        let image =
+            egui::ColorImage::from_rgba_unmultiplied([raster.width, raster.height], &raster.rgba);
         let options = egui::TextureOptions::NEAREST;
         match &mut app.level.texture {
             Some(t) => t.set(image, options),
@@ -794,6 +863,7 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     let d = &doc.loaded;
     let response = Plot::new("level plot")
         .data_aspect(1.0)
+        .height(ui.available_height().max(120.0))
         .x_axis_label(xa)
         .y_axis_label(ya)
         .show(ui, |p| {
@@ -837,7 +907,10 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     if let Some(coord) = response.inner {
         if let Some(f) = raster.face_at(coord.x, coord.y) {
             let value = app.values().get(f).copied().unwrap_or(f64::NAN);
-            response.response.clone().on_hover_text(format!("face {f}: {value:.6}"));
+            response
+                .response
+                .clone()
+                .on_hover_text(format!("face {f}: {value:.6}"));
             if response.response.clicked() {
                 app.commands.push(Command::Pick(Some(f)));
             }
@@ -870,7 +943,10 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
     };
     let l = &r.labelling;
     let label = l.cells[f];
-    ui.label(format!("(n1, n2) = ({}, {}),  start edge {}", label.n1, label.n2, label.start_edge));
+    ui.label(format!(
+        "(n1, n2) = ({}, {}),  start edge {}",
+        label.n1, label.n2, label.start_edge
+    ));
     let st = stencil(&d.topology, l, f);
     let name = |x: Option<usize>| x.map_or("–".to_string(), |g| g.to_string());
     ui.label(format!(
@@ -881,7 +957,12 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
         name(st[3]),
         name(st[4])
     ));
-    let cell = Cell::new(&d.mesh.positions, &d.topology.faces[f], l.orientation, label.start_edge as usize);
+    let cell = Cell::new(
+        &d.mesh.positions,
+        &d.topology.faces[f],
+        l.orientation,
+        label.start_edge as usize,
+    );
     ui.separator();
     ui.label(format!("E1 = {}", vec3(cell.e1())));
     ui.label(format!("E2 = {}", vec3(cell.e2())));
@@ -907,14 +988,20 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
                 c.e[1][1] * h
             ));
         }
-        let frames: Vec<Frame> = Vec::new();
-        let _ = frames;
     }
     ui.separator();
     for (m, c) in &r.curvature {
         let fv = &c.faces;
-        let why = fv.undefined[f].map(|u| format!(" — undefined: {}", u.name())).unwrap_or_default();
-        let mut line = format!("{}: R = {:.6}, K = {:.6}{}", m.name(), fv.r[f], fv.k[f], why);
+        let why = fv.undefined[f]
+            .map(|u| format!(" — undefined: {}", u.name()))
+            .unwrap_or_default();
+        let mut line = format!(
+            "{}: R = {:.6}, K = {:.6}{}",
+            m.name(),
+            fv.r[f],
+            fv.k[f],
+            why
+        );
         if *m == Method::Paper || *m == Method::Holonomy {
             line.push_str(&format!(
                 "\n   θ1 = {:.6}, θ2 = {:.6}, residual {:.2e}",
@@ -936,7 +1023,4 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
         let k: f64 = q.iter().map(|&v| e[v as usize]).sum::<f64>() * 0.25;
         ui.label(format!("exact K̄ = {k:.6} (mean of the corners)"));
     }
-    // The torsion system of this cell (paper method frames).
-    let _ = cell_system;
-    let _ = Arc::<u8>::new;
 }

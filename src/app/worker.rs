@@ -12,7 +12,6 @@ use glam::DVec3;
 
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::Labelling;
-use crate::gravity::paper;
 use crate::gravity::torsion::{cell_system, Solver};
 use crate::gravity::zweibein::paper_frames;
 use crate::gravity::{Curvature, Method};
@@ -234,7 +233,12 @@ fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), 
     let (name, mesh, exact, notes) = match source {
         Source::Builtin(kind, res) => {
             let s = kind.generate(*res);
-            (s.name.clone(), s.mesh, Some(Arc::new(s.exact_gaussian)), Vec::new())
+            (
+                s.name.clone(),
+                s.mesh,
+                Some(Arc::new(s.exact_gaussian)),
+                Vec::new(),
+            )
         }
         Source::File(path) => {
             let soup = mesh::read(path).map_err(|e| e.to_string())?;
@@ -255,7 +259,9 @@ fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), 
     let (lo, hi) = mesh
         .positions
         .iter()
-        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| (a.min(*p), b.max(*p)));
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| {
+            (a.min(*p), b.max(*p))
+        });
     let centre = (lo + hi) * 0.5;
     let radius = mesh
         .positions
@@ -307,7 +313,13 @@ fn compute(
     let mut labelling = None;
     for m in methods {
         let out = pipeline
-            .run(Options { method: m, ..options }, progress)
+            .run(
+                Options {
+                    method: m,
+                    ..options
+                },
+                progress,
+            )
             .map_err(|e| match e {
                 crate::pipeline::PipelineError::Cancelled => None,
                 other => Some(other.to_string()),
@@ -345,8 +357,7 @@ fn newton_trace(topo: &Topology, positions: &[DVec3], labelling: &Labelling) -> 
     let mut histories = Vec::new();
     for f in (0..n).step_by(step) {
         let s = labelling.cells[f].start_edge as usize;
-        if let Some(system) = cell_system(topo, positions, &frames, f, labelling.orientation, s)
-        {
+        if let Some(system) = cell_system(topo, positions, &frames, f, labelling.orientation, s) {
             let mut h = Vec::new();
             system.problem.solve_newton(Some(&mut h));
             histories.push(h);
@@ -356,15 +367,11 @@ fn newton_trace(topo: &Topology, positions: &[DVec3], labelling: &Labelling) -> 
     let mut max = Vec::with_capacity(len);
     let mut median = Vec::with_capacity(len);
     for i in 0..len {
-        let mut at: Vec<f64> = histories
-            .iter()
-            .map(|h| h[i.min(h.len() - 1)])
-            .collect();
+        let mut at: Vec<f64> = histories.iter().map(|h| h[i.min(h.len() - 1)]).collect();
         at.sort_by(|a, b| a.total_cmp(b));
         max.push(*at.last().unwrap_or(&0.0));
         median.push(at[at.len() / 2]);
     }
-    let _ = paper::CellSolve::clone;
     NewtonTrace {
         cells: histories.len(),
         max,

@@ -18,7 +18,20 @@ use thiserror::Error;
 use crate::topology::{halfedge, Topology};
 
 /// Whether `+n1 → +n2` turns anticlockwise or clockwise relative to the faces' winding.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum, serde::Serialize, serde::Deserialize, PartialOrd, Ord)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+    PartialOrd,
+    Ord,
+)]
 pub enum Orientation {
     #[default]
     #[value(name = "ccw", alias = "anticlockwise")]

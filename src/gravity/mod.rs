@@ -18,7 +18,20 @@ pub use labelling::{Labelling, Orientation};
 pub use torsion::Solver;
 
 /// How curvature is computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum, serde::Serialize, serde::Deserialize, PartialOrd, Ord)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+    PartialOrd,
+    Ord,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's method: one torsion solve per cell, R = 4 sin(Φ/2)/A (first order).

@@ -14,7 +14,20 @@ use super::zweibein::{Cell, Frame};
 use crate::topology::Topology;
 
 /// Which method solves the 2 × 2 torsion system.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, clap::ValueEnum, serde::Serialize, serde::Deserialize, PartialOrd, Ord)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+    PartialOrd,
+    Ord,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Solver {
     /// The closed form with the Levi-Civita root choice (least squares when no exact root).

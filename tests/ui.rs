@@ -1,0 +1,287 @@
+//! The viewer driven through egui_kittest: real app state, clicks, the worker thread.
+//! Tests that render need a wgpu adapter (lavapipe in CI); where none exists they print a
+//! notice and return. `UPDATE_SCREENSHOTS=1` writes the README's pictures to screenshots/.
+#![cfg(feature = "gui")]
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use zweibein::app::worker::Source;
+use zweibein::app::{App, Command, Quantity, RangeChoice};
+use zweibein::colour::Colormap;
+use zweibein::generate::BuiltIn;
+use zweibein::gravity::{Method, Orientation, Solver};
+
+fn harness(source: Source, gpu: bool) -> Option<Harness<'static, App>> {
+    let build = move || {
+        let b = Harness::builder().with_size([1600.0, 1000.0]);
+        let b = if gpu { b.wgpu() } else { b };
+        b.build_eframe(move |cc| App::new(cc, Some(source.clone())))
+    };
+    if !gpu {
+        return Some(build());
+    }
+    // No adapter: kittest's renderer panics while creating its device.
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(build)) {
+        Ok(h) => Some(h),
+        Err(_) => {
+            eprintln!("notice: no wgpu adapter here; skipping the rendering test");
+            None
+        }
+    }
+}
+
+/// Steps the harness until the worker is idle and `done` holds (60 s at most).
+fn settle(h: &mut Harness<'_, App>, done: impl Fn(&App) -> bool) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        if !h.state().busy() && done(h.state()) {
+            h.step();
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the worker did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn computed(app: &App) -> bool {
+    app.results().is_some()
+}
+
+#[test]
+fn load_pick_seed_orientation_colormap_range() {
+    let mut h = harness(Source::Builtin(BuiltIn::Sphere, 12), false).unwrap();
+    settle(&mut h, computed);
+    {
+        let app = h.state();
+        let doc = app.doc.as_ref().unwrap();
+        assert_eq!(doc.loaded.mesh.faces.len(), 6 * 144);
+        let r = app.results().unwrap();
+        let total = r.curvature[&Method::Holonomy]
+            .summary()
+            .total_over_2pi
+            .unwrap();
+        assert!((total - 2.0).abs() < 1e-9, "{total}");
+        assert_eq!(r.labelling.seeds[0], 0);
+        assert!(app.values().iter().all(|v| v.is_finite()));
+    }
+
+    // Pick the face under the centre of the view through the picking API; make it the seed.
+    let face = h
+        .state()
+        .pick_at([0.0, 0.0], 1.5)
+        .expect("the sphere fills the centre");
+    h.state_mut().commands.push(Command::Pick(Some(face)));
+    h.step();
+    assert_eq!(h.state().picked, Some(face));
+    h.step();
+    h.get_by_label("use picked").click();
+    h.step();
+    settle(&mut h, |a| {
+        a.results()
+            .is_some_and(|r| r.labelling.seeds[0] as usize == face)
+    });
+    let cells = h.state().results().unwrap().labelling.cells.clone();
+    assert_eq!((cells[face].n1, cells[face].n2), (1, 1));
+
+    // Switch the orientation with the radio button.
+    h.get_by_label("clockwise").click();
+    h.step();
+    settle(&mut h, |a| {
+        a.results()
+            .is_some_and(|r| r.labelling.orientation == Orientation::Clockwise)
+    });
+    assert_eq!(h.state().settings.orientation, Orientation::Clockwise);
+
+    // The labelling view: colour by n1.
+    h.state_mut().settings.quantity = Quantity::N1;
+    h.step();
+    h.step();
+    let v = h.state().values().to_vec();
+    let labels = &h.state().results().unwrap().labelling.cells;
+    assert!(v.iter().zip(labels.iter()).all(|(x, l)| *x == l.n1 as f64));
+
+    // Colormap through its combo box.
+    h.get_by_label("colormap").click();
+    h.step();
+    h.step();
+    h.get_by_label("viridis").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().settings.colormap, Colormap::Viridis);
+
+    // Range: min–max for labels, then a manual one, then a locked one survives a change.
+    h.state_mut().settings.range = RangeChoice::MinMax;
+    h.state_mut().settings.quantity = Quantity::R;
+    h.step();
+    h.step();
+    let (lo, hi) = h.state().range;
+    let vals: Vec<f64> = h
+        .state()
+        .values()
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .collect();
+    let m = vals.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    assert!(
+        (lo + m).abs() < 1e-12 && (hi - m).abs() < 1e-12,
+        "symmetric min-max"
+    );
+    h.get_by_label("manual").click();
+    h.step();
+    h.state_mut().settings.manual = [-3.0, 5.0];
+    h.state_mut().settings.symmetric = false;
+    h.step();
+    h.step();
+    let r = h.state().auto_range();
+    assert_eq!(r, (-3.0, 5.0));
+    h.state_mut().range = r;
+    h.state_mut().settings.lock_range = true;
+    h.state_mut().settings.method = Method::Paper;
+    h.step();
+    h.step();
+    assert_eq!(h.state().range, (-3.0, 5.0));
+    let scale = h.state().scale();
+    assert_eq!((scale.min, scale.max), (-3.0, 5.0));
+}
+
+#[test]
+fn a_bad_file_shows_an_error_and_keeps_the_mesh() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("broken.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().commands.push(Command::Open(bad.clone()));
+    h.step();
+    settle(&mut h, |a| a.error.is_some());
+    let app = h.state();
+    assert!(app.error.as_ref().unwrap().contains("broken.obj"));
+    assert_eq!(app.doc.as_ref().unwrap().loaded.mesh.faces.len(), 12 * 6);
+    assert_eq!(app.settings.recent.first(), Some(&bad));
+    // The message is in the window, not only in the state.
+    h.get_by_label_contains("broken.obj");
+}
+
+#[test]
+fn newton_solver_reports_its_residual_history() {
+    let mut h = harness(Source::Builtin(BuiltIn::Peaks, 40), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut()
+        .commands
+        .push(Command::SetSolver(Solver::Newton));
+    h.step();
+    settle(&mut h, |a| a.results().is_some_and(|r| r.newton.is_some()));
+    let trace = h.state().results().unwrap().newton.clone().unwrap();
+    assert!(trace.cells > 100);
+    assert!(trace.max.len() >= 2);
+    assert!(trace.max.last().unwrap() < &1e-12, "{:?}", trace.max);
+    assert!(trace.max[0] > *trace.max.last().unwrap());
+}
+
+fn save(h: &mut Harness<'_, App>, name: &str) -> image::RgbaImage {
+    let img = h.render().expect("render");
+    if std::env::var_os("UPDATE_SCREENSHOTS").is_some() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("screenshots");
+        std::fs::create_dir_all(&dir).unwrap();
+        img.save(dir.join(format!("{name}.png"))).unwrap();
+    } else {
+        let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+        img.save(dir.join(format!("{name}.png"))).unwrap();
+    }
+    img
+}
+
+/// The number of distinct colours in a region: a blank or broken 3D view has very few.
+fn colours_in(img: &image::RgbaImage, x: std::ops::Range<u32>, y: std::ops::Range<u32>) -> usize {
+    let mut set = std::collections::HashSet::new();
+    for j in y.step_by(3) {
+        for i in x.clone().step_by(3) {
+            set.insert(img.get_pixel(i, j).0);
+        }
+    }
+    set.len()
+}
+
+#[test]
+fn rendered_views_and_screenshots() {
+    let Some(mut h) = harness(Source::Builtin(BuiltIn::Peaks, 120), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    let img = save(&mut h, "peaks-curvature-level-plot");
+    // The 3D view (centre of the window) shows a coloured, shaded surface.
+    let n = colours_in(&img, 500..1100, 200..600);
+    assert!(n > 50, "only {n} colours in the 3D view");
+
+    // Cube-sphere labelling with its clashes.
+    h.state_mut()
+        .commands
+        .push(Command::OpenExample(BuiltIn::Sphere, 16));
+    h.step();
+    settle(&mut h, |a| {
+        a.results().is_some() && a.doc.as_ref().unwrap().loaded.mesh.faces.len() == 6 * 256
+    });
+    h.state_mut().settings.quantity = Quantity::Checker;
+    h.state_mut().settings.colormap = Colormap::Turbo;
+    h.state_mut().settings.show_level_plot = false;
+    h.state_mut().settings.show_edges = true;
+    h.state_mut().camera.yaw = 0.8;
+    h.state_mut().camera.pitch = 0.6;
+    h.step();
+    h.step();
+    save(&mut h, "sphere-labelling-clashes");
+
+    // Inspector with a stencil.
+    h.state_mut().settings.quantity = Quantity::R;
+    h.state_mut().settings.colormap = Colormap::CoolWarm;
+    h.state_mut().settings.method = Method::Paper;
+    let face = h.state().pick_at([0.05, 0.1], 1.2).unwrap();
+    h.state_mut().commands.push(Command::Pick(Some(face)));
+    h.state_mut().camera.distance *= 0.45;
+    h.step();
+    h.step();
+    h.get_by_label_contains("face ");
+    save(&mut h, "inspector-stencil");
+
+    // Solver progress on a bigger mesh with the Newton solver.
+    h.state_mut().settings.show_level_plot = true;
+    h.state_mut().settings.show_edges = false;
+    h.state_mut()
+        .commands
+        .push(Command::OpenExample(BuiltIn::Sphere, 300));
+    h.step();
+    settle(&mut h, |a| {
+        a.results().is_some() && a.doc.as_ref().unwrap().loaded.mesh.faces.len() == 6 * 300 * 300
+    });
+    h.state_mut()
+        .commands
+        .push(Command::SetSolver(Solver::Newton));
+    h.step();
+    let start = Instant::now();
+    let mut caught = false;
+    while start.elapsed() < Duration::from_secs(60) {
+        h.step();
+        let s = h.state().worker.status();
+        if s.busy && s.stages.values().any(|&f| f > 0.2) {
+            // One more frame, so the panel shows what the worker reported.
+            h.step();
+            save(&mut h, "solver-progress");
+            caught = true;
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    settle(&mut h, |a| a.results().is_some_and(|r| r.newton.is_some()));
+    if !caught {
+        eprintln!("notice: the computation finished before a progress frame was caught");
+    }
+    save(&mut h, "newton-residuals");
+}
