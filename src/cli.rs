@@ -90,6 +90,10 @@ pub enum Command {
         /// Methods to time.
         #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Method::Paper, Method::Holonomy])]
         method: Vec<Method>,
+        /// Time the 3D view's frames instead (offscreen, this machine's GPU or lavapipe),
+        /// at these cube-sphere resolutions.
+        #[arg(long, value_delimiter = ',')]
+        view: Vec<usize>,
     },
 }
 
@@ -224,7 +228,14 @@ fn dispatch(cli: Cli) -> Result<()> {
             resolution,
             runs,
             method,
-        }) => bench(resolution, runs, &method),
+            view,
+        }) => {
+            if view.is_empty() {
+                bench(resolution, runs, &method)
+            } else {
+                bench_view(&view, runs)
+            }
+        }
     }
 }
 
@@ -654,6 +665,31 @@ fn median(xs: &mut [f64]) -> f64 {
     } else {
         0.5 * (xs[n / 2 - 1] + xs[n / 2])
     }
+}
+
+#[cfg(feature = "gui")]
+fn bench_view(resolutions: &[usize], runs: usize) -> Result<()> {
+    for &k in resolutions {
+        let frames = 20 * runs.max(1);
+        let mut b = crate::app::bench::frame_times(k, frames, [1280, 800])?;
+        let n = b.frame_ms.len();
+        println!(
+            "cube-sphere k={k}: {} faces, {} frames at 1280×800 on {}: median {:.1} ms/frame (min {:.1}, max {:.1}); GPU buffers {:.0} bytes/face",
+            b.faces,
+            n,
+            b.adapter,
+            median(&mut b.frame_ms),
+            b.frame_ms[0],
+            b.frame_ms[n - 1],
+            b.gpu_bytes_per_face
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn bench_view(_: &[usize], _: usize) -> Result<()> {
+    bail!("this build has no viewer (built without the `gui` feature)")
 }
 
 fn bench(resolution: usize, runs: usize, methods: &[Method]) -> Result<()> {

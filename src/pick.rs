@@ -189,7 +189,11 @@ mod tests {
             assert_eq!(hit.face, f);
             // The quad is not planar: the hit is on its two triangles, within its bulge
             // (~h²/8 for spacing h ≈ 0.13) of the corner average.
-            assert!((hit.point - c).length() < 5e-3, "{}", (hit.point - c).length());
+            assert!(
+                (hit.point - c).length() < 5e-3,
+                "{}",
+                (hit.point - c).length()
+            );
         }
         assert!(bvh
             .ray_cast(&s.mesh, DVec3::splat(5.0), DVec3::new(1.0, 0.0, 0.0))

@@ -6,6 +6,7 @@
 //! asks for a repaint when it reports progress; GPU objects live in the paint callback's
 //! resources ([`render::Gpu`]) and each frame's data rides in the callback.
 
+pub mod bench;
 pub mod camera;
 pub mod render;
 mod ui;

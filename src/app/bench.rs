@@ -1,0 +1,102 @@
+//! Frame time of the 3D view, measured offscreen with the window's own pipelines: a
+//! cube-sphere orbited frame by frame, each frame drawn and waited for.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use eframe::egui_wgpu::wgpu;
+use glam::DVec3;
+
+use super::camera::Camera;
+use super::render::{Frame, Gpu, MeshUpload, Uniforms};
+use crate::colour::{Colormap, TABLE_SIZE};
+
+/// What [`frame_times`] measured.
+pub struct RenderBench {
+    pub adapter: String,
+    pub faces: usize,
+    pub gpu_bytes_per_face: f64,
+    /// Milliseconds per frame, in order.
+    pub frame_ms: Vec<f64>,
+}
+
+/// Renders `frames` frames of a `resolution` cube-sphere at `size` pixels, the camera
+/// turning a little each frame, and times each one (draw + submit + wait).
+pub fn frame_times(
+    resolution: usize,
+    frames: usize,
+    size: [u32; 2],
+) -> anyhow::Result<RenderBench> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        force_fallback_adapter: false,
+        compatible_surface: None,
+        apply_limit_buckets: false,
+    }))
+    .map_err(|e| anyhow::anyhow!("no GPU adapter: {e}"))?;
+    let info = adapter.get_info();
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("bench"),
+        required_limits: adapter.limits(),
+        ..Default::default()
+    }))?;
+    let surface = crate::generate::cube_sphere(resolution);
+    let rel: Vec<[f32; 3]> = surface
+        .mesh
+        .positions
+        .iter()
+        .map(|p| p.as_vec3().to_array())
+        .collect();
+    let upload = Arc::new(MeshUpload::new(&rel, &surface.mesh.faces));
+    let faces = surface.mesh.faces.len();
+    let values: Vec<f32> = (0..faces).map(|f| ((f % 97) as f32 / 48.0) - 1.0).collect();
+    let mut gpu = Gpu::new(&device, None);
+    let mut camera = Camera::fit(DVec3::ZERO, 1.0, false);
+    let mut frame = Frame {
+        uniforms: Uniforms {
+            view_proj: [[0.0; 4]; 4],
+            light: [0.0, 0.0, 1.0, 0.25],
+            range: [-1.0, 1.0, f32::INFINITY, 2e-4],
+            below: [0.0; 4],
+            above: [0.0; 4],
+            nan: [0.05, 0.05, 0.05, 1.0],
+            edge_colour: [0.0, 0.0, 0.0, 0.6],
+            misc: [0.0; 4],
+        },
+        mesh: Some((1, upload.clone())),
+        values: Some((2, Arc::new(values))),
+        flags: None,
+        rank: None,
+        lines: None,
+        colormap: (3, Arc::new(Colormap::CoolWarm.table(TABLE_SIZE))),
+        show_edges: false,
+        background: [0.02, 0.02, 0.02],
+        size,
+    };
+    let aspect = size[0] as f64 / size[1] as f64;
+    let mut frame_ms = Vec::with_capacity(frames);
+    for i in 0..frames + 2 {
+        camera.orbit(7.0, 0.0);
+        frame.uniforms.view_proj = camera.view_projection(aspect).as_mat4().to_cols_array_2d();
+        let t = Instant::now();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        gpu.draw(&device, &queue, &mut encoder, &frame);
+        queue.submit([encoder.finish()]);
+        device.poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        })?;
+        // The first two frames upload the mesh; they are not orbiting frames.
+        if i >= 2 {
+            frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    Ok(RenderBench {
+        adapter: format!("{} ({:?})", info.name, info.backend),
+        faces,
+        gpu_bytes_per_face: upload.gpu_bytes() as f64 / faces as f64,
+        frame_ms,
+    })
+}
