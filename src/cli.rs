@@ -35,7 +35,18 @@ pub enum Command {
     /// Open the viewer, on FILE or on a built-in surface.
     View {
         /// A mesh file (.obj, .gltf, .glb).
+        #[arg(conflicts_with = "builtin")]
         file: Option<PathBuf>,
+        /// Open a built-in surface instead (default: peaks).
+        #[arg(long, value_enum)]
+        builtin: Option<BuiltIn>,
+        /// Resolution of the built-in surface.
+        #[arg(long, requires = "builtin")]
+        resolution: Option<usize>,
+        /// Once the curvature is computed, save the window's 3D view (with its colour bar)
+        /// to this PNG and quit.
+        #[arg(long, value_name = "OUT.png")]
+        screenshot: Option<PathBuf>,
     },
     /// Write a built-in surface as an OBJ quad mesh.
     Generate {
@@ -197,8 +208,23 @@ pub fn run(cli: Cli) -> std::process::ExitCode {
 
 fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
-        None => view(None),
-        Some(Command::View { file }) => view(file),
+        None => view(None, None),
+        Some(Command::View {
+            file,
+            builtin,
+            resolution,
+            screenshot,
+        }) => {
+            let source = match (file, builtin) {
+                (Some(f), _) => Some(ViewSource::File(f)),
+                (None, Some(kind)) => Some(ViewSource::Builtin(
+                    kind,
+                    resolution.unwrap_or(kind.default_resolution()),
+                )),
+                (None, None) => None,
+            };
+            view(source, screenshot)
+        }
         Some(Command::Generate {
             surface,
             resolution,
@@ -239,13 +265,28 @@ fn dispatch(cli: Cli) -> Result<()> {
     }
 }
 
+/// What the viewer opens.
+pub enum ViewSource {
+    File(PathBuf),
+    Builtin(BuiltIn, usize),
+}
+
 #[cfg(feature = "gui")]
-fn view(file: Option<PathBuf>) -> Result<()> {
-    crate::app::run(file)
+fn view(source: Option<ViewSource>, screenshot: Option<PathBuf>) -> Result<()> {
+    use crate::app::worker::Source;
+    let source = source.map(|s| match s {
+        ViewSource::File(f) => Source::File(f),
+        ViewSource::Builtin(k, r) => Source::Builtin(k, r),
+    });
+    crate::app::run(source, screenshot)
 }
 
 #[cfg(not(feature = "gui"))]
-fn view(file: Option<PathBuf>) -> Result<()> {
+fn view(source: Option<ViewSource>, _screenshot: Option<PathBuf>) -> Result<()> {
+    let file = match source {
+        Some(ViewSource::File(f)) => Some(f),
+        _ => None,
+    };
     match file {
         Some(f) => println!(
             "This build has no viewer (built without the `gui` feature). It will open {} and show its \

@@ -248,6 +248,8 @@ pub struct App {
     screenshot: ScreenshotSlot,
     pending_screenshot: Option<PathBuf>,
     pub messages: Vec<String>,
+    /// `zweibein view --screenshot`: the file, and whether it has been requested.
+    pub screenshot_and_quit: Option<(PathBuf, bool)>,
 }
 
 /// Where the screenshot callback leaves the captured window for the next frame to save.
@@ -305,6 +307,7 @@ impl App {
             screenshot: Arc::new(Mutex::new(None)),
             pending_screenshot: None,
             messages: Vec::new(),
+            screenshot_and_quit: None,
         }
     }
 
@@ -720,7 +723,16 @@ impl App {
                 ]
             });
             match ui::save_png(&image, crop, &path) {
-                Ok(()) => self.messages.push(format!("saved {}", path.display())),
+                Ok(()) => {
+                    self.messages.push(format!("saved {}", path.display()));
+                    if self
+                        .screenshot_and_quit
+                        .as_ref()
+                        .is_some_and(|(p, _)| p == &path)
+                    {
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                }
                 Err(e) => {
                     self.error = Some(format!(
                         "{}: cannot save the screenshot: {e}",
@@ -753,6 +765,14 @@ impl eframe::App for App {
         let commands = std::mem::take(&mut self.commands);
         for c in commands {
             self.apply(c);
+        }
+        if let Some((path, requested)) = &mut self.screenshot_and_quit {
+            let ready = self.doc.as_ref().is_some_and(|d| d.results.is_some());
+            if ready && !*requested && !self.worker.status().busy {
+                *requested = true;
+                self.pending_screenshot = Some(path.clone());
+            }
+            ui.ctx().request_repaint();
         }
         self.save_pending_screenshot(ui.ctx());
         if self.playing {
@@ -789,8 +809,9 @@ impl eframe::App for App {
     }
 }
 
-/// Opens the viewer window on `file` (or the default surface) and runs until it closes.
-pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+/// Opens the viewer window on `source` (or the default surface) and runs until it closes;
+/// with `screenshot`, saves the 3D view once the curvature is computed and quits.
+pub fn run(source: Option<Source>, screenshot: Option<PathBuf>) -> anyhow::Result<()> {
     let started = Instant::now();
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -804,8 +825,9 @@ pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
         "zweibein",
         options,
         Box::new(move |cc| {
-            let mut app = App::new(cc, file.map(Source::File));
+            let mut app = App::new(cc, source);
             app.started = started;
+            app.screenshot_and_quit = screenshot.map(|p| (p, false));
             Ok(Box::new(app))
         }),
     )
