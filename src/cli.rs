@@ -2,12 +2,14 @@
 
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
+use crate::colour::{self, Colormap};
+use crate::export;
 use crate::generate::{BuiltIn, Surface};
 use crate::gravity::{Method, Orientation, Solver};
 use crate::mesh::{self, PolygonSoup, QuadMesh};
@@ -75,9 +77,8 @@ pub enum Command {
         input: Input,
         #[command(flatten)]
         options: ComputeOptions,
-        /// Write one row per face: face,n1,n2,theta1,theta2,residual,R,K.
-        #[arg(long, value_name = "OUT.csv")]
-        csv: Option<PathBuf>,
+        #[command(flatten)]
+        exports: Exports,
         /// Print a JSON object instead of text.
         #[arg(long)]
         json: bool,
@@ -120,6 +121,54 @@ pub struct Input {
     /// Resolution of the built-in surface.
     #[arg(long, requires = "builtin")]
     pub resolution: Option<usize>,
+}
+
+/// Files `compute` writes.
+#[derive(Args, Debug, Clone)]
+pub struct Exports {
+    /// Write one row per face: face,n1,n2,theta1,theta2,residual,R,K.
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: Option<PathBuf>,
+    /// Write the surface coloured by R as binary glTF.
+    #[arg(long, value_name = "OUT.glb")]
+    pub glb: Option<PathBuf>,
+    /// Write the surface coloured by R as glTF with a side buffer (OUT.bin).
+    #[arg(long, value_name = "OUT.gltf")]
+    pub gltf: Option<PathBuf>,
+    /// Write the quad mesh with per-face curvature and colour as binary PLY.
+    #[arg(long, value_name = "OUT.ply")]
+    pub ply: Option<PathBuf>,
+    /// Colormap of the exported colours.
+    #[arg(long, value_enum, default_value_t = Colormap::CoolWarm)]
+    pub colormap: Colormap,
+    /// Colour range MIN,MAX of R (default: the 1st–99th percentile, symmetric about 0).
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = parse_range)]
+    pub range: Option<(f64, f64)>,
+}
+
+/// `MIN,MAX` with MIN < MAX, both finite.
+fn parse_range(s: &str) -> std::result::Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s:?}: expected MIN,MAX"))?;
+    let parse = |x: &str| {
+        x.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("{x:?} is not a number"))
+    };
+    let (lo, hi) = (parse(a)?, parse(b)?);
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(format!("{s:?}: expected finite MIN < MAX"));
+    }
+    Ok((lo, hi))
+}
+
+impl Exports {
+    fn paths(&self) -> impl Iterator<Item = &PathBuf> {
+        [&self.csv, &self.glb, &self.gltf, &self.ply]
+            .into_iter()
+            .flatten()
+    }
 }
 
 #[derive(Args, Debug, Clone, Copy)]
@@ -246,9 +295,9 @@ fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::Compute {
             input,
             options,
-            csv,
+            exports,
             json,
-        }) => compute(&input, options.options(), csv.as_deref(), json),
+        }) => compute(&input, options.options(), &exports, json),
         Some(Command::Validate { json }) => validate_all(json),
         Some(Command::Bench {
             resolution,
@@ -424,11 +473,11 @@ impl Progress for Bar {
     }
 }
 
-fn compute(input: &Input, options: Options, csv: Option<&Path>, json: bool) -> Result<()> {
+fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Result<()> {
     let loaded = input.load()?;
     let quads = loaded.quad_mesh()?;
-    if let (Some(out), Some(inp)) = (csv, loaded.path.as_deref()) {
-        refuse_overwrite(inp, out)?;
+    for out in exports.paths() {
+        export::refuse_input(out, loaded.path.as_deref())?;
     }
     let mut pipeline = Pipeline::new(quads);
     if let Some(s) = &loaded.surface {
@@ -447,8 +496,12 @@ fn compute(input: &Input, options: Options, csv: Option<&Path>, json: bool) -> R
     if let Some(b) = &bar {
         b.0.finish_and_clear();
     }
-    if let Some(path) = csv {
-        write_csv(&out, path).with_context(|| format!("{}: cannot write", path.display()))?;
+    let written: Vec<&PathBuf> = exports.paths().collect();
+    if !written.is_empty() {
+        let e = export_of(&loaded, &out, pipeline.mesh(), exports);
+        for path in &written {
+            e.write(path, loaded.path.as_deref())?;
+        }
     }
     let report = Report::new(&loaded, &out, pipeline.mesh().positions.len(), total);
     if json {
@@ -458,26 +511,54 @@ fn compute(input: &Input, options: Options, csv: Option<&Path>, json: bool) -> R
         for note in loaded.soup.notes.iter().chain(&out.topology.notes) {
             println!("note: {note}");
         }
-        if let Some(path) = csv {
+        for path in &written {
             println!("wrote {}", path.display());
         }
     }
     Ok(())
 }
 
-/// Refuses to write an output over the input file.
-pub fn refuse_overwrite(input: &Path, output: &Path) -> Result<()> {
-    let same = match (input.canonicalize(), output.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
+/// The export of a run, coloured by R with the requested colormap and range.
+fn export_of<'a>(
+    loaded: &Loaded,
+    out: &'a Output,
+    mesh: &'a QuadMesh,
+    exports: &Exports,
+) -> export::Export<'a> {
+    let (lo, hi) = match exports.range {
+        Some(r) => r,
+        None => colour::range(
+            &out.curvature.faces.r,
+            colour::RangeMode::Percentile {
+                low: 1.0,
+                high: 99.0,
+            },
+            true,
+        ),
     };
-    if same {
-        bail!(
-            "{}: refusing to write the output over the input file",
-            output.display()
-        );
+    let scale = colour::ColourScale::new(exports.colormap, lo, hi);
+    let s = out.curvature.summary();
+    export::Export {
+        topology: &out.topology,
+        positions: &mesh.positions,
+        labelling: &out.labelling,
+        curvature: &out.curvature,
+        scale,
+        metadata: export::Metadata {
+            program: format!("zweibein {}", env!("CARGO_PKG_VERSION")),
+            source: loaded.name.clone(),
+            method: out.options.method,
+            solver: out.options.solver,
+            seed: out.options.seed,
+            orientation: out.options.orientation,
+            start_edge: out.options.start_edge,
+            colormap: exports.colormap.name().to_string(),
+            range: [lo, hi],
+            euler_characteristic: out.topology.euler_characteristic(),
+            total_holonomy: s.total_over_2pi.map(|t| t * std::f64::consts::TAU),
+            faces: out.topology.num_faces(),
+        },
     }
-    Ok(())
 }
 
 /// The summary `compute` prints; its JSON keys are part of the command line's interface.
@@ -587,24 +668,6 @@ impl Report {
             .collect();
         println!("seconds: {}", secs.join(", "));
     }
-}
-
-/// One row per face: `face,n1,n2,theta1,theta2,residual,R,K` (NaN as `NaN`), written
-/// atomically.
-pub fn write_csv(out: &Output, path: &Path) -> std::io::Result<()> {
-    use std::fmt::Write as _;
-    let c = &out.curvature.faces;
-    let mut s = String::with_capacity(c.r.len() * 80);
-    s.push_str("face,n1,n2,theta1,theta2,residual,R,K\n");
-    for f in 0..c.r.len() {
-        let l = out.labelling.cells[f];
-        let _ = writeln!(
-            s,
-            "{f},{},{},{},{},{},{},{}",
-            l.n1, l.n2, c.theta1[f], c.theta2[f], c.residual[f], c.r[f], c.k[f]
-        );
-    }
-    mesh::write_atomic(path, s.as_bytes())
 }
 
 /// The surfaces and resolutions of the accuracy table.
@@ -730,7 +793,7 @@ fn bench_view(resolutions: &[usize], runs: usize) -> Result<()> {
 
 #[cfg(not(feature = "gui"))]
 fn bench_view(_: &[usize], _: usize) -> Result<()> {
-    bail!("this build has no viewer (built without the `gui` feature)")
+    anyhow::bail!("this build has no viewer (built without the `gui` feature)")
 }
 
 fn bench(resolution: usize, runs: usize, methods: &[Method]) -> Result<()> {

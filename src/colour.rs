@@ -6,13 +6,24 @@
 
 /// The colormaps on offer.
 #[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
 )]
 pub enum Colormap {
     /// Diverging blue–white–red (Moreland), for signed values centred on zero.
     #[default]
+    #[value(name = "coolwarm")]
     CoolWarm,
     /// Diverging red–blue (ColorBrewer RdBu, reversed so that positive is red).
+    #[value(name = "rdbu")]
     RdBu,
     /// Perceptually uniform, for unsigned values.
     Viridis,

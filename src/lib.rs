@@ -20,6 +20,7 @@
 pub mod app;
 pub mod cli;
 pub mod colour;
+pub mod export;
 pub mod generate;
 pub mod gravity;
 pub mod levelplot;

@@ -152,6 +152,23 @@ fn load_pick_seed_orientation_colormap_range() {
 }
 
 #[test]
+fn file_export_writes_a_glb_of_the_view() {
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 8), false).unwrap();
+    settle(&mut h, computed);
+    let path = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_export.glb");
+    let _ = std::fs::remove_file(&path);
+    h.state_mut()
+        .commands
+        .push(Command::Export(Some(path.clone())));
+    h.step();
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    let (doc, _, _) = gltf::import(&path).unwrap();
+    let prim = doc.meshes().next().unwrap().primitives().next().unwrap();
+    let count = prim.get(&gltf::Semantic::Positions).unwrap().count();
+    assert_eq!(count, 16 * 8 * 6);
+}
+
+#[test]
 fn a_bad_file_shows_an_error_and_keeps_the_mesh() {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_bad");
     std::fs::create_dir_all(&dir).unwrap();

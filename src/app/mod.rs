@@ -182,6 +182,9 @@ pub enum Command {
     ResetView,
     JumpTo(Extreme),
     SaveScreenshot(Option<PathBuf>),
+    /// Export the surface coloured by R (.glb, .gltf, .ply or .csv, by extension); `None`
+    /// asks with a dialog.
+    Export(Option<PathBuf>),
 }
 
 /// The mesh on screen and its results.
@@ -410,6 +413,23 @@ impl App {
                     self.look_at_face(f);
                 }
             }
+            Command::Export(path) => {
+                let path = path.or_else(|| {
+                    rfd::FileDialog::new()
+                        .add_filter("glTF binary", &["glb"])
+                        .add_filter("glTF", &["gltf"])
+                        .add_filter("PLY", &["ply"])
+                        .add_filter("CSV", &["csv"])
+                        .set_file_name("zweibein.glb")
+                        .save_file()
+                });
+                if let Some(path) = path {
+                    match self.export(&path) {
+                        Ok(()) => self.messages.push(format!("exported {}", path.display())),
+                        Err(e) => self.error = Some(e),
+                    }
+                }
+            }
             Command::SaveScreenshot(path) => {
                 let path = path
                     .or_else(|| {
@@ -428,6 +448,57 @@ impl App {
                 self.pending_screenshot = Some(path);
             }
         }
+    }
+
+    /// Writes the current surface and method's R (colours: the view's scale when it shows R,
+    /// else the 1–99 % symmetric range of R) to `path`.
+    pub fn export(&self, path: &std::path::Path) -> Result<(), String> {
+        let doc = self.doc.as_ref().ok_or("nothing is loaded")?;
+        let r = doc.results.as_ref().ok_or("nothing is computed yet")?;
+        let c = r
+            .curvature
+            .get(&self.settings.method)
+            .ok_or("the method has no result")?;
+        let scale = if self.settings.quantity == Quantity::R {
+            self.scale()
+        } else {
+            let (lo, hi) = colour::range(
+                &c.faces.r,
+                RangeMode::Percentile {
+                    low: 1.0,
+                    high: 99.0,
+                },
+                true,
+            );
+            ColourScale::new(self.settings.colormap, lo, hi)
+        };
+        let input = match &doc.loaded.source {
+            Source::File(p) => Some(p.as_path()),
+            Source::Builtin(..) => None,
+        };
+        let summary = c.summary();
+        let e = crate::export::Export {
+            topology: &doc.loaded.topology,
+            positions: &doc.loaded.mesh.positions,
+            labelling: &r.labelling,
+            curvature: c,
+            scale,
+            metadata: crate::export::Metadata {
+                program: format!("zweibein {}", env!("CARGO_PKG_VERSION")),
+                source: doc.loaded.name.clone(),
+                method: self.settings.method,
+                solver: r.options.solver,
+                seed: r.options.seed,
+                orientation: r.options.orientation,
+                start_edge: r.options.start_edge,
+                colormap: scale.colormap.name().to_string(),
+                range: [scale.min, scale.max],
+                euler_characteristic: doc.loaded.topology.euler_characteristic(),
+                total_holonomy: summary.total_over_2pi.map(|t| t * std::f64::consts::TAU),
+                faces: doc.loaded.topology.num_faces(),
+            },
+        };
+        e.write(path, input).map_err(|e| e.to_string())
     }
 
     /// Re-runs the labelling onward with the current options, on the worker.

@@ -202,6 +202,9 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                         });
                     }
                 });
+                if ui.button("Export…").clicked() {
+                    app.commands.push(Command::Export(None));
+                }
                 ui.menu_button("Recent", |ui| {
                     if app.settings.recent.is_empty() {
                         ui.label("(none)");

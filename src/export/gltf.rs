@@ -1,0 +1,194 @@
+//! Coloured glTF 2.0 / GLB. Per-face colours need unwelded vertices: each quad becomes two
+//! triangles with their own three vertices each, so nothing is shared and nothing bleeds.
+//!
+//! Attributes: `POSITION`, `NORMAL` (flat, per triangle), `COLOR_0` (linear RGB floats — the
+//! viewer's sRGB colours converted, so a renderer that encodes to sRGB shows the same
+//! colours), and application attributes `_CURVATURE` (R), `_GAUSSIAN` (K), `_N1`, `_N2`,
+//! `_FACE` (face index) and `_DEFINED` (1, or 0 where R and K are undefined — glTF floats
+//! may not be NaN, so undefined values are written as 0 and flagged here). All are FLOAT;
+//! `_FACE` is exact up to 2^24 faces.
+
+use glam::DVec3;
+use serde_json::{json, Value};
+
+use super::Export;
+use crate::colour::srgb_to_linear;
+
+const ARRAY_BUFFER: u32 = 34962;
+const FLOAT: u32 = 5126;
+
+struct Attributes {
+    position: Vec<[f32; 3]>,
+    normal: Vec<[f32; 3]>,
+    colour: Vec<[f32; 3]>,
+    scalars: Vec<(&'static str, Vec<f32>)>,
+}
+
+fn attributes(e: &Export) -> Attributes {
+    let faces = &e.topology.faces;
+    let n = faces.len() * 6;
+    let colours = e.face_colours();
+    let mut a = Attributes {
+        position: Vec::with_capacity(n),
+        normal: Vec::with_capacity(n),
+        colour: Vec::with_capacity(n),
+        scalars: ["_CURVATURE", "_GAUSSIAN", "_N1", "_N2", "_FACE", "_DEFINED"]
+            .into_iter()
+            .map(|name| (name, Vec::with_capacity(n)))
+            .collect(),
+    };
+    let c = &e.curvature.faces;
+    for (f, q) in faces.iter().enumerate() {
+        let p = q.map(|v| e.positions[v as usize]);
+        let quad_normal = (p[2] - p[0])
+            .cross(p[3] - p[1])
+            .try_normalize()
+            .unwrap_or(DVec3::Z);
+        let colour = colours[f].map(srgb_to_linear);
+        let defined = c.undefined[f].is_none() && c.r[f].is_finite();
+        let l = e.labelling.cells[f];
+        let values = [
+            if defined { c.r[f] as f32 } else { 0.0 },
+            if defined { c.k[f] as f32 } else { 0.0 },
+            l.n1 as f32,
+            l.n2 as f32,
+            f as f32,
+            if defined { 1.0 } else { 0.0 },
+        ];
+        for t in [[0, 1, 2], [0, 2, 3]] {
+            let normal = (p[t[1]] - p[t[0]])
+                .cross(p[t[2]] - p[t[0]])
+                .try_normalize()
+                .unwrap_or(quad_normal);
+            for &i in &t {
+                a.position.push(p[i].as_vec3().to_array());
+                a.normal.push(normal.as_vec3().to_array());
+                a.colour.push(colour);
+                for (k, (_, v)) in a.scalars.iter_mut().enumerate() {
+                    v.push(values[k]);
+                }
+            }
+        }
+    }
+    a
+}
+
+/// The glTF JSON and its binary buffer; `uri` names a side buffer file (None for GLB).
+fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
+    let a = attributes(e);
+    let count = a.position.len();
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut add = |bytes: &[u8], kind: &str, extra: Option<(Value, Value)>| -> usize {
+        let offset = bin.len();
+        bin.extend_from_slice(bytes);
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        views.push(json!({
+            "buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": ARRAY_BUFFER
+        }));
+        let mut acc = json!({
+            "bufferView": views.len() - 1, "componentType": FLOAT, "count": count, "type": kind
+        });
+        if let Some((min, max)) = extra {
+            acc["min"] = min;
+            acc["max"] = max;
+        }
+        accessors.push(acc);
+        accessors.len() - 1
+    };
+    let vec3_bytes = |v: &[[f32; 3]]| -> Vec<u8> {
+        v.iter()
+            .flat_map(|p| p.iter().flat_map(|c| c.to_le_bytes()))
+            .collect()
+    };
+    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    for p in &a.position {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let mut attrs = serde_json::Map::new();
+    let pos = add(
+        &vec3_bytes(&a.position),
+        "VEC3",
+        Some((json!(lo), json!(hi))),
+    );
+    attrs.insert("POSITION".into(), json!(pos));
+    let nor = add(&vec3_bytes(&a.normal), "VEC3", None);
+    attrs.insert("NORMAL".into(), json!(nor));
+    let col = add(&vec3_bytes(&a.colour), "VEC3", None);
+    attrs.insert("COLOR_0".into(), json!(col));
+    for (name, values) in &a.scalars {
+        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let i = add(&bytes, "SCALAR", None);
+        attrs.insert((*name).into(), json!(i));
+    }
+    let extras = serde_json::to_value(&e.metadata).unwrap_or(Value::Null);
+    let mut mesh_extras = extras.clone();
+    mesh_extras["undefined_faces"] =
+        json!("_DEFINED = 0 and _CURVATURE = _GAUSSIAN = 0 where the method gives no value");
+    mesh_extras["units"] =
+        json!("_CURVATURE (R = 2K) and _GAUSSIAN (K) in 1/length², lengths in the file's units");
+    let mut buffer = json!({ "byteLength": bin.len() });
+    if let Some(uri) = uri {
+        buffer["uri"] = json!(uri);
+    }
+    let doc = json!({
+        "asset": {
+            "version": "2.0",
+            "generator": e.metadata.program,
+            "extras": extras,
+        },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0, "name": "surface" }],
+        "meshes": [{
+            "name": "surface",
+            "primitives": [{ "attributes": attrs, "mode": 4, "material": 0 }],
+            "extras": mesh_extras,
+        }],
+        "materials": [{
+            "name": "vertex colours",
+            "pbrMetallicRoughness": { "baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.9 },
+            "doubleSided": true,
+        }],
+        "buffers": [buffer],
+        "bufferViews": views,
+        "accessors": accessors,
+    });
+    (doc, bin)
+}
+
+/// Binary glTF (GLB): the JSON chunk and the BIN chunk in one file.
+pub fn glb(e: &Export) -> Vec<u8> {
+    let (doc, mut bin) = build(e, None);
+    let mut json = serde_json::to_vec(&doc).unwrap_or_default();
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+/// `.gltf` JSON referring to a side buffer file named `bin_uri`, and that buffer.
+pub fn gltf_with_side_buffer(e: &Export, bin_uri: &str) -> (String, Vec<u8>) {
+    let (doc, bin) = build(e, Some(bin_uri));
+    (serde_json::to_string_pretty(&doc).unwrap_or_default(), bin)
+}

@@ -1,0 +1,145 @@
+//! Exports of a computed surface: coloured glTF 2.0 / GLB, binary PLY and CSV.
+//!
+//! Every export is written atomically (a temporary file beside the target, then renamed)
+//! and refuses to overwrite the file the mesh was read from.
+
+pub mod gltf;
+pub mod ply;
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use thiserror::Error;
+
+use crate::colour::ColourScale;
+use crate::gravity::labelling::Labelling;
+use crate::gravity::{Curvature, Method, Orientation, Solver};
+use crate::topology::Topology;
+
+#[derive(Debug, Error)]
+pub enum ExportError {
+    #[error("{}: refusing to overwrite the input file", path.display())]
+    SameAsInput { path: PathBuf },
+    #[error("{}: unknown export format {ext:?}, expected .glb, .gltf, .ply or .csv", path.display())]
+    UnknownExtension { path: PathBuf, ext: String },
+    #[error("{}: cannot write: {cause}", path.display())]
+    Io {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
+}
+
+/// What an export describes about how its values were made (glTF `extras`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Metadata {
+    pub program: String,
+    pub source: String,
+    pub method: Method,
+    pub solver: Solver,
+    pub seed: usize,
+    pub orientation: Orientation,
+    pub start_edge: usize,
+    pub colormap: String,
+    pub range: [f64; 2],
+    pub euler_characteristic: i64,
+    /// Σ Φ_v over interior vertices (vertex-based methods).
+    pub total_holonomy: Option<f64>,
+    pub faces: usize,
+}
+
+/// A computed surface, ready to export.
+pub struct Export<'a> {
+    pub topology: &'a Topology,
+    pub positions: &'a [DVec3],
+    pub labelling: &'a Labelling,
+    pub curvature: &'a Curvature,
+    pub scale: ColourScale,
+    pub metadata: Metadata,
+}
+
+impl Export<'_> {
+    /// The sRGB colour of each face, by the colour scale.
+    pub fn face_colours(&self) -> Vec<[u8; 3]> {
+        self.curvature
+            .faces
+            .r
+            .iter()
+            .map(|&r| self.scale.colour(r))
+            .collect()
+    }
+
+    /// Writes the export chosen by `path`'s extension (.glb, .gltf with a side .bin,
+    /// .ply, .csv), never over `input`.
+    pub fn write(&self, path: &Path, input: Option<&Path>) -> Result<(), ExportError> {
+        refuse_input(path, input)?;
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .unwrap_or_default();
+        let io = |cause| ExportError::Io {
+            path: path.to_path_buf(),
+            cause,
+        };
+        match ext.as_str() {
+            "glb" => crate::mesh::write_atomic(path, &gltf::glb(self)).map_err(io),
+            "gltf" => {
+                let bin = path.with_extension("bin");
+                refuse_input(&bin, input)?;
+                let name = bin
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "buffer.bin".into());
+                let (json, buffer) = gltf::gltf_with_side_buffer(self, &name);
+                crate::mesh::write_atomic(&bin, &buffer).map_err(|cause| ExportError::Io {
+                    path: bin.clone(),
+                    cause,
+                })?;
+                crate::mesh::write_atomic(path, json.as_bytes()).map_err(io)
+            }
+            "ply" => crate::mesh::write_atomic(path, &ply::ply(self)).map_err(io),
+            "csv" => {
+                crate::mesh::write_atomic(path, csv(self.labelling, self.curvature).as_bytes())
+                    .map_err(io)
+            }
+            _ => Err(ExportError::UnknownExtension {
+                path: path.to_path_buf(),
+                ext,
+            }),
+        }
+    }
+}
+
+/// Refuses an output path that is the input file (or a link to it).
+pub fn refuse_input(output: &Path, input: Option<&Path>) -> Result<(), ExportError> {
+    let Some(input) = input else {
+        return Ok(());
+    };
+    let same = match (input.canonicalize(), output.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Err(ExportError::SameAsInput {
+            path: output.to_path_buf(),
+        });
+    }
+    Ok(())
+}
+
+/// One row per face: `face,n1,n2,theta1,theta2,residual,R,K` (NaN written as `NaN`).
+pub fn csv(labelling: &Labelling, curvature: &Curvature) -> String {
+    use std::fmt::Write as _;
+    let c = &curvature.faces;
+    let mut s = String::with_capacity(c.r.len() * 80);
+    s.push_str("face,n1,n2,theta1,theta2,residual,R,K\n");
+    for f in 0..c.r.len() {
+        let l = labelling.cells[f];
+        let _ = writeln!(
+            s,
+            "{f},{},{},{},{},{},{},{}",
+            l.n1, l.n2, c.theta1[f], c.theta2[f], c.residual[f], c.r[f], c.k[f]
+        );
+    }
+    s
+}

@@ -1,0 +1,272 @@
+//! Exports read back through real readers: glTF/GLB with the gltf crate, PLY with a small
+//! independent reader, CSV as text.
+
+mod common;
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::Command;
+
+use zweibein::colour::{srgb_to_linear, Colormap, ColourScale};
+
+fn zweibein(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_zweibein"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Float attributes of the first primitive, by semantic name ("POSITION", "_CURVATURE", …).
+fn attributes(path: &Path) -> (gltf::Document, HashMap<String, Vec<Vec<f32>>>) {
+    let (doc, buffers, _) = gltf::import(path).unwrap();
+    let mut out = HashMap::new();
+    let prim = doc.meshes().next().unwrap().primitives().next().unwrap();
+    for (semantic, acc) in prim.attributes() {
+        let view = acc.view().unwrap();
+        let data = &buffers[view.buffer().index()].0;
+        let n = acc.dimensions().multiplicity();
+        let start = view.offset() + acc.offset();
+        let values: Vec<Vec<f32>> = (0..acc.count())
+            .map(|i| {
+                (0..n)
+                    .map(|k| {
+                        let o = start + 4 * (i * n + k);
+                        f32::from_le_bytes(data[o..o + 4].try_into().unwrap())
+                    })
+                    .collect()
+            })
+            .collect();
+        out.insert(semantic.to_string(), values);
+    }
+    (doc, out)
+}
+
+fn read_csv(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn glb_and_gltf_round_trip_through_the_gltf_crate() {
+    let dir = common::scratch("export_gltf");
+    let (glb, gltf_file, csv) = (dir.join("s.glb"), dir.join("s.gltf"), dir.join("s.csv"));
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "peaks",
+        "--resolution",
+        "21",
+        "--method",
+        "paper",
+        "--glb",
+        glb.to_str().unwrap(),
+        "--gltf",
+        gltf_file.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--colormap",
+        "viridis",
+        "--range",
+        "-4,6",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("s.bin").exists(), "the .gltf has a side buffer");
+    let rows = read_csv(&csv);
+    let faces = 20 * 20;
+    assert_eq!(rows.len(), faces);
+    let r_of: Vec<f64> = rows.iter().map(|r| r[6].parse().unwrap()).collect();
+    let n1_of: Vec<f64> = rows.iter().map(|r| r[1].parse().unwrap()).collect();
+    let scale = ColourScale::new(Colormap::Viridis, -4.0, 6.0);
+    for file in [&glb, &gltf_file] {
+        let (doc, a) = attributes(file);
+        // Unwelded: two triangles with their own three vertices per quad.
+        assert_eq!(a["POSITION"].len(), faces * 6, "{}", file.display());
+        for key in [
+            "NORMAL",
+            "COLOR_0",
+            "_CURVATURE",
+            "_GAUSSIAN",
+            "_N1",
+            "_N2",
+            "_FACE",
+            "_DEFINED",
+        ] {
+            assert_eq!(a[key].len(), faces * 6, "{key}");
+        }
+        let mut defined = 0;
+        for v in 0..faces * 6 {
+            let f = a["_FACE"][v][0] as usize;
+            assert_eq!(f, v / 6);
+            let r = r_of[f];
+            // The colour is the colormap of the face's value, in linear light.
+            let want = if r.is_nan() {
+                scale.nan
+            } else {
+                scale.colour(r)
+            }
+            .map(srgb_to_linear);
+            for k in 0..3 {
+                assert!((a["COLOR_0"][v][k] - want[k]).abs() < 1e-6, "face {f}");
+            }
+            assert_eq!(a["_N1"][v][0] as f64, n1_of[f]);
+            if r.is_finite() {
+                defined += 1;
+                assert_eq!(a["_DEFINED"][v][0], 1.0);
+                assert_eq!(a["_CURVATURE"][v][0], r as f32, "face {f}");
+            } else {
+                assert_eq!(a["_DEFINED"][v][0], 0.0);
+            }
+            let n = &a["NORMAL"][v];
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            assert!((len - 1.0).abs() < 1e-5);
+        }
+        assert!(defined > 0 && defined < faces * 6);
+        let extras = doc.meshes().next().unwrap().extras().clone().unwrap();
+        let e: serde_json::Value = serde_json::from_str(extras.get()).unwrap();
+        assert_eq!(e["method"], "paper");
+        assert_eq!(e["solver"], "closed");
+        assert_eq!(e["seed"], 0);
+        assert_eq!(e["orientation"], "ccw");
+        assert_eq!(e["start_edge"], 0);
+        assert_eq!(e["colormap"], "viridis");
+        assert_eq!(e["range"], serde_json::json!([-4.0, 6.0]));
+        assert_eq!(e["euler_characteristic"], 1);
+        assert!(e["program"].as_str().unwrap().starts_with("zweibein "));
+        assert!(
+            e["total_holonomy"].is_null(),
+            "the paper method has no vertex holonomy"
+        );
+    }
+}
+
+/// A PLY reader written here from the format's description: header, then the binary body.
+fn read_ply(path: &Path) -> (Vec<[f32; 3]>, Vec<([i32; 4], f32, f32, i32, i32, [u8; 3])>) {
+    let bytes = std::fs::read(path).unwrap();
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    let header = std::str::from_utf8(&bytes[..end]).unwrap();
+    assert!(header.starts_with("ply\nformat binary_little_endian 1.0\n"));
+    let count = |name: &str| -> usize {
+        header
+            .lines()
+            .find(|l| l.starts_with(&format!("element {name} ")))
+            .unwrap()
+            .split_whitespace()
+            .nth(2)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (nv, nf) = (count("vertex"), count("face"));
+    let mut at = end;
+    let mut take = |n: usize| {
+        let s = &bytes[at..at + n];
+        at += n;
+        s.to_vec()
+    };
+    let f32_ = |b: Vec<u8>| f32::from_le_bytes(b.try_into().unwrap());
+    let i32_ = |b: Vec<u8>| i32::from_le_bytes(b.try_into().unwrap());
+    let vertices = (0..nv)
+        .map(|_| [f32_(take(4)), f32_(take(4)), f32_(take(4))])
+        .collect();
+    let faces = (0..nf)
+        .map(|_| {
+            assert_eq!(take(1)[0], 4);
+            let q = [i32_(take(4)), i32_(take(4)), i32_(take(4)), i32_(take(4))];
+            let (r, k) = (f32_(take(4)), f32_(take(4)));
+            let (n1, n2) = (i32_(take(4)), i32_(take(4)));
+            let c = take(3);
+            (q, r, k, n1, n2, [c[0], c[1], c[2]])
+        })
+        .collect();
+    assert_eq!(at, bytes.len(), "no trailing bytes");
+    (vertices, faces)
+}
+
+#[test]
+fn ply_reads_back_with_curvature_and_colour() {
+    let dir = common::scratch("export_ply");
+    let (ply, csv) = (dir.join("t.ply"), dir.join("t.csv"));
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "torus",
+        "--resolution",
+        "8",
+        "--ply",
+        ply.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--range",
+        "-2,2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (vertices, faces) = read_ply(&ply);
+    let surface = zweibein::generate::torus(2.0, 1.0, 16, 8);
+    assert_eq!(vertices.len(), surface.mesh.positions.len());
+    assert_eq!(faces.len(), surface.mesh.faces.len());
+    let rows = read_csv(&csv);
+    let scale = ColourScale::new(Colormap::CoolWarm, -2.0, 2.0);
+    for (f, (q, r, k, n1, n2, c)) in faces.iter().enumerate() {
+        assert_eq!(q.map(|v| v as u32), surface.mesh.faces[f]);
+        let want: f64 = rows[f][6].parse().unwrap();
+        assert_eq!(*r, want as f32);
+        assert_eq!(*k, rows[f][7].parse::<f64>().unwrap() as f32);
+        assert_eq!(n1.to_string(), rows[f][1]);
+        assert_eq!(n2.to_string(), rows[f][2]);
+        assert_eq!(*c, scale.colour(want));
+    }
+    for (v, p) in vertices.iter().enumerate() {
+        let want = surface.mesh.positions[v].as_vec3().to_array();
+        assert_eq!(*p, want);
+    }
+}
+
+#[test]
+fn exports_never_overwrite_the_input_and_report_unwritable_paths() {
+    let dir = common::scratch("export_safety");
+    let obj = dir.join("plane.obj");
+    assert!(
+        zweibein(&["generate", "plane", "-o", obj.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let before = std::fs::read(&obj).unwrap();
+    // An export named like the input, through another spelling of the same path.
+    let alias = dir.join(".").join("plane.obj");
+    for flag in ["--glb", "--ply", "--csv", "--gltf"] {
+        let o = zweibein(&[
+            "compute",
+            obj.to_str().unwrap(),
+            flag,
+            alias.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{flag}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("refusing"),
+            "{flag}"
+        );
+    }
+    assert_eq!(std::fs::read(&obj).unwrap(), before);
+    let o = zweibein(&[
+        "compute",
+        obj.to_str().unwrap(),
+        "--glb",
+        dir.join("missing/dir/x.glb").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("x.glb") && e.contains("cannot write"), "{e}");
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "no temporary files left: {names:?}");
+}
