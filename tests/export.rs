@@ -98,6 +98,7 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
             assert_eq!(a[key].len(), faces * 6, "{key}");
         }
         let mut defined = 0;
+        #[allow(clippy::needless_range_loop)] // v indexes eight attribute arrays at once
         for v in 0..faces * 6 {
             let f = a["_FACE"][v][0] as usize;
             assert_eq!(f, v / 6);
@@ -143,8 +144,11 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
     }
 }
 
+/// One PLY face: corners, R, K, n1, n2, colour.
+type PlyFace = ([i32; 4], f32, f32, i32, i32, [u8; 3]);
+
 /// A PLY reader written here from the format's description: header, then the binary body.
-fn read_ply(path: &Path) -> (Vec<[f32; 3]>, Vec<([i32; 4], f32, f32, i32, i32, [u8; 3])>) {
+fn read_ply(path: &Path) -> (Vec<[f32; 3]>, Vec<PlyFace>) {
     let bytes = std::fs::read(path).unwrap();
     let end = bytes
         .windows(11)
