@@ -135,6 +135,9 @@ pub struct Exports {
     /// Write the surface coloured by R as glTF with a side buffer (OUT.bin).
     #[arg(long, value_name = "OUT.gltf")]
     pub gltf: Option<PathBuf>,
+    /// Embed the .gltf's buffer as a data URI instead of writing OUT.bin.
+    #[arg(long, requires = "gltf")]
+    pub embed: bool,
     /// Write the quad mesh with per-face curvature and colour as binary PLY.
     #[arg(long, value_name = "OUT.ply")]
     pub ply: Option<PathBuf>,
@@ -539,6 +542,7 @@ fn export_of<'a>(
     let scale = colour::ColourScale::new(exports.colormap, lo, hi);
     let s = out.curvature.summary();
     export::Export {
+        embed_buffer: exports.embed,
         topology: &out.topology,
         positions: &mesh.positions,
         labelling: &out.labelling,

@@ -75,13 +75,35 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.join("s.bin").exists(), "the .gltf has a side buffer");
+    let embedded = dir.join("e.gltf");
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "peaks",
+        "--resolution",
+        "21",
+        "--method",
+        "paper",
+        "--gltf",
+        embedded.to_str().unwrap(),
+        "--embed",
+        "--colormap",
+        "viridis",
+        "--range",
+        "-4,6",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !dir.join("e.bin").exists(),
+        "an embedded buffer needs no side file"
+    );
     let rows = read_csv(&csv);
     let faces = 20 * 20;
     assert_eq!(rows.len(), faces);
     let r_of: Vec<f64> = rows.iter().map(|r| r[6].parse().unwrap()).collect();
     let n1_of: Vec<f64> = rows.iter().map(|r| r[1].parse().unwrap()).collect();
     let scale = ColourScale::new(Colormap::Viridis, -4.0, 6.0);
-    for file in [&glb, &gltf_file] {
+    for file in [&glb, &gltf_file, &embedded] {
         let (doc, a) = attributes(file);
         // Unwelded: two triangles with their own three vertices per quad.
         assert_eq!(a["POSITION"].len(), faces * 6, "{}", file.display());

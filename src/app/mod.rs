@@ -478,6 +478,7 @@ impl App {
         };
         let summary = c.summary();
         let e = crate::export::Export {
+            embed_buffer: true,
             topology: &doc.loaded.topology,
             positions: &doc.loaded.mesh.positions,
             labelling: &r.labelling,

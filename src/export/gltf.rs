@@ -75,6 +75,7 @@ fn attributes(e: &Export) -> Attributes {
 
 /// The glTF JSON and its binary buffer; `uri` names a side buffer file (None for GLB).
 fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
+    // (An embedded buffer is set by `gltf_embedded` after the fact.)
     let a = attributes(e);
     let count = a.position.len();
     let mut bin: Vec<u8> = Vec::new();
@@ -184,6 +185,38 @@ pub fn glb(e: &Export) -> Vec<u8> {
     out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
     out.extend_from_slice(&bin);
+    out
+}
+
+/// `.gltf` JSON with the buffer embedded as a base64 data URI (one self-contained file).
+pub fn gltf_embedded(e: &Export) -> String {
+    let (mut doc, bin) = build(e, None);
+    doc["buffers"][0]["uri"] = json!(format!(
+        "data:application/octet-stream;base64,{}",
+        base64(&bin)
+    ));
+    serde_json::to_string(&doc).unwrap_or_default()
+}
+
+/// Standard base64 (RFC 4648) with padding.
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for i in 0..4 {
+            if i <= chunk.len() {
+                out.push(ALPHABET[(n >> (18 - 6 * i) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
     out
 }
 

@@ -49,6 +49,8 @@ pub struct Metadata {
 
 /// A computed surface, ready to export.
 pub struct Export<'a> {
+    /// Embed the buffer of a `.gltf` as a data URI instead of writing a side `.bin`.
+    pub embed_buffer: bool,
     pub topology: &'a Topology,
     pub positions: &'a [DVec3],
     pub labelling: &'a Labelling,
@@ -83,6 +85,9 @@ impl Export<'_> {
         };
         match ext.as_str() {
             "glb" => crate::mesh::write_atomic(path, &gltf::glb(self)).map_err(io),
+            "gltf" if self.embed_buffer => {
+                crate::mesh::write_atomic(path, gltf::gltf_embedded(self).as_bytes()).map_err(io)
+            }
             "gltf" => {
                 let bin = path.with_extension("bin");
                 refuse_input(&bin, input)?;
