@@ -82,6 +82,32 @@ fn conj(a: DVec2) -> DVec2 {
     DVec2::new(a.x, -a.y)
 }
 
+/// Polar angle to within 3e-4 rad, without `atan2`: a polynomial on [0, 1] and the
+/// octant symmetries. Only for choosing between candidates, never for a result.
+#[inline]
+fn fast_polar(p: DVec2) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = (p.x.abs(), p.y.abs());
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    if hi == 0.0 {
+        return 0.0;
+    }
+    let a = lo / hi;
+    let s = a * a;
+    let mut r = (((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s) * a + a;
+    if ay > ax {
+        r = FRAC_PI_2 - r;
+    }
+    if p.x < 0.0 {
+        r = PI - r;
+    }
+    if p.y < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
 /// Polar angle of a 2D vector.
 #[inline]
 pub fn polar(x: DVec2) -> f64 {
@@ -148,12 +174,35 @@ impl TorsionProblem {
     /// nearest the reference angles is the continuum branch. `|c| > 1` (no exact root) is
     /// clamped, which is the least-squares solution.
     ///
-    /// Computed in unit complex numbers (`Rot(θ) x` is `x e^{−iθ}`), so each candidate
-    /// costs two `atan2` and no other transcendental function.
+    /// Computed in unit complex numbers (`Rot(θ) x` is `x e^{−iθ}`); the chosen pair costs
+    /// two `atan2`, the choice a cheap approximation (exact on near ties).
     pub fn solve_closed(&self) -> TorsionSolution {
+        let units = self.reference.map(|r| {
+            let (s, c) = r.sin_cos();
+            DVec2::new(c, s)
+        });
+        match self.solve_closed_offsets(units) {
+            Some((d, residual, converged)) => TorsionSolution {
+                theta: [
+                    wrap(self.reference[0] + d[0]),
+                    wrap(self.reference[1] + d[1]),
+                ],
+                residual,
+                converged,
+                iterations: 0,
+            },
+            None => TorsionSolution::FAILED,
+        }
+    }
+
+    /// The closed form relative to references given as unit complex numbers `e^{i ref}`
+    /// (the `reference` angles are not read): the chosen pair's offsets
+    /// `wrap(θ − ref)`, its residual, and whether the root is exact. `None` when `u`, `v`
+    /// or `w` vanishes.
+    pub fn solve_closed_offsets(&self, reference: [DVec2; 2]) -> Option<([f64; 2], f64, bool)> {
         let (lu, lv, lw) = (self.u.length(), self.v.length(), self.w.length());
         if !(lv > 0.0 && lw > 0.0 && lu > 0.0 && (lu + lv + lw).is_finite()) {
-            return TorsionSolution::FAILED;
+            return None;
         }
         let c = (lu * lu - lw * lw - lv * lv) / (2.0 * lw * lv);
         // Beyond rounding (a few ulps of c) there is no exact root.
@@ -162,33 +211,36 @@ impl TorsionProblem {
         let sin_alpha = (1.0 - c * c).max(0.0).sqrt();
         // e^{i(φ_v − φ_w)}
         let base = cmul(self.v / lv, conj(self.w / lw));
-        let (s1, c1) = self.reference[0].sin_cos();
-        let (s2, c2) = self.reference[1].sin_cos();
-        let (ref1, ref2) = (DVec2::new(c1, -s1), DVec2::new(c2, -s2)); // e^{−i ref}
-        let mut best = (f64::INFINITY, [0.0; 2], DVec2::ZERO, DVec2::ZERO);
-        for sign in [-1.0, 1.0] {
+        let (ref1, ref2) = (conj(reference[0]), conj(reference[1])); // e^{−i ref}
+                                                                     // The two candidate pairs, as unit complex numbers e^{iθ1} (unnormalised) and e^{iθ2}.
+        let candidate = |sign: f64| {
             // θ2 = φ_v − φ_w + sign α; Rot(θ2) v = v e^{−iθ2}.
             let e2 = cmul(base, DVec2::new(c, sign * sin_alpha));
             let q = self.w + cmul(self.v, conj(e2));
             // θ1 = φ_u − φ(q).
-            let e1 = cmul(self.u, conj(q));
-            let d1 = polar(cmul(e1, ref1));
-            let d2 = polar(cmul(e2, ref2));
-            let distance = d1 * d1 + d2 * d2;
-            if distance < best.0 {
-                best = (distance, [d1, d2], e1, e2);
-            }
-        }
-        let (_, [d1, d2], e1, e2) = best;
-        let theta = [wrap(self.reference[0] + d1), wrap(self.reference[1] + d2)];
+            (cmul(self.u, conj(q)), e2)
+        };
+        let (a, b) = (candidate(-1.0), candidate(1.0));
+        let offsets = |(e1, e2): (DVec2, DVec2), angle: fn(DVec2) -> f64| {
+            [angle(cmul(e1, ref1)), angle(cmul(e2, ref2))]
+        };
+        let distance = |d: [f64; 2]| d[0] * d[0] + d[1] * d[1];
+        // Choose with a cheap arctangent (error < 3e-4 rad, so < 4e-3 in a distance d1² + d2²
+        // with |d| ≤ π); only a near tie needs the exact one.
+        let (da, db) = (
+            distance(offsets(a, fast_polar)),
+            distance(offsets(b, fast_polar)),
+        );
+        let first = if (da - db).abs() > 1e-2 {
+            da < db
+        } else {
+            distance(offsets(a, polar)) <= distance(offsets(b, polar))
+        };
+        let (e1, e2) = if first { a } else { b };
+        let d = offsets((e1, e2), polar);
         let e1 = e1.normalize_or_zero();
         let defect = cmul(self.u, conj(e1)) - cmul(self.v, conj(e2)) - self.w;
-        TorsionSolution {
-            theta,
-            residual: defect.length(),
-            converged: exact,
-            iterations: 0,
-        }
+        Some((d, defect.length(), exact))
     }
 
     /// Newton's method on the 2 × 2 system from the reference angles. `history`, when
@@ -277,7 +329,14 @@ pub fn cell_system(
 /// of the edge gives the same angle).
 #[inline]
 pub fn link_reference(own: &Frame, other: &Frame, edge: DVec3) -> f64 {
-    polar(cmul(other.project(edge), conj(own.project(edge))))
+    polar(link_reference_unit(own, other, edge))
+}
+
+/// [`link_reference`] as the unit complex number `e^{i ref}` (no trigonometry). The link
+/// the other way gives exactly the conjugate.
+#[inline]
+pub fn link_reference_unit(own: &Frame, other: &Frame, edge: DVec3) -> DVec2 {
+    cmul(other.project(edge), conj(own.project(edge))).normalize_or(DVec2::NAN)
 }
 
 /// As [`cell_system`], with the two reference angles given when the caller has them.
@@ -310,4 +369,21 @@ pub fn cell_system_with(
         right,
         top,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_polar_is_within_its_stated_error() {
+        let mut worst = 0.0f64;
+        for i in 0..100_000 {
+            let t = -3.14159 + 6.28318 * i as f64 / 100_000.0;
+            let r = 0.3 + (i % 7) as f64;
+            let p = DVec2::new(r * t.cos(), r * t.sin());
+            worst = worst.max((fast_polar(p) - polar(p)).abs());
+        }
+        assert!(worst < 3e-4, "{worst}");
+    }
 }
