@@ -379,7 +379,7 @@ mod tests {
     fn fast_polar_is_within_its_stated_error() {
         let mut worst = 0.0f64;
         for i in 0..100_000 {
-            let t = -3.14159 + 6.28318 * i as f64 / 100_000.0;
+            let t = -std::f64::consts::PI + std::f64::consts::TAU * i as f64 / 100_000.0;
             let r = 0.3 + (i % 7) as f64;
             let p = DVec2::new(r * t.cos(), r * t.sin());
             worst = worst.max((fast_polar(p) - polar(p)).abs());
