@@ -74,6 +74,16 @@ impl BuiltIn {
         }
     }
 
+    /// The number of faces [`BuiltIn::generate`] makes at `resolution`.
+    pub fn faces(self, resolution: usize) -> usize {
+        let n = resolution.max(self.min_resolution());
+        match self {
+            BuiltIn::Sphere => 6 * n * n,
+            BuiltIn::Torus | BuiltIn::Cylinder => 2 * n * n,
+            _ => (n - 1) * (n - 1),
+        }
+    }
+
     /// Generates the surface at `resolution` (see each variant; clamped to the minimum).
     pub fn generate(self, resolution: usize) -> Surface {
         let n = resolution.max(self.min_resolution());

@@ -18,6 +18,7 @@ fn invariants_hold_on_every_builtin_surface() {
     for kind in BuiltIn::ALL {
         for res in [kind.min_resolution(), 7, 12] {
             let s = kind.generate(res);
+            assert_eq!(s.mesh.faces.len(), kind.faces(res), "{kind:?} {res}");
             let t = Topology::build(&s.mesh).unwrap();
             let name = &s.name;
             assert_eq!(

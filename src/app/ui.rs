@@ -190,10 +190,9 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                             let d = kind.default_resolution();
                             for res in [d / 2, d, d * 2, d * 4] {
                                 let res = res.max(kind.min_resolution());
-                                let faces = kind.generate(res.min(8)).mesh.faces.len()
-                                    * if res > 8 { (res * res) / 64 } else { 1 };
+                                let faces = kind.faces(res);
                                 if ui
-                                    .button(format!("resolution {res} (≈{faces} faces)"))
+                                    .button(format!("resolution {res} ({faces} faces)"))
                                     .clicked()
                                 {
                                     app.commands.push(Command::OpenExample(kind, res));
