@@ -540,7 +540,6 @@ fn export_of<'a>(
         ),
     };
     let scale = colour::ColourScale::new(exports.colormap, lo, hi);
-    let s = out.curvature.summary();
     export::Export {
         embed_buffer: exports.embed,
         topology: &out.topology,
@@ -548,20 +547,13 @@ fn export_of<'a>(
         labelling: &out.labelling,
         curvature: &out.curvature,
         scale,
-        metadata: export::Metadata {
-            program: format!("zweibein {}", env!("CARGO_PKG_VERSION")),
-            source: loaded.name.clone(),
-            method: out.options.method,
-            solver: out.options.solver,
-            seed: out.options.seed,
-            orientation: out.options.orientation,
-            start_edge: out.options.start_edge,
-            colormap: exports.colormap.name().to_string(),
-            range: [lo, hi],
-            euler_characteristic: out.topology.euler_characteristic(),
-            total_holonomy: s.total_over_2pi.map(|t| t * std::f64::consts::TAU),
-            faces: out.topology.num_faces(),
-        },
+        metadata: export::Metadata::new(
+            &loaded.name,
+            &out.options,
+            &out.topology,
+            &out.curvature,
+            &scale,
+        ),
     }
 }
 

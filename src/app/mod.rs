@@ -476,7 +476,6 @@ impl App {
             Source::File(p) => Some(p.as_path()),
             Source::Builtin(..) => None,
         };
-        let summary = c.summary();
         let e = crate::export::Export {
             embed_buffer: true,
             topology: &doc.loaded.topology,
@@ -484,20 +483,13 @@ impl App {
             labelling: &r.labelling,
             curvature: c,
             scale,
-            metadata: crate::export::Metadata {
-                program: format!("zweibein {}", env!("CARGO_PKG_VERSION")),
-                source: doc.loaded.name.clone(),
-                method: self.settings.method,
-                solver: r.options.solver,
-                seed: r.options.seed,
-                orientation: r.options.orientation,
-                start_edge: r.options.start_edge,
-                colormap: scale.colormap.name().to_string(),
-                range: [scale.min, scale.max],
-                euler_characteristic: doc.loaded.topology.euler_characteristic(),
-                total_holonomy: summary.total_over_2pi.map(|t| t * std::f64::consts::TAU),
-                faces: doc.loaded.topology.num_faces(),
-            },
+            metadata: crate::export::Metadata::new(
+                &doc.loaded.name,
+                &r.options,
+                &doc.loaded.topology,
+                c,
+                &scale,
+            ),
         };
         e.write(path, input).map_err(|e| e.to_string())
     }

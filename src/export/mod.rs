@@ -47,6 +47,36 @@ pub struct Metadata {
     pub faces: usize,
 }
 
+impl Metadata {
+    /// The description of `curvature` computed with `options` (its method is taken from
+    /// `curvature`) on `topology`, coloured by `scale`.
+    pub fn new(
+        source: &str,
+        options: &crate::pipeline::Options,
+        topology: &Topology,
+        curvature: &Curvature,
+        scale: &ColourScale,
+    ) -> Metadata {
+        Metadata {
+            program: format!("zweibein {}", env!("CARGO_PKG_VERSION")),
+            source: source.to_string(),
+            method: curvature.method,
+            solver: options.solver,
+            seed: options.seed,
+            orientation: options.orientation,
+            start_edge: options.start_edge,
+            colormap: scale.colormap.name().to_string(),
+            range: [scale.min, scale.max],
+            euler_characteristic: topology.euler_characteristic(),
+            total_holonomy: curvature
+                .summary()
+                .total_over_2pi
+                .map(|t| t * std::f64::consts::TAU),
+            faces: topology.num_faces(),
+        }
+    }
+}
+
 /// A computed surface, ready to export.
 pub struct Export<'a> {
     /// Embed the buffer of a `.gltf` as a data URI instead of writing a side `.bin`.
