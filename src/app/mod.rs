@@ -503,13 +503,7 @@ impl App {
 
     fn look_at_face(&mut self, f: usize) {
         if let Some(doc) = &self.doc {
-            let q = doc.loaded.topology.faces[f];
-            let c = q
-                .iter()
-                .map(|&v| doc.loaded.mesh.positions[v as usize])
-                .sum::<DVec3>()
-                * 0.25;
-            self.camera.target = c;
+            self.camera.target = doc.loaded.face_centre(f);
         }
     }
 

@@ -41,14 +41,6 @@ pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
     ]
 }
 
-fn face_centre(d: &Loaded, f: usize) -> DVec3 {
-    d.topology.faces[f]
-        .iter()
-        .map(|&v| d.mesh.positions[v as usize])
-        .sum::<DVec3>()
-        * 0.25
-}
-
 fn face_normal(d: &Loaded, f: usize) -> DVec3 {
     let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
     (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
@@ -73,7 +65,7 @@ pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex
     };
     if let Some(&seed) = l.seeds.first() {
         let f = seed as usize;
-        let c = face_centre(d, f);
+        let c = d.face_centre(f);
         let n = face_normal(d, f) * lift;
         let q = d.topology.faces[f];
         let s = l.cells[f].start_edge as usize;
@@ -685,7 +677,7 @@ fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
     };
     let mut drawn = 0;
     for f in 0..d.mesh.faces.len() {
-        let c = face_centre(d, f);
+        let c = d.face_centre(f);
         if face_normal(d, f).dot(eye - c) <= 0.0 {
             continue;
         }
@@ -878,15 +870,15 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
             if let Some(f) = picked {
                 let c = match app.settings.plane {
                     Plane::XY => {
-                        let c = face_centre(d, f);
+                        let c = d.face_centre(f);
                         [c.x, c.y]
                     }
                     Plane::YZ => {
-                        let c = face_centre(d, f);
+                        let c = d.face_centre(f);
                         [c.y, c.z]
                     }
                     Plane::XZ => {
-                        let c = face_centre(d, f);
+                        let c = d.face_centre(f);
                         [c.x, c.z]
                     }
                     Plane::Labels => doc

@@ -45,6 +45,17 @@ pub struct Loaded {
     pub seconds: f64,
 }
 
+impl Loaded {
+    /// The mean of face `f`'s corners.
+    pub fn face_centre(&self, f: usize) -> DVec3 {
+        self.topology.faces[f]
+            .iter()
+            .map(|&v| self.mesh.positions[v as usize])
+            .sum::<DVec3>()
+            * 0.25
+    }
+}
+
 /// Residual per Newton iteration over a sample of cells.
 #[derive(Clone, Debug, Default)]
 pub struct NewtonTrace {
