@@ -12,6 +12,7 @@ use crate::colour::{self, Colormap};
 use crate::export;
 use crate::generate::{BuiltIn, Surface};
 use crate::gravity::{Method, Orientation, Solver};
+use crate::mesh::prepare::Prepared;
 use crate::mesh::{self, PolygonSoup, QuadMesh};
 use crate::pipeline::{Options, Output, Pipeline};
 use crate::progress::{Progress, Silent, Stage};
@@ -112,7 +113,8 @@ pub enum Command {
 /// A mesh file or a built-in surface.
 #[derive(Args, Debug)]
 pub struct Input {
-    /// A mesh file (.obj, .gltf, .glb).
+    /// A mesh (.obj, .gltf, .glb; triangles and polygons are converted to quads), a height
+    /// matrix (.csv, .tsv), a grayscale PNG heightmap (.png) or an x y z point grid (.xyz).
     #[arg(required_unless_present = "builtin", conflicts_with = "builtin")]
     pub file: Option<PathBuf>,
     /// Use a built-in surface instead of a file.
@@ -121,6 +123,25 @@ pub struct Input {
     /// Resolution of the built-in surface.
     #[arg(long, requires = "builtin")]
     pub resolution: Option<usize>,
+    /// Grid spacing DX[,DY] of a height matrix or heightmap (default 1 for matrices,
+    /// 1/(largest side − 1) for images; DY defaults to DX).
+    #[arg(long, value_name = "DX[,DY]", value_parser = parse_spacing)]
+    pub spacing: Option<(f64, Option<f64>)>,
+    /// Height of the brightest pixel of a PNG heightmap.
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
+    pub z_scale: f64,
+}
+
+/// `DX` or `DX,DY`, positive and finite.
+fn parse_spacing(s: &str) -> std::result::Result<(f64, Option<f64>), String> {
+    let parse = |x: &str| match x.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{x:?} is not a positive number")),
+    };
+    match s.split_once(',') {
+        Some((a, b)) => Ok((parse(a)?, Some(parse(b)?))),
+        None => Ok((parse(s)?, None)),
+    }
 }
 
 /// Files `compute` writes.
@@ -141,6 +162,10 @@ pub struct Exports {
     /// Write the quad mesh with per-face curvature and colour as binary PLY.
     #[arg(long, value_name = "OUT.ply")]
     pub ply: Option<PathBuf>,
+    /// Write the CSV and PLY on the input faces (triangles, polygons), with R and K carried
+    /// back from the quads as area-weighted means (glTF stays on the quads).
+    #[arg(long)]
+    pub input_faces: bool,
     /// Colormap of the exported colours.
     #[arg(long, value_enum, default_value_t = Colormap::CoolWarm)]
     pub colormap: Colormap,
@@ -214,6 +239,14 @@ pub struct Loaded {
 }
 
 impl Input {
+    pub fn grid_options(&self) -> mesh::grid::GridOptions {
+        mesh::grid::GridOptions {
+            dx: self.spacing.map(|s| s.0),
+            dy: self.spacing.and_then(|s| s.1),
+            z_scale: self.z_scale,
+        }
+    }
+
     pub fn load(&self) -> Result<Loaded> {
         if let Some(kind) = self.builtin {
             let surface = kind.generate(self.resolution.unwrap_or(kind.default_resolution()));
@@ -225,7 +258,7 @@ impl Input {
             });
         }
         let path = self.file.clone().context("no input file")?;
-        let soup = mesh::read(&path)?;
+        let soup = mesh::read_with(&path, &self.grid_options())?;
         Ok(Loaded {
             name: path.display().to_string(),
             path: Some(path),
@@ -236,13 +269,13 @@ impl Input {
 }
 
 impl Loaded {
-    pub fn quad_mesh(&self) -> Result<QuadMesh> {
-        self.soup.to_quad_mesh().map_err(|e| {
-            anyhow::anyhow!(
-                "{}: {e}; the discrete-gravity method needs a quad mesh",
-                self.name
-            )
-        })
+    /// The quad mesh the method runs on (converted when the input is not all quads).
+    pub fn prepare(&self) -> Result<Prepared> {
+        let path = self
+            .path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&self.name));
+        Ok(mesh::prepare::prepare(self.soup.clone(), &path)?)
     }
 }
 
@@ -478,11 +511,11 @@ impl Progress for Bar {
 
 fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Result<()> {
     let loaded = input.load()?;
-    let quads = loaded.quad_mesh()?;
+    let prepared = loaded.prepare()?;
     for out in exports.paths() {
         export::refuse_input(out, loaded.path.as_deref())?;
     }
-    let mut pipeline = Pipeline::new(quads);
+    let mut pipeline = Pipeline::new(prepared.mesh.clone());
     if let Some(s) = &loaded.surface {
         pipeline = pipeline.with_exact(s.exact_gaussian.clone());
     }
@@ -501,17 +534,17 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
     }
     let written: Vec<&PathBuf> = exports.paths().collect();
     if !written.is_empty() {
-        let e = export_of(&loaded, &out, pipeline.mesh(), exports);
+        let e = export_of(&loaded, &prepared, &out, pipeline.mesh(), exports);
         for path in &written {
             e.write(path, loaded.path.as_deref())?;
         }
     }
-    let report = Report::new(&loaded, &out, pipeline.mesh().positions.len(), total);
+    let report = Report::new(&loaded, &prepared, &out, total);
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         report.print();
-        for note in loaded.soup.notes.iter().chain(&out.topology.notes) {
+        for note in prepared.notes.iter().chain(&out.topology.notes) {
             println!("note: {note}");
         }
         for path in &written {
@@ -524,6 +557,7 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
 /// The export of a run, coloured by R with the requested colormap and range.
 fn export_of<'a>(
     loaded: &Loaded,
+    prepared: &'a Prepared,
     out: &'a Output,
     mesh: &'a QuadMesh,
     exports: &Exports,
@@ -540,6 +574,12 @@ fn export_of<'a>(
         ),
     };
     let scale = colour::ColourScale::new(exports.colormap, lo, hi);
+    // Topology may have re-wound faces, never re-ordered them: face f is face f.
+    let input_faces = exports.input_faces.then(|| export::InputFaces {
+        soup: &prepared.soup,
+        r: prepared.to_input_faces(&out.curvature.faces.r),
+        k: prepared.to_input_faces(&out.curvature.faces.k),
+    });
     export::Export {
         embed_buffer: exports.embed,
         topology: &out.topology,
@@ -554,6 +594,7 @@ fn export_of<'a>(
             &out.curvature,
             &scale,
         ),
+        input_faces,
     }
 }
 
@@ -562,7 +603,12 @@ fn export_of<'a>(
 struct Report {
     file: String,
     vertices: usize,
+    /// The quads computed on.
     faces: usize,
+    /// The faces the file holds.
+    input_faces: usize,
+    /// How the input faces became quads; null when they were quads already.
+    conversion: Option<mesh::quadify::Conversion>,
     euler_characteristic: i64,
     method: Method,
     solver: Solver,
@@ -586,7 +632,8 @@ struct Report {
 }
 
 impl Report {
-    fn new(loaded: &Loaded, out: &Output, vertices: usize, total: f64) -> Report {
+    fn new(loaded: &Loaded, prepared: &Prepared, out: &Output, total: f64) -> Report {
+        let vertices = prepared.mesh.positions.len();
         let s = out.curvature.summary();
         let mut seconds: BTreeMap<&'static str, f64> =
             out.seconds.iter().map(|(k, v)| (k.name(), *v)).collect();
@@ -599,6 +646,8 @@ impl Report {
             file: loaded.name.clone(),
             vertices,
             faces: out.topology.num_faces(),
+            input_faces: loaded.soup.num_faces(),
+            conversion: prepared.quadified.as_ref().map(|q| q.conversion.clone()),
             euler_characteristic: out.topology.euler_characteristic(),
             method: out.options.method,
             solver: out.options.solver,
@@ -624,6 +673,9 @@ impl Report {
             "vertices: {}   faces: {}   χ: {}",
             self.vertices, self.faces, self.euler_characteristic
         );
+        if let Some(c) = &self.conversion {
+            println!("conversion: {}", c.summary());
+        }
         println!(
             "method: {}   solver: {:?}   seed: {}   orientation: {:?}   start edge: {}",
             self.method.name(),

@@ -152,11 +152,23 @@ fn exit_codes_bad_usage_two_bad_input_one() {
 
     let tri = dir.join("tri.obj");
     std::fs::write(&tri, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
-    let o = zweibein(&["compute", tri.to_str().unwrap()]);
+    // A lone triangle is no longer refused: it is split into three quads, and the JSON
+    // says so.
+    let o = zweibein(&["compute", tri.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["input_faces"], 1);
+    assert_eq!(v["faces"], 3);
+    assert_eq!(v["conversion"]["split"], true);
+    assert_eq!(v["conversion"]["irregular_introduced"], 1);
+    // A triangle with a repeated corner is refused, naming the face.
+    let degenerate = dir.join("degenerate.obj");
+    std::fs::write(&degenerate, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2\n").unwrap();
+    let o = zweibein(&["compute", degenerate.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(
-        e.contains("tri.obj") && e.contains("face 0") && e.contains("expected 4"),
+        e.contains("degenerate.obj") && e.contains("face 0") && e.contains("appears twice"),
         "{e}"
     );
 

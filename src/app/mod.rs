@@ -490,6 +490,7 @@ impl App {
                 c,
                 &scale,
             ),
+            input_faces: None,
         };
         e.write(path, input).map_err(|e| e.to_string())
     }

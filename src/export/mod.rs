@@ -87,6 +87,15 @@ pub struct Export<'a> {
     pub curvature: &'a Curvature,
     pub scale: ColourScale,
     pub metadata: Metadata,
+    /// Write CSV and PLY on these input faces instead of the quads (glTF stays on quads).
+    pub input_faces: Option<InputFaces<'a>>,
+}
+
+/// The faces a surface was read with, and R and K carried back to them.
+pub struct InputFaces<'a> {
+    pub soup: &'a crate::mesh::PolygonSoup,
+    pub r: Vec<f64>,
+    pub k: Vec<f64>,
 }
 
 impl Export<'_> {
@@ -132,10 +141,19 @@ impl Export<'_> {
                 })?;
                 crate::mesh::write_atomic(path, json.as_bytes()).map_err(io)
             }
-            "ply" => crate::mesh::write_atomic(path, &ply::ply(self)).map_err(io),
+            "ply" => {
+                let bytes = match &self.input_faces {
+                    Some(i) => ply::ply_input_faces(self, i.soup, &i.r, &i.k),
+                    None => ply::ply(self),
+                };
+                crate::mesh::write_atomic(path, &bytes).map_err(io)
+            }
             "csv" => {
-                crate::mesh::write_atomic(path, csv(self.labelling, self.curvature).as_bytes())
-                    .map_err(io)
+                let text = match &self.input_faces {
+                    Some(i) => csv_input_faces(i.soup, &i.r, &i.k),
+                    None => csv(self.labelling, self.curvature),
+                };
+                crate::mesh::write_atomic(path, text.as_bytes()).map_err(io)
             }
             _ => Err(ExportError::UnknownExtension {
                 path: path.to_path_buf(),
@@ -160,6 +178,18 @@ pub fn refuse_input(output: &Path, input: Option<&Path>) -> Result<(), ExportErr
         });
     }
     Ok(())
+}
+
+/// One row per input face: `input_face,corners,R,K`, the values carried back from the quads
+/// (area-weighted means; NaN where no covering quad has a value).
+pub fn csv_input_faces(soup: &crate::mesh::PolygonSoup, r: &[f64], k: &[f64]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::with_capacity(soup.num_faces() * 48);
+    s.push_str("input_face,corners,R,K\n");
+    for f in 0..soup.num_faces() {
+        let _ = writeln!(s, "{f},{},{},{}", soup.face(f).len(), r[f], k[f]);
+    }
+    s
 }
 
 /// One row per face: `face,n1,n2,theta1,theta2,residual,R,K` (NaN written as `NaN`).

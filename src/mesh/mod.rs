@@ -5,7 +5,10 @@
 //! the file, the element (line, face or vertex) and what was expected.
 
 pub mod gltf;
+pub mod grid;
 pub mod obj;
+pub mod prepare;
+pub mod quadify;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -50,6 +53,31 @@ impl PolygonSoup {
     pub fn push_face(&mut self, loop_: &[u32]) {
         self.face_indices.extend_from_slice(loop_);
         self.face_offsets.push(self.face_indices.len() as u32);
+    }
+
+    /// Removes the vertices that no face uses (re-indexing the faces); returns how many.
+    pub fn drop_unused_vertices(&mut self) -> usize {
+        let mut used = vec![false; self.positions.len()];
+        for &i in &self.face_indices {
+            used[i as usize] = true;
+        }
+        let unused = used.iter().filter(|u| !**u).count();
+        if unused == 0 {
+            return 0;
+        }
+        let mut remap = vec![u32::MAX; used.len()];
+        let mut kept = Vec::with_capacity(used.len() - unused);
+        for (v, &u) in used.iter().enumerate() {
+            if u {
+                remap[v] = kept.len() as u32;
+                kept.push(self.positions[v]);
+            }
+        }
+        for i in &mut self.face_indices {
+            *i = remap[*i as usize];
+        }
+        self.positions = kept;
+        unused
     }
 
     /// Number of faces of each arity, as (arity, count) pairs sorted by arity.
@@ -182,7 +210,7 @@ pub enum MeshError {
         path: PathBuf,
         cause: std::io::Error,
     },
-    #[error("{}: unknown extension {ext:?}, expected one of .obj, .gltf, .glb", path.display())]
+    #[error("{}: unknown extension {ext:?}, expected one of {}", path.display(), EXTENSIONS.join(", "))]
     UnknownExtension { path: PathBuf, ext: String },
     #[error("{}: line {line}: {message}", path.display())]
     Parse {
@@ -222,24 +250,48 @@ pub enum MeshError {
     },
     #[error("{}: invalid glTF: {message}", path.display())]
     Gltf { path: PathBuf, message: String },
+    #[error("{}: {message}", path.display())]
+    Image { path: PathBuf, message: String },
+    #[error("{}: {message}", path.display())]
+    Unsupported { path: PathBuf, message: String },
+    #[error("{}: not a grid: {message}", path.display())]
+    NotAGrid { path: PathBuf, message: String },
 }
 
-/// Reads a mesh file, choosing the reader by extension (`.obj`, `.gltf`, `.glb`).
+/// The file extensions [`read`] knows: meshes, height matrices, heightmaps, point lists.
+pub const EXTENSIONS: [&str; 7] = ["obj", "gltf", "glb", "csv", "tsv", "png", "xyz"];
+
+/// Reads a mesh file, choosing the reader by extension (`.obj`, `.gltf`, `.glb`; height
+/// fields `.csv`, `.tsv`, `.png`; point grids `.xyz`), with default grid options.
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
+    read_with(path, &grid::GridOptions::default())
+}
+
+/// As [`read`], with the spacing and height scale of height fields.
+pub fn read_with(path: &Path, grid_options: &grid::GridOptions) -> Result<PolygonSoup, MeshError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
         .unwrap_or_default();
+    if !EXTENSIONS.contains(&ext.as_str()) {
+        return Err(MeshError::UnknownExtension {
+            path: path.to_path_buf(),
+            ext,
+        });
+    }
+    let bytes = || {
+        std::fs::read(path).map_err(|cause| MeshError::Unreadable {
+            path: path.to_path_buf(),
+            cause,
+        })
+    };
     let soup = match ext.as_str() {
         "obj" => obj::read(path)?,
         "gltf" | "glb" => gltf::read(path)?,
-        _ => {
-            return Err(MeshError::UnknownExtension {
-                path: path.to_path_buf(),
-                ext,
-            })
-        }
+        "csv" | "tsv" => grid::read_matrix(path, &bytes()?, grid_options)?,
+        "png" => grid::read_png(path, &bytes()?, grid_options)?,
+        _ => grid::read_xyz(path, &bytes()?)?,
     };
     soup.validate(path)?;
     Ok(soup)

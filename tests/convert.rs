@@ -1,0 +1,371 @@
+//! Any surface in: triangle pairing, quad conversion, height fields and point grids.
+
+mod common;
+
+use std::f64::consts::TAU;
+use std::path::Path;
+
+use glam::DVec3;
+use zweibein::generate::{cube_sphere, peaks};
+use zweibein::gravity::{Curvature, Method};
+use zweibein::mesh::grid::{points_to_grid, GridOptions};
+use zweibein::mesh::prepare::prepare;
+use zweibein::mesh::quadify::quadify;
+use zweibein::mesh::{self, PolygonSoup, QuadMesh};
+use zweibein::pipeline::{Options, Pipeline};
+use zweibein::progress::Silent;
+
+fn run(mesh: &QuadMesh, method: Method) -> Curvature {
+    let mut p = Pipeline::new(mesh.clone());
+    let options = Options {
+        method,
+        ..Options::default()
+    };
+    (*p.run(options, &Silent).unwrap().curvature).clone()
+}
+
+fn total_over_2pi(c: &Curvature) -> f64 {
+    c.vertices
+        .as_ref()
+        .unwrap()
+        .phi
+        .iter()
+        .filter(|p| p.is_finite())
+        .sum::<f64>()
+        / TAU
+}
+
+#[test]
+fn spot_pairs_back_into_its_quads() {
+    let Some(path) = common::shared_mesh("spot_triangulated_quads.obj") else {
+        return;
+    };
+    let soup = mesh::read(&path).unwrap();
+    let prepared = prepare(soup.clone(), &path).unwrap();
+    let q = prepared.quadified.as_ref().unwrap();
+    assert_eq!(q.conversion.paired, 2928);
+    assert!(!q.conversion.split);
+    assert_eq!(prepared.mesh.faces.len(), 2928);
+    assert_eq!(prepared.mesh.positions.len(), 2930);
+
+    // The file lists each quad's two triangles one after the other (faces 2k, 2k + 1): an
+    // independent record of the original quads, which the pairing never looks at.
+    let original = q
+        .origin
+        .iter()
+        .filter(|o| o[0].0 / 2 == o[1].0 / 2 && o[0].0 != o[1].0)
+        .count();
+    assert!(
+        original as f64 >= 0.99 * 2928.0,
+        "{original} of 2928 quads are the original ones"
+    );
+
+    let mut p = Pipeline::new(prepared.mesh.clone());
+    let out = p.run(Options::default(), &Silent).unwrap();
+    assert_eq!(out.topology.euler_characteristic(), 2);
+    let total = total_over_2pi(&out.curvature);
+    assert!((total - 2.0).abs() < 1e-9, "Σ Φ / 2π = {total}");
+}
+
+/// A cube-sphere's quads split along diagonals chosen by a hash, with some quads kept.
+fn triangulated(mesh: &QuadMesh, keep_every: usize) -> PolygonSoup {
+    let mut soup = PolygonSoup::new();
+    soup.positions = mesh.positions.clone();
+    for (f, q) in mesh.faces.iter().enumerate() {
+        let h = (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 61;
+        if keep_every > 0 && f % keep_every == 0 {
+            soup.push_face(q);
+        } else if h % 2 == 0 {
+            soup.push_face(&[q[0], q[1], q[2]]);
+            soup.push_face(&[q[0], q[2], q[3]]);
+        } else {
+            soup.push_face(&[q[1], q[2], q[3]]);
+            soup.push_face(&[q[1], q[3], q[0]]);
+        }
+    }
+    soup
+}
+
+#[test]
+fn mixed_triangles_and_quads_recover_the_quads_and_their_curvature() {
+    let sphere = cube_sphere(12);
+    let soup = triangulated(&sphere.mesh, 5);
+    let prepared = prepare(soup, Path::new("mixed.obj")).unwrap();
+    let c = &prepared.quadified.as_ref().unwrap().conversion;
+    assert_eq!(c.output_faces, sphere.mesh.faces.len());
+    assert_eq!(c.kept_quads + c.paired, sphere.mesh.faces.len());
+    assert!(!c.split);
+    // Same quads (as vertex sets), so the same vertex holonomy on the same vertices.
+    let key = |q: &[u32; 4]| {
+        let mut k = *q;
+        k.sort_unstable();
+        k
+    };
+    let mut a: Vec<_> = sphere.mesh.faces.iter().map(key).collect();
+    let mut b: Vec<_> = prepared.mesh.faces.iter().map(key).collect();
+    a.sort_unstable();
+    b.sort_unstable();
+    assert_eq!(a, b);
+    let ours = run(&prepared.mesh, Method::Holonomy);
+    let theirs = run(&sphere.mesh, Method::Holonomy);
+    let (po, pt) = (
+        &ours.vertices.as_ref().unwrap().phi,
+        &theirs.vertices.as_ref().unwrap().phi,
+    );
+    for v in 0..po.len() {
+        assert!(
+            (po[v] - pt[v]).abs() < 1e-12,
+            "vertex {v}: {} vs {}",
+            po[v],
+            pt[v]
+        );
+    }
+}
+
+/// A pentagonal prism: two pentagons and five quads, which forces the split.
+fn prism() -> PolygonSoup {
+    let mut soup = PolygonSoup::new();
+    for z in [0.0, 1.0] {
+        for i in 0..5 {
+            let a = TAU * i as f64 / 5.0;
+            soup.positions.push(DVec3::new(a.cos(), a.sin(), z));
+        }
+    }
+    soup.push_face(&[4, 3, 2, 1, 0]);
+    soup.push_face(&[5, 6, 7, 8, 9]);
+    for i in 0..5u32 {
+        let j = (i + 1) % 5;
+        soup.push_face(&[i, j, j + 5, i + 5]);
+    }
+    soup
+}
+
+fn polygon_area(soup: &PolygonSoup, f: usize) -> f64 {
+    let p: Vec<DVec3> = soup
+        .face(f)
+        .iter()
+        .map(|&v| soup.positions[v as usize])
+        .collect();
+    let mut n = DVec3::ZERO;
+    for i in 0..p.len() {
+        n += p[i].cross(p[(i + 1) % p.len()]);
+    }
+    0.5 * n.length()
+}
+
+#[test]
+fn polygons_are_split_into_conforming_quads_and_values_carry_back() {
+    let soup = prism();
+    let prepared = prepare(soup.clone(), Path::new("prism.obj")).unwrap();
+    let q = prepared.quadified.as_ref().unwrap();
+    let c = &q.conversion;
+    assert!(c.split);
+    assert_eq!(c.output_faces, 2 * 5 + 5 * 4);
+    assert_eq!(c.split_faces, 7);
+    // The two pentagon centres have valence 5.
+    assert_eq!(c.irregular_introduced, 2);
+    // Conforming and closed: the topology pairs every edge, χ = 2, and Gauss–Bonnet holds.
+    let mut p = Pipeline::new(prepared.mesh.clone());
+    let out = p.run(Options::default(), &Silent).unwrap();
+    assert!(out.topology.is_closed());
+    assert_eq!(out.topology.euler_characteristic(), 2);
+    assert!((total_over_2pi(&out.curvature) - 2.0).abs() < 1e-12);
+
+    // The origin weights of each input face add up to its area (the faces are planar).
+    let mut covered = vec![0.0; soup.num_faces()];
+    for o in &q.origin {
+        for &(f, w) in o {
+            covered[f as usize] += w;
+        }
+    }
+    for (f, c) in covered.iter().enumerate() {
+        assert!((c - polygon_area(&soup, f)).abs() < 1e-12, "face {f}");
+    }
+    // Carrying back: a constant stays constant; the area integral is kept.
+    let ones = vec![3.5; c.output_faces];
+    assert!(q
+        .to_input_faces(&ones)
+        .iter()
+        .all(|v| (v - 3.5).abs() < 1e-12));
+    let values: Vec<f64> = (0..c.output_faces).map(|i| (i as f64).sin()).collect();
+    let back = q.to_input_faces(&values);
+    let quad_integral: f64 = q
+        .origin
+        .iter()
+        .zip(&values)
+        .map(|(o, v)| (o[0].1 + o[1].1) * v)
+        .sum();
+    let face_integral: f64 = (0..soup.num_faces()).map(|f| covered[f] * back[f]).sum();
+    assert!((quad_integral - face_integral).abs() < 1e-12);
+}
+
+#[test]
+fn an_unpairable_triangle_mesh_is_split_and_keeps_gauss_bonnet() {
+    // A tetrahedron: four triangles, no perfect pairing into convex planar-ish quads.
+    let mut soup = PolygonSoup::new();
+    soup.positions = vec![
+        DVec3::new(1.0, 1.0, 1.0),
+        DVec3::new(1.0, -1.0, -1.0),
+        DVec3::new(-1.0, 1.0, -1.0),
+        DVec3::new(-1.0, -1.0, 1.0),
+    ];
+    for f in [[0u32, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]] {
+        soup.push_face(&f);
+    }
+    let prepared = prepare(soup, Path::new("tetra.obj")).unwrap();
+    let c = &prepared.quadified.as_ref().unwrap().conversion;
+    assert!(c.split);
+    assert_eq!(c.paired, 0);
+    assert_eq!(c.output_faces, 12);
+    assert_eq!(c.irregular_introduced, 4);
+    let curvature = run(&prepared.mesh, Method::Holonomy);
+    assert!((total_over_2pi(&curvature) - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn quadify_is_deterministic() {
+    let soup = triangulated(&cube_sphere(6).mesh, 0);
+    let a = quadify(&soup);
+    let b = quadify(&soup);
+    assert_eq!(a.mesh, b.mesh);
+}
+
+#[test]
+fn shuffled_xyz_peaks_rebuild_the_generator_grid() {
+    let surface = peaks(60);
+    let dir = common::scratch("xyz_peaks");
+    let path = dir.join("peaks.xyz");
+    // Shuffle by a fixed permutation (multiplicative hash order).
+    let n = surface.mesh.positions.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut text = String::from("# peaks sampled at 60 x 60 points, shuffled\n");
+    for &i in &order {
+        let p = surface.mesh.positions[i];
+        text += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    std::fs::write(&path, text).unwrap();
+    let soup = mesh::read(&path).unwrap();
+    let grid = soup.to_quad_mesh().unwrap();
+    assert_eq!(grid.faces, surface.mesh.faces);
+    for (a, b) in grid.positions.iter().zip(&surface.mesh.positions) {
+        assert!((*a - *b).length() < 1e-12);
+    }
+    for method in [Method::Holonomy, Method::Paper] {
+        let ours = run(&grid, method);
+        let theirs = run(&surface.mesh, method);
+        for f in 0..ours.faces.k.len() {
+            let (a, b) = (ours.faces.k[f], theirs.faces.k[f]);
+            assert!(
+                (a.is_nan() && b.is_nan()) || (a - b).abs() < 1e-12,
+                "{method:?} face {f}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn grid_linking_names_the_points_that_are_not_grid_like() {
+    let grid: Vec<DVec3> = (0..100)
+        .map(|i| DVec3::new((i % 10) as f64, (i / 10) as f64, 0.0))
+        .collect();
+    assert_eq!(points_to_grid(&grid).unwrap().num_faces(), 81);
+    // A duplicate point.
+    let mut dup = grid.clone();
+    dup.push(DVec3::new(3.0, 3.0, 1.0));
+    let e = points_to_grid(&dup).unwrap_err();
+    assert!(e.contains("point 34") && e.contains("point 101"), "{e}");
+    // One point pushed far off its node: not one grid step from anything.
+    let mut off = grid.clone();
+    off[55] = DVec3::new(5.5, 5.45, 0.0);
+    let e = points_to_grid(&off).unwrap_err();
+    assert!(e.contains("point 56"), "{e}");
+    // Random points.
+    let random: Vec<DVec3> = (0..200u64)
+        .map(|i| {
+            let h = i.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            DVec3::new(
+                (h >> 40) as f64 / 16777216.0,
+                ((h >> 16) & 0xFFFFFF) as f64 / 16777216.0,
+                0.0,
+            )
+        })
+        .collect();
+    assert!(points_to_grid(&random).is_err());
+    // A rotated, anisotropic grid still links.
+    let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+    let rotated: Vec<DVec3> = grid
+        .iter()
+        .map(|p| DVec3::new(c * p.x - s * 1.5 * p.y, s * p.x + c * 1.5 * p.y, p.x * p.y))
+        .collect();
+    assert_eq!(points_to_grid(&rotated).unwrap().num_faces(), 81);
+}
+
+#[test]
+fn height_matrix_csv_matches_the_function_it_samples() {
+    let dir = common::scratch("csv_grid");
+    let path = dir.join("z.csv");
+    let (w, h) = (7usize, 5usize);
+    let f = |i: usize, j: usize| (i as f64 * 0.3).sin() + (j as f64 * 0.2).cos();
+    let mut text = String::from("# heights\n");
+    for j in 0..h {
+        let row: Vec<String> = (0..w).map(|i| format!("{}", f(i, j))).collect();
+        text += &row.join(",");
+        text += "\n";
+    }
+    std::fs::write(&path, &text).unwrap();
+    let options = GridOptions {
+        dx: Some(0.5),
+        dy: Some(0.25),
+        ..GridOptions::default()
+    };
+    let soup = mesh::read_with(&path, &options).unwrap();
+    assert_eq!(soup.num_faces(), (w - 1) * (h - 1));
+    for j in 0..h {
+        for i in 0..w {
+            let p = soup.positions[j * w + i];
+            assert_eq!(p, DVec3::new(0.5 * i as f64, 0.25 * j as f64, f(i, j)));
+        }
+    }
+    // A hole (empty cell) removes the four cells around it.
+    let holed = text.replacen(&format!("{}", f(3, 2)), "", 1);
+    std::fs::write(&path, holed).unwrap();
+    let soup = mesh::read(&path).unwrap();
+    assert_eq!(soup.num_faces(), (w - 1) * (h - 1) - 4);
+    assert!(soup.notes.iter().any(|n| n.contains("hole")));
+}
+
+#[test]
+fn png_heightmaps_of_8_and_16_bits() {
+    let dir = common::scratch("png_grid");
+    let (w, h) = (9u32, 6u32);
+    let value = |i: u32, j: u32| (i * 7 + j * 5) % 11;
+    let path16 = dir.join("h16.png");
+    let img16 = image::ImageBuffer::from_fn(w, h, |i, j| image::Luma([value(i, j) as u16 * 5000]));
+    img16.save(&path16).unwrap();
+    let path8 = dir.join("h8.png");
+    let img8 = image::ImageBuffer::from_fn(w, h, |i, j| image::Luma([value(i, j) as u8 * 20]));
+    img8.save(&path8).unwrap();
+    let options = GridOptions {
+        z_scale: 2.0,
+        ..GridOptions::default()
+    };
+    for (path, max, step) in [(&path16, 65535.0, 5000.0), (&path8, 255.0, 20.0)] {
+        let soup = mesh::read_with(path, &options).unwrap();
+        assert_eq!(soup.num_faces(), ((w - 1) * (h - 1)) as usize);
+        let d = 1.0 / 8.0;
+        // Vertex (i, y) holds image row h − 1 − y.
+        for y in 0..h {
+            for i in 0..w {
+                let p = soup.positions[(y * w + i) as usize];
+                let expected = 2.0 * value(i, h - 1 - y) as f64 * step / max;
+                assert!((p - DVec3::new(i as f64 * d, y as f64 * d, expected)).length() < 1e-12);
+            }
+        }
+    }
+    // A colour image is refused with the reason.
+    let rgb = dir.join("rgb.png");
+    image::RgbImage::new(4, 4).save(&rgb).unwrap();
+    let e = mesh::read(&rgb).unwrap_err().to_string();
+    assert!(e.contains("rgb.png") && e.contains("grayscale"), "{e}");
+}
