@@ -107,6 +107,10 @@ pub enum Command {
         /// at these cube-sphere resolutions.
         #[arg(long, value_delimiter = ',')]
         view: Vec<usize>,
+        /// Also time the quad conversion: the cube-sphere split into triangles, paired
+        /// back; and with one triangle removed, split through midpoints.
+        #[arg(long)]
+        convert: bool,
     },
 }
 
@@ -340,9 +344,10 @@ fn dispatch(cli: Cli) -> Result<()> {
             runs,
             method,
             view,
+            convert,
         }) => {
             if view.is_empty() {
-                bench(resolution, runs, &method)
+                bench(resolution, runs, &method, convert)
             } else {
                 bench_view(&view, runs)
             }
@@ -844,7 +849,7 @@ fn bench_view(_: &[usize], _: usize) -> Result<()> {
     anyhow::bail!("this build has no viewer (built without the `gui` feature)")
 }
 
-fn bench(resolution: usize, runs: usize, methods: &[Method]) -> Result<()> {
+fn bench(resolution: usize, runs: usize, methods: &[Method], convert: bool) -> Result<()> {
     let runs = runs.max(1);
     let t0 = Instant::now();
     let surface = crate::generate::cube_sphere(resolution);
@@ -905,6 +910,47 @@ fn bench(resolution: usize, runs: usize, methods: &[Method]) -> Result<()> {
                 peak_extra as f64 / faces as f64
             );
         }
+    }
+    if convert {
+        bench_convert(&surface.mesh, runs)?;
+    }
+    Ok(())
+}
+
+/// Times the quad conversion on the cube-sphere with every quad split along a diagonal
+/// chosen by a hash (pairing recovers every quad), and with one triangle removed (an odd
+/// count: pairing cannot be perfect, so every face is split).
+fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
+    let mut soup = PolygonSoup::new();
+    soup.positions = mesh.positions.clone();
+    for (f, q) in mesh.faces.iter().enumerate() {
+        if (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 63 == 0 {
+            soup.push_face(&[q[0], q[1], q[2]]);
+            soup.push_face(&[q[0], q[2], q[3]]);
+        } else {
+            soup.push_face(&[q[1], q[2], q[3]]);
+            soup.push_face(&[q[1], q[3], q[0]]);
+        }
+    }
+    let mut holed = PolygonSoup::new();
+    holed.positions = soup.positions.clone();
+    for f in 1..soup.num_faces() {
+        holed.push_face(soup.face(f));
+    }
+    for (name, soup) in [("pairing", &soup), ("pairing + split", &holed)] {
+        let mut times = Vec::new();
+        let mut summary = String::new();
+        for _ in 0..runs {
+            let t = Instant::now();
+            let q = crate::mesh::quadify::quadify(soup);
+            times.push(t.elapsed().as_secs_f64());
+            summary = q.conversion.summary();
+        }
+        println!(
+            "{name:>15}: median {:.3} s for {} triangles ({summary})",
+            median(&mut times),
+            soup.num_faces()
+        );
     }
     Ok(())
 }

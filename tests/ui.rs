@@ -188,6 +188,39 @@ fn a_bad_file_shows_an_error_and_keeps_the_mesh() {
 }
 
 #[test]
+fn a_triangle_mesh_is_converted_and_the_status_bar_says_how() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_triangles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("triangles.obj");
+    // A cube-sphere (k = 4) with every quad split along its first diagonal.
+    let sphere = zweibein::generate::cube_sphere(4);
+    let mut text = String::new();
+    for p in &sphere.mesh.positions {
+        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    for q in &sphere.mesh.faces {
+        let [a, b, c, d] = q.map(|v| v + 1);
+        text += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
+    }
+    std::fs::write(&path, text).unwrap();
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().commands.push(Command::Open(path));
+    h.step();
+    settle(&mut h, |a| {
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.loaded.conversion.is_some())
+            && computed(a)
+    });
+    let app = h.state();
+    let doc = app.doc.as_ref().unwrap();
+    assert_eq!(doc.loaded.mesh.faces.len(), 96);
+    assert_eq!(doc.loaded.conversion.as_ref().unwrap().paired, 96);
+    h.get_by_label_contains("from 192 input faces: 96 triangle pairs joined");
+}
+
+#[test]
 fn newton_solver_reports_its_residual_history() {
     let mut h = harness(Source::Builtin(BuiltIn::Peaks, 40), false).unwrap();
     settle(&mut h, computed);

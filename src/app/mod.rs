@@ -275,6 +275,7 @@ impl App {
             }
             None => false,
         };
+        install_fonts(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         let worker = Worker::spawn(move || ctx.request_repaint());
         worker.load(source.unwrap_or(Source::Builtin(BuiltIn::Peaks, 100)));
@@ -342,7 +343,12 @@ impl App {
             }
             Command::OpenDialog => {
                 let mut dialog = rfd::FileDialog::new()
+                    .add_filter("surfaces", &crate::mesh::EXTENSIONS)
                     .add_filter("meshes", &["obj", "gltf", "glb"])
+                    .add_filter(
+                        "height fields and point grids",
+                        &["csv", "tsv", "png", "xyz"],
+                    )
                     .add_filter("all files", &["*"]);
                 if let Some(dir) = &self.settings.last_dir {
                     dialog = dialog.set_directory(dir);
@@ -891,4 +897,24 @@ pub fn run(source: Option<Source>, screenshot: Option<PathBuf>) -> anyhow::Resul
         }),
     )
     .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
+}
+
+/// egui's default fonts, with DejaVu Sans (assets/fonts, Bitstream Vera licence) as the
+/// fallback for the mathematics they lack: arrows, operators, sub- and superscripts.
+fn install_fonts(ctx: &egui::Context) {
+    let mut fonts = egui::FontDefinitions::default();
+    fonts.font_data.insert(
+        "DejaVuSans".to_owned(),
+        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../assets/fonts/DejaVuSans.ttf"
+        ))),
+    );
+    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        fonts
+            .families
+            .entry(family)
+            .or_default()
+            .push("DejaVuSans".to_owned());
+    }
+    ctx.set_fonts(fonts);
 }

@@ -251,6 +251,19 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                 t.num_used_vertices(),
                 t.euler_characteristic()
             ));
+            if let Some(c) = &doc.loaded.conversion {
+                ui.separator();
+                let how = if c.split {
+                    format!(
+                        "split ({} irregular vertices introduced)",
+                        c.irregular_introduced
+                    )
+                } else {
+                    format!("{} triangle pairs joined", c.paired)
+                };
+                ui.label(format!("from {} input faces: {how}", c.input_faces))
+                    .on_hover_text(c.summary());
+            }
             if let Some(r) = &doc.results {
                 if let Some(total) = r
                     .curvature

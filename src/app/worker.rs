@@ -42,6 +42,8 @@ pub struct Loaded {
     pub radius: f64,
     pub upload: Arc<MeshUpload>,
     pub notes: Vec<String>,
+    /// How the file's faces became quads, when they were not quads already.
+    pub conversion: Option<crate::mesh::quadify::Conversion>,
     pub seconds: f64,
 }
 
@@ -241,7 +243,7 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
 
 fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), String> {
     let t0 = Instant::now();
-    let (name, mesh, exact, notes) = match source {
+    let (name, mesh, exact, notes, conversion) = match source {
         Source::Builtin(kind, res) => {
             let s = kind.generate(*res);
             (
@@ -249,17 +251,20 @@ fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), 
                 s.mesh,
                 Some(Arc::new(s.exact_gaussian)),
                 Vec::new(),
+                None,
             )
         }
         Source::File(path) => {
             let soup = mesh::read(path).map_err(|e| e.to_string())?;
-            let quads = soup.to_quad_mesh().map_err(|e| {
-                format!(
-                    "{}: {e}; the discrete-gravity method needs a quad mesh",
-                    path.display()
-                )
-            })?;
-            (path.display().to_string(), quads, None, soup.notes.clone())
+            let prepared = mesh::prepare::prepare(soup, path).map_err(|e| e.to_string())?;
+            let conversion = prepared.quadified.map(|q| q.conversion);
+            (
+                path.display().to_string(),
+                prepared.mesh,
+                None,
+                prepared.notes,
+                conversion,
+            )
         }
     };
     progress.report(Stage::Topology, 0.0);
@@ -303,6 +308,7 @@ fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), 
             radius,
             upload,
             notes,
+            conversion,
             seconds: t0.elapsed().as_secs_f64(),
         },
         pipeline,

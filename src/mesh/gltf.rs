@@ -17,13 +17,37 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
         path: path.to_path_buf(),
         cause,
     })?;
+    read_bytes(path, &bytes)
+}
+
+/// As [`read`], from the file's contents; side buffers are looked up beside `path`.
+pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let invalid = |message: String| MeshError::Gltf {
         path: path.to_path_buf(),
         message,
     };
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| invalid(e.to_string()))?;
+    // The glTF crate's validation can index out of bounds on hostile files (an accessor
+    // index past the end of `accessors`): a panic there is an invalid file, not a crash.
+    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes))
+        .map_err(|_| invalid("an index points past the end of its array".to_string()))?;
+    let gltf = parsed.map_err(|e| invalid(e.to_string()))?;
     let base = path.parent();
     let gltf::Gltf { document, blob } = gltf;
+    // Name a side buffer that is missing (the glTF crate's error does not).
+    for buffer in document.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = buffer.source() {
+            if !uri.starts_with("data:") {
+                let file = base.unwrap_or(Path::new(".")).join(uri);
+                if let Err(e) = std::fs::metadata(&file) {
+                    return Err(invalid(format!(
+                        "buffer {}: cannot read {}: {e}",
+                        buffer.index(),
+                        file.display()
+                    )));
+                }
+            }
+        }
+    }
     let buffers =
         gltf::import_buffers(&document, base, blob).map_err(|e| invalid(e.to_string()))?;
 
@@ -57,16 +81,27 @@ fn collect(
         .or_else(|| document.scenes().next());
     match scene {
         Some(scene) => {
-            let mut stack: Vec<(gltf::Node, DMat4)> =
-                scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
-            while let Some((node, parent)) = stack.pop() {
+            let mut stack: Vec<(gltf::Node, DMat4, usize)> =
+                scene.nodes().map(|n| (n, DMat4::IDENTITY, 0)).collect();
+            let nodes = document.nodes().count();
+            while let Some((node, parent, depth)) = stack.pop() {
+                // Deeper than there are nodes: some node is its own ancestor.
+                if depth > nodes {
+                    return Err(MeshError::Gltf {
+                        path: path.to_path_buf(),
+                        message: format!(
+                            "node {} is its own ancestor: the node hierarchy has a cycle, expected a tree",
+                            node.index()
+                        ),
+                    });
+                }
                 let local = node.transform().matrix();
                 let local = DMat4::from_cols_array_2d(&local.map(|c| c.map(f64::from)));
                 let world = parent * local;
                 if let Some(mesh) = node.mesh() {
                     add_mesh(path, &mut soup, &mesh, &world, buffers, &mut skipped)?;
                 }
-                stack.extend(node.children().map(|c| (c, world)));
+                stack.extend(node.children().map(|c| (c, world, depth + 1)));
             }
         }
         None => {
@@ -90,6 +125,47 @@ fn collect(
     Ok(soup)
 }
 
+/// An accessor's elements must lie inside its buffer view, and the view inside its buffer:
+/// a file claiming 10⁹ vertices in a 36-byte buffer fails here, before anything is read.
+fn check_accessor(
+    path: &Path,
+    accessor: &gltf::Accessor,
+    buffers: &[gltf::buffer::Data],
+) -> Result<(), MeshError> {
+    let invalid = |message: String| MeshError::Gltf {
+        path: path.to_path_buf(),
+        message: format!("accessor {}: {message}", accessor.index()),
+    };
+    let Some(view) = accessor.view() else {
+        return Err(invalid(
+            "has no buffer view (sparse-only accessors are not read)".into(),
+        ));
+    };
+    let element = accessor.size() as u64;
+    let stride = view.stride().map_or(element, |s| s as u64);
+    let count = accessor.count() as u64;
+    let needed = accessor.offset() as u64
+        + count.saturating_sub(1).saturating_mul(stride)
+        + if count > 0 { element } else { 0 };
+    if needed > view.length() as u64 {
+        return Err(invalid(format!(
+            "claims {count} elements ({needed} bytes) but buffer view {} holds {} bytes",
+            view.index(),
+            view.length()
+        )));
+    }
+    let buffer_len = buffers.get(view.buffer().index()).map_or(0, |b| b.0.len()) as u64;
+    if view.offset() as u64 + view.length() as u64 > buffer_len {
+        return Err(invalid(format!(
+            "buffer view {} ends at byte {}, past the end of buffer {} ({buffer_len} bytes)",
+            view.index(),
+            view.offset() + view.length(),
+            view.buffer().index()
+        )));
+    }
+    Ok(())
+}
+
 fn add_mesh(
     path: &Path,
     soup: &mut PolygonSoup,
@@ -110,9 +186,23 @@ fn add_mesh(
             *skipped += 1;
             continue;
         }
+        let accessors = primitive
+            .get(&gltf::Semantic::Positions)
+            .into_iter()
+            .chain(primitive.indices());
+        for accessor in accessors {
+            check_accessor(path, &accessor, buffers)?;
+        }
         let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
         let Some(positions) = reader.read_positions() else {
-            continue;
+            return Err(MeshError::Gltf {
+                path: path.to_path_buf(),
+                message: format!(
+                    "mesh {} primitive {}: no readable POSITION attribute, expected vertex positions",
+                    mesh.index(),
+                    primitive.index()
+                ),
+            });
         };
         let base = soup.positions.len();
         let count = positions.len();

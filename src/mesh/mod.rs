@@ -316,8 +316,11 @@ pub fn weld_identical(soup: &mut PolygonSoup) -> usize {
     }
     let removed = soup.positions.len() - kept.len();
     if removed > 0 {
+        // Out-of-range indices are left for validation to report.
         for i in &mut soup.face_indices {
-            *i = remap[*i as usize];
+            if let Some(&r) = remap.get(*i as usize) {
+                *i = r;
+            }
         }
         soup.positions = kept;
     }

@@ -564,7 +564,7 @@ struct Graph {
 
 /// Nodes one augmenting-path search may visit, and all searches together per triangle:
 /// enough to repair a greedy matching locally, bounded on meshes that have no perfect one.
-const SEARCH_NODES: usize = 50_000;
+const SEARCH_NODES: usize = 1_000;
 const NODES_PER_TRIANGLE: usize = 200;
 
 impl Graph {

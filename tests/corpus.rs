@@ -1,0 +1,68 @@
+//! The malformed-file corpus (tests/corpus): every file gets the error (or, for what is
+//! handled, the note) written for it in tests/corpus/EXPECTED, naming the file, and nothing
+//! panics.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use zweibein::mesh::{self, prepare::prepare};
+use zweibein::topology::Topology;
+
+/// The whole way in, as `zweibein compute` goes: read, prepare, topology. Returns the notes.
+fn load(path: &Path) -> Result<Vec<String>, String> {
+    let soup = mesh::read(path).map_err(|e| e.to_string())?;
+    let prepared = prepare(soup, path).map_err(|e| e.to_string())?;
+    let topology =
+        Topology::build(&prepared.mesh).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut notes = prepared.notes;
+    notes.extend(topology.notes);
+    Ok(notes)
+}
+
+fn corpus() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus")
+}
+
+#[test]
+fn every_corpus_file_gets_its_expected_message() {
+    let expected = std::fs::read_to_string(corpus().join("EXPECTED")).unwrap();
+    let mut listed = Vec::new();
+    let mut failures = Vec::new();
+    for line in expected.lines() {
+        if line.trim().is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut parts = line.splitn(3, " | ");
+        let (name, kind, text) = (
+            parts.next().unwrap().trim(),
+            parts.next().unwrap().trim(),
+            parts.next().unwrap().trim(),
+        );
+        listed.push(name.to_string());
+        let path = corpus().join(name);
+        let t0 = Instant::now();
+        let result = load(&path);
+        let seconds = t0.elapsed().as_secs_f64();
+        let ok = match (kind, &result) {
+            ("error", Err(e)) => e.contains(text) && e.contains(name),
+            ("note", Ok(notes)) => notes.iter().any(|n| n.contains(text)),
+            ("ok", Ok(_)) => true,
+            _ => false,
+        };
+        if !ok {
+            failures.push(format!("{name}: expected {kind} {text:?}, got {result:?}"));
+        }
+        // Fails fast: hostile counts are caught before anything of their size exists.
+        if seconds > 20.0 {
+            failures.push(format!("{name}: took {seconds:.1} s"));
+        }
+    }
+    // Every file in the corpus is listed.
+    for entry in std::fs::read_dir(corpus()).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name != "EXPECTED" && !listed.contains(&name) {
+            failures.push(format!("{name}: not listed in EXPECTED"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

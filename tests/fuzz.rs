@@ -1,0 +1,224 @@
+//! Property-based fuzzing of every reader and of the quad conversion: random bytes and
+//! random mutations of valid files never panic, and whatever a reader accepts goes through
+//! preparation and topology without a panic either. `PROPTEST_CASES=N` runs longer.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+use zweibein::generate::{cube_sphere, peaks};
+use zweibein::mesh::grid::{self, GridOptions};
+use zweibein::mesh::prepare::prepare;
+use zweibein::mesh::{gltf, obj, PolygonSoup};
+use zweibein::pipeline::{Options, Pipeline};
+use zweibein::progress::Silent;
+use zweibein::topology::Topology;
+
+/// After a reader accepted the bytes: validation, preparation, topology and (for small
+/// meshes) the whole pipeline must give a result or an error, never a panic.
+fn downstream(path: &Path, soup: PolygonSoup) {
+    if soup.validate(path).is_err() {
+        return;
+    }
+    let Ok(prepared) = prepare(soup, path) else {
+        return;
+    };
+    if Topology::build(&prepared.mesh).is_ok() && prepared.mesh.faces.len() < 5_000 {
+        let _ = Pipeline::new(prepared.mesh).run(Options::default(), &Silent);
+    }
+}
+
+fn read_any(ext: &str, bytes: &[u8]) {
+    let path = Path::new("fuzz").with_extension(ext);
+    let result = match ext {
+        "obj" => obj::read_bytes(&path, bytes),
+        "glb" | "gltf" => gltf::read_bytes(&path, bytes),
+        "csv" => grid::read_matrix(&path, bytes, &GridOptions::default()),
+        "png" => grid::read_png(&path, bytes, &GridOptions::default()),
+        _ => grid::read_xyz(&path, bytes),
+    };
+    if let Ok(soup) = result {
+        downstream(&path, soup);
+    }
+}
+
+/// Valid files of every kind, the seeds of the mutations.
+fn seeds() -> Vec<(&'static str, Vec<u8>)> {
+    let sphere = cube_sphere(3).mesh;
+    let mut tri = String::new();
+    for p in &sphere.positions {
+        tri += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    for (i, q) in sphere.faces.iter().enumerate() {
+        let [a, b, c, d] = q.map(|v| v + 1);
+        if i % 3 == 0 {
+            tri += &format!("f {a} {b} {c} {d}\n");
+        } else {
+            tri += &format!("f {a}/1 {b}/1 {c}/1\nf {a}//2 {c}//2 {d}//2\n");
+        }
+    }
+    let mut csv = String::new();
+    for j in 0..6 {
+        let row: Vec<String> = (0..5)
+            .map(|i| format!("{}", (i * j) as f64 * 0.1))
+            .collect();
+        csv += &row.join(",");
+        csv += "\n";
+    }
+    let mut xyz = String::new();
+    for p in &peaks(8).mesh.positions {
+        xyz += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    let mut png = Vec::new();
+    let img =
+        image::ImageBuffer::from_fn(6, 5, |i, j| image::Luma([(i * 40 + j * 7) as u16 * 100]));
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let gltf = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0,"children":[1]}},{{"mesh":0,"translation":[1,0,0]}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1}}]}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},{{"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}}],
+"bufferViews":[{{"buffer":0,"byteLength":48}},{{"buffer":0,"byteOffset":48,"byteLength":12}}],
+"buffers":[{{"byteLength":60,"uri":"data:application/octet-stream;base64,{}"}}]}}"#,
+        base64(&{
+            let mut b = Vec::new();
+            for c in [0f32, 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.] {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+            for i in [0u16, 1, 2, 0, 2, 3] {
+                b.extend_from_slice(&i.to_le_bytes());
+            }
+            b
+        })
+    );
+    vec![
+        ("obj", tri.into_bytes()),
+        ("csv", csv.into_bytes()),
+        ("xyz", xyz.into_bytes()),
+        ("png", png),
+        ("gltf", gltf.into_bytes()),
+    ]
+}
+
+fn base64(bytes: &[u8]) -> String {
+    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in bytes.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// One edit of a file: overwrite, insert or delete a byte run, or truncate.
+#[derive(Clone, Debug)]
+enum Edit {
+    Set(usize, u8),
+    Insert(usize, Vec<u8>),
+    Delete(usize, usize),
+    Truncate(usize),
+    /// Replace a byte by one of the characters that matter to the text formats.
+    Token(usize, u8),
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Edit::Set(i, b)),
+        (
+            any::<usize>(),
+            proptest::collection::vec(any::<u8>(), 1..16)
+        )
+            .prop_map(|(i, b)| Edit::Insert(i, b)),
+        (any::<usize>(), 1usize..64).prop_map(|(i, n)| Edit::Delete(i, n)),
+        any::<usize>().prop_map(Edit::Truncate),
+        (
+            any::<usize>(),
+            prop::sample::select(b"-0123456789 /\n,.e{}[]:\"fv#nan".to_vec())
+        )
+            .prop_map(|(i, b)| Edit::Token(i, b)),
+    ]
+}
+
+fn apply(bytes: &mut Vec<u8>, e: &Edit) {
+    if bytes.is_empty() {
+        return;
+    }
+    let at = |i: usize| i % bytes.len();
+    match e {
+        Edit::Set(i, b) | Edit::Token(i, b) => {
+            let i = at(*i);
+            bytes[i] = *b;
+        }
+        Edit::Insert(i, b) => {
+            let i = at(*i);
+            bytes.splice(i..i, b.iter().copied());
+        }
+        Edit::Delete(i, n) => {
+            let i = at(*i);
+            let end = (i + n).min(bytes.len());
+            bytes.drain(i..end);
+        }
+        Edit::Truncate(i) => {
+            let i = at(*i);
+            bytes.truncate(i);
+        }
+    }
+}
+
+proptest! {
+    #[test]
+    fn random_bytes_never_panic(ext in prop::sample::select(vec!["obj", "glb", "gltf", "csv", "png", "xyz"]),
+                                bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        read_any(ext, &bytes);
+    }
+
+    #[test]
+    fn mutated_files_never_panic(seed in 0usize..5, edits in proptest::collection::vec(edit(), 1..8)) {
+        let (ext, mut bytes) = seeds().swap_remove(seed);
+        for e in &edits {
+            apply(&mut bytes, e);
+        }
+        read_any(ext, &bytes);
+    }
+
+    /// Random polygon soups (valid indices, any arity, any geometry) through preparation,
+    /// quad conversion and topology: an answer or an error, and when it is an answer, quads
+    /// that cover every input face.
+    #[test]
+    fn random_soups_quadify_without_panic(
+        positions in proptest::collection::vec(prop::array::uniform3(-4i8..4), 3..24),
+        faces in proptest::collection::vec(proptest::collection::vec(any::<u16>(), 3..7), 1..24),
+    ) {
+        let mut soup = PolygonSoup::new();
+        soup.positions = positions.iter().map(|p| glam::DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64 * 0.5)).collect();
+        let n = soup.positions.len();
+        for f in &faces {
+            let corners: Vec<u32> = f.iter().map(|&i| (i as usize % n) as u32).collect();
+            soup.push_face(&corners);
+        }
+        let path = Path::new("soup.obj");
+        if let Ok(prepared) = prepare(soup, path) {
+            if let Some(q) = &prepared.quadified {
+                let mut covered = vec![false; prepared.soup.num_faces()];
+                for o in &q.origin {
+                    for &(f, w) in o {
+                        if w > 0.0 {
+                            covered[f as usize] = true;
+                        }
+                    }
+                }
+                prop_assert!(covered.iter().all(|c| *c));
+            }
+            if Topology::build(&prepared.mesh).is_ok() {
+                let _ = Pipeline::new(prepared.mesh).run(Options::default(), &Silent);
+            }
+        }
+    }
+}
