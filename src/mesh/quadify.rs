@@ -155,19 +155,51 @@ pub fn quadify(soup: &PolygonSoup) -> Quadified {
         split(soup, &polys)
     };
     conversion.output_faces = mesh.faces.len();
-    let stats = super::stats::stats(&mesh.to_soup());
-    conversion.irregular_vertices = stats
-        .interior_valence
-        .iter()
-        .filter(|(v, _)| *v != 4)
-        .chain(stats.boundary_valence.iter().filter(|(v, _)| *v != 2))
-        .map(|(_, n)| n)
-        .sum();
+    conversion.irregular_vertices = irregular_vertices(&mesh);
     Quadified {
         mesh,
         origin,
         conversion,
     }
+}
+
+/// Interior vertices of valence ≠ 4 and boundary vertices of valence ≠ 2.
+fn irregular_vertices(mesh: &QuadMesh) -> usize {
+    use rayon::prelude::*;
+    let mut keys: Vec<u64> = mesh
+        .faces
+        .par_iter()
+        .flat_map_iter(|q| {
+            (0..4).map(move |k| {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                (a.min(b) as u64) << 32 | a.max(b) as u64
+            })
+        })
+        .collect();
+    keys.par_sort_unstable();
+    let n = mesh.positions.len();
+    let mut boundary = vec![false; n];
+    let mut i = 0;
+    while i < keys.len() {
+        let mut j = i + 1;
+        while j < keys.len() && keys[j] == keys[i] {
+            j += 1;
+        }
+        if j - i == 1 {
+            boundary[(keys[i] >> 32) as usize] = true;
+            boundary[(keys[i] & 0xFFFF_FFFF) as usize] = true;
+        }
+        i = j;
+    }
+    let mut valence = vec![0u32; n];
+    for q in &mesh.faces {
+        for &v in q {
+            valence[v as usize] += 1;
+        }
+    }
+    (0..n)
+        .filter(|&v| valence[v] > 0 && valence[v] != if boundary[v] { 2 } else { 4 })
+        .count()
 }
 
 /// A face of the paired mesh: its corners and, for each edge `k` (corner k → k+1), the
@@ -208,6 +240,14 @@ fn whole_origin(soup: &PolygonSoup, p: &Poly) -> [(u32, f64); 2] {
 
 /// The quad of triangles `t1` and `t2` across their shared edge, in `t1`'s winding.
 fn join(soup: &PolygonSoup, t1: u32, t2: u32) -> Poly {
+    Poly {
+        corners: join_corners(soup, t1, t2).to_vec(),
+        edge_owner: vec![t1, t1, t2, t2],
+    }
+}
+
+/// The corners of [`join`]'s quad: edges 0 and 1 come from `t1`, edges 2 and 3 from `t2`.
+fn join_corners(soup: &PolygonSoup, t1: u32, t2: u32) -> [u32; 4] {
     let a = soup.face(t1 as usize);
     let b = soup.face(t2 as usize);
     // Rotate t1 so that its corners not in t2 come last: t1 = [p, q, r1].
@@ -215,10 +255,7 @@ fn join(soup: &PolygonSoup, t1: u32, t2: u32) -> Poly {
     let (p, q, r1) = (a[k], a[(k + 1) % 3], a[(k + 2) % 3]);
     let r2 = *b.iter().find(|&&v| v != p && v != q).unwrap_or(&r1);
     // t1 runs p → q → r1; the quad keeps q → r1 → p from t1 and p → r2 → q from t2.
-    Poly {
-        corners: vec![q, r1, p, r2],
-        edge_owner: vec![t1, t1, t2, t2],
-    }
+    [q, r1, p, r2]
 }
 
 /// Every face split into quads through its edge midpoints and its centroid.
@@ -270,13 +307,11 @@ fn split(soup: &PolygonSoup, polys: &[Poly]) -> (QuadMesh, Vec<[(u32, f64); 2]>)
 /// How badly two triangles make a quad: 0 for a planar rectangle; `None` when they make no
 /// convex quad or fold by more than 60°.
 fn pair_score(soup: &PolygonSoup, t1: u32, t2: u32) -> Option<f64> {
-    let quad = join(soup, t1, t2).corners;
-    let r1 = quad[1];
-    let r2 = quad[3];
-    if r1 == r2 {
+    let quad = join_corners(soup, t1, t2);
+    if quad[1] == quad[3] {
         return None;
     }
-    let p: Vec<DVec3> = quad.iter().map(|&v| soup.positions[v as usize]).collect();
+    let p = quad.map(|v| soup.positions[v as usize]);
     let n1 = (p[1] - p[0]).cross(p[2] - p[1]).normalize_or_zero();
     let n2 = (p[3] - p[2]).cross(p[0] - p[3]).normalize_or_zero();
     let fold = n1.dot(n2);
@@ -311,7 +346,10 @@ fn pair_triangles(soup: &PolygonSoup) -> Vec<(u32, u32)> {
             edges.push((a.min(b), a.max(b), f as u32));
         }
     }
-    edges.sort_unstable();
+    {
+        use rayon::slice::ParallelSliceMut;
+        edges.par_sort_unstable();
+    }
     // Candidate pairs: edges shared by exactly two triangles (non-manifold edges are not
     // split edges). Each vertex's edge count and whether it is on the boundary.
     let mut candidates: Vec<Candidate> = Vec::new();
@@ -330,25 +368,30 @@ fn pair_triangles(soup: &PolygonSoup) -> Vec<(u32, u32)> {
         let (t1, t2) = (edges[i].2, edges[(i + 1).min(j - 1)].2);
         let triangles = soup.face(t1 as usize).len() == 3 && soup.face(t2 as usize).len() == 3;
         if j - i == 2 && t1 != t2 && triangles {
-            if let Some(score) = pair_score(soup, t1, t2) {
-                candidates.push(Candidate {
-                    score,
-                    a: t1,
-                    b: t2,
-                    edge: (va, vb),
-                });
-            }
+            candidates.push(Candidate {
+                score: 0.0,
+                a: t1,
+                b: t2,
+                edge: (va, vb),
+            });
         }
         i = j;
     }
-    if candidates.is_empty() {
-        return Vec::new();
+    {
+        use rayon::prelude::*;
+        candidates.par_iter_mut().for_each(|c| {
+            c.score = pair_score(soup, c.a, c.b).unwrap_or(f64::NAN);
+        });
+        candidates.retain(|c| !c.score.is_nan());
+        if candidates.is_empty() {
+            return Vec::new();
+        }
+        candidates.par_sort_unstable_by(|x, y| {
+            x.score
+                .total_cmp(&y.score)
+                .then((x.a, x.b).cmp(&(y.a, y.b)))
+        });
     }
-    candidates.sort_unstable_by(|x, y| {
-        x.score
-            .total_cmp(&y.score)
-            .then((x.a, x.b).cmp(&(y.a, y.b)))
-    });
 
     let mut mate = vec![NONE; nf];
     for c in &candidates {
