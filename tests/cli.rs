@@ -216,3 +216,68 @@ fn every_subcommand_has_help() {
         assert!(stdout(&o).contains("Usage"), "{sub}");
     }
 }
+
+#[test]
+fn input_faces_exports_carry_values_back_to_the_triangles() {
+    let dir = common::scratch("cli_input_faces");
+    let obj = dir.join("tris.obj");
+    // A cube-sphere (k = 6), every quad split along one diagonal, written as triangles.
+    let sphere = zweibein::generate::cube_sphere(6);
+    let mut text = String::new();
+    for p in &sphere.mesh.positions {
+        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    for q in &sphere.mesh.faces {
+        let [a, b, c, d] = q.map(|v| v + 1);
+        text += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
+    }
+    std::fs::write(&obj, text).unwrap();
+    let quads_csv = dir.join("quads.csv");
+    let tris_csv = dir.join("tris.csv");
+    let tris_ply = dir.join("tris.ply");
+    let o = zweibein(&[
+        "compute",
+        obj.to_str().unwrap(),
+        "--csv",
+        quads_csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = zweibein(&[
+        "compute",
+        obj.to_str().unwrap(),
+        "--input-faces",
+        "--csv",
+        tris_csv.to_str().unwrap(),
+        "--ply",
+        tris_ply.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let quads = std::fs::read_to_string(&quads_csv).unwrap();
+    let tris = std::fs::read_to_string(&tris_csv).unwrap();
+    assert_eq!(quads.lines().count(), 1 + 216);
+    assert_eq!(tris.lines().count(), 1 + 432);
+    assert!(tris.starts_with("input_face,corners,R,K\n"));
+    // Each triangle lies in one quad, so it carries exactly that quad's R: the multiset of
+    // triangle values is the quad values, each twice.
+    let column = |text: &str, name: &str| -> Vec<f64> {
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let i = header.iter().position(|h| *h == name).unwrap();
+        let mut v: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let q = column(&quads, "R");
+    let t = column(&tris, "R");
+    for (i, r) in q.iter().enumerate() {
+        // (area · R) / area: equal to rounding.
+        assert!((t[2 * i] - r).abs() < 1e-12 && (t[2 * i + 1] - r).abs() < 1e-12);
+    }
+    let ply = std::fs::read(&tris_ply).unwrap();
+    let header = String::from_utf8_lossy(&ply[..400]);
+    assert!(header.contains("element face 432"), "{header}");
+    assert!(!header.contains("property int n1"));
+}
