@@ -680,3 +680,43 @@ fn pipeline_caches_stages_and_can_be_cancelled() {
         .is_err());
     let _ = order(2.0, 1.0, 2.0);
 }
+
+#[test]
+fn the_walkthrough_story_reproduces_the_engine_cell_by_cell() {
+    use zweibein::gravity::story::CellStory;
+    let sphere = cube_sphere(8);
+    let mut p = Pipeline::new(sphere.mesh.clone());
+    let out = p
+        .run(method(Method::Paper), &zweibein::progress::Silent)
+        .unwrap();
+    let c = &out.curvature.faces;
+    let mut checked = 0;
+    for f in 0..c.r.len() {
+        let s = CellStory::new(
+            &out.topology,
+            &sphere.mesh.positions,
+            &out.labelling,
+            Solver::Closed,
+            f,
+        );
+        let sol = s.solution.unwrap();
+        assert_eq!(sol.theta, [c.theta1[f], c.theta2[f]]);
+        assert_eq!(sol.residual, c.residual[f]);
+        match s.r {
+            Some(r) => {
+                assert_eq!(r, c.r[f], "face {f}");
+                assert_eq!(s.phi.unwrap(), c.phi[f]);
+                let a = s.transport_angles().unwrap();
+                assert!((wrap(a[4] - a[0]) - c.phi[f]).abs() < 1e-15);
+                // With the rotations the quad closes, B + Rot(θ1)u = C + Rot(θ2)v, to the
+                // residual (w = C − B lies in n's plane).
+                let [(_, u), (_, v)] = s.closure().unwrap();
+                let gap = (s.cell.b + u) - (s.cell.c + v);
+                assert!((gap.length() - sol.residual).abs() < 1e-12, "face {f}");
+                checked += 1;
+            }
+            None => assert!(c.r[f].is_nan(), "face {f}"),
+        }
+    }
+    assert!(checked > 300, "{checked}");
+}

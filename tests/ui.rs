@@ -335,3 +335,222 @@ fn rendered_views_and_screenshots() {
     }
     save(&mut h, "newton-residuals");
 }
+
+fn fmt6(x: f64) -> String {
+    format!("{x:.6}")
+}
+
+#[test]
+fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
+    use zweibein::app::learn::Step;
+    use zweibein::gravity::zweibein::{Cell, Frame};
+    let mut h = harness(Source::Builtin(BuiltIn::Sphere, 6), false).unwrap();
+    settle(&mut h, computed);
+    // Pick a face through the picking API, one where the paper curvature is defined (the
+    // centre of the view looks at a cube corner, whose plaquettes do not close).
+    let face = [
+        [0.0, 0.0],
+        [0.2, 0.1],
+        [-0.2, 0.15],
+        [0.1, -0.25],
+        [-0.3, -0.1],
+    ]
+    .iter()
+    .filter_map(|&ndc| h.state().pick_at(ndc, 1.5))
+    .find(|&f| {
+        h.state().results().unwrap().curvature[&Method::Paper]
+            .faces
+            .r[f]
+            .is_finite()
+    })
+    .unwrap();
+    h.state_mut().commands.push(Command::Pick(Some(face)));
+    h.state_mut()
+        .commands
+        .push(Command::Walkthrough(Some(Step::Cells)));
+    h.step();
+    h.step();
+    // The walkthrough chose a cell facing the camera; take the picked one instead.
+    if h.state().learn.cell != Some(face) {
+        h.state_mut().commands.push(Command::Pick(Some(face)));
+        h.step();
+        h.step();
+        h.get_by_label(&format!("use picked face {face}")).click();
+        h.step();
+        h.step();
+    }
+    assert_eq!(h.state().learn.cell, Some(face));
+    h.get_by_label_contains(&format!("cell n = face {face}"));
+
+    // The engine's values for this face, from the pipeline's results.
+    let (cell, frame, paper, holonomy_total, exact_r) = {
+        let app = h.state();
+        let doc = app.doc.as_ref().unwrap();
+        let r = app.results().unwrap();
+        let l = &r.labelling;
+        let cell = Cell::new(
+            &doc.loaded.mesh.positions,
+            &doc.loaded.topology.faces[face],
+            l.orientation,
+            l.cells[face].start_edge as usize,
+        );
+        let frame = Frame::triangular_gauge(cell.e1(), cell.e2()).unwrap();
+        let p = r.curvature[&Method::Paper].faces.clone();
+        let total = r.curvature[&Method::Holonomy]
+            .summary()
+            .total_over_2pi
+            .unwrap();
+        let e = doc.loaded.exact.as_ref().unwrap();
+        let q = doc.loaded.topology.faces[face];
+        let k = q.iter().map(|&v| e[v as usize]).sum::<f64>() * 0.25;
+        (cell, frame, p, total, 2.0 * k)
+    };
+    assert!(paper.r[face].is_finite(), "pick a face with a defined R");
+    let v3 = |v: glam::DVec3| format!("({}, {}, {})", fmt6(v.x), fmt6(v.y), fmt6(v.z));
+
+    // Step by step with the Next button; each step shows its numbers.
+    let mut seen = vec![Step::Cells];
+    for expected in &Step::ALL[1..] {
+        h.get_by_label("Next ▶").click();
+        h.step();
+        h.step();
+        assert_eq!(h.state().learn.step, *expected);
+        seen.push(*expected);
+        match expected {
+            Step::Frame => {
+                h.get_by_label_contains(&format!("E₁ = {}", v3(cell.e1())));
+                h.get_by_label_contains(&format!("E₂ = {}", v3(cell.e2())));
+                h.get_by_label_contains(&format!("t₁ = {}", v3(frame.t1)));
+                // E1, E2 and the frame are drawn on the surface, with their names.
+                let names: Vec<String> = h
+                    .state()
+                    .glyph_labels()
+                    .iter()
+                    .map(|l| l.1.clone())
+                    .collect();
+                for n in ["E₁", "E₂", "t₁", "t₂", "N", "A", "B", "C"] {
+                    assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
+                }
+            }
+            Step::Zweibein => {
+                let e = [
+                    cell.e1().dot(frame.t1),
+                    cell.e1().dot(frame.t2),
+                    cell.e2().dot(frame.t1),
+                    cell.e2().dot(frame.t2),
+                ];
+                h.get_by_label_contains(&format!(
+                    "e_μ^a = [[{}, {}], [{}, {}]]",
+                    fmt6(e[0]),
+                    fmt6(e[1]),
+                    fmt6(e[2]),
+                    fmt6(e[3])
+                ));
+                h.get_by_label_contains(&format!("= A = |E₁ × E₂| = {}", fmt6(cell.area())));
+            }
+            Step::Torsion => {
+                h.get_by_label_contains(&format!("θ₁ = {}", fmt6(paper.theta1[face])));
+                h.get_by_label_contains(&format!("θ₂ = {}", fmt6(paper.theta2[face])));
+                let names: Vec<String> = h
+                    .state()
+                    .glyph_labels()
+                    .iter()
+                    .map(|l| l.1.clone())
+                    .collect();
+                for n in ["n", "n+1", "n+2", "n+1+2", "u", "v", "Rot(θ₁)u", "Rot(θ₂)v"] {
+                    assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
+                }
+            }
+            Step::Plaquette => {
+                h.get_by_label_contains(&format!("Φ = {:.9} rad", paper.phi[face]));
+                assert!(h.state().overlay_vertex_count() > 20);
+            }
+            Step::Curvature => {
+                h.get_by_label_contains(&format!("R = 4 sin(Φ/2)/A = {}", fmt6(paper.r[face])));
+                h.get_by_label_contains(&format!("exact R = 2K̄ = {}", fmt6(exact_r)));
+                // And the value is the sphere's: R ≈ 2 on the unit sphere.
+                assert!((paper.r[face] - 2.0).abs() < 0.3);
+            }
+            Step::GaussBonnet => {
+                h.get_by_label_contains(&format!("Σ_v Φ_v / 2π = {holonomy_total:.12}"));
+                h.get_by_label_contains("χ = V − E + F = 2");
+                h.get_by_label_contains("irregular interior vertices: 8");
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(seen, Step::ALL);
+    // Previous goes back; close closes.
+    h.get_by_label("◀ Previous").click();
+    h.step();
+    assert_eq!(h.state().learn.step, Step::Curvature);
+    h.get_by_label("close").click();
+    h.step();
+    assert!(!h.state().learn.open);
+}
+
+#[test]
+fn the_torus_lesson_opens_at_gauss_bonnet_with_total_zero() {
+    use zweibein::app::learn::{Lesson, Step};
+    let mut h = harness(Source::Builtin(BuiltIn::Sphere, 4), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().commands.push(Command::Lesson(Lesson::Torus));
+    h.step();
+    settle(&mut h, |a| {
+        a.learn.open && a.learn.step == Step::GaussBonnet
+    });
+    h.step();
+    let app = h.state();
+    assert_eq!(app.settings.method, Method::Holonomy);
+    let total = app.results().unwrap().curvature[&Method::Holonomy]
+        .summary()
+        .total_over_2pi
+        .unwrap();
+    assert!(total.abs() < 1e-9, "{total}");
+    h.get_by_label_contains(&format!("Σ_v Φ_v / 2π = {total:.12}"));
+    h.get_by_label_contains("χ = V − E + F = 0");
+    // Negative inside, positive outside.
+    let r = &app.results().unwrap().curvature[&Method::Holonomy].faces.r;
+    assert!(r.iter().any(|&x| x < -0.1) && r.iter().any(|&x| x > 0.1));
+}
+
+#[test]
+fn teaching_screenshots() {
+    use zweibein::app::learn::{Lesson, Step};
+    let Some(mut h) = harness(Source::Builtin(BuiltIn::Sphere, 6), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    h.state_mut().settings.show_level_plot = false;
+    h.state_mut().commands.push(Command::Lesson(Lesson::Sphere));
+    h.step();
+    settle(&mut h, |a| a.learn.open && a.learn.step == Step::Wave);
+    for (step, name) in [
+        (Step::Frame, "teaching-frame"),
+        (Step::Torsion, "teaching-torsion"),
+        (Step::Plaquette, "teaching-plaquette"),
+    ] {
+        h.state_mut()
+            .commands
+            .push(Command::Walkthrough(Some(step)));
+        h.step();
+        if step == Step::Plaquette {
+            // The end of the animation, angles drawn ×8 so the rotation shows.
+            h.state_mut().learn.magnify = 8.0;
+            h.state_mut().learn.clock = Instant::now() - Duration::from_secs_f64(4.5);
+        }
+        h.step();
+        h.step();
+        let img = save(&mut h, name);
+        let n = colours_in(&img, 400..1000, 150..700);
+        assert!(n > 20, "{name}: only {n} colours in the 3D view");
+    }
+    h.state_mut().commands.push(Command::Lesson(Lesson::Torus));
+    h.step();
+    settle(&mut h, |a| {
+        a.learn.open && a.learn.step == Step::GaussBonnet
+    });
+    h.step();
+    h.step();
+    save(&mut h, "teaching-gauss-bonnet");
+}

@@ -82,9 +82,12 @@ impl Camera {
         )
     }
 
-    fn clip_planes(&self) -> (f64, f64) {
+    /// Near and far clip distances.
+    pub fn clip_planes(&self) -> (f64, f64) {
         let far = self.distance + 2.0 * self.scene_radius;
-        let near = (self.distance - 2.0 * self.scene_radius).max(far * 1e-4);
+        // Not closer than 5 % of the distance to the target: a near plane far smaller than
+        // what is looked at wastes the depth buffer's precision (back faces bleed through).
+        let near = (self.distance - 2.0 * self.scene_radius).max(self.distance * 0.05);
         (near, far)
     }
 

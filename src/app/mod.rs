@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod learn;
 pub mod render;
 mod ui;
 pub mod worker;
@@ -182,6 +183,14 @@ pub enum Command {
     ResetView,
     JumpTo(Extreme),
     SaveScreenshot(Option<PathBuf>),
+    /// Save the whole window (panels included), for slides.
+    SaveWindowScreenshot(Option<PathBuf>),
+    /// Open the walkthrough at a step, or close it.
+    Walkthrough(Option<learn::Step>),
+    /// The walkthrough's cell: a face, or `None` to choose one facing the camera.
+    WalkthroughCell(Option<usize>),
+    /// Load a lesson's surface and open the walkthrough at its step.
+    Lesson(learn::Lesson),
     /// Export the surface coloured by R (.glb, .gltf, .ply or .csv, by extension); `None`
     /// asks with a dialog.
     Export(Option<PathBuf>),
@@ -234,6 +243,8 @@ pub struct App {
     /// The colour range in use.
     pub range: (f64, f64),
     pub commands: Vec<Command>,
+    /// Learn ▸ Walkthrough and lessons.
+    pub learn: learn::Walkthrough,
     pub started: Instant,
     pub first_frame_seconds: Option<f64>,
     pub frame_ms: f64,
@@ -242,21 +253,27 @@ pub struct App {
     next_generation: u64,
     flags_key: Option<(u64, Option<usize>, usize, u64)>,
     flags: (u64, Arc<Vec<u32>>),
-    lines_key: Option<(u64, u64, bool)>,
+    lines_key: Option<(u64, u64, bool, Option<GlyphKey>)>,
+    /// Text labels of the walkthrough's glyphs: world position, text, colour.
+    glyph_labels: Vec<(DVec3, String, egui::Color32)>,
     lines: (u64, Arc<Vec<LineVertex>>),
     rank: (u64, Arc<Vec<u32>>),
     colormap_table: (Colormap, u64, Arc<Vec<[u8; 3]>>),
     level: ui::LevelPlotCache,
     viewport_rect: Option<egui::Rect>,
     screenshot: ScreenshotSlot,
-    pending_screenshot: Option<PathBuf>,
+    /// The file, and whether to save the whole window rather than the 3D view.
+    pending_screenshot: Option<(PathBuf, bool)>,
     pub messages: Vec<String>,
     /// `zweibein view --screenshot`: the file, and whether it has been requested.
     pub screenshot_and_quit: Option<(PathBuf, bool)>,
 }
 
 /// Where the screenshot callback leaves the captured window for the next frame to save.
-type ScreenshotSlot = Arc<Mutex<Option<(PathBuf, Arc<egui::ColorImage>)>>>;
+type ScreenshotSlot = Arc<Mutex<Option<(PathBuf, bool, Arc<egui::ColorImage>)>>>;
+
+/// What the walkthrough's glyphs depend on: step, cell, animation tick, magnification.
+type GlyphKey = (learn::Step, usize, u64, u64);
 
 const SETTINGS_KEY: &str = "zweibein-settings";
 
@@ -303,6 +320,8 @@ impl App {
             flags_key: None,
             flags: (0, Arc::new(Vec::new())),
             lines_key: None,
+            glyph_labels: Vec::new(),
+            learn: learn::Walkthrough::default(),
             lines: (0, Arc::new(Vec::new())),
             rank: (0, Arc::new(Vec::new())),
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
@@ -451,7 +470,34 @@ impl App {
                             .unwrap_or(0);
                         PathBuf::from(format!("zweibein-{t}.png"))
                     });
-                self.pending_screenshot = Some(path);
+                self.pending_screenshot = Some((path, false));
+            }
+            Command::SaveWindowScreenshot(path) => {
+                let path = path.or_else(|| {
+                    rfd::FileDialog::new()
+                        .add_filter("PNG", &["png"])
+                        .set_file_name("zweibein-slide.png")
+                        .save_file()
+                });
+                if let Some(path) = path {
+                    self.pending_screenshot = Some((path, true));
+                }
+            }
+            Command::Walkthrough(step) => match step {
+                Some(step) => {
+                    self.learn.open = true;
+                    learn::enter(self, step);
+                }
+                None => self.learn.open = false,
+            },
+            Command::WalkthroughCell(cell) => {
+                let n = self.doc.as_ref().map_or(0, |d| d.loaded.mesh.faces.len());
+                self.learn.cell = cell.filter(|&f| f < n).or_else(|| learn::auto_cell(self));
+                self.picked = self.learn.cell;
+            }
+            Command::Lesson(lesson) => {
+                self.learn.pending = Some(lesson);
+                self.worker.load(lesson.source());
             }
         }
     }
@@ -544,6 +590,17 @@ impl App {
                 Reply::Cancelled => self.messages.push("computation cancelled".into()),
             }
         }
+    }
+
+    /// The walkthrough glyphs' text labels drawn in the 3D view this frame.
+    pub fn glyph_labels(&self) -> &[(DVec3, String, egui::Color32)] {
+        &self.glyph_labels
+    }
+
+    /// The number of overlay line vertices the 3D view draws (seed arrows, clashes,
+    /// walkthrough glyphs).
+    pub fn overlay_vertex_count(&self) -> usize {
+        self.lines.1.len()
     }
 
     /// The per-face values shown, for the current settings (NaN where undefined).
@@ -697,16 +754,48 @@ impl App {
             self.rank = (g, Arc::new(rank));
             self.flags_key = Some(fkey);
         }
+        let seconds = self.learn.clock.elapsed().as_secs_f64();
+        let glyph_key = match (&doc.results, self.learn.cell) {
+            (Some(_), Some(cell)) if self.learn.open => Some((
+                self.learn.step,
+                cell,
+                if self.learn.step == learn::Step::Plaquette {
+                    (seconds * 30.0) as u64
+                } else {
+                    0
+                },
+                self.learn.magnify.to_bits(),
+            )),
+            _ => None,
+        };
         let lkey = (
             doc.generation,
             self.results_generation,
             self.settings.show_clashes,
+            glyph_key,
         );
         if self.lines_key != Some(lkey) {
-            let lines = match &labelling {
+            let mut lines = match &labelling {
                 Some(l) => ui::overlay_lines(&doc.loaded, l, self.settings.show_clashes),
                 None => Vec::new(),
             };
+            self.glyph_labels.clear();
+            if let (Some(results), Some(_)) = (&doc.results, glyph_key) {
+                let story = self
+                    .learn
+                    .story(&doc.loaded, results, self.results_generation)
+                    .cloned();
+                let (glyphs, labels) = learn::glyphs(
+                    &doc.loaded,
+                    results,
+                    story.as_ref(),
+                    self.learn.step,
+                    seconds,
+                    self.learn.magnify,
+                );
+                lines.extend(glyphs);
+                self.glyph_labels = labels;
+            }
             self.lines = (g_lines, Arc::new(lines));
             self.lines_key = Some(lkey);
         }
@@ -730,10 +819,15 @@ impl App {
             [r, g, b, if on { 1.0 } else { 0.0 }]
         };
         let step = self.bfs_step.map_or(f32::INFINITY, |s| s as f32);
+        // Edges and overlay lines are pulled towards the eye by 0.05 % of the viewing
+        // distance; in depth-buffer units that is near/distance of it, so the pull stays
+        // the same in space when the camera comes close (and back faces stay hidden).
+        let (near, _) = self.camera.clip_planes();
+        let pull = (5e-4 * near / self.camera.distance.max(1e-300)) as f32;
         let uniforms = Uniforms {
             view_proj: vp.as_mat4().to_cols_array_2d(),
             light: [light.x as f32, light.y as f32, light.z as f32, 0.25],
-            range: [scale.min as f32, scale.max as f32, step, 2e-4],
+            range: [scale.min as f32, scale.max as f32, step, pull],
             below: lin(scale.below.unwrap_or([0; 3]), scale.below.is_some()),
             above: lin(scale.above.unwrap_or([0; 3]), scale.above.is_some()),
             nan: lin(scale.nan, true),
@@ -766,20 +860,20 @@ impl App {
     }
 
     fn save_pending_screenshot(&mut self, ctx: &egui::Context) {
-        if let Some(path) = self.pending_screenshot.take() {
+        if let Some((path, whole)) = self.pending_screenshot.take() {
             let slot = self.screenshot.clone();
             let repaint = ctx.clone();
             ctx.request_screenshot(move |image| {
                 if let Ok(mut s) = slot.lock() {
-                    *s = Some((path, image));
+                    *s = Some((path, whole, image));
                 }
                 repaint.request_repaint();
             });
         }
         let done = self.screenshot.lock().ok().and_then(|mut s| s.take());
-        if let Some((path, image)) = done {
+        if let Some((path, whole, image)) = done {
             let ppp = ctx.pixels_per_point();
-            let crop = self.viewport_rect.map(|r| {
+            let crop = self.viewport_rect.filter(|_| !whole).map(|r| {
                 [
                     (r.min.x * ppp) as usize,
                     (r.min.y * ppp) as usize,
@@ -813,6 +907,7 @@ impl eframe::App for App {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let t0 = Instant::now();
         self.poll_worker();
+        learn::finish_lesson(self);
         self.update_derived();
         self.update_gpu_inputs();
         let dropped: Vec<PathBuf> = ui.ctx().input(|i| {
@@ -835,7 +930,7 @@ impl eframe::App for App {
             let ready = self.doc.as_ref().is_some_and(|d| d.results.is_some());
             if ready && !*requested && !self.worker.status().busy {
                 *requested = true;
-                self.pending_screenshot = Some(path.clone());
+                self.pending_screenshot = Some((path.clone(), false));
             }
             ui.ctx().request_repaint();
         }
@@ -855,6 +950,9 @@ impl eframe::App for App {
         if self.busy() {
             ui.ctx()
                 .request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        if self.learn.open && self.learn.step == learn::Step::Plaquette {
+            ui.ctx().request_repaint();
         }
         if self.first_frame_seconds.is_none() {
             self.first_frame_seconds = Some(self.started.elapsed().as_secs_f64());

@@ -151,7 +151,14 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| controls(app, ui));
         });
-    if app.settings.show_inspector {
+    if app.learn.open {
+        egui::Panel::right("walkthrough")
+            .resizable(true)
+            .default_size(420.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| super::learn::panel(app, ui));
+            });
+    } else if app.settings.show_inspector {
         egui::Panel::right("inspector")
             .resizable(true)
             .default_size(330.0)
@@ -207,6 +214,19 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                     }
                 });
             });
+            ui.menu_button("Learn", |ui| {
+                if ui.button("Walkthrough").clicked() {
+                    app.commands
+                        .push(Command::Walkthrough(Some(app.learn.step)));
+                }
+                ui.menu_button("Lessons", |ui| {
+                    for lesson in super::learn::Lesson::ALL {
+                        if ui.button(lesson.title()).clicked() {
+                            app.commands.push(Command::Lesson(lesson));
+                        }
+                    }
+                });
+            });
             ui.menu_button("View", |ui| {
                 ui.checkbox(&mut app.settings.show_edges, "Edges");
                 ui.checkbox(
@@ -230,6 +250,9 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                 }
                 if ui.button("Save screenshot…").clicked() {
                     app.commands.push(Command::SaveScreenshot(None));
+                }
+                if ui.button("Save screenshot of the whole window…").clicked() {
+                    app.commands.push(Command::SaveWindowScreenshot(None));
                 }
             });
         });
@@ -664,7 +687,40 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
         );
     }
     face_labels(app, ui, rect, aspect);
+    glyph_labels(app, ui, rect, aspect);
     colour_bar(app, ui, rect);
+}
+
+/// The walkthrough's glyph names, painted where their 3D points land.
+fn glyph_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
+    if !app.learn.open {
+        return;
+    }
+    for (p, text, colour) in &app.glyph_labels {
+        let Some(n) = app.camera.project(*p, aspect) else {
+            continue;
+        };
+        let pos = egui::pos2(
+            rect.min.x + ((n[0] + 1.0) * 0.5) as f32 * rect.width(),
+            rect.min.y + ((1.0 - n[1]) * 0.5) as f32 * rect.height(),
+        );
+        if !rect.contains(pos) {
+            continue;
+        }
+        let font = egui::FontId::proportional(15.0);
+        // A dark halo keeps the label legible on any colour.
+        for d in [egui::vec2(1.0, 1.0), egui::vec2(-1.0, -1.0)] {
+            ui.painter().text(
+                pos + d,
+                egui::Align2::CENTER_CENTER,
+                text,
+                font.clone(),
+                Color32::BLACK,
+            );
+        }
+        ui.painter()
+            .text(pos, egui::Align2::CENTER_CENTER, text, font, *colour);
+    }
 }
 
 /// Integer labels drawn on faces that are big enough on screen.

@@ -9,6 +9,7 @@ pub mod holonomy;
 pub mod labelling;
 pub mod paper;
 pub mod reference;
+pub mod story;
 pub mod torsion;
 pub mod zweibein;
 
