@@ -640,7 +640,13 @@ pub fn numbers(app: &mut App, step: Step) -> Vec<String> {
                 name(story.diagonal),
                 name(story.top.map(|n| n.face))
             ));
-            out.push(format!("{} + {} − {} − {}", fmt(a), fmt(b), fmt(c), fmt(e)));
+            out.push(format!(
+                "Φ = ({}) + ({}) − ({}) − ({})",
+                fmt(a),
+                fmt(b),
+                fmt(c),
+                fmt(e)
+            ));
             match story.phi {
                 Some(phi) => {
                     out.push(format!("Φ = {phi:.9} rad"));
