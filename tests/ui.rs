@@ -554,3 +554,25 @@ fn teaching_screenshots() {
     h.step();
     save(&mut h, "teaching-gauss-bonnet");
 }
+
+#[test]
+fn every_lesson_loads_its_surface_and_step() {
+    use zweibein::app::learn::Lesson;
+    let mut h = harness(Source::Builtin(BuiltIn::Plane, 4), false).unwrap();
+    settle(&mut h, computed);
+    for lesson in Lesson::ALL {
+        h.state_mut().commands.push(Command::Lesson(lesson));
+        h.step();
+        settle(&mut h, |a| {
+            a.learn.pending.is_none()
+                && a.learn.open
+                && a.doc
+                    .as_ref()
+                    .is_some_and(|d| d.loaded.source == lesson.source())
+        });
+        let app = h.state();
+        assert_eq!(app.learn.step, lesson.step(), "{lesson:?}");
+        assert!(app.learn.cell.is_some(), "{lesson:?}: no cell");
+        assert_eq!(app.settings.show_level_plot, lesson == Lesson::Peaks);
+    }
+}

@@ -579,11 +579,17 @@ impl App {
                     self.picked = None;
                     self.bfs_step = None;
                     self.error = None;
+                    // The walkthrough's cell belonged to the old mesh.
+                    self.learn.cell = None;
                 }
                 Reply::Computed(results) => {
                     self.results_generation = self.generation();
                     if let Some(doc) = &mut self.doc {
                         doc.results = Some(*results);
+                    }
+                    if self.learn.open && self.learn.cell.is_none() {
+                        self.learn.cell = learn::auto_cell(self);
+                        self.picked = self.learn.cell;
                     }
                 }
                 Reply::Failed(e) => self.error = Some(e),
