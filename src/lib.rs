@@ -28,5 +28,6 @@ pub mod mesh;
 pub mod pick;
 pub mod pipeline;
 pub mod progress;
+pub mod reproduce;
 pub mod topology;
 pub mod validate;

@@ -281,3 +281,91 @@ fn input_faces_exports_carry_values_back_to_the_triangles() {
     assert!(header.contains("element face 432"), "{header}");
     assert!(!header.contains("property int n1"));
 }
+
+#[test]
+fn paper_reproduction_agrees_with_validate_and_fits_the_orders() {
+    let dir = common::scratch("cli_paper");
+    let out = dir.join("results");
+    let readme = dir.join("README.md");
+    std::fs::write(
+        &readme,
+        "# x\n\n<!-- paper:begin -->\nold\n<!-- paper:end -->\nafter\n",
+    )
+    .unwrap();
+    let o = zweibein(&[
+        "paper",
+        "--max-faces",
+        "45000",
+        "--out",
+        out.to_str().unwrap(),
+        "--readme",
+        readme.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let runs = v["runs"].as_array().unwrap();
+    let find = |surface: &str, method: &str| {
+        runs.iter()
+            .find(|r| r["accuracy"]["surface"] == surface && r["accuracy"]["method"] == method)
+            .unwrap_or_else(|| panic!("{surface} {method} missing"))["accuracy"]
+            .clone()
+    };
+    // The same numbers as `zweibein validate`.
+    let o = zweibein(&["validate", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let val: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut compared = 0;
+    for row in val.as_array().unwrap() {
+        for side in ["coarse", "fine"] {
+            let a = &row[side];
+            if a["faces"].as_u64().unwrap() > 45000 {
+                continue;
+            }
+            let b = find(
+                a["surface"].as_str().unwrap(),
+                a["method"].as_str().unwrap(),
+            );
+            assert_eq!(a["rms_k_error"], b["rms_k_error"], "{a}");
+            assert_eq!(a["mean_r"], b["mean_r"], "{a}");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 15, "{compared}");
+    // The engine's reference numbers (METHOD §7) are in it.
+    let sphere = find("cube-sphere k=64", "holonomy");
+    assert!((sphere["total_over_2pi"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    // First order for the paper method on the torus, second for the holonomy method.
+    let order = |experiment: &str, method: &str| {
+        v["slopes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["experiment"] == experiment && s["method"] == method)
+            .unwrap()["order"]
+            .as_f64()
+            .unwrap()
+    };
+    let (p, h) = (order("torus", "paper"), order("torus", "holonomy"));
+    assert!((p - 1.0).abs() < 0.1, "paper order {p}");
+    assert!((h - 2.0).abs() < 0.1, "holonomy order {h}");
+    // The files, the plots real PNGs, and the README section replaced.
+    for name in ["results.csv", "results.md"] {
+        assert!(out.join(name).exists(), "{name}");
+    }
+    for name in [
+        "sphere-convergence.png",
+        "torus-convergence.png",
+        "peaks-N40000.png",
+    ] {
+        let img = image::open(out.join(name)).unwrap();
+        assert!(img.width() > 500 && img.height() > 300, "{name}");
+    }
+    let text = std::fs::read_to_string(&readme).unwrap();
+    assert!(!text.contains("old") && text.contains("after"), "{text}");
+    assert!(text.contains("results/torus-convergence.png"), "{text}");
+    assert!(
+        text.contains("| torus | torus R=2 r=1 192x96 | 18432 | holonomy |"),
+        "{text}"
+    );
+}
