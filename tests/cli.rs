@@ -289,7 +289,7 @@ fn paper_reproduction_agrees_with_validate_and_fits_the_orders() {
     let readme = dir.join("README.md");
     std::fs::write(
         &readme,
-        "# x\n\n<!-- paper:begin -->\nold\n<!-- paper:end -->\nafter\n",
+        "# x\n\n<!-- paper:begin -->\nSTALE-SECTION\n<!-- paper:end -->\nafter\n",
     )
     .unwrap();
     let o = zweibein(&[
@@ -362,7 +362,10 @@ fn paper_reproduction_agrees_with_validate_and_fits_the_orders() {
         assert!(img.width() > 500 && img.height() > 300, "{name}");
     }
     let text = std::fs::read_to_string(&readme).unwrap();
-    assert!(!text.contains("old") && text.contains("after"), "{text}");
+    assert!(
+        !text.contains("STALE-SECTION") && text.contains("after"),
+        "{text}"
+    );
     assert!(text.contains("results/torus-convergence.png"), "{text}");
     assert!(
         text.contains("| torus | torus R=2 r=1 192x96 | 18432 | holonomy |"),
