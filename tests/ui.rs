@@ -576,3 +576,100 @@ fn every_lesson_loads_its_surface_and_step() {
         assert_eq!(app.settings.show_level_plot, lesson == Lesson::Peaks);
     }
 }
+
+#[test]
+fn reproduce_window_runs_on_a_thread_and_opens_a_clicked_run() {
+    let mut h = harness(Source::Builtin(BuiltIn::Plane, 4), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().paper.open = true;
+    h.state_mut().paper.max_faces = 5000;
+    h.step();
+    h.step();
+    h.get_by_label("Run the experiments").click();
+    h.step();
+    assert!(h.state().paper.running());
+    let start = Instant::now();
+    while h.state().paper.running() {
+        h.step();
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the experiments did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+    let results = h.state().paper.results.clone().expect("results");
+    // Meshes up to 5 000 faces: sphere k ≤ 24, torus n ≤ 48; three methods each.
+    assert!(results.runs.iter().all(|r| r.accuracy.faces <= 5000));
+    assert!(results.runs.iter().any(|r| r.experiment == "torus"));
+    // The same numbers as validate's function.
+    let torus = zweibein::generate::torus(2.0, 1.0, 96, 48);
+    let direct = zweibein::validate::accuracy(
+        &torus,
+        Method::Holonomy,
+        zweibein::pipeline::Options::default(),
+    )
+    .unwrap();
+    let shown = results
+        .runs
+        .iter()
+        .find(|r| r.accuracy.surface == direct.surface && r.accuracy.method == Method::Holonomy)
+        .unwrap();
+    assert_eq!(shown.accuracy, direct);
+    // The window lists every run; clicking one opens that mesh with that method.
+    let torus_order = results
+        .slopes
+        .iter()
+        .find(|s| s.experiment == "torus" && s.method == Method::Holonomy)
+        .unwrap()
+        .order;
+    assert!((torus_order - 2.0).abs() < 0.15, "{torus_order}");
+    assert!(
+        h.get_all_by_label(&format!("order {torus_order:.2}"))
+            .count()
+            >= 1
+    );
+    // One link per method for the run; the paper method's opens the mesh with it (the
+    // command the link pushes; the table may be scrolled out of the harness's view).
+    assert_eq!(h.get_all_by_label("torus R=2 r=1 96x48").count(), 3);
+    let k = results
+        .runs
+        .iter()
+        .position(|r| {
+            r.accuracy.surface == "torus R=2 r=1 96x48" && r.accuracy.method == Method::Paper
+        })
+        .unwrap();
+    h.state_mut().commands.push(Command::OpenPaperRun(k));
+    h.step();
+    settle(&mut h, |a| {
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.loaded.name == "torus R=2 r=1 96x48")
+            && computed(a)
+    });
+    assert_eq!(h.state().settings.method, Method::Paper);
+}
+
+#[test]
+fn reproduce_window_screenshot() {
+    let Some(mut h) = harness(Source::Builtin(BuiltIn::Torus, 48), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    h.state_mut().settings.show_level_plot = false;
+    h.state_mut().paper.open = true;
+    h.state_mut().paper.max_faces = 60_000;
+    h.step();
+    h.step();
+    h.get_by_label("Run the experiments").click();
+    h.step();
+    let start = Instant::now();
+    while h.state().paper.running() {
+        h.step();
+        assert!(start.elapsed() < Duration::from_secs(300));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+    h.step();
+    save(&mut h, "reproduce-window");
+}

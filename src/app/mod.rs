@@ -9,6 +9,7 @@
 pub mod bench;
 pub mod camera;
 pub mod learn;
+pub mod paper;
 pub mod render;
 mod ui;
 pub mod worker;
@@ -191,6 +192,8 @@ pub enum Command {
     WalkthroughCell(Option<usize>),
     /// Load a lesson's surface and open the walkthrough at its step.
     Lesson(learn::Lesson),
+    /// Open the mesh of run `k` of the paper's experiments, coloured by its method's R.
+    OpenPaperRun(usize),
     /// Export the surface coloured by R (.glb, .gltf, .ply or .csv, by extension); `None`
     /// asks with a dialog.
     Export(Option<PathBuf>),
@@ -245,6 +248,8 @@ pub struct App {
     pub commands: Vec<Command>,
     /// Learn ▸ Walkthrough and lessons.
     pub learn: learn::Walkthrough,
+    /// Help ▸ Reproduce the paper.
+    pub paper: paper::PaperWindow,
     pub started: Instant,
     pub first_frame_seconds: Option<f64>,
     pub frame_ms: f64,
@@ -322,6 +327,7 @@ impl App {
             lines_key: None,
             glyph_labels: Vec::new(),
             learn: learn::Walkthrough::default(),
+            paper: paper::PaperWindow::default(),
             lines: (0, Arc::new(Vec::new())),
             rank: (0, Arc::new(Vec::new())),
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
@@ -498,6 +504,20 @@ impl App {
             Command::Lesson(lesson) => {
                 self.learn.pending = Some(lesson);
                 self.worker.load(lesson.source());
+            }
+            Command::OpenPaperRun(k) => {
+                let run = self
+                    .paper
+                    .results
+                    .as_ref()
+                    .and_then(|r| r.runs.get(k).cloned());
+                if let Some(run) = run {
+                    self.settings.method = run.accuracy.method;
+                    self.settings.quantity = Quantity::R;
+                    self.settings.lock_range = false;
+                    let (kind, res) = run.surface;
+                    self.worker.load(Source::Builtin(kind, res));
+                }
             }
         }
     }

@@ -144,6 +144,7 @@ pub struct LevelPlotCache {
 
 pub fn show(app: &mut App, ui: &mut egui::Ui) {
     menu_bar(app, ui);
+    super::paper::window(app, &ui.ctx().clone());
     status_bar(app, ui);
     egui::Panel::left("controls")
         .resizable(true)
@@ -253,6 +254,11 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                 }
                 if ui.button("Save screenshot of the whole window…").clicked() {
                     app.commands.push(Command::SaveWindowScreenshot(None));
+                }
+            });
+            ui.menu_button("Help", |ui| {
+                if ui.button("Reproduce the paper").clicked() {
+                    app.paper.open = true;
                 }
             });
         });

@@ -1,0 +1,299 @@
+//! Help ▸ Reproduce the paper: the experiments of `zweibein paper` on a background thread,
+//! with progress and cancel, their convergence plots (egui_plot, log–log), the peaks
+//! comparison and every run's Gauss–Bonnet total. Clicking a point opens that mesh with
+//! that method.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
+
+use eframe::egui::{self, Color32, RichText};
+use egui_plot::{Corner, Legend, Line, Plot, PlotPoints, Points};
+
+use super::{App, Command};
+use crate::gravity::Method;
+use crate::reproduce::{self, Limits, Results, Run, METHODS};
+
+/// The window's state.
+pub struct PaperWindow {
+    pub open: bool,
+    /// Meshes with more faces are skipped.
+    pub max_faces: usize,
+    pub results: Option<Arc<Results>>,
+    pub error: Option<String>,
+    progress: Arc<Mutex<(usize, usize, String)>>,
+    cancel: Arc<AtomicBool>,
+    replies: Option<mpsc::Receiver<Result<Results, String>>>,
+}
+
+impl Default for PaperWindow {
+    fn default() -> Self {
+        PaperWindow {
+            open: false,
+            max_faces: 400_000,
+            results: None,
+            error: None,
+            progress: Arc::new(Mutex::new((0, 0, String::new()))),
+            cancel: Arc::new(AtomicBool::new(false)),
+            replies: None,
+        }
+    }
+}
+
+impl PaperWindow {
+    pub fn running(&self) -> bool {
+        self.replies.is_some()
+    }
+
+    /// Starts the experiments on a background thread (the UI thread never waits).
+    pub fn start(&mut self, ctx: &egui::Context) {
+        if self.running() {
+            return;
+        }
+        let (tx, rx) = mpsc::channel();
+        self.replies = Some(rx);
+        self.error = None;
+        self.cancel = Arc::new(AtomicBool::new(false));
+        let (progress, cancel, ctx) = (self.progress.clone(), self.cancel.clone(), ctx.clone());
+        let limits = Limits {
+            max_faces: self.max_faces,
+        };
+        std::thread::spawn(move || {
+            let report = |done: usize, total: usize, what: &str| {
+                if let Ok(mut p) = progress.lock() {
+                    *p = (done, total, what.to_string());
+                }
+                ctx.request_repaint();
+            };
+            let r = reproduce::run(limits, &report, &cancel).map_err(|e| e.to_string());
+            let _ = tx.send(r);
+            ctx.request_repaint();
+        });
+    }
+
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// Takes the thread's answer when it has come.
+    pub fn poll(&mut self) {
+        let Some(rx) = &self.replies else {
+            return;
+        };
+        match rx.try_recv() {
+            Ok(Ok(results)) => {
+                self.results = Some(Arc::new(results));
+                self.replies = None;
+            }
+            Ok(Err(e)) => {
+                self.error = Some(e);
+                self.replies = None;
+            }
+            Err(mpsc::TryRecvError::Empty) => {}
+            Err(mpsc::TryRecvError::Disconnected) => {
+                self.error = Some("the experiments stopped unexpectedly".into());
+                self.replies = None;
+            }
+        }
+    }
+}
+
+fn colour(m: Method) -> Color32 {
+    match m {
+        Method::Paper => Color32::from_rgb(214, 39, 40),
+        Method::Holonomy => Color32::from_rgb(60, 140, 220),
+        _ => Color32::from_rgb(44, 170, 44),
+    }
+}
+
+/// A log–log convergence plot; returns the index (into `results.runs`) of a clicked point.
+fn convergence(ui: &mut egui::Ui, results: &Results, experiment: &'static str) -> Option<usize> {
+    let by_faces = experiment == "sphere";
+    let x_of = |r: &Run| {
+        if by_faces {
+            (r.accuracy.faces as f64).log10()
+        } else {
+            r.spacing.log10()
+        }
+    };
+    let point = |i: usize| {
+        let r = &results.runs[i];
+        [x_of(r), r.error().log10()]
+    };
+    let indices: Vec<usize> = (0..results.runs.len())
+        .filter(|&i| results.runs[i].experiment == experiment && results.runs[i].error() > 0.0)
+        .collect();
+    let response = Plot::new(format!("paper {experiment}"))
+        .height(230.0)
+        .legend(Legend::default().position(if by_faces {
+            Corner::LeftBottom
+        } else {
+            Corner::LeftTop
+        }))
+        .x_axis_label(if by_faces {
+            "log10 faces"
+        } else {
+            "log10 mean edge length h"
+        })
+        .y_axis_label(if by_faces {
+            "log10 RMS(R − 2)"
+        } else {
+            "log10 RMS(K − K̄)"
+        })
+        .show(ui, |p| {
+            // The angle defect first and wider: on the torus grid it equals the holonomy
+            // method, drawn over it.
+            for method in METHODS.into_iter().rev() {
+                let (width, radius) = if method == Method::AngleDefect {
+                    (5.0, 6.0)
+                } else {
+                    (1.5, 4.0)
+                };
+                let order = results
+                    .slopes
+                    .iter()
+                    .find(|s| s.experiment == experiment && s.method == method)
+                    .map_or(f64::NAN, |s| s.order);
+                let pts: Vec<[f64; 2]> = indices
+                    .iter()
+                    .filter(|&&i| results.runs[i].accuracy.method == method)
+                    .map(|&i| point(i))
+                    .collect();
+                let name = format!("{} (order {order:.2})", method.name());
+                p.line(
+                    Line::new(name.clone(), PlotPoints::from(pts.clone()))
+                        .color(colour(method))
+                        .width(width),
+                );
+                p.points(Points::new(name, pts).radius(radius).color(colour(method)));
+            }
+            if by_faces {
+                let x = ((reproduce::PAPER_SPHERE_VERTICES - 2) as f64).log10();
+                p.line(
+                    Line::new("N = 24 578 vertices (paper)", vec![[x, -3.0], [x, 0.0]])
+                        .color(Color32::GRAY),
+                );
+            }
+            p.pointer_coordinate()
+        });
+    let coord = response.inner?;
+    if !response.response.clicked() {
+        return None;
+    }
+    let nearest = indices.iter().copied().min_by(|&a, &b| {
+        let d = |i: usize| {
+            let q = point(i);
+            (q[0] - coord.x).powi(2) + (q[1] - coord.y).powi(2)
+        };
+        d(a).total_cmp(&d(b))
+    })?;
+    let q = point(nearest);
+    ((q[0] - coord.x).powi(2) + (q[1] - coord.y).powi(2) < 0.15f64.powi(2)).then_some(nearest)
+}
+
+pub fn window(app: &mut App, ctx: &egui::Context) {
+    app.paper.poll();
+    if !app.paper.open {
+        return;
+    }
+    let mut open = app.paper.open;
+    let mut clicked = None;
+    egui::Window::new("Reproduce the paper")
+        .open(&mut open)
+        .default_size([760.0, 820.0])
+        .vscroll(true)
+        .show(ctx, |ui| {
+            ui.label("The experiments of `zweibein paper`: the sphere's convergence (Fig. 5), peaks at N = 40 000 and 250 000 (Figs. 6–8, 10), the torus against resolution, and every run's Gauss–Bonnet total. Click a point to open that mesh with that method.");
+            ui.horizontal(|ui| {
+                let label = ui.label("largest mesh (faces)");
+                ui.add(egui::DragValue::new(&mut app.paper.max_faces).range(100..=2_000_000).speed(1000))
+                    .labelled_by(label.id);
+                if app.paper.running() {
+                    if ui.button("Cancel").clicked() {
+                        app.paper.cancel();
+                    }
+                } else if ui.button("Run the experiments").clicked() {
+                    app.paper.start(ctx);
+                }
+            });
+            if app.paper.running() {
+                let (done, total, what) = app.paper.progress.lock().map(|p| p.clone()).unwrap_or_default();
+                let fraction = if total > 0 { done as f32 / total as f32 } else { 0.0 };
+                ui.add(egui::ProgressBar::new(fraction).text(format!("{done}/{total} meshes: {what}")));
+            }
+            if let Some(e) = &app.paper.error {
+                ui.colored_label(Color32::from_rgb(255, 110, 100), e);
+            }
+            let Some(results) = app.paper.results.clone() else {
+                return;
+            };
+            ui.label(format!("{} runs in {:.1} s", results.runs.len(), results.seconds));
+            ui.separator();
+            ui.label(RichText::new("Sphere convergence").strong());
+            clicked = clicked.or(convergence(ui, &results, "sphere"));
+            ui.label(RichText::new("Torus: first against second order").strong());
+            clicked = clicked.or(convergence(ui, &results, "torus"));
+            ui.label(RichText::new("Fitted orders").strong());
+            egui::Grid::new("paper orders").striped(true).show(ui, |ui| {
+                for s in &results.slopes {
+                    ui.label(s.experiment);
+                    ui.label(s.method.name());
+                    ui.label(format!("order {:.2}", s.order));
+                    ui.end_row();
+                }
+            });
+            ui.separator();
+            ui.label(RichText::new("Peaks against the paper").strong());
+            egui::Grid::new("paper peaks").striped(true).show(ui, |ui| {
+                ui.label("N");
+                ui.label("paper reports");
+                for m in METHODS {
+                    ui.label(m.name());
+                }
+                ui.end_row();
+                for (i, m) in reproduce::PEAKS_M.iter().enumerate() {
+                    ui.label(format!("{}", m * m));
+                    ui.label(format!("{}", reproduce::PAPER_PEAKS_RMS[i]));
+                    for method in METHODS {
+                        let v = results.runs.iter().position(|r| {
+                            r.experiment == "peaks" && r.resolution == *m && r.accuracy.method == method
+                        });
+                        match v {
+                            Some(k) => {
+                                if ui.link(format!("{:.4}", results.runs[k].error())).clicked() {
+                                    clicked = Some(k);
+                                }
+                            }
+                            None => {
+                                ui.label("–");
+                            }
+                        }
+                    }
+                    ui.end_row();
+                }
+            });
+            ui.label("RMS(K_f − K̄_f) over the faces where the method is defined, on [-3, 3]²; the paper's units are not stated, so compare the rates.");
+            ui.separator();
+            ui.label(RichText::new("Every run").strong());
+            egui::Grid::new("paper runs").striped(true).show(ui, |ui| {
+                for h in ["mesh", "faces", "method", "mean R", "RMS error", "Σ Φ_v / 2π"] {
+                    ui.label(RichText::new(h).strong());
+                }
+                ui.end_row();
+                for (k, r) in results.runs.iter().enumerate() {
+                    if ui.link(&r.accuracy.surface).clicked() {
+                        clicked = Some(k);
+                    }
+                    ui.label(r.accuracy.faces.to_string());
+                    ui.label(r.accuracy.method.name());
+                    ui.label(format!("{:.6}", r.accuracy.mean_r));
+                    ui.label(format!("{:.3e}", r.error()));
+                    ui.label(r.accuracy.total_over_2pi.map_or("–".into(), |t| format!("{t:.12}")));
+                    ui.end_row();
+                }
+            });
+        });
+    app.paper.open = open;
+    if let Some(k) = clicked {
+        app.commands.push(Command::OpenPaperRun(k));
+    }
+}
