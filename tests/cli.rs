@@ -222,15 +222,7 @@ fn input_faces_exports_carry_values_back_to_the_triangles() {
     let dir = common::scratch("cli_input_faces");
     let obj = dir.join("tris.obj");
     // A cube-sphere (k = 6), every quad split along one diagonal, written as triangles.
-    let sphere = zweibein::generate::cube_sphere(6);
-    let mut text = String::new();
-    for p in &sphere.mesh.positions {
-        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
-    }
-    for q in &sphere.mesh.faces {
-        let [a, b, c, d] = q.map(|v| v + 1);
-        text += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
-    }
+    let text = common::triangulated_sphere_obj(6);
     std::fs::write(&obj, text).unwrap();
     let quads_csv = dir.join("quads.csv");
     let tris_csv = dir.join("tris.csv");

@@ -3,6 +3,8 @@
 //! notice and return. `UPDATE_SCREENSHOTS=1` writes the README's pictures to screenshots/.
 #![cfg(feature = "gui")]
 
+mod common;
+
 use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
@@ -193,15 +195,7 @@ fn a_triangle_mesh_is_converted_and_the_status_bar_says_how() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("triangles.obj");
     // A cube-sphere (k = 4) with every quad split along its first diagonal.
-    let sphere = zweibein::generate::cube_sphere(4);
-    let mut text = String::new();
-    for p in &sphere.mesh.positions {
-        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
-    }
-    for q in &sphere.mesh.faces {
-        let [a, b, c, d] = q.map(|v| v + 1);
-        text += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
-    }
+    let text = common::triangulated_sphere_obj(4);
     std::fs::write(&path, text).unwrap();
     let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
     settle(&mut h, computed);
@@ -336,6 +330,19 @@ fn rendered_views_and_screenshots() {
     save(&mut h, "newton-residuals");
 }
 
+/// Asserts that the 3D view draws a glyph with each of `names`.
+fn glyphs_named(h: &Harness<'_, App>, names: &[&str]) {
+    let drawn: Vec<String> = h
+        .state()
+        .glyph_labels()
+        .iter()
+        .map(|l| l.1.clone())
+        .collect();
+    for n in names {
+        assert!(drawn.iter().any(|x| x == n), "{n} missing from {drawn:?}");
+    }
+}
+
 fn fmt6(x: f64) -> String {
     format!("{x:.6}")
 }
@@ -422,15 +429,7 @@ fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
                 h.get_by_label_contains(&format!("E₂ = {}", v3(cell.e2())));
                 h.get_by_label_contains(&format!("t₁ = {}", v3(frame.t1)));
                 // E1, E2 and the frame are drawn on the surface, with their names.
-                let names: Vec<String> = h
-                    .state()
-                    .glyph_labels()
-                    .iter()
-                    .map(|l| l.1.clone())
-                    .collect();
-                for n in ["E₁", "E₂", "t₁", "t₂", "N", "A", "B", "C"] {
-                    assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
-                }
+                glyphs_named(&h, &["E₁", "E₂", "t₁", "t₂", "N", "A", "B", "C"]);
             }
             Step::Zweibein => {
                 let e = [
@@ -451,15 +450,10 @@ fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
             Step::Torsion => {
                 h.get_by_label_contains(&format!("θ₁ = {}", fmt6(paper.theta1[face])));
                 h.get_by_label_contains(&format!("θ₂ = {}", fmt6(paper.theta2[face])));
-                let names: Vec<String> = h
-                    .state()
-                    .glyph_labels()
-                    .iter()
-                    .map(|l| l.1.clone())
-                    .collect();
-                for n in ["n", "n+1", "n+2", "n+1+2", "u", "v", "Rot(θ₁)u", "Rot(θ₂)v"] {
-                    assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
-                }
+                glyphs_named(
+                    &h,
+                    &["n", "n+1", "n+2", "n+1+2", "u", "v", "Rot(θ₁)u", "Rot(θ₂)v"],
+                );
             }
             Step::Plaquette => {
                 h.get_by_label_contains(&format!("Φ = {:.9} rad", paper.phi[face]));

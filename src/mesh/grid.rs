@@ -104,14 +104,7 @@ pub fn read_matrix(
     bytes: &[u8],
     options: &GridOptions,
 ) -> Result<PolygonSoup, MeshError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| MeshError::Parse {
-        path: path.to_path_buf(),
-        line: 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count(),
-        message: "the file is not UTF-8 text".into(),
-    })?;
+    let text = super::utf8_text(path, bytes)?;
     let mut z = Vec::new();
     let mut width = 0usize;
     let mut first_line = 0usize;
@@ -282,14 +275,7 @@ pub fn read_png(
 
 /// Reads an `x y z` point list.
 pub fn read_xyz(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| MeshError::Parse {
-        path: path.to_path_buf(),
-        line: 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count(),
-        message: "the file is not UTF-8 text".into(),
-    })?;
+    let text = super::utf8_text(path, bytes)?;
     let mut points = Vec::new();
     for (l, line) in text.lines().enumerate() {
         let t = line.trim();

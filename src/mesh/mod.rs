@@ -258,6 +258,18 @@ pub enum MeshError {
     NotAGrid { path: PathBuf, message: String },
 }
 
+/// `bytes` as UTF-8 text, or a parse error naming the line of the first bad byte.
+pub(crate) fn utf8_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str, MeshError> {
+    std::str::from_utf8(bytes).map_err(|e| MeshError::Parse {
+        path: path.to_path_buf(),
+        line: 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count(),
+        message: "the file is not UTF-8 text".into(),
+    })
+}
+
 /// The file extensions [`read`] knows: meshes, height matrices, heightmaps, point lists.
 pub const EXTENSIONS: [&str; 7] = ["obj", "gltf", "glb", "csv", "tsv", "png", "xyz"];
 

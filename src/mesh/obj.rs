@@ -21,17 +21,7 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
 
 /// As [`read`], from the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        MeshError::Parse {
-            path: path.to_path_buf(),
-            line,
-            message: "the file is not UTF-8 text".into(),
-        }
-    })?;
+    let text = super::utf8_text(path, bytes)?;
     let declared_vertices = scan(path, text)?;
 
     let options = tobj::LoadOptions {

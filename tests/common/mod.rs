@@ -94,3 +94,18 @@ pub fn write_glb(
     out.extend_from_slice(&bin);
     std::fs::write(path, out).unwrap();
 }
+
+/// A cube-sphere with `k` × `k` quads per cube face, every quad split along its first
+/// diagonal, as OBJ text (what a triangles-only exporter writes).
+pub fn triangulated_sphere_obj(k: usize) -> String {
+    let sphere = zweibein::generate::cube_sphere(k);
+    let mut text = String::new();
+    for p in &sphere.mesh.positions {
+        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    for q in &sphere.mesh.faces {
+        let [a, b, c, d] = q.map(|v| v + 1);
+        text += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
+    }
+    text
+}
