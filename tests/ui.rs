@@ -667,3 +667,36 @@ fn reproduce_window_screenshot() {
     h.step();
     save(&mut h, "reproduce-window");
 }
+
+#[test]
+fn a_height_matrix_opens_with_the_import_spacing() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_csv");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("z.csv");
+    let mut text = String::new();
+    for j in 0..6 {
+        let row: Vec<String> = (0..5)
+            .map(|i| format!("{}", 0.1 * (i * i + j) as f64))
+            .collect();
+        text += &row.join(",");
+        text += "\n";
+    }
+    std::fs::write(&path, text).unwrap();
+    let mut h = harness(Source::Builtin(BuiltIn::Plane, 4), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().settings.grid_spacing = [0.5, 0.25];
+    h.state_mut().commands.push(Command::Open(path));
+    h.step();
+    settle(&mut h, |a| {
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.loaded.name.ends_with("z.csv"))
+            && computed(a)
+    });
+    let d = &h.state().doc.as_ref().unwrap().loaded;
+    assert_eq!(d.mesh.faces.len(), 4 * 5);
+    // Vertex (i, j) = j * 5 + i at (0.5 i, 0.25 j).
+    assert_eq!(d.mesh.positions[5 * 2 + 3].x, 1.5);
+    assert_eq!(d.mesh.positions[5 * 2 + 3].y, 0.5);
+    assert!((d.mesh.positions[5 * 2 + 3].z - 1.1).abs() < 1e-12);
+}

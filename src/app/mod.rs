@@ -123,6 +123,10 @@ pub struct Settings {
     pub solver: Solver,
     pub orientation: Orientation,
     pub click_sets_seed: bool,
+    /// Height fields: grid spacing along x and y (0 = the reader's default) and the height
+    /// of a heightmap's brightest pixel.
+    pub grid_spacing: [f64; 2],
+    pub z_scale: f64,
     pub recent: Vec<PathBuf>,
     pub last_dir: Option<PathBuf>,
 }
@@ -153,6 +157,8 @@ impl Default for Settings {
             solver: Solver::Closed,
             orientation: Orientation::Anticlockwise,
             click_sets_seed: false,
+            grid_spacing: [0.0, 0.0],
+            z_scale: 0.25,
             recent: Vec::new(),
             last_dir: None,
         }
@@ -364,6 +370,13 @@ impl App {
                 self.settings.recent.retain(|p| p != &path);
                 self.settings.recent.insert(0, path.clone());
                 self.settings.recent.truncate(10);
+                let [dx, dy] = self.settings.grid_spacing;
+                self.worker
+                    .set_grid_options(crate::mesh::grid::GridOptions {
+                        dx: (dx > 0.0).then_some(dx),
+                        dy: (dy > 0.0).then_some(dy),
+                        z_scale: self.settings.z_scale,
+                    });
                 self.worker.load(Source::File(path));
             }
             Command::OpenDialog => {

@@ -201,6 +201,25 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                         });
                     }
                 });
+                ui.menu_button("Height-field import", |ui| {
+                    ui.label("CSV/TSV matrices and PNG heightmaps (0 = default spacing)");
+                    for (i, axis) in ["dx", "dy"].into_iter().enumerate() {
+                        ui.horizontal(|ui| {
+                            let label = ui.label(axis);
+                            ui.add(
+                                egui::DragValue::new(&mut app.settings.grid_spacing[i])
+                                    .range(0.0..=f64::MAX)
+                                    .speed(0.001),
+                            )
+                            .labelled_by(label.id);
+                        });
+                    }
+                    ui.horizontal(|ui| {
+                        let label = ui.label("height of white (PNG)");
+                        ui.add(egui::DragValue::new(&mut app.settings.z_scale).speed(0.01))
+                            .labelled_by(label.id);
+                    });
+                });
                 if ui.button("Export…").clicked() {
                     app.commands.push(Command::Export(None));
                 }

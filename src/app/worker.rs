@@ -101,6 +101,8 @@ struct Shared {
     status: Mutex<Status>,
     cancel: AtomicBool,
     repaint: Box<dyn Fn() + Send + Sync>,
+    /// Spacing and height scale for height fields the next loads read.
+    grid: Mutex<crate::mesh::grid::GridOptions>,
 }
 
 impl Progress for Shared {
@@ -131,6 +133,7 @@ impl Worker {
             status: Mutex::new(Status::default()),
             cancel: AtomicBool::new(false),
             repaint: Box::new(repaint),
+            grid: Mutex::new(Default::default()),
         });
         let s = shared.clone();
         std::thread::Builder::new()
@@ -141,6 +144,13 @@ impl Worker {
             jobs,
             replies,
             shared,
+        }
+    }
+
+    /// How the following loads read height matrices and heightmaps.
+    pub fn set_grid_options(&self, options: crate::mesh::grid::GridOptions) {
+        if let Ok(mut g) = self.shared.grid.lock() {
+            *g = options;
         }
     }
 
@@ -209,7 +219,8 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
         let reply = match job {
             Job::Load(source) => {
                 set_status(&shared, true, "loading");
-                match load(&source, &*shared) {
+                let grid = shared.grid.lock().map(|g| *g).unwrap_or_default();
+                match load(&source, &*shared, &grid) {
                     Ok((loaded, p)) => {
                         pipeline = Some(p);
                         pending.retain(|j| !matches!(j, Job::Load(_)));
@@ -241,7 +252,11 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
     }
 }
 
-fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), String> {
+fn load(
+    source: &Source,
+    progress: &dyn Progress,
+    grid: &crate::mesh::grid::GridOptions,
+) -> Result<(Loaded, Pipeline), String> {
     let t0 = Instant::now();
     let (name, mesh, exact, notes, conversion) = match source {
         Source::Builtin(kind, res) => {
@@ -255,7 +270,7 @@ fn load(source: &Source, progress: &dyn Progress) -> Result<(Loaded, Pipeline), 
             )
         }
         Source::File(path) => {
-            let soup = mesh::read(path).map_err(|e| e.to_string())?;
+            let soup = mesh::read_with(path, grid).map_err(|e| e.to_string())?;
             let prepared = mesh::prepare::prepare(soup, path).map_err(|e| e.to_string())?;
             let conversion = prepared.quadified.map(|q| q.conversion);
             (
