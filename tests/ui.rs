@@ -700,3 +700,35 @@ fn a_height_matrix_opens_with_the_import_spacing() {
     assert_eq!(d.mesh.positions[5 * 2 + 3].y, 0.5);
     assert!((d.mesh.positions[5 * 2 + 3].z - 1.1).abs() < 1e-12);
 }
+
+#[test]
+fn spot_from_triangles_screenshot() {
+    let Some(path) = common::shared_mesh("spot_triangulated_quads.obj") else {
+        return;
+    };
+    let Some(mut h) = harness(Source::File(path), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    let c = h
+        .state()
+        .doc
+        .as_ref()
+        .unwrap()
+        .loaded
+        .conversion
+        .clone()
+        .unwrap();
+    assert_eq!((c.paired, c.output_faces), (2928, 2928));
+    let s = &mut h.state_mut().settings;
+    s.show_level_plot = false;
+    s.show_edges = true;
+    s.show_clashes = false;
+    s.percentile = [5.0, 95.0];
+    h.state_mut().camera.yaw = -1.9;
+    h.step();
+    let r = h.state().auto_range();
+    h.state_mut().range = r;
+    h.step();
+    save(&mut h, "spot-from-triangles");
+}
