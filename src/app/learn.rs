@@ -10,6 +10,7 @@ use eframe::egui::{self, Color32, RichText};
 use glam::DVec3;
 
 use super::render::LineVertex;
+use super::ui::face_normal as normal;
 use super::worker::{Loaded, Results, Source};
 use super::{App, Command, Quantity};
 use crate::generate::BuiltIn;
@@ -750,11 +751,6 @@ impl Glyphs<'_> {
             self.line(p[k], p[(k + 1) % 4], n, colour);
         }
     }
-}
-
-fn normal(d: &Loaded, f: usize) -> DVec3 {
-    let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
-    (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
 }
 
 const WHITE: [f32; 4] = [1.0, 1.0, 1.0, 1.0];

@@ -41,7 +41,8 @@ pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
     ]
 }
 
-fn face_normal(d: &Loaded, f: usize) -> DVec3 {
+/// The unit normal of face `f` (cross product of its diagonals).
+pub(super) fn face_normal(d: &Loaded, f: usize) -> DVec3 {
     let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
     (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
 }
