@@ -467,28 +467,11 @@ pub fn numbers(app: &mut App, step: Step) -> Vec<String> {
         return out;
     }
     let faces = t.num_faces();
-    let story = {
-        let Some(doc) = app.doc.as_ref() else {
-            return out;
-        };
-        let Some(results) = doc.results.as_ref() else {
-            return out;
-        };
-        match app.learn.story(&doc.loaded, results, generation) {
-            Some(s) => s.clone(),
-            None => {
-                out.push("pick a cell (click a face), or press auto".into());
-                return out;
-            }
-        }
-    };
-    let Some(doc) = app.doc.as_ref() else {
+    // `doc` borrows app.doc, the story app.learn: disjoint fields.
+    let Some(story) = app.learn.story(d, results, generation) else {
+        out.push("pick a cell (click a face), or press auto".into());
         return out;
     };
-    let Some(results) = doc.results.as_ref() else {
-        return out;
-    };
-    let l = &results.labelling;
     let f = story.face;
     let name = |x: Option<usize>| x.map_or("–".to_string(), |g| g.to_string());
     match step {
