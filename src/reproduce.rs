@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::colour::{self, Colormap, ColourScale, RangeMode};
-use crate::generate::{cube_sphere, peaks, torus, BuiltIn, Surface};
+use crate::generate::{peaks, BuiltIn, Surface};
 use crate::gravity::{Curvature, Method};
 use crate::levelplot::{level_plot, Plane};
 use crate::pipeline::{Options, Pipeline, PipelineError};
@@ -41,6 +41,9 @@ pub struct Run {
     pub vertices: usize,
     /// Mean grid spacing (edge length) of the mesh.
     pub spacing: f64,
+    /// RMS over all faces of the exact face K (the mean of its corners'): the size the
+    /// error is relative to.
+    pub exact_rms_k: f64,
     pub accuracy: Accuracy,
 }
 
@@ -103,14 +106,6 @@ pub fn plan(limits: Limits) -> Vec<(&'static str, BuiltIn, usize)> {
     out
 }
 
-fn surface(kind: BuiltIn, res: usize) -> Surface {
-    match kind {
-        BuiltIn::Sphere => cube_sphere(res),
-        BuiltIn::Torus => torus(2.0, 1.0, 2 * res, res),
-        _ => peaks(res),
-    }
-}
-
 fn mean_spacing(s: &Surface) -> f64 {
     let mut sum = 0.0;
     for q in &s.mesh.faces {
@@ -136,9 +131,10 @@ pub fn run(
         if cancel.load(Ordering::Relaxed) {
             return Err(PipelineError::Cancelled);
         }
-        let s = surface(kind, res);
+        let s = kind.generate(res);
         progress(i, plan.len(), &s.name);
         let spacing = mean_spacing(&s);
+        let exact_rms_k = rms_exact_k(&s);
         for method in METHODS {
             let accuracy = validate::accuracy(&s, method, Options::default())?;
             results.runs.push(Run {
@@ -147,6 +143,7 @@ pub fn run(
                 resolution: res,
                 vertices: s.mesh.positions.len(),
                 spacing,
+                exact_rms_k,
                 accuracy,
             });
         }
@@ -287,35 +284,29 @@ pub fn peaks_note(results: &Results) -> String {
          row and column), K̄_f the mean of the exact K at the face's corners (K, not R = 2K).\n\n",
     );
     s += "| N | paper reports | paper method | holonomy | angle defect | paper method / RMS of exact K |\n|---:|---:|---:|---:|---:|---:|\n";
-    for (i, m) in PEAKS_M.iter().enumerate() {
-        let row = |method: Method| {
-            results.runs.iter().find(|r| {
-                r.experiment == "peaks" && r.resolution == *m && r.accuracy.method == method
-            })
-        };
-        let Some(p) = row(Method::Paper) else {
+    let find = |m: usize, method: Method| {
+        results
+            .runs
+            .iter()
+            .find(|r| r.experiment == "peaks" && r.resolution == m && r.accuracy.method == method)
+    };
+    let error = |m: usize, method: Method| find(m, method).map(Run::error);
+    for (i, &m) in PEAKS_M.iter().enumerate() {
+        let Some(p) = find(m, Method::Paper) else {
             continue;
         };
-        let f = |method| row(method).map_or("–".into(), |r: &Run| format!("{:.4}", r.error()));
-        let rel = rms_exact(*m).map_or("–".into(), |e| format!("{:.4}", p.error() / e));
+        let f = |method| error(m, method).map_or("–".into(), |e| format!("{e:.4}"));
         let _ = writeln!(
             s,
-            "| {} | {} | {:.4} | {} | {} | {} |",
+            "| {} | {} | {:.4} | {} | {} | {:.4} |",
             m * m,
             PAPER_PEAKS_RMS[i],
             p.error(),
             f(Method::Holonomy),
             f(Method::AngleDefect),
-            rel
+            p.error() / p.exact_rms_k
         );
     }
-    let error = |m: usize, method: Method| {
-        results
-            .runs
-            .iter()
-            .find(|r| r.experiment == "peaks" && r.resolution == m && r.accuracy.method == method)
-            .map(Run::error)
-    };
     if let (Some(a), Some(b)) = (
         error(PEAKS_M[0], Method::Paper),
         error(PEAKS_M[1], Method::Paper),
@@ -339,17 +330,18 @@ pub fn peaks_note(results: &Results) -> String {
     s
 }
 
-/// RMS of the exact face K on peaks with `m` samples a side.
-fn rms_exact(m: usize) -> Option<f64> {
-    let s = peaks(m);
-    let k: Vec<f64> = s
+/// RMS over all faces of the exact face K (the mean of the exact K at its corners).
+fn rms_exact_k(s: &Surface) -> f64 {
+    let sum: f64 = s
         .mesh
         .faces
         .iter()
-        .map(|q| q.iter().map(|&v| s.exact_gaussian[v as usize]).sum::<f64>() * 0.25)
-        .collect();
-    let n = k.len() as f64;
-    (n > 0.0).then(|| (k.iter().map(|x| x * x).sum::<f64>() / n).sqrt())
+        .map(|q| {
+            let k = q.iter().map(|&v| s.exact_gaussian[v as usize]).sum::<f64>() * 0.25;
+            k * k
+        })
+        .sum();
+    (sum / s.mesh.faces.len().max(1) as f64).sqrt()
 }
 
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
