@@ -12,6 +12,8 @@ use glam::DVec3;
 
 use crate::mesh::QuadMesh;
 
+pub mod irregular;
+
 /// A generated quad mesh and the exact Gaussian curvature at each of its vertices.
 #[derive(Clone, Debug)]
 pub struct Surface {
@@ -23,8 +25,10 @@ pub struct Surface {
 }
 
 /// The built-in surfaces by name, for the command line and the viewer's examples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize, PartialOrd, Ord,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum BuiltIn {
     /// Unit cube-sphere; resolution k gives 6 k² faces.
     Sphere,
@@ -40,10 +44,32 @@ pub enum BuiltIn {
     Plane,
     /// Open cylinder of radius 1 and height 2 (K = 0); 2n × n grid.
     Cylinder,
+    /// Unit sphere from N random points, Delaunay, each triangle split into 3 quads with
+    /// the new points on the sphere (irregular: valences 3–12); resolution N.
+    DelaunaySphere,
+    /// Cap of the sphere of radius 2 (polar angle ≤ 60°), same construction; N interior
+    /// points.
+    DelaunayCap,
+    /// Ellipsoid 1 × 0.75 × 0.5 from N random points (stretched Delaunay), split.
+    DelaunayEllipsoid,
+    /// Bumpy torus (R = 2, r = 0.8 (1 + 0.2 sin 3u cos 2v)) from N random points, split.
+    BumpyTorus,
+    /// Peaks on [-3, 3]² from N random points and a boundary ring, split.
+    DelaunayPeaks,
+    /// The cube-sphere with its vertices jittered by ±25 % of the spacing; resolution k.
+    JitteredSphere,
+    /// The torus grid 2n × n jittered by ±25 % of the spacing; resolution n.
+    JitteredTorus,
 }
 
+/// The seed of the irregular built-ins (other seeds: [`irregular`]'s functions).
+pub const IRREGULAR_SEED: u64 = 1;
+
+/// Semi-axes of [`BuiltIn::DelaunayEllipsoid`].
+pub const ELLIPSOID_AXES: DVec3 = DVec3::new(1.0, 0.75, 0.5);
+
 impl BuiltIn {
-    pub const ALL: [BuiltIn; 7] = [
+    pub const ALL: [BuiltIn; 14] = [
         BuiltIn::Sphere,
         BuiltIn::Torus,
         BuiltIn::Peaks,
@@ -51,7 +77,19 @@ impl BuiltIn {
         BuiltIn::Paraboloid,
         BuiltIn::Plane,
         BuiltIn::Cylinder,
+        BuiltIn::DelaunaySphere,
+        BuiltIn::DelaunayCap,
+        BuiltIn::DelaunayEllipsoid,
+        BuiltIn::BumpyTorus,
+        BuiltIn::DelaunayPeaks,
+        BuiltIn::JitteredSphere,
+        BuiltIn::JitteredTorus,
     ];
+
+    /// Whether the surface's mesh is irregular (random points or jitter), not a lattice.
+    pub fn is_irregular(self) -> bool {
+        self >= BuiltIn::DelaunaySphere
+    }
 
     /// The resolution used when none is given.
     pub fn default_resolution(self) -> usize {
@@ -62,6 +100,13 @@ impl BuiltIn {
             BuiltIn::Saddle | BuiltIn::Paraboloid => 40,
             BuiltIn::Plane => 20,
             BuiltIn::Cylinder => 24,
+            BuiltIn::DelaunaySphere
+            | BuiltIn::DelaunayCap
+            | BuiltIn::DelaunayEllipsoid
+            | BuiltIn::BumpyTorus
+            | BuiltIn::DelaunayPeaks => 2000,
+            BuiltIn::JitteredSphere => 32,
+            BuiltIn::JitteredTorus => 48,
         }
     }
 
@@ -69,7 +114,10 @@ impl BuiltIn {
     pub fn min_resolution(self) -> usize {
         match self {
             BuiltIn::Sphere => 1,
-            BuiltIn::Torus | BuiltIn::Cylinder => 3,
+            BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::JitteredTorus => 3,
+            BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid => 4,
+            BuiltIn::BumpyTorus => 9,
+            BuiltIn::DelaunayCap | BuiltIn::DelaunayPeaks | BuiltIn::JitteredSphere => 1,
             _ => 2,
         }
     }
@@ -78,8 +126,12 @@ impl BuiltIn {
     pub fn faces(self, resolution: usize) -> usize {
         let n = resolution.max(self.min_resolution());
         match self {
-            BuiltIn::Sphere => 6 * n * n,
-            BuiltIn::Torus | BuiltIn::Cylinder => 2 * n * n,
+            BuiltIn::Sphere | BuiltIn::JitteredSphere => 6 * n * n,
+            BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::JitteredTorus => 2 * n * n,
+            BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid => 3 * (2 * n - 4),
+            BuiltIn::DelaunayCap => irregular::cap_faces(n),
+            BuiltIn::BumpyTorus => 6 * n,
+            BuiltIn::DelaunayPeaks => irregular::peaks_faces(n),
             _ => (n - 1) * (n - 1),
         }
     }
@@ -95,6 +147,15 @@ impl BuiltIn {
             BuiltIn::Paraboloid => height_field("paraboloid", |x, y| (x * x + y * y) * 0.5, 1.0, n),
             BuiltIn::Plane => height_field("plane", |x, _| x * 0.0, 1.0, n),
             BuiltIn::Cylinder => cylinder(1.0, 2.0, 2 * n, n),
+            BuiltIn::DelaunaySphere => irregular::delaunay_sphere(1.0, n, IRREGULAR_SEED),
+            BuiltIn::DelaunayCap => irregular::delaunay_cap(2.0, n, IRREGULAR_SEED),
+            BuiltIn::DelaunayEllipsoid => {
+                irregular::delaunay_ellipsoid(ELLIPSOID_AXES, n, IRREGULAR_SEED)
+            }
+            BuiltIn::BumpyTorus => irregular::delaunay_torus(2.0, 0.8, 0.2, n, IRREGULAR_SEED),
+            BuiltIn::DelaunayPeaks => irregular::delaunay_peaks(n, IRREGULAR_SEED),
+            BuiltIn::JitteredSphere => irregular::jittered_sphere(n, 0.25, IRREGULAR_SEED),
+            BuiltIn::JitteredTorus => irregular::jittered_torus(n, 0.25, IRREGULAR_SEED),
         }
     }
 }
@@ -386,4 +447,41 @@ impl std::ops::Sub<Jet> for f64 {
     fn sub(self, j: Jet) -> Jet {
         -j + self
     }
+}
+
+impl Jet {
+    pub fn sin(self) -> Jet {
+        let (s, c) = self.v.sin_cos();
+        self.chain(s, c, -s)
+    }
+    pub fn cos(self) -> Jet {
+        let (s, c) = self.v.sin_cos();
+        self.chain(c, -s, -c)
+    }
+    /// `g(self)` from `g`, `g'` and `g''` at `self.v` (the chain rule to second order).
+    fn chain(self, g: f64, g1: f64, g2: f64) -> Jet {
+        Jet {
+            v: g,
+            dx: g1 * self.dx,
+            dy: g1 * self.dy,
+            dxx: g1 * self.dxx + g2 * self.dx * self.dx,
+            dxy: g1 * self.dxy + g2 * self.dx * self.dy,
+            dyy: g1 * self.dyy + g2 * self.dy * self.dy,
+        }
+    }
+}
+
+/// Gaussian curvature of a parametric surface `X(u, v) = (x, y, z)` given as jets in
+/// (u, v) (u as the jet's x, v as its y): `K = (LN − M²) / (EG − F²)`.
+pub fn parametric_gaussian(x: Jet, y: Jet, z: Jet) -> f64 {
+    let xu = DVec3::new(x.dx, y.dx, z.dx);
+    let xv = DVec3::new(x.dy, y.dy, z.dy);
+    let xuu = DVec3::new(x.dxx, y.dxx, z.dxx);
+    let xuv = DVec3::new(x.dxy, y.dxy, z.dxy);
+    let xvv = DVec3::new(x.dyy, y.dyy, z.dyy);
+    let cross = xu.cross(xv);
+    let w2 = cross.length_squared();
+    // With the unnormalised normal, (LN − M²) carries |Xu × Xv|² and EG − F² = |Xu × Xv|².
+    let (l, m, n) = (xuu.dot(cross), xuv.dot(cross), xvv.dot(cross));
+    (l * n - m * m) / (w2 * w2)
 }
