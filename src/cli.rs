@@ -90,6 +90,17 @@ pub enum Command {
         /// Print JSON instead of the table.
         #[arg(long)]
         json: bool,
+        /// The accuracy table of issue 12 instead: regular and irregular families (random
+        /// Delaunay points split into quads, jittered grids), relative RMS of every method
+        /// with fitted orders.
+        #[arg(long)]
+        families: bool,
+        /// Random seed of the irregular families (with --families).
+        #[arg(long, default_value_t = 1, requires = "families")]
+        mesh_seed: u64,
+        /// Skip meshes with more faces than this (with --families).
+        #[arg(long, default_value_t = 500_000, requires = "families")]
+        max_faces: usize,
     },
     /// Reproduce the paper's experiments: sphere convergence, peaks at N = 40 000 and
     /// 250 000, the torus against resolution, Gauss–Bonnet totals; writes CSV, a Markdown
@@ -172,6 +183,11 @@ pub struct Exports {
     /// Write one row per face: face,n1,n2,theta1,theta2,residual,R,K.
     #[arg(long, value_name = "OUT.csv")]
     pub csv: Option<PathBuf>,
+    /// Write one row per vertex: vertex,K,R,A_v,Phi_v,fitted (vertex-based methods: K_v,
+    /// R = 2K_v, the area and integrated value Φ_v; fitted = 1 where holonomy-2 used the
+    /// quadric fit).
+    #[arg(long, value_name = "OUT.csv")]
+    pub vertex_csv: Option<PathBuf>,
     /// Write the surface coloured by R as binary glTF.
     #[arg(long, value_name = "OUT.glb")]
     pub glb: Option<PathBuf>,
@@ -356,7 +372,13 @@ fn dispatch(cli: Cli) -> Result<()> {
             exports,
             json,
         }) => compute(&input, options.options(), &exports, json),
-        Some(Command::Validate { json }) => validate_all(json),
+        Some(Command::Validate {
+            json,
+            families: true,
+            mesh_seed,
+            max_faces,
+        }) => validate_families(mesh_seed, max_faces, json),
+        Some(Command::Validate { json, .. }) => validate_all(json),
         Some(Command::Paper {
             out,
             max_faces,
@@ -541,7 +563,7 @@ impl Progress for Bar {
 fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Result<()> {
     let loaded = input.load()?;
     let prepared = loaded.prepare()?;
-    for out in exports.paths() {
+    for out in exports.paths().chain(&exports.vertex_csv) {
         export::refuse_input(out, loaded.path.as_deref())?;
     }
     let mut pipeline = Pipeline::new(prepared.mesh.clone());
@@ -568,6 +590,18 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
             e.write(path, loaded.path.as_deref())?;
         }
     }
+    if let Some(path) = &exports.vertex_csv {
+        let text = export::vertex_csv(&out.curvature).with_context(|| {
+            format!(
+                "--vertex-csv {}: the {} method has no per-vertex values (use holonomy, \
+                 holonomy-2, angle-defect, quadric or quad-angle-defect)",
+                path.display(),
+                out.curvature.method.name()
+            )
+        })?;
+        mesh::write_atomic(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     let report = Report::new(&loaded, &prepared, &out, total);
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -576,7 +610,7 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
         for note in prepared.notes.iter().chain(&out.topology.notes) {
             println!("note: {note}");
         }
-        for path in &written {
+        for path in written.iter().copied().chain(&exports.vertex_csv) {
             println!("wrote {}", path.display());
         }
     }
@@ -854,8 +888,36 @@ pub fn validation_cases() -> Vec<(Surface, Surface, f64)> {
     ]
 }
 
+fn validate_families(seed: u64, max_faces: usize, json: bool) -> Result<()> {
+    let methods = validate::COMPARED;
+    let mut results = Vec::new();
+    for family in validate::families(seed, max_faces) {
+        results.push(validate::run_family(&family, &methods)?);
+    }
+    if json {
+        let v: Vec<_> = results
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "family": r.name,
+                    "irregular": r.irregular,
+                    "rows": r.rows,
+                    "orders": methods.iter().zip(&r.orders)
+                        .map(|(m, o)| (m.name(), *o))
+                        .collect::<std::collections::BTreeMap<_, _>>(),
+                })
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!("Relative RMS of K_f − K̄_f over the defined faces (RMS error / RMS exact K); bold: best in the row. Order: least-squares slope of log(error) against log(h), h ∝ 1/√faces.\n");
+    print!("{}", validate::markdown(&results, &methods));
+    Ok(())
+}
+
 fn validate_all(json: bool) -> Result<()> {
-    let methods = [Method::Paper, Method::Holonomy, Method::AngleDefect];
+    let methods = [Method::Paper, Method::Holonomy, Method::QuadAngleDefect];
     let mut rows = Vec::new();
     for (coarse, fine, ratio) in validation_cases() {
         for method in methods {

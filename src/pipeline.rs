@@ -12,7 +12,7 @@ use crate::gravity::holonomy::{self, Links};
 use crate::gravity::labelling::{Labelling, LabellingError, Orientation};
 use crate::gravity::torsion::Solver;
 use crate::gravity::zweibein::{paper_frames, quad_frames};
-use crate::gravity::{paper, reference, Curvature, Method};
+use crate::gravity::{baseline, holonomy2, paper, reference, Curvature, Method};
 use crate::mesh::QuadMesh;
 use crate::progress::{Cancelled, Progress, Stage};
 use crate::topology::{Topology, TopologyError};
@@ -218,9 +218,30 @@ impl Pipeline {
                 timed(Stage::Curvature, &mut seconds, t0);
                 c
             }
+            Method::Holonomy2 => {
+                let t0 = Instant::now();
+                let frames = quad_frames(&topo, positions);
+                timed(Stage::Frames, &mut seconds, t0);
+                let t0 = Instant::now();
+                let c = holonomy2::curvature(&topo, positions, &frames, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
             Method::AngleDefect => {
                 let t0 = Instant::now();
-                let c = reference::angle_defect(&topo, positions, progress)?;
+                let c = baseline::angle_defect(&topo, positions, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::Quadric => {
+                let t0 = Instant::now();
+                let c = baseline::quadric(&topo, positions, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::QuadAngleDefect => {
+                let t0 = Instant::now();
+                let c = reference::quad_angle_defect(&topo, positions, progress)?;
                 timed(Stage::Curvature, &mut seconds, t0);
                 c
             }

@@ -17,7 +17,7 @@ use crate::progress::Silent;
 use crate::validate::{self, Accuracy};
 
 /// The methods compared in every experiment.
-pub const METHODS: [Method; 3] = [Method::Paper, Method::Holonomy, Method::AngleDefect];
+pub const METHODS: [Method; 3] = [Method::Paper, Method::Holonomy, Method::QuadAngleDefect];
 
 /// Cube-sphere resolutions k (6k² faces): 96 faces to about 400 000.
 pub const SPHERE_K: [usize; 12] = [4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 258];
@@ -303,7 +303,7 @@ pub fn peaks_note(results: &Results) -> String {
             PAPER_PEAKS_RMS[i],
             p.error(),
             f(Method::Holonomy),
-            f(Method::AngleDefect),
+            f(Method::QuadAngleDefect),
             p.error() / p.exact_rms_k
         );
     }
@@ -443,7 +443,7 @@ pub fn convergence_plot(results: &Results, experiment: &'static str) -> Result<V
         // The angle defect first and wider: on the torus grid it equals the holonomy
         // method, which is drawn over it.
         for method in METHODS.into_iter().rev() {
-            let (width, size) = if method == Method::AngleDefect {
+            let (width, size) = if method == Method::QuadAngleDefect {
                 (6, 7)
             } else {
                 (2, 4)

@@ -18,6 +18,8 @@ pub struct Accuracy {
     pub rms_k_error: f64,
     /// Largest |K_f − K̄_f|.
     pub max_k_error: f64,
+    /// RMS(K_f − K̄_f) / RMS(K̄_f) over the same faces: comparable across surfaces.
+    pub relative_rms: f64,
     /// Σ Φ_v / 2π (vertex-based methods).
     pub total_over_2pi: Option<f64>,
     pub max_residual: f64,
@@ -50,6 +52,7 @@ pub fn compare(
     exact: &crate::gravity::Curvature,
 ) -> Accuracy {
     let (mut n, mut sum_r, mut sum_sq, mut max_err) = (0usize, 0.0, 0.0, 0.0f64);
+    let mut sum_exact_sq = 0.0;
     for f in 0..computed.faces.k.len() {
         if computed.faces.undefined[f].is_some() {
             continue;
@@ -58,6 +61,7 @@ pub fn compare(
         n += 1;
         sum_r += computed.faces.r[f];
         sum_sq += err * err;
+        sum_exact_sq += exact.faces.k[f] * exact.faces.k[f];
         max_err = max_err.max(err.abs());
     }
     let summary = computed.summary();
@@ -69,6 +73,7 @@ pub fn compare(
         mean_r: sum_r / n as f64,
         rms_k_error: (sum_sq / n as f64).sqrt(),
         max_k_error: max_err,
+        relative_rms: (sum_sq / sum_exact_sq).sqrt(),
         total_over_2pi: summary.total_over_2pi,
         max_residual: summary.max_residual,
     }
@@ -78,4 +83,199 @@ pub fn compare(
 /// by `ratio` (the convergence order).
 pub fn order(coarse_error: f64, fine_error: f64, ratio: f64) -> f64 {
     (coarse_error / fine_error).ln() / ratio.ln()
+}
+
+/// The least-squares slope of log(error) against log(h), h ∝ 1/√faces (the fitted
+/// convergence order over several resolutions); NaN with fewer than two finite points.
+pub fn fitted_order(faces_and_errors: &[(usize, f64)]) -> f64 {
+    let pts: Vec<(f64, f64)> = faces_and_errors
+        .iter()
+        .filter(|(f, e)| *f > 0 && e.is_finite() && *e > 0.0)
+        .map(|&(f, e)| (-0.5 * (f as f64).ln(), e.ln()))
+        .collect();
+    if pts.len() < 2 {
+        return f64::NAN;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    sxy / sxx
+}
+
+/// The methods compared in the irregular-mesh table, recommended first.
+pub const COMPARED: [Method; 5] = [
+    Method::Holonomy2,
+    Method::Holonomy,
+    Method::Paper,
+    Method::AngleDefect,
+    Method::Quadric,
+];
+
+/// A family of surfaces at increasing resolution (issue 12's accuracy table).
+pub struct Family {
+    pub name: &'static str,
+    pub irregular: bool,
+    pub surfaces: Vec<Surface>,
+}
+
+/// The accuracy families: the regular benchmark surfaces and the irregular ones (random
+/// Delaunay points split into quads with the new points on the surface, jittered grids),
+/// the random ones from `seed`. `max_faces` drops the finer meshes.
+pub fn families(seed: u64, max_faces: usize) -> Vec<Family> {
+    use crate::generate::{cube_sphere, irregular as irr, peaks, torus, ELLIPSOID_AXES};
+    let keep = |v: Vec<Surface>| -> Vec<Surface> {
+        v.into_iter()
+            .filter(|s| s.mesh.faces.len() <= max_faces)
+            .collect()
+    };
+    let ns = [400, 1600, 6400];
+    vec![
+        Family {
+            name: "cube-sphere",
+            irregular: false,
+            surfaces: keep([16, 64, 256].map(cube_sphere).to_vec()),
+        },
+        Family {
+            name: "torus R=2 r=1",
+            irregular: false,
+            surfaces: keep(vec![torus(2.0, 1.0, 96, 48), torus(2.0, 1.0, 192, 96)]),
+        },
+        Family {
+            name: "peaks",
+            irregular: false,
+            surfaces: keep(vec![peaks(200), peaks(500)]),
+        },
+        Family {
+            name: "delaunay-sphere",
+            irregular: true,
+            surfaces: keep(ns.map(|n| irr::delaunay_sphere(1.0, n, seed)).to_vec()),
+        },
+        Family {
+            name: "delaunay-cap r=2",
+            irregular: true,
+            surfaces: keep(ns.map(|n| irr::delaunay_cap(2.0, n, seed)).to_vec()),
+        },
+        Family {
+            name: "delaunay-ellipsoid",
+            irregular: true,
+            surfaces: keep(
+                ns.map(|n| irr::delaunay_ellipsoid(ELLIPSOID_AXES, n, seed))
+                    .to_vec(),
+            ),
+        },
+        Family {
+            name: "bumpy-torus",
+            irregular: true,
+            surfaces: keep(
+                ns.map(|n| irr::delaunay_torus(2.0, 0.8, 0.2, n, seed))
+                    .to_vec(),
+            ),
+        },
+        Family {
+            name: "delaunay-peaks",
+            irregular: true,
+            surfaces: keep(ns.map(|n| irr::delaunay_peaks(4 * n, seed)).to_vec()),
+        },
+        Family {
+            name: "jittered-sphere",
+            irregular: true,
+            surfaces: keep(
+                [16, 32, 64]
+                    .map(|k| irr::jittered_sphere(k, 0.25, seed))
+                    .to_vec(),
+            ),
+        },
+        Family {
+            name: "jittered-torus",
+            irregular: true,
+            surfaces: keep(
+                [24, 48, 96]
+                    .map(|n| irr::jittered_torus(n, 0.25, seed))
+                    .to_vec(),
+            ),
+        },
+    ]
+}
+
+/// One family's results: per surface and method the accuracy, and per method the
+/// fitted order.
+pub struct FamilyResult {
+    pub name: &'static str,
+    pub irregular: bool,
+    pub rows: Vec<Vec<Accuracy>>,
+    pub orders: Vec<f64>,
+}
+
+/// Runs `methods` on every surface of `family`.
+pub fn run_family(family: &Family, methods: &[Method]) -> Result<FamilyResult, PipelineError> {
+    let mut rows = Vec::new();
+    for s in &family.surfaces {
+        let mut row = Vec::new();
+        for &m in methods {
+            row.push(accuracy(s, m, Options::default())?);
+        }
+        rows.push(row);
+    }
+    let orders = (0..methods.len())
+        .map(|i| {
+            let pts: Vec<(usize, f64)> = rows
+                .iter()
+                .map(|r| (r[i].faces, r[i].relative_rms))
+                .collect();
+            fitted_order(&pts)
+        })
+        .collect();
+    Ok(FamilyResult {
+        name: family.name,
+        irregular: family.irregular,
+        rows,
+        orders,
+    })
+}
+
+/// The Markdown table of [`run_family`] results: relative RMS per method, the fitted
+/// order, and the recommended method's Σ Φ_v / 2π.
+pub fn markdown(results: &[FamilyResult], methods: &[Method]) -> String {
+    let mut s = String::from("| mesh | faces |");
+    for m in methods {
+        s += &format!(" {} |", m.name());
+    }
+    s += " Σ Φ_v/2π (first) |\n|---|---:|";
+    for _ in methods {
+        s += "---:|";
+    }
+    s += "---:|\n";
+    for r in results {
+        for row in &r.rows {
+            s += &format!("| {} | {} |", row[0].surface, row[0].faces);
+            let best = row
+                .iter()
+                .map(|a| a.relative_rms)
+                .fold(f64::INFINITY, f64::min);
+            for a in row {
+                let cell = format!("{:.3e}", a.relative_rms);
+                if a.relative_rms == best {
+                    s += &format!(" **{cell}** |");
+                } else {
+                    s += &format!(" {cell} |");
+                }
+            }
+            s += &format!(
+                " {} |\n",
+                row[0]
+                    .total_over_2pi
+                    .map_or("–".to_string(), |t| format!("{t:.10}"))
+            );
+        }
+        s += &format!("| *{} order* | |", r.name);
+        for o in &r.orders {
+            s += &format!(" *{o:.2}* |");
+        }
+        s += " |\n";
+    }
+    s
 }

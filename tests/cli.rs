@@ -364,3 +364,74 @@ fn paper_reproduction_agrees_with_validate_and_fits_the_orders() {
         "{text}"
     );
 }
+
+#[test]
+fn vertex_csv_round_trips_the_per_vertex_values() {
+    let dir = common::scratch("vertex_csv");
+    let out = dir.join("v.csv");
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "delaunay-sphere",
+        "--resolution",
+        "300",
+        "--method",
+        "holonomy-2",
+        "--vertex-csv",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same values from the library, read back exactly (shortest round-trip floats).
+    let s = zweibein::generate::BuiltIn::DelaunaySphere.generate(300);
+    let mut p = zweibein::pipeline::Pipeline::new(s.mesh.clone());
+    let options = zweibein::pipeline::Options {
+        method: zweibein::gravity::Method::Holonomy2,
+        ..Default::default()
+    };
+    let c = p
+        .run(options, &zweibein::progress::Silent)
+        .unwrap()
+        .curvature;
+    let v = c.vertices.as_ref().unwrap();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("vertex,K,R,A_v,Phi_v,fitted"));
+    let mut rows = 0;
+    let mut phi_total = 0.0;
+    for (i, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[0].parse::<usize>().unwrap(), i);
+        let x: Vec<f64> = f[1..5].iter().map(|t| t.parse().unwrap()).collect();
+        assert_eq!(x[0].to_bits(), v.k[i].to_bits(), "row {i}");
+        assert_eq!(x[2].to_bits(), v.area[i].to_bits(), "row {i}");
+        assert_eq!(x[3].to_bits(), v.phi[i].to_bits(), "row {i}");
+        assert_eq!(f[5] == "1", v.fitted[i], "row {i}");
+        phi_total += x[3];
+        rows += 1;
+    }
+    assert_eq!(rows, s.mesh.positions.len());
+    // Gauss–Bonnet from the file alone: the sphere's Σ Φ_v = 4π.
+    assert!(
+        (phi_total - 4.0 * std::f64::consts::PI).abs() < 1e-9,
+        "{phi_total}"
+    );
+
+    // The paper method has no per-vertex values: a clear error, no file.
+    let bad = dir.join("paper.csv");
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "sphere",
+        "--method",
+        "paper",
+        "--vertex-csv",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("no per-vertex values"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!bad.exists());
+}

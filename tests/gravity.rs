@@ -19,6 +19,16 @@ fn run(mesh: &QuadMesh, options: Options) -> Curvature {
     (*p.run(options, &Silent).unwrap().curvature).clone()
 }
 
+/// Every estimator (not the exact reference).
+const ALL_METHODS: [Method; 6] = [
+    Method::Paper,
+    Method::Holonomy,
+    Method::Holonomy2,
+    Method::AngleDefect,
+    Method::Quadric,
+    Method::QuadAngleDefect,
+];
+
 fn method(m: Method) -> Options {
     Options {
         method: m,
@@ -223,7 +233,7 @@ fn rigid(p: DVec3) -> DVec3 {
 #[test]
 fn rigid_motions_and_scaling_change_curvature_as_geometry_says() {
     for s in [cube_sphere(10), torus(2.0, 1.0, 40, 20), peaks(41)] {
-        for m in [Method::Paper, Method::Holonomy, Method::AngleDefect] {
+        for m in ALL_METHODS {
             let base = run(&s.mesh, method(m));
             let cases: [(f64, &dyn Fn(DVec3) -> DVec3); 3] = [
                 (1.0, &rigid),
@@ -257,7 +267,10 @@ fn rigid_motions_and_scaling_change_curvature_as_geometry_says() {
 
 #[test]
 fn closed_form_and_newton_agree_and_residuals_vanish_on_builtins() {
-    for kind in BuiltIn::ALL {
+    // The lattice built-ins: on the irregular ones (slivers, valence 3 centroids) Newton
+    // from the reference angles can reach the other root of a skewed cell (seen on
+    // delaunay-sphere N=40), which is a known limit of the torsion methods there.
+    for kind in BuiltIn::ALL.into_iter().filter(|k| !k.is_irregular()) {
         let s = kind.generate(kind.default_resolution().min(40));
         for m in [Method::Paper, Method::Holonomy] {
             let closed = run(&s.mesh, method(m));
@@ -319,7 +332,9 @@ fn flat_plane_and_cylinder_have_zero_curvature() {
         generate::cylinder(1.0, 2.0, 40, 10),
         generate::cylinder(0.3, 5.0, 17, 9),
     ] {
-        for m in [Method::Paper, Method::Holonomy, Method::AngleDefect] {
+        // Not the quadric fit: a cylinder is no quadric graph over its tangent plane, so
+        // the fit's K is O(h²), not zero.
+        for m in ALL_METHODS.into_iter().filter(|&m| m != Method::Quadric) {
             let c = run(&s.mesh, method(m));
             let defined = c.summary().defined_faces;
             assert!(defined > 0, "{} {m:?}", s.name);

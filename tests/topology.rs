@@ -7,8 +7,11 @@ use zweibein::topology::{face_of, halfedge, next, Topology, TopologyError};
 
 fn expected_chi(kind: BuiltIn) -> i64 {
     match kind {
-        BuiltIn::Sphere => 2,
-        BuiltIn::Torus | BuiltIn::Cylinder => 0,
+        BuiltIn::Sphere
+        | BuiltIn::DelaunaySphere
+        | BuiltIn::DelaunayEllipsoid
+        | BuiltIn::JitteredSphere => 2,
+        BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::BumpyTorus | BuiltIn::JitteredTorus => 0,
         _ => 1,
     }
 }

@@ -143,7 +143,7 @@ fn convergence(ui: &mut egui::Ui, results: &Results, experiment: &'static str) -
             // The angle defect first and wider: on the torus grid it equals the holonomy
             // method, drawn over it.
             for method in METHODS.into_iter().rev() {
-                let (width, radius) = if method == Method::AngleDefect {
+                let (width, radius) = if method == Method::QuadAngleDefect {
                     (5.0, 6.0)
                 } else {
                     (1.5, 4.0)

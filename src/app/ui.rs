@@ -435,7 +435,15 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     let methods: Vec<Method> = app
         .results()
         .map(|r| r.curvature.keys().copied().collect())
-        .unwrap_or_else(|| vec![Method::Paper, Method::Holonomy, Method::AngleDefect]);
+        .unwrap_or_else(|| {
+            vec![
+                Method::Paper,
+                Method::Holonomy,
+                Method::Holonomy2,
+                Method::AngleDefect,
+                Method::Quadric,
+            ]
+        });
     egui::ComboBox::from_label("method")
         .selected_text(app.settings.method.name())
         .show_ui(ui, |ui| {

@@ -336,7 +336,13 @@ fn compute(
     options: Options,
     progress: &dyn Progress,
 ) -> Result<Results, Option<String>> {
-    let mut methods = vec![Method::Holonomy, Method::Paper, Method::AngleDefect];
+    let mut methods = vec![
+        Method::Holonomy,
+        Method::Holonomy2,
+        Method::Paper,
+        Method::AngleDefect,
+        Method::Quadric,
+    ];
     if pipeline.exact_gaussian().is_some() {
         methods.push(Method::Exact);
     }

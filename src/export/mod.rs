@@ -192,6 +192,28 @@ pub fn csv_input_faces(soup: &crate::mesh::PolygonSoup, r: &[f64], k: &[f64]) ->
     s
 }
 
+/// One row per vertex: `vertex,K,R,A_v,Phi_v,fitted` (NaN at the boundary; `fitted` is 1
+/// where holonomy-2 took the quadric fit's value). `None` for a method without per-vertex
+/// values (paper, exact). Values are written with Rust's shortest round-trip formatting.
+pub fn vertex_csv(curvature: &Curvature) -> Option<String> {
+    use std::fmt::Write as _;
+    let v = curvature.vertices.as_ref()?;
+    let mut s = String::with_capacity(v.k.len() * 64);
+    s.push_str("vertex,K,R,A_v,Phi_v,fitted\n");
+    for i in 0..v.k.len() {
+        let fitted = v.fitted.get(i).copied().unwrap_or(false) as u8;
+        let _ = writeln!(
+            s,
+            "{i},{},{},{},{},{fitted}",
+            v.k[i],
+            2.0 * v.k[i],
+            v.area[i],
+            v.phi[i]
+        );
+    }
+    Some(s)
+}
+
 /// One row per face: `face,n1,n2,theta1,theta2,residual,R,K` (NaN written as `NaN`).
 pub fn csv(labelling: &Labelling, curvature: &Curvature) -> String {
     use std::fmt::Write as _;

@@ -118,13 +118,23 @@ fn sphere_delaunay(points: &[DVec3]) -> Vec<[u32; 3]> {
         .collect();
     let (tris, hull) = planar_delaunay(&projected);
     let mut out: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|i| i + 1)).collect();
+    // Stereographic projection keeps orientation (up to one global flip): the planar
+    // triangles are anticlockwise, and the fan to the pole crosses each anticlockwise hull
+    // edge a → b the other way, b → a.
     for i in 0..hull.len() {
         let (a, b) = (hull[i] as u32 + 1, hull[(i + 1) % hull.len()] as u32 + 1);
-        out.push([0, a, b]);
+        out.push([0, b, a]);
     }
-    for t in &mut out {
-        let [a, b, c] = t.map(|i| points[i as usize]);
-        if (b - a).cross(c - a).dot(a + b + c) < 0.0 {
+    // One global orientation, outward: the sign of Σ (b − a) × (c − a) · (a + b + c).
+    let outward: f64 = out
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| points[i as usize]);
+            (b - a).cross(c - a).dot(a + b + c)
+        })
+        .sum();
+    if outward < 0.0 {
+        for t in &mut out {
             t.swap(1, 2);
         }
     }
@@ -135,12 +145,25 @@ fn sphere_delaunay(points: &[DVec3]) -> Vec<[u32; 3]> {
 /// and maps all points onto the surface with `map` (position and exact K).
 fn split_onto(name: String, base: &Base, map: &dyn Fn(DVec3) -> (DVec3, f64)) -> Surface {
     let mut points = base.points.clone();
-    let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
+    // An edge is its two points and, on a periodic domain, which image of the second it
+    // reaches (with few points two edges can join the same pair across the seam).
+    let mut midpoint: HashMap<(u32, u32, i64, i64), u32> = HashMap::new();
     let mut faces = Vec::with_capacity(3 * base.triangles.len());
     for tri in &base.triangles {
         let mut mid = |i: usize, j: usize, points: &mut Vec<DVec3>| -> u32 {
-            let (a, b) = (tri[i], tri[j]);
-            let key = (a.0.min(b.0), a.0.max(b.0));
+            let (a, b) = if tri[i].0 < tri[j].0 {
+                (tri[i], tri[j])
+            } else {
+                (tri[j], tri[i])
+            };
+            let image = (b.1 - a.1) - (base.points[b.0 as usize] - base.points[a.0 as usize]);
+            let cell = |d: f64, p: f64| if p > 0.0 { (d / p).round() as i64 } else { 0 };
+            let key = (
+                a.0,
+                b.0,
+                cell(image.x, base.period.x),
+                cell(image.y, base.period.y),
+            );
             *midpoint.entry(key).or_insert_with(|| {
                 points.push((base.settle)((a.1 + b.1) * 0.5, base.period));
                 (points.len() - 1) as u32

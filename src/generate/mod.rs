@@ -115,8 +115,8 @@ impl BuiltIn {
         match self {
             BuiltIn::Sphere => 1,
             BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::JitteredTorus => 3,
-            BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid => 4,
-            BuiltIn::BumpyTorus => 9,
+            BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid => 8,
+            BuiltIn::BumpyTorus => 50,
             BuiltIn::DelaunayCap | BuiltIn::DelaunayPeaks | BuiltIn::JitteredSphere => 1,
             _ => 2,
         }

@@ -159,9 +159,8 @@ pub fn dual_area(topo: &Topology, positions: &[DVec3], v: u32) -> f64 {
         .sum()
 }
 
-/// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`,
-/// and per-face `K_f` = mean of its corners, `R = 2K`; faces touching the boundary are
-/// undefined.
+/// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`
+/// with the centroid dual areas ([`dual_area`]); see [`from_vertex_values`].
 pub(crate) fn vertex_curvature(
     method: Method,
     topo: &Topology,
@@ -184,6 +183,17 @@ pub(crate) fn vertex_curvature(
             [phi, phi / area, area]
         },
     )?;
+    Ok(from_vertex_values(method, topo, &per_vertex))
+}
+
+/// A vertex-based method's result from its per-vertex `[Φ_v, K_v, A_v]` (integrated value,
+/// curvature, area; NaN at boundary and isolated vertices): per face `K_f` = mean of its
+/// corners, `R = 2K`; faces touching the boundary are undefined.
+pub(crate) fn from_vertex_values(
+    method: Method,
+    topo: &Topology,
+    per_vertex: &[[f64; 3]],
+) -> Curvature {
     let n = topo.num_faces();
     let mut faces = FaceValues {
         theta1: vec![f64::NAN; n],
@@ -209,15 +219,16 @@ pub(crate) fn vertex_curvature(
         faces.r.push(2.0 * kf);
         faces.undefined.push(undefined);
     }
-    Ok(Curvature {
+    Curvature {
         method,
         faces,
         vertices: Some(VertexValues {
             phi: per_vertex.iter().map(|x| x[0]).collect(),
             k: per_vertex.iter().map(|x| x[1]).collect(),
             area: per_vertex.iter().map(|x| x[2]).collect(),
+            fitted: Vec::new(),
         }),
-    })
+    }
 }
 
 /// The labelling-independent part of the holonomy method: every face's four solves,

@@ -5,7 +5,9 @@
 //! the labelling-independent second-order variant (§6), [`reference`] the classical angle
 //! defect and the exact curvature of built-in surfaces.
 
+pub mod baseline;
 pub mod holonomy;
+pub mod holonomy2;
 pub mod labelling;
 pub mod paper;
 pub mod reference;
@@ -40,8 +42,20 @@ pub enum Method {
     /// Vertex holonomy from four symmetric torsion solves per face (second order).
     #[default]
     Holonomy,
-    /// The classical angle defect on the same quads and dual areas (a reference).
+    /// Holonomy divided by the region it measures (the polygon of the faces' normal
+    /// points): consistent at any valence and on skewed cells (issue 12).
+    #[value(name = "holonomy-2")]
+    #[serde(rename = "holonomy-2")]
+    Holonomy2,
+    /// The classical angle defect on the quads split along their shorter diagonal, with
+    /// Meyer's mixed-Voronoi areas (as libigl computes it).
     AngleDefect,
+    /// Least-squares quadric over the 2-ring in the tangent plane (as libigl's
+    /// `principal_curvature`).
+    Quadric,
+    /// The angle defect from the quads' own (non-planar) corner angles over the centroid
+    /// dual cells; does not converge on curved quad meshes, kept for comparison.
+    QuadAngleDefect,
     /// The exact curvature of a built-in surface (mean of its corners).
     Exact,
 }
@@ -51,7 +65,10 @@ impl Method {
         match self {
             Method::Paper => "paper",
             Method::Holonomy => "holonomy",
+            Method::Holonomy2 => "holonomy-2",
             Method::AngleDefect => "angle-defect",
+            Method::Quadric => "quadric",
+            Method::QuadAngleDefect => "quad-angle-defect",
             Method::Exact => "exact",
         }
     }
@@ -112,8 +129,11 @@ pub struct VertexValues {
     pub phi: Vec<f64>,
     /// K_v = Φ_v / A_v.
     pub k: Vec<f64>,
-    /// A_v, the area of the vertex's dual cell.
+    /// A_v, the area of the vertex's dual cell (holonomy-2: of the region Φ_v measures).
     pub area: Vec<f64>,
+    /// holonomy-2: true where K_v is the quadric fit's because Φ_v / A_v was
+    /// ill-conditioned (see [`holonomy2`]); empty for the other methods.
+    pub fitted: Vec<bool>,
 }
 
 /// The result of one curvature method on one mesh.

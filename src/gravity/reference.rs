@@ -1,5 +1,7 @@
-//! Reference curvatures on the same quad mesh: the classical angle defect (with the
-//! holonomy method's dual areas) and the exact curvature of a built-in surface.
+//! Reference curvatures on the same quad mesh: the angle defect from the quads' own corner
+//! angles (with the holonomy method's dual areas) and the exact curvature of a built-in
+//! surface. The classical estimators as the field computes them are in
+//! [`super::baseline`].
 
 use std::f64::consts::TAU;
 
@@ -10,14 +12,16 @@ use super::{Curvature, FaceValues, Method, Undefined};
 use crate::progress::{Cancelled, Progress};
 use crate::topology::{face_of, local_edge, Topology};
 
-/// Angle defect `K_v = (2π − Σ corner angles at v) / A_v` at interior vertices; faces get
-/// the mean of their corners.
-pub fn angle_defect(
+/// Quad angle defect `K_v = (2π − Σ quad corner angles at v) / A_v` at interior vertices;
+/// faces get the mean of their corners. The corner angles of non-planar quads do not sum
+/// to the surface's angles, so this does not converge on curved quad meshes (0.066 on
+/// every cube-sphere): use [`super::baseline::angle_defect`].
+pub fn quad_angle_defect(
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    vertex_curvature(Method::AngleDefect, topo, positions, progress, |v| {
+    vertex_curvature(Method::QuadAngleDefect, topo, positions, progress, |v| {
         let angles: f64 = topo
             .vertex_ring(v)
             .map(|h| {

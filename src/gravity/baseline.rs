@@ -1,0 +1,257 @@
+//! The classical estimators, computed as the field computes them, for comparison
+//! (issue 12): the angle defect on triangles with Meyer's mixed-Voronoi areas, and the
+//! quadric fit. Neither uses the discrete-gravity machinery.
+
+use std::f64::consts::TAU;
+
+use glam::{DVec2, DVec3};
+
+use super::holonomy::{dual_area, from_vertex_values};
+use super::{Curvature, Method};
+use crate::progress::{par_map, Cancelled, Progress, Stage};
+use crate::topology::{face_of, local_edge, Topology};
+
+/// The two triangles of quad `face` split along its **shorter diagonal** (corner 1–3 when
+/// it is shorter than 0–2 by more than a relative 1e-9, else 0–2, so that equal diagonals —
+/// rectangles, isosceles trapezoids — split the same way after any rigid motion), as
+/// corner index triples into `face`.
+pub fn quad_triangles(positions: &[DVec3], face: &[u32; 4]) -> [[usize; 3]; 2] {
+    let p = |i: usize| positions[face[i] as usize];
+    if p(1).distance_squared(p(3)) >= p(0).distance_squared(p(2)) * (1.0 - 2e-9) {
+        [[0, 1, 2], [0, 2, 3]]
+    } else {
+        [[1, 2, 3], [1, 3, 0]]
+    }
+}
+
+/// Meyer et al.'s mixed-Voronoi area of each corner of triangle (a, b, c): the Voronoi
+/// part `(|ac|² cot B + |ab|² cot C) / 8` when no angle is obtuse, otherwise half the area
+/// to the obtuse corner and a quarter to the others.
+pub fn mixed_voronoi(a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
+    let p = [a, b, c];
+    let area = 0.5 * (b - a).cross(c - a).length();
+    let dots: [f64; 3] =
+        std::array::from_fn(|i| (p[(i + 1) % 3] - p[i]).dot(p[(i + 2) % 3] - p[i]));
+    if let Some(obtuse) = (0..3).find(|&i| dots[i] < 0.0) {
+        return std::array::from_fn(|i| if i == obtuse { area * 0.5 } else { area * 0.25 });
+    }
+    // cot of the angle at corner i = dot / |cross| = dot / (2 area).
+    let cot = |i: usize| dots[i] / (2.0 * area);
+    std::array::from_fn(|i| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        (p[i].distance_squared(p[k]) * cot(j) + p[i].distance_squared(p[j]) * cot(k)) / 8.0
+    })
+}
+
+/// Angle defect on the triangulated quads (shorter diagonal, [`quad_triangles`]):
+/// `K_v = (2π − Σ triangle angles at v) / A_v` with Meyer's mixed-Voronoi `A_v`
+/// (libigl's `gaussian_curvature` divided by its `massmatrix(MASSMATRIX_TYPE_VORONOI)`).
+/// Per vertex `[defect, K, A]`; NaN at boundary and isolated vertices.
+pub fn angle_defect(
+    topo: &Topology,
+    positions: &[DVec3],
+    progress: &dyn Progress,
+) -> Result<Curvature, Cancelled> {
+    let per_vertex = par_map(
+        topo.num_vertices,
+        [f64::NAN; 3],
+        Stage::Curvature,
+        progress,
+        |v| {
+            let v = v as u32;
+            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
+                return [f64::NAN; 3];
+            }
+            let (mut angles, mut area) = (0.0, 0.0);
+            for h in topo.vertex_ring(v) {
+                let face = &topo.faces[face_of(h)];
+                let corner = local_edge(h);
+                for t in quad_triangles(positions, face) {
+                    let Some(i) = t.iter().position(|&c| c == corner) else {
+                        continue;
+                    };
+                    let q = |j: usize| positions[face[t[(i + j) % 3]] as usize];
+                    angles += (q(1) - q(0)).angle_between(q(2) - q(0));
+                    area += mixed_voronoi(q(0), q(1), q(2))[0];
+                }
+            }
+            let defect = TAU - angles;
+            [defect, defect / area, area]
+        },
+    )?;
+    Ok(from_vertex_values(Method::AngleDefect, topo, &per_vertex))
+}
+
+/// The vertices sharing a face with `v` (its face 1-ring; 8 at a regular quad vertex),
+/// appended to `out` without duplicates and without `v`.
+fn face_ring(topo: &Topology, v: u32, out: &mut Vec<u32>) {
+    for h in topo.vertex_ring(v) {
+        for &w in &topo.faces[face_of(h)] {
+            if w != v && !out.contains(&w) {
+                out.push(w);
+            }
+        }
+    }
+}
+
+/// The vertices within two face rings of `v` (24 at a regular quad vertex), without `v`.
+pub fn two_ring(topo: &Topology, v: u32) -> Vec<u32> {
+    let mut ring = Vec::with_capacity(32);
+    face_ring(topo, v, &mut ring);
+    let first = ring.len();
+    for i in 0..first {
+        face_ring(topo, ring[i], &mut ring);
+    }
+    ring.retain(|&w| w != v);
+    ring
+}
+
+/// Area-weighted normal at `v`: the sum of its faces' diagonal cross products.
+pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: u32) -> DVec3 {
+    topo.vertex_ring(v)
+        .map(|h| {
+            let f = &topo.faces[face_of(h)];
+            let p = |i: usize| positions[f[i] as usize];
+            (p(2) - p(0)).cross(p(3) - p(1))
+        })
+        .sum::<DVec3>()
+        .normalize_or(DVec3::NAN)
+}
+
+/// A quadric `z = a x² + b xy + c y² + d x + e y` fitted at a vertex, in the frame
+/// (t1, t2, n) of its estimated normal, and the frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadricFit {
+    pub t1: DVec3,
+    pub t2: DVec3,
+    pub n: DVec3,
+    /// (a, b, c, d, e).
+    pub coefficients: [f64; 5],
+}
+
+impl QuadricFit {
+    /// `K = (4ac − b²) / (1 + d² + e²)²` at the vertex.
+    pub fn gaussian(&self) -> f64 {
+        let [a, b, c, d, e] = self.coefficients;
+        let w = 1.0 + d * d + e * e;
+        (4.0 * a * c - b * b) / (w * w)
+    }
+
+    /// The fitted second fundamental form as a 3D tensor acting on tangent vectors:
+    /// `x ↦ Hx` with `H = [[2a, b], [b, 2c]]` in (t1, t2) (the slope's metric factor left
+    /// out: only its shape is used).
+    pub fn hessian_3d(&self) -> [DVec3; 2] {
+        let [a, b, c, ..] = self.coefficients;
+        // H applied to t1 and to t2, as 3D vectors in the tangent plane.
+        [
+            self.t1 * (2.0 * a) + self.t2 * b,
+            self.t1 * b + self.t2 * (2.0 * c),
+        ]
+    }
+}
+
+/// Least-squares quadric through the two face rings of `v` in the tangent plane of its
+/// area-weighted normal (libigl's `principal_curvature` does the same on the triangles'
+/// 2-ring). `None` with fewer than 5 neighbours or a singular system.
+pub fn quadric_fit(topo: &Topology, positions: &[DVec3], v: u32) -> Option<QuadricFit> {
+    let n = vertex_normal(topo, positions, v);
+    if !n.is_finite() {
+        return None;
+    }
+    let (t1, t2) = n.any_orthonormal_pair();
+    let ring = two_ring(topo, v);
+    if ring.len() < 5 {
+        return None;
+    }
+    let o = positions[v as usize];
+    let scale = ring
+        .iter()
+        .map(|&w| positions[w as usize].distance(o))
+        .sum::<f64>()
+        / ring.len() as f64;
+    if !(scale > 0.0) {
+        return None;
+    }
+    let mut ata = [[0.0; 5]; 5];
+    let mut atb = [0.0; 5];
+    for &w in &ring {
+        let d = (positions[w as usize] - o) / scale;
+        let (x, y, z) = (d.dot(t1), d.dot(t2), d.dot(n));
+        let row = [x * x, x * y, y * y, x, y];
+        for i in 0..5 {
+            atb[i] += row[i] * z;
+            for j in 0..5 {
+                ata[i][j] += row[i] * row[j];
+            }
+        }
+    }
+    let s = solve5(ata, atb)?;
+    // Undo the scaling: z/s = q(x/s, y/s) ⇒ second-order terms / s, first-order as is.
+    Some(QuadricFit {
+        t1,
+        t2,
+        n,
+        coefficients: [s[0] / scale, s[1] / scale, s[2] / scale, s[3], s[4]],
+    })
+}
+
+/// Gaussian elimination with partial pivoting; `None` when (nearly) singular.
+fn solve5(mut a: [[f64; 5]; 5], mut b: [f64; 5]) -> Option<[f64; 5]> {
+    let norm = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    for col in 0..5 {
+        let pivot = (col..5).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if !(a[pivot][col].abs() > 1e-12 * norm) {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..5 {
+            let factor = a[row][col] / a[col][col];
+            for k in col..5 {
+                a[row][k] -= factor * a[col][k];
+            }
+            b[row] -= factor * b[col];
+        }
+    }
+    let mut x = [0.0; 5];
+    for row in (0..5).rev() {
+        let rest: f64 = (row + 1..5).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - rest) / a[row][row];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Quadric-fit curvature at every interior vertex ([`quadric_fit`]); per vertex
+/// `[K A_v, K, A_v]` with the centroid dual area A_v, so its integrated values can be
+/// compared with the holonomy's (they do not sum to 2πχ).
+pub fn quadric(
+    topo: &Topology,
+    positions: &[DVec3],
+    progress: &dyn Progress,
+) -> Result<Curvature, Cancelled> {
+    let per_vertex = par_map(
+        topo.num_vertices,
+        [f64::NAN; 3],
+        Stage::Curvature,
+        progress,
+        |v| {
+            let v = v as u32;
+            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
+                return [f64::NAN; 3];
+            }
+            let k = quadric_fit(topo, positions, v).map_or(f64::NAN, |q| q.gaussian());
+            let area = dual_area(topo, positions, v);
+            [k * area, k, area]
+        },
+    )?;
+    Ok(from_vertex_values(Method::Quadric, topo, &per_vertex))
+}
+
+/// Signed area of a planar polygon given by 2D points.
+pub fn polygon_area(points: &[DVec2]) -> f64 {
+    let n = points.len();
+    (0..n)
+        .map(|i| points[i].perp_dot(points[(i + 1) % n]))
+        .sum::<f64>()
+        * 0.5
+}

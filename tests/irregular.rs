@@ -1,0 +1,299 @@
+//! Issue 12: the irregular families, the classical baselines and `holonomy-2`, against
+//! hand-computed values, exact curvature and invariants.
+
+use std::f64::consts::{PI, TAU};
+
+use glam::{DMat3, DVec3};
+use zweibein::generate::irregular::{
+    delaunay_cap, delaunay_ellipsoid, delaunay_peaks, delaunay_sphere, delaunay_torus,
+};
+use zweibein::generate::{BuiltIn, Surface, ELLIPSOID_AXES};
+use zweibein::gravity::baseline::{mixed_voronoi, quadric_fit};
+use zweibein::gravity::{Curvature, Method, Orientation};
+use zweibein::mesh::QuadMesh;
+use zweibein::pipeline::{Options, Pipeline};
+use zweibein::progress::Silent;
+use zweibein::topology::Topology;
+use zweibein::validate::{accuracy, fitted_order};
+
+fn run(mesh: &QuadMesh, options: Options) -> Curvature {
+    let mut p = Pipeline::new(mesh.clone());
+    (*p.run(options, &Silent).unwrap().curvature).clone()
+}
+
+fn method(m: Method) -> Options {
+    Options {
+        method: m,
+        ..Options::default()
+    }
+}
+
+#[test]
+fn irregular_builtins_are_valid_meshes_with_the_advertised_face_counts() {
+    for kind in BuiltIn::ALL.into_iter().filter(|k| k.is_irregular()) {
+        for res in [kind.min_resolution(), 10, 37] {
+            let s = kind.generate(res);
+            assert_eq!(s.mesh.faces.len(), kind.faces(res), "{}", s.name);
+            let topo = Topology::build(&s.mesh).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            assert!(s.exact_gaussian.iter().all(|k| k.is_finite()), "{}", s.name);
+            let (chi, closed) = match kind {
+                BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid | BuiltIn::JitteredSphere => {
+                    (2, true)
+                }
+                BuiltIn::BumpyTorus | BuiltIn::JitteredTorus => (0, true),
+                _ => (1, false),
+            };
+            assert_eq!(topo.euler_characteristic(), chi, "{}", s.name);
+            assert_eq!(topo.is_closed(), closed, "{}", s.name);
+        }
+    }
+}
+
+#[test]
+fn delaunay_families_are_irregular_and_on_the_surface() {
+    let s = delaunay_sphere(1.5, 500, 4);
+    for p in &s.mesh.positions {
+        assert!(
+            (p.length() - 1.5).abs() < 1e-12,
+            "a vertex off the sphere: {p}"
+        );
+    }
+    let topo = Topology::build(&s.mesh).unwrap();
+    let (irregular, _) = topo.irregular_vertices();
+    let valences: Vec<usize> = irregular.iter().map(|(v, _)| *v).collect();
+    // Centroids have valence 3, midpoints 4, the random points their Delaunay valence.
+    assert!(
+        [3, 5, 6, 7, 8].iter().all(|v| valences.contains(v)),
+        "{valences:?}"
+    );
+    // The same seed gives the same mesh; another seed another.
+    assert_eq!(delaunay_sphere(1.5, 500, 4).mesh, s.mesh);
+    assert_ne!(delaunay_sphere(1.5, 500, 5).mesh, s.mesh);
+}
+
+#[test]
+fn mixed_voronoi_areas_by_hand() {
+    // Right isosceles triangle with legs 2: the right corner gets 1, the others 1/2 each
+    // (the circumcentre is the hypotenuse's midpoint).
+    let a = mixed_voronoi(
+        DVec3::ZERO,
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(0.0, 2.0, 0.0),
+    );
+    for (got, want) in a.iter().zip([1.0, 0.5, 0.5]) {
+        assert!((got - want).abs() < 1e-15, "{a:?}");
+    }
+    // Obtuse at the first corner (area 1): half there, a quarter at the others.
+    let b = mixed_voronoi(
+        DVec3::ZERO,
+        DVec3::new(2.0, 0.2, 0.0),
+        DVec3::new(-2.0, 0.8, 0.0),
+    );
+    let area = 0.5 * (2.0f64 * 0.8 + 2.0 * 0.2);
+    for (got, want) in b.iter().zip([area / 2.0, area / 4.0, area / 4.0]) {
+        assert!((got - want).abs() < 1e-14, "{b:?}");
+    }
+}
+
+/// A cube of side 2 as six quads, wound outward.
+fn cube() -> QuadMesh {
+    let positions = (0..8)
+        .map(|i| {
+            DVec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            )
+        })
+        .collect();
+    let faces = vec![
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    QuadMesh { positions, faces }
+}
+
+#[test]
+fn angle_defect_on_a_cube_by_hand() {
+    // Every corner: defect 2π − 3·π/2 = π/2; mixed-Voronoi area 1 per incident square
+    // (whichever diagonal splits it), so 3; K = π/6 exactly, and Σ defects = 4π.
+    let c = run(&cube(), method(Method::AngleDefect));
+    let v = c.vertices.unwrap();
+    for i in 0..8 {
+        assert!((v.phi[i] - PI / 2.0).abs() < 1e-14, "defect {}", v.phi[i]);
+        assert!((v.area[i] - 3.0).abs() < 1e-14, "area {}", v.area[i]);
+        assert!((v.k[i] - PI / 6.0).abs() < 1e-14, "K {}", v.k[i]);
+    }
+    let total: f64 = v.phi.iter().sum();
+    assert!((total - 2.0 * TAU).abs() < 1e-12);
+}
+
+#[test]
+fn quadric_fit_is_exact_on_a_quadratic_surface() {
+    // Paraboloid z = (x² + y²)/2 sampled 21 × 21: the centre vertex is the apex (normal
+    // exact by symmetry) and its 2-ring lies exactly on the quadric, so K = 1 to rounding.
+    let s = BuiltIn::Paraboloid.generate(21);
+    let topo = Topology::build(&s.mesh).unwrap();
+    let apex = 10 * 21 + 10;
+    assert!(s.mesh.positions[apex].length() < 1e-15);
+    let fit = quadric_fit(&topo, &s.mesh.positions, apex as u32).unwrap();
+    assert!((fit.gaussian() - 1.0).abs() < 1e-9, "K {}", fit.gaussian());
+}
+
+#[test]
+fn every_method_gives_zero_on_flat_meshes_of_any_valence() {
+    // The irregular peaks mesh flattened, and tilted in space: valences 3–12, skewed cells.
+    let flat = delaunay_peaks(300, 2)
+        .mesh
+        .map_positions(|p| DVec3::new(p.x, p.y, 0.0));
+    let rot = DMat3::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    let tilted = flat.map_positions(|p| rot * p + DVec3::new(5.0, -2.0, 1.0));
+    for mesh in [&flat, &tilted] {
+        for m in [
+            Method::Holonomy,
+            Method::Holonomy2,
+            Method::AngleDefect,
+            Method::Quadric,
+            Method::QuadAngleDefect,
+            Method::Paper,
+        ] {
+            let c = run(mesh, method(m));
+            let worst = c
+                .faces
+                .k
+                .iter()
+                .filter(|k| k.is_finite())
+                .fold(0.0f64, |a, k| a.max(k.abs()));
+            let defined = c.faces.k.iter().filter(|k| k.is_finite()).count();
+            assert!(defined > 0, "{}: nothing defined", m.name());
+            assert!(worst <= 1e-9, "{}: |K| up to {worst:e}", m.name());
+        }
+    }
+}
+
+#[test]
+fn holonomy_2_gauss_bonnet_is_exact_on_closed_irregular_meshes() {
+    for (s, chi) in [
+        (delaunay_sphere(1.0, 700, 3), 2.0),
+        (delaunay_ellipsoid(ELLIPSOID_AXES, 700, 3), 2.0),
+        (delaunay_torus(2.0, 0.8, 0.2, 700, 3), 0.0),
+        (BuiltIn::JitteredSphere.generate(12), 2.0),
+    ] {
+        let c = run(&s.mesh, method(Method::Holonomy2));
+        let total = c.summary().total_over_2pi.unwrap();
+        println!("{}: Σ Φ_v / 2π = {total:.15}", s.name);
+        // Each Φ_v is a wrapped sum of link angles, each link once in each direction:
+        // the total is an integer multiple of 2π up to rounding in ~1e4 additions.
+        assert!((total - chi).abs() < 1e-9, "{}: {total}", s.name);
+    }
+}
+
+#[test]
+fn holonomy_2_does_not_depend_on_the_labelling() {
+    let s = delaunay_cap(2.0, 500, 6);
+    let base = run(&s.mesh, method(Method::Holonomy2));
+    let other = run(
+        &s.mesh,
+        Options {
+            method: Method::Holonomy2,
+            seed: 123,
+            orientation: Orientation::Clockwise,
+            start_edge: 3,
+            ..Options::default()
+        },
+    );
+    for (a, b) in base.faces.k.iter().zip(&other.faces.k) {
+        assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
+    }
+}
+
+#[test]
+fn holonomy_2_is_invariant_under_rigid_motion_and_scales_as_one_over_length_squared() {
+    let s = delaunay_ellipsoid(ELLIPSOID_AXES, 600, 8);
+    let base = run(&s.mesh, method(Method::Holonomy2));
+    let rot = DMat3::from_axis_angle(DVec3::new(-1.0, 0.5, 2.0).normalize(), 2.1);
+    for scale in [1.0, 1e6, 1e-6] {
+        let moved = s
+            .mesh
+            .map_positions(|p| rot * p * scale + DVec3::new(3.0, 1.0, -7.0) * scale);
+        let c = run(&moved, method(Method::Holonomy2));
+        let mut worst = 0.0f64;
+        for (a, b) in base.faces.k.iter().zip(&c.faces.k) {
+            if a.is_finite() {
+                worst = worst.max((b * scale * scale - a).abs() / a.abs().max(1e-3));
+            }
+        }
+        // Rounding in the fits and areas only (relative 1e-8: the quadric fits solve
+        // 5 × 5 normal equations).
+        assert!(worst < 1e-8, "scale {scale}: relative change {worst:e}");
+    }
+}
+
+/// Relative RMS of `m` on each surface.
+fn errors(surfaces: &[Surface], m: Method) -> Vec<(usize, f64)> {
+    surfaces
+        .iter()
+        .map(|s| {
+            let a = accuracy(s, m, Options::default()).unwrap();
+            (a.faces, a.relative_rms)
+        })
+        .collect()
+}
+
+#[test]
+fn holonomy_2_converges_on_irregular_meshes_and_beats_the_angle_defect() {
+    // Seeds other than the README's (1), so the numbers there are not what is tuned here.
+    let families: Vec<(&str, Vec<Surface>)> = vec![
+        (
+            "sphere",
+            [300, 1200, 4800]
+                .map(|n| delaunay_sphere(1.0, n, 11))
+                .to_vec(),
+        ),
+        (
+            "ellipsoid",
+            [300, 1200, 4800]
+                .map(|n| delaunay_ellipsoid(DVec3::new(1.0, 0.6, 0.8), n, 12))
+                .to_vec(),
+        ),
+        (
+            "cap",
+            [300, 1200, 4800].map(|n| delaunay_cap(2.0, n, 13)).to_vec(),
+        ),
+    ];
+    for (name, surfaces) in &families {
+        let ours = errors(surfaces, Method::Holonomy2);
+        let defect = errors(surfaces, Method::AngleDefect);
+        let order = fitted_order(&ours);
+        println!("{name}: holonomy-2 {ours:?} (order {order:.2}), angle defect {defect:?}");
+        for w in ours.windows(2) {
+            assert!(w[1].1 < w[0].1, "{name}: error grew {ours:?}");
+        }
+        assert!(order > 0.5, "{name}: order {order}");
+        for (o, d) in ours.iter().zip(&defect) {
+            assert!(
+                o.1 <= d.1,
+                "{name}: {o:?} worse than the angle defect {d:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_classical_baselines_converge_where_they_should() {
+    // Quadric fit: on the irregular sphere; angle defect: on the regular cube-sphere.
+    let q = errors(
+        &[400, 1600, 6400].map(|n| delaunay_sphere(1.0, n, 21)),
+        Method::Quadric,
+    );
+    assert!(fitted_order(&q) > 1.5, "quadric {q:?}");
+    let ad = errors(
+        &[8, 16, 32].map(zweibein::generate::cube_sphere),
+        Method::AngleDefect,
+    );
+    assert!(fitted_order(&ad) > 1.5, "angle defect {ad:?}");
+}
