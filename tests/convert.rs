@@ -75,7 +75,7 @@ fn triangulated(mesh: &QuadMesh, keep_every: usize) -> PolygonSoup {
         let h = (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 61;
         if keep_every > 0 && f % keep_every == 0 {
             soup.push_face(q);
-        } else if h % 2 == 0 {
+        } else if h.is_multiple_of(2) {
             soup.push_face(&[q[0], q[1], q[2]]);
             soup.push_face(&[q[0], q[2], q[3]]);
         } else {

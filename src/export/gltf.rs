@@ -84,7 +84,7 @@ fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
     let mut add = |bytes: &[u8], kind: &str, extra: Option<(Value, Value)>| -> usize {
         let offset = bin.len();
         bin.extend_from_slice(bytes);
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         views.push(json!({
@@ -168,10 +168,10 @@ fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
 pub fn glb(e: &Export) -> Vec<u8> {
     let (doc, mut bin) = build(e, None);
     let mut json = serde_json::to_vec(&doc).unwrap_or_default();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();

@@ -239,7 +239,7 @@ fn add_mesh(
             Mode::TriangleStrip => {
                 for i in 2..indices.len() {
                     let (a, b, c) = (indices[i - 2], indices[i - 1], indices[i]);
-                    if i % 2 == 0 {
+                    if i.is_multiple_of(2) {
                         push(a, b, c);
                     } else {
                         push(b, a, c);

@@ -46,7 +46,7 @@ pub fn write_glb(
         }
     }
     let idx_len = bin.len() - pos_len;
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let mut lo = [f32::MAX; 3];
@@ -78,7 +78,7 @@ pub fn write_glb(
         ]
     });
     let mut js = serde_json::to_vec(&json).unwrap();
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let total = 12 + 8 + js.len() + 8 + bin.len();
