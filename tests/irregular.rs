@@ -35,6 +35,7 @@ fn irregular_builtins_are_valid_meshes_with_the_advertised_face_counts() {
             let s = kind.generate(res);
             assert_eq!(s.mesh.faces.len(), kind.faces(res), "{}", s.name);
             let topo = Topology::build(&s.mesh).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            assert_eq!(topo.reoriented_faces, 0, "{}: consistently wound", s.name);
             assert!(s.exact_gaussian.iter().all(|k| k.is_finite()), "{}", s.name);
             let (chi, closed) = match kind {
                 BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid | BuiltIn::JitteredSphere => {

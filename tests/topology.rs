@@ -45,7 +45,13 @@ fn invariants_hold_on_every_builtin_surface() {
             assert_eq!(t.euler_characteristic(), expected_chi(kind), "{name}");
             assert_eq!(t.num_components, 1, "{name}");
             let loops = match kind {
-                BuiltIn::Sphere | BuiltIn::Torus => 0,
+                BuiltIn::Sphere
+                | BuiltIn::Torus
+                | BuiltIn::DelaunaySphere
+                | BuiltIn::DelaunayEllipsoid
+                | BuiltIn::BumpyTorus
+                | BuiltIn::JitteredSphere
+                | BuiltIn::JitteredTorus => 0,
                 BuiltIn::Cylinder => 2,
                 _ => 1,
             };

@@ -119,11 +119,18 @@ fn sphere_delaunay(points: &[DVec3]) -> Vec<[u32; 3]> {
     let (tris, hull) = planar_delaunay(&projected);
     let mut out: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|i| i + 1)).collect();
     // Stereographic projection keeps orientation (up to one global flip): the planar
-    // triangles are anticlockwise, and the fan to the pole crosses each anticlockwise hull
-    // edge a → b the other way, b → a.
+    // triangles are anticlockwise, and the fan to the pole crosses each hull edge the
+    // other way from the triangle inside it (b → a for an anticlockwise hull a → b).
+    let hull_area: f64 = (0..hull.len())
+        .map(|i| projected[hull[i]].perp_dot(projected[hull[(i + 1) % hull.len()]]))
+        .sum();
     for i in 0..hull.len() {
         let (a, b) = (hull[i] as u32 + 1, hull[(i + 1) % hull.len()] as u32 + 1);
-        out.push([0, b, a]);
+        out.push(if hull_area > 0.0 {
+            [0, b, a]
+        } else {
+            [0, a, b]
+        });
     }
     // One global orientation, outward: the sign of Σ (b − a) × (c − a) · (a + b + c).
     let outward: f64 = out
