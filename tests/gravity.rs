@@ -61,14 +61,15 @@ fn unit_cube_sphere_k64_matches_the_reference_values() {
     // METHOD §7: mean R = 2.00028, RMS 0.034; the bounds.
     assert!((mean - 2.0).abs() <= 1e-3, "mean R {mean}");
     assert!(rms <= 0.04, "RMS(R − 2) {rms}");
-    // Only plaquettes around the 8 valence-3 vertices are undefined.
+    // Only cells whose stencil reaches one of the 8 valence-3 vertices are undefined:
+    // every such face is within two faces of one (so at most 8 · 5² of them).
     let irregular = paper
         .faces
         .undefined
         .iter()
         .filter(|u| **u == Some(Undefined::IrregularPlaquette))
         .count();
-    assert!((1..=24).contains(&irregular), "{irregular}");
+    assert!((24..=200).contains(&irregular), "{irregular}");
     assert_eq!(
         paper.summary().defined_faces,
         s.mesh.faces.len() - irregular

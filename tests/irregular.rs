@@ -170,7 +170,13 @@ fn every_method_gives_zero_on_flat_meshes_of_any_valence() {
                 .filter(|k| k.is_finite())
                 .fold(0.0f64, |a, k| a.max(k.abs()));
             let defined = c.faces.k.iter().filter(|k| k.is_finite()).count();
-            assert!(defined > 0, "{}: nothing defined", m.name());
+            // The paper method is undefined on every split cell (valence-3 centroids); its
+            // flat case is the plane test in tests/gravity.rs.
+            assert!(
+                defined > 0 || m == Method::Paper,
+                "{}: nothing defined",
+                m.name()
+            );
             assert!(worst <= 1e-9, "{}: |K| up to {worst:e}", m.name());
         }
     }
@@ -297,4 +303,31 @@ fn the_classical_baselines_converge_where_they_should() {
         Method::AngleDefect,
     );
     assert!(fitted_order(&ad) > 1.5, "angle defect {ad:?}");
+}
+
+#[test]
+fn the_paper_method_is_undefined_where_its_stencil_touches_an_irregular_vertex() {
+    let s = delaunay_cap(2.0, 400, 9);
+    let topo = Topology::build(&s.mesh).unwrap();
+    let c = run(&s.mesh, method(Method::Paper));
+    let irregular = |v: u32| !topo.is_boundary_vertex(v) && topo.valence(v) != 4;
+    let mut defined = 0;
+    for (f, u) in c.faces.undefined.iter().enumerate() {
+        if u.is_none() {
+            defined += 1;
+            // The cell's own corners are all lattice vertices at least.
+            assert!(
+                topo.faces[f].iter().all(|&v| !irregular(v)),
+                "face {f} defined next to an irregular vertex"
+            );
+        }
+    }
+    // Split triangles: every quad has a centroid corner (valence 3), so nothing is defined;
+    // the method reports that instead of values 168× off.
+    assert_eq!(defined, 0, "{defined} faces defined");
+    assert!(c.summary().undefined_faces["irregular-plaquette"] > 0);
+    // On a jittered grid (valence 4 everywhere) the rule leaves the interior defined.
+    let j = BuiltIn::JitteredTorus.generate(12);
+    let c = run(&j.mesh, method(Method::Paper));
+    assert_eq!(c.summary().defined_faces, j.mesh.faces.len());
 }

@@ -80,7 +80,9 @@ impl Method {
 pub enum Undefined {
     /// A neighbour the stencil needs is missing (the face is at or next to the boundary).
     Boundary,
-    /// The plaquette does not close: the vertex it turns around does not have four faces.
+    /// The lattice assumption fails: the plaquette does not close (the vertex it turns
+    /// around does not have four faces), or a face of the stencil (the cell, n+1, n+2 and
+    /// the neighbours their torsion cells use) has an interior vertex of valence ≠ 4.
     IrregularPlaquette,
     /// A torsion solve had no finite (or, with Newton, no converged) solution.
     SolverFailure,

@@ -100,6 +100,17 @@ pub fn curvature(
         let t = s.solution.theta;
         t[0].is_finite() && t[1].is_finite() && (solver == Solver::Closed || s.solution.converged)
     };
+    // A vertex where the lattice assumption holds: interior of valence 4 (the boundary is
+    // the Boundary reason's business).
+    let lattice_vertex: Vec<bool> = (0..topo.num_vertices as u32)
+        .map(|v| topo.is_boundary_vertex(v) || topo.valence(v) == 4)
+        .collect();
+    let lattice_face = |g: u32| {
+        g == NONE
+            || topo.faces[g as usize]
+                .iter()
+                .all(|&v| lattice_vertex[v as usize])
+    };
     let out = par_map(
         topo.num_faces(),
         Out {
@@ -127,6 +138,20 @@ pub fn curvature(
             };
             // The plaquette closes when n+1's top neighbour is n+2's right neighbour.
             if right.top.0 != top.right.0 {
+                return undefined(Undefined::IrregularPlaquette);
+            }
+            // Issue 12: the three torsion cells (n, n+1, n+2) and the cells they reach must
+            // all be lattice cells; a stencil touching an irregular vertex closes its
+            // plaquette yet is off by O(1) (168× on the split cap).
+            let stencil = [
+                f as u32,
+                own.right.0,
+                own.top.0,
+                right.right.0,
+                right.top.0,
+                top.top.0,
+            ];
+            if !stencil.into_iter().all(lattice_face) {
                 return undefined(Undefined::IrregularPlaquette);
             }
             if !(usable(&own) && usable(&right) && usable(&top)) {

@@ -143,7 +143,22 @@ impl CellStory {
         let problem = system(topo, positions, labelling, f, s);
         let solution = problem.map(|p| p.solve(solver));
         let closes = diagonal.is_some() && diagonal == diagonal_from_top;
-        let phi = match (closes, solution, right, top) {
+        // The engine's lattice rule (paper method): every face of the stencil — n, n+1,
+        // n+2 and the faces their torsion cells reach — has only valence-4 interior corners.
+        let lattice_vertex = |v: u32| topo.is_boundary_vertex(v) || topo.valence(v) == 4;
+        let stencil = [
+            Some(f),
+            right.as_ref().map(|n| n.face),
+            top.as_ref().map(|n| n.face),
+            right.as_ref().and_then(|n| across(n, Direction::Right)),
+            diagonal,
+            top.as_ref().and_then(|n| across(n, Direction::Top)),
+        ];
+        let lattice_stencil = stencil
+            .into_iter()
+            .flatten()
+            .all(|g| topo.faces[g].iter().all(|&v| lattice_vertex(v)));
+        let phi = match (closes && lattice_stencil, solution, right, top) {
             (true, Some(own), Some(r), Some(t)) => match (r.solution, t.solution) {
                 (Some(rs), Some(ts)) => Some(wrap(
                     own.theta[0] + rs.theta[1] - ts.theta[0] - own.theta[1],
