@@ -257,6 +257,10 @@ pub fn markdown(results: &[FamilyResult], methods: &[Method]) -> String {
                 .map(|a| a.relative_rms)
                 .fold(f64::INFINITY, f64::min);
             for a in row {
+                if a.defined_faces == 0 {
+                    s += " undefined |";
+                    continue;
+                }
                 let cell = format!("{:.3e}", a.relative_rms);
                 if a.relative_rms == best {
                     s += &format!(" **{cell}** |");
@@ -273,7 +277,11 @@ pub fn markdown(results: &[FamilyResult], methods: &[Method]) -> String {
         }
         s += &format!("| *{} order* | |", r.name);
         for o in &r.orders {
-            s += &format!(" *{o:.2}* |");
+            if o.is_finite() {
+                s += &format!(" *{o:.2}* |");
+            } else {
+                s += " – |";
+            }
         }
         s += " |\n";
     }
