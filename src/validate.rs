@@ -181,6 +181,11 @@ pub fn families(seed: u64, max_faces: usize) -> Vec<Family> {
             surfaces: keep(ns.map(|n| irr::delaunay_peaks(4 * n, seed)).to_vec()),
         },
         Family {
+            name: "converted delaunay-sphere",
+            irregular: true,
+            surfaces: keep(ns.map(|n| converted_sphere(n, seed)).to_vec()),
+        },
+        Family {
             name: "jittered-sphere",
             irregular: true,
             surfaces: keep(
@@ -199,6 +204,28 @@ pub fn families(seed: u64, max_faces: usize) -> Vec<Family> {
             ),
         },
     ]
+}
+
+/// The Delaunay triangles of `n` random points on the unit sphere through the quad
+/// conversion (`quadify`: pairing, then every face split, new points on a quadric fit of
+/// the input) — what `zweibein compute` does with a triangle mesh. K = 1 (the new points
+/// are near, not on, the sphere; the exact value is taken as 1 there too).
+pub fn converted_sphere(n: usize, seed: u64) -> Surface {
+    use crate::mesh::{quadify::quadify, PolygonSoup};
+    let (positions, triangles) =
+        crate::generate::irregular::delaunay_sphere_triangles(1.0, n, seed);
+    let mut soup = PolygonSoup::new();
+    soup.positions = positions;
+    for t in &triangles {
+        soup.push_face(t);
+    }
+    let q = quadify(&soup);
+    let exact_gaussian = vec![1.0; q.mesh.positions.len()];
+    Surface {
+        name: format!("converted delaunay-sphere N={n} seed={seed}"),
+        mesh: q.mesh,
+        exact_gaussian,
+    }
 }
 
 /// One family's results: per surface and method the accuracy, and per method the

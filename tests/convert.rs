@@ -369,3 +369,89 @@ fn png_heightmaps_of_8_and_16_bits() {
     let e = mesh::read(&rgb).unwrap_err().to_string();
     assert!(e.contains("rgb.png") && e.contains("grayscale"), "{e}");
 }
+
+/// A soup of the Delaunay triangles of `n` random points on the unit sphere.
+fn delaunay_sphere_soup(n: usize, seed: u64) -> PolygonSoup {
+    let (positions, triangles) =
+        zweibein::generate::irregular::delaunay_sphere_triangles(1.0, n, seed);
+    let mut soup = PolygonSoup::new();
+    soup.positions = positions;
+    for t in &triangles {
+        soup.push_face(t);
+    }
+    soup
+}
+
+#[test]
+fn split_points_go_onto_a_fit_of_the_surface_not_the_flat_faces() {
+    let soup = delaunay_sphere_soup(2000, 7);
+    let q = quadify(&soup);
+    assert!(q.conversion.split);
+    let np = q.conversion.new_points.as_ref().unwrap();
+    assert_eq!(np.placement, "quadric-fit");
+    let new = q.mesh.positions.len() - soup.positions.len();
+    assert_eq!(np.on_fit + np.flat, new);
+    assert!(np.on_fit >= new * 99 / 100, "{np:?}");
+    // A flat midpoint of a chord of length h lies h²/8 inside the unit sphere; the mean
+    // edge here is about 0.08, so flat points would be ≥ 8e-4 off. On the fit they are
+    // within the fit's O(h³) error.
+    let h = {
+        let (mut sum, mut count) = (0.0, 0);
+        for f in 0..soup.num_faces() {
+            let c = soup.face(f);
+            for i in 0..3 {
+                sum +=
+                    soup.positions[c[i] as usize].distance(soup.positions[c[(i + 1) % 3] as usize]);
+                count += 1;
+            }
+        }
+        sum / count as f64
+    };
+    let worst = q.mesh.positions[soup.positions.len()..]
+        .iter()
+        .map(|p| (p.length() - 1.0).abs())
+        .fold(0.0f64, f64::max);
+    let mean: f64 = q.mesh.positions[soup.positions.len()..]
+        .iter()
+        .map(|p| (p.length() - 1.0).abs())
+        .sum::<f64>()
+        / new as f64;
+    println!("h {h:.4}: new points off the sphere by {mean:.2e} on average, {worst:.2e} at most");
+    assert!(mean < 0.05 * h * h / 8.0, "mean radial error {mean:e}");
+    assert!(worst < 0.5 * h * h / 8.0, "worst radial error {worst:e}");
+    // What the user gets: holonomy-2 on the converted mesh converges to K = 1 (the flat
+    // placement stays at ≈ 100 % error at every N, README).
+    let errors: Vec<f64> = [500, 2000, 8000]
+        .iter()
+        .map(|&n| {
+            let q = quadify(&delaunay_sphere_soup(n, 8));
+            let c = run(&q.mesh, Method::Holonomy2);
+            let k: Vec<f64> = c
+                .faces
+                .k
+                .iter()
+                .copied()
+                .filter(|k| k.is_finite())
+                .collect();
+            (k.iter().map(|k| (k - 1.0).powi(2)).sum::<f64>() / k.len() as f64).sqrt()
+        })
+        .collect();
+    println!("holonomy-2 on converted spheres: {errors:?}");
+    assert!(errors[1] < errors[0] && errors[2] < errors[1], "{errors:?}");
+    assert!(errors[2] < 0.02, "{errors:?}");
+}
+
+#[test]
+fn split_points_stay_flat_at_features() {
+    // The prism's faces meet at 72° and 90°: no new point leaves its flat face.
+    let soup = prism();
+    let q = quadify(&soup);
+    let np = q.conversion.new_points.as_ref().unwrap();
+    assert_eq!(np.on_fit, 0, "{np:?}");
+    for p in &q.mesh.positions[soup.positions.len()..] {
+        let on_cap = p.z.abs() < 1e-12 || (p.z - 1.0).abs() < 1e-12;
+        let r = (p.x * p.x + p.y * p.y).sqrt();
+        // Side-face points lie on the flat sides (inside the circumscribed circle).
+        assert!(on_cap || r <= 1.0 + 1e-12, "{p}");
+    }
+}

@@ -216,6 +216,14 @@ fn random_sphere_points(n: usize, seed: u64) -> Vec<DVec3> {
     (0..n.max(4)).map(|_| rng.on_sphere()).collect()
 }
 
+/// The Delaunay triangles of `n` random points on the sphere of radius `r` (the input a
+/// triangle-mesh user has), wound outward; K = 1/r² everywhere.
+pub fn delaunay_sphere_triangles(r: f64, n: usize, seed: u64) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let points = random_sphere_points(n, seed);
+    let triangles = sphere_delaunay(&points);
+    (points.iter().map(|p| *p * r).collect(), triangles)
+}
+
 /// Sphere of radius `r` from `n` random points: 3 (2n − 4) quads. K = 1/r².
 pub fn delaunay_sphere(r: f64, n: usize, seed: u64) -> Surface {
     let base = sphere_base(random_sphere_points(n, seed));

@@ -4,10 +4,11 @@
 
 use std::f64::consts::TAU;
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 
 use super::holonomy::{dual_area, from_vertex_values};
 use super::{Curvature, Method};
+pub use crate::mesh::fit::QuadricFit;
 use crate::progress::{par_map, Cancelled, Progress, Stage};
 use crate::topology::{face_of, local_edge, Topology};
 
@@ -118,108 +119,16 @@ pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: u32) -> DVec3 {
         .normalize_or(DVec3::NAN)
 }
 
-/// A quadric `z = a x² + b xy + c y² + d x + e y` fitted at a vertex, in the frame
-/// (t1, t2, n) of its estimated normal, and the frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct QuadricFit {
-    pub t1: DVec3,
-    pub t2: DVec3,
-    pub n: DVec3,
-    /// (a, b, c, d, e).
-    pub coefficients: [f64; 5],
-}
-
-impl QuadricFit {
-    /// `K = (4ac − b²) / (1 + d² + e²)²` at the vertex.
-    pub fn gaussian(&self) -> f64 {
-        let [a, b, c, d, e] = self.coefficients;
-        let w = 1.0 + d * d + e * e;
-        (4.0 * a * c - b * b) / (w * w)
-    }
-
-    /// The fitted second fundamental form as a 3D tensor acting on tangent vectors:
-    /// `x ↦ Hx` with `H = [[2a, b], [b, 2c]]` in (t1, t2) (the slope's metric factor left
-    /// out: only its shape is used).
-    pub fn hessian_3d(&self) -> [DVec3; 2] {
-        let [a, b, c, ..] = self.coefficients;
-        // H applied to t1 and to t2, as 3D vectors in the tangent plane.
-        [
-            self.t1 * (2.0 * a) + self.t2 * b,
-            self.t1 * b + self.t2 * (2.0 * c),
-        ]
-    }
-}
-
 /// Least-squares quadric through the two face rings of `v` in the tangent plane of its
 /// area-weighted normal (libigl's `principal_curvature` does the same on the triangles'
 /// 2-ring). `None` with fewer than 5 neighbours or a singular system.
 pub fn quadric_fit(topo: &Topology, positions: &[DVec3], v: u32) -> Option<QuadricFit> {
-    let n = vertex_normal(topo, positions, v);
-    if !n.is_finite() {
-        return None;
-    }
-    let (t1, t2) = n.any_orthonormal_pair();
     let ring = two_ring(topo, v);
-    if ring.len() < 5 {
-        return None;
-    }
-    let o = positions[v as usize];
-    let scale = ring
-        .iter()
-        .map(|&w| positions[w as usize].distance(o))
-        .sum::<f64>()
-        / ring.len() as f64;
-    if !(scale > 0.0) {
-        return None;
-    }
-    let mut ata = [[0.0; 5]; 5];
-    let mut atb = [0.0; 5];
-    for &w in &ring {
-        let d = (positions[w as usize] - o) / scale;
-        let (x, y, z) = (d.dot(t1), d.dot(t2), d.dot(n));
-        let row = [x * x, x * y, y * y, x, y];
-        for i in 0..5 {
-            atb[i] += row[i] * z;
-            for j in 0..5 {
-                ata[i][j] += row[i] * row[j];
-            }
-        }
-    }
-    let s = solve5(ata, atb)?;
-    // Undo the scaling: z/s = q(x/s, y/s) ⇒ second-order terms / s, first-order as is.
-    Some(QuadricFit {
-        t1,
-        t2,
-        n,
-        coefficients: [s[0] / scale, s[1] / scale, s[2] / scale, s[3], s[4]],
-    })
-}
-
-/// Gaussian elimination with partial pivoting; `None` when (nearly) singular.
-fn solve5(mut a: [[f64; 5]; 5], mut b: [f64; 5]) -> Option<[f64; 5]> {
-    let norm = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-    for col in 0..5 {
-        let pivot = (col..5).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if !(a[pivot][col].abs() > 1e-12 * norm) {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in col + 1..5 {
-            let factor = a[row][col] / a[col][col];
-            let pivot_row = a[col];
-            for (x, p) in a[row].iter_mut().zip(pivot_row).skip(col) {
-                *x -= factor * p;
-            }
-            b[row] -= factor * b[col];
-        }
-    }
-    let mut x = [0.0; 5];
-    for row in (0..5).rev() {
-        let rest: f64 = (row + 1..5).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - rest) / a[row][row];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
+    QuadricFit::new(
+        positions[v as usize],
+        vertex_normal(topo, positions, v),
+        ring.iter().map(|&w| positions[w as usize]),
+    )
 }
 
 /// Quadric-fit curvature at every interior vertex ([`quadric_fit`]); per vertex
@@ -246,13 +155,4 @@ pub fn quadric(
         },
     )?;
     Ok(from_vertex_values(Method::Quadric, topo, &per_vertex))
-}
-
-/// Signed area of a planar polygon given by 2D points.
-pub fn polygon_area(points: &[DVec2]) -> f64 {
-    let n = points.len();
-    (0..n)
-        .map(|i| points[i].perp_dot(points[(i + 1) % n]))
-        .sum::<f64>()
-        * 0.5
 }

@@ -4,6 +4,7 @@
 //! and faces as vertex loops of any length. Every reader error is a [`MeshError`] that names
 //! the file, the element (line, face or vertex) and what was expected.
 
+pub mod fit;
 pub mod gltf;
 pub mod grid;
 pub mod obj;

@@ -11,6 +11,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
+use super::fit::QuadricFit;
 use super::{PolygonSoup, QuadMesh};
 
 /// What [`quadify`] did, in numbers (the `conversion` object of `zweibein compute --json`).
@@ -35,6 +36,28 @@ pub struct Conversion {
     pub irregular_vertices: usize,
     /// Irregular vertices that are new: centroids of split triangles and n-gons (n ≠ 4).
     pub irregular_introduced: usize,
+    /// Where the split's new points (edge midpoints, centroids) were put; null when
+    /// nothing was split.
+    pub new_points: Option<NewPoints>,
+}
+
+/// How the split placed its new points: on a quadric fitted through the neighbouring
+/// input vertices (the surface the input samples), not on the flat input faces.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct NewPoints {
+    /// `"quadric-fit"`: each new point is the mean of its source vertices' fitted
+    /// quadrics evaluated above its flat position (source vertices: an edge's two ends, a
+    /// face's corners; each fit over the vertex's 2-ring, in the tangent plane of its
+    /// area-weighted normal).
+    pub placement: &'static str,
+    /// New points moved onto the fit.
+    pub on_fit: usize,
+    /// New points left flat: at a feature (source normals more than 30° apart, e.g. a
+    /// cube's edges and faces) or where no fit could be made.
+    pub flat: usize,
+    /// Largest move, relative to the length of the edge (or the face's longest edge) it
+    /// came from.
+    pub max_offset: f64,
 }
 
 impl Conversion {
@@ -51,6 +74,12 @@ impl Conversion {
             s += &format!(
                 "; {} faces split through edge midpoints and centroids ({} irregular vertices introduced)",
                 self.split_faces, self.irregular_introduced
+            );
+        }
+        if let Some(p) = &self.new_points {
+            s += &format!(
+                "; {} new points on a quadric fit of the input, {} left flat at features",
+                p.on_fit, p.flat
             );
         }
         s
@@ -152,7 +181,9 @@ pub fn quadify(soup: &PolygonSoup) -> Quadified {
         conversion.split = true;
         conversion.split_faces = polys.len();
         conversion.irregular_introduced = polys.iter().filter(|p| p.corners.len() != 4).count();
-        split(soup, &polys)
+        let (mut mesh, origin, sources) = split(soup, &polys);
+        conversion.new_points = Some(place_on_fit(soup, &mut mesh.positions, &sources));
+        (mesh, origin)
     };
     conversion.output_faces = mesh.faces.len();
     conversion.irregular_vertices = irregular_vertices(&mesh);
@@ -259,8 +290,12 @@ fn join_corners(soup: &PolygonSoup, t1: u32, t2: u32) -> [u32; 4] {
 }
 
 /// Every face split into quads through its edge midpoints and its centroid.
-fn split(soup: &PolygonSoup, polys: &[Poly]) -> (QuadMesh, Vec<[(u32, f64); 2]>) {
+/// The split mesh, the quads' origins, and for each new point (in order, from the soup's
+/// vertex count on) the input vertices it was made from.
+#[allow(clippy::type_complexity)]
+fn split(soup: &PolygonSoup, polys: &[Poly]) -> (QuadMesh, Vec<[(u32, f64); 2]>, Vec<Vec<u32>>) {
     let mut positions = soup.positions.clone();
+    let mut sources: Vec<Vec<u32>> = Vec::new();
     let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
     let mut faces = Vec::new();
     let mut origin = Vec::new();
@@ -274,12 +309,14 @@ fn split(soup: &PolygonSoup, polys: &[Poly]) -> (QuadMesh, Vec<[(u32, f64); 2]>)
         let centre = pts.iter().copied().sum::<DVec3>() / n as f64;
         let c = positions.len() as u32;
         positions.push(centre);
+        sources.push(poly.corners.clone());
         let mids: Vec<u32> = (0..n)
             .map(|i| {
                 let (a, b) = (poly.corners[i], poly.corners[(i + 1) % n]);
                 let key = (a.min(b), a.max(b));
                 *midpoint.entry(key).or_insert_with(|| {
                     positions.push((soup.positions[a as usize] + soup.positions[b as usize]) * 0.5);
+                    sources.push(vec![a, b]);
                     (positions.len() - 1) as u32
                 })
             })
@@ -301,7 +338,128 @@ fn split(soup: &PolygonSoup, polys: &[Poly]) -> (QuadMesh, Vec<[(u32, f64); 2]>)
             });
         }
     }
-    (QuadMesh { positions, faces }, origin)
+    (QuadMesh { positions, faces }, origin, sources)
+}
+
+/// Largest angle between source normals at which a new point still goes onto the fit.
+const FEATURE_ANGLE_COS: f64 = 0.866_025_403_784_438_6; // cos 30°
+
+/// Moves each new point (index `soup.positions.len() + i`, made from `sources[i]`) onto the
+/// mean of its sources' quadric fits, except at features; see [`NewPoints`].
+fn place_on_fit(soup: &PolygonSoup, positions: &mut [DVec3], sources: &[Vec<u32>]) -> NewPoints {
+    use rayon::prelude::*;
+    let n = soup.positions.len();
+    // Vertex → neighbours across edges, and area-weighted (Newell) normals.
+    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(2 * soup.face_indices.len());
+    let mut normals = vec![DVec3::ZERO; n];
+    for f in 0..soup.num_faces() {
+        let c = soup.face(f);
+        let mut newell = DVec3::ZERO;
+        for i in 0..c.len() {
+            let (a, b) = (c[i], c[(i + 1) % c.len()]);
+            pairs.push((a, b));
+            pairs.push((b, a));
+            newell += soup.positions[a as usize].cross(soup.positions[b as usize]);
+        }
+        for &v in c {
+            normals[v as usize] += newell;
+        }
+    }
+    pairs.par_sort_unstable();
+    pairs.dedup();
+    let mut start = vec![0usize; n + 1];
+    for &(a, _) in &pairs {
+        start[a as usize + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let neighbours = |v: u32| {
+        pairs[start[v as usize]..start[v as usize + 1]]
+            .iter()
+            .map(|p| p.1)
+    };
+    let used: Vec<bool> = {
+        let mut u = vec![false; n];
+        for s in sources {
+            for &v in s {
+                u[v as usize] = true;
+            }
+        }
+        u
+    };
+    let fits: Vec<Option<QuadricFit>> = (0..n as u32)
+        .into_par_iter()
+        .map_init(
+            || Vec::with_capacity(64),
+            |ring: &mut Vec<u32>, v| {
+                if !used[v as usize] {
+                    return None;
+                }
+                // The 2-ring, without v; rings are short, so a linear membership test beats
+                // sorting.
+                ring.clear();
+                ring.extend(neighbours(v));
+                let first = ring.len();
+                for i in 0..first {
+                    for w in neighbours(ring[i]) {
+                        if w != v && !ring.contains(&w) {
+                            ring.push(w);
+                        }
+                    }
+                }
+                QuadricFit::new(
+                    soup.positions[v as usize],
+                    normals[v as usize].normalize_or(DVec3::NAN),
+                    ring.iter().map(|&w| soup.positions[w as usize]),
+                )
+            },
+        )
+        .collect();
+    let moved: Vec<Option<(DVec3, f64)>> = sources
+        .par_iter()
+        .enumerate()
+        .map(|(i, src)| {
+            let flat = positions[n + i];
+            let unit: Vec<DVec3> = src
+                .iter()
+                .map(|&v| normals[v as usize].normalize_or(DVec3::NAN))
+                .collect();
+            let smooth = unit
+                .iter()
+                .all(|a| a.is_finite() && unit.iter().all(|b| a.dot(*b) >= FEATURE_ANGLE_COS));
+            if !smooth {
+                return None;
+            }
+            let mut sum = DVec3::ZERO;
+            for &v in src {
+                sum += fits[v as usize]?.lift(flat);
+            }
+            let p = sum / src.len() as f64;
+            let size = (0..src.len())
+                .map(|k| {
+                    let (a, b) = (src[k], src[(k + 1) % src.len()]);
+                    soup.positions[a as usize].distance(soup.positions[b as usize])
+                })
+                .fold(0.0f64, f64::max);
+            p.is_finite().then(|| (p, flat.distance(p) / size))
+        })
+        .collect();
+    let mut report = NewPoints {
+        placement: "quadric-fit",
+        ..Default::default()
+    };
+    for (i, m) in moved.into_iter().enumerate() {
+        match m {
+            Some((p, offset)) => {
+                positions[n + i] = p;
+                report.on_fit += 1;
+                report.max_offset = report.max_offset.max(offset);
+            }
+            None => report.flat += 1,
+        }
+    }
+    report
 }
 
 /// How badly two triangles make a quad: 0 for a planar rectangle; `None` when they make no
