@@ -169,8 +169,11 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
 /// One PLY face: corners, R, K, n1, n2, colour.
 type PlyFace = ([i32; 4], f32, f32, i32, i32, [u8; 3]);
 
+/// One PLY vertex: x, y, z and then its other float properties (R_v, K_v).
+type PlyVertex = ([f32; 3], Vec<f32>);
+
 /// A PLY reader written here from the format's description: header, then the binary body.
-fn read_ply(path: &Path) -> (Vec<[f32; 3]>, Vec<PlyFace>) {
+fn read_ply(path: &Path) -> (Vec<PlyVertex>, Vec<PlyFace>) {
     let bytes = std::fs::read(path).unwrap();
     let end = bytes
         .windows(11)
@@ -191,6 +194,18 @@ fn read_ply(path: &Path) -> (Vec<[f32; 3]>, Vec<PlyFace>) {
             .unwrap()
     };
     let (nv, nf) = (count("vertex"), count("face"));
+    // Float properties of the vertex element (x, y, z first).
+    let vertex_floats = header
+        .split("element vertex")
+        .nth(1)
+        .unwrap()
+        .split("element face")
+        .next()
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("property float "))
+        .count();
+    assert!(vertex_floats >= 3);
     let mut at = end;
     let mut take = |n: usize| {
         let s = &bytes[at..at + n];
@@ -200,7 +215,10 @@ fn read_ply(path: &Path) -> (Vec<[f32; 3]>, Vec<PlyFace>) {
     let f32_ = |b: Vec<u8>| f32::from_le_bytes(b.try_into().unwrap());
     let i32_ = |b: Vec<u8>| i32::from_le_bytes(b.try_into().unwrap());
     let vertices = (0..nv)
-        .map(|_| [f32_(take(4)), f32_(take(4)), f32_(take(4))])
+        .map(|_| {
+            let p = [f32_(take(4)), f32_(take(4)), f32_(take(4))];
+            (p, (3..vertex_floats).map(|_| f32_(take(4))).collect())
+        })
         .collect();
     let faces = (0..nf)
         .map(|_| {
@@ -249,9 +267,23 @@ fn ply_reads_back_with_curvature_and_colour() {
         assert_eq!(n2.to_string(), rows[f][2]);
         assert_eq!(*c, scale.colour(want));
     }
-    for (v, p) in vertices.iter().enumerate() {
+    // Per-vertex R_v and K_v of the (default, holonomy) method, from the library.
+    let mut p = zweibein::pipeline::Pipeline::new(surface.mesh.clone());
+    let c = p
+        .run(Default::default(), &zweibein::progress::Silent)
+        .unwrap()
+        .curvature;
+    let kv = &c.vertices.as_ref().unwrap().k;
+    for (v, (p, extra)) in vertices.iter().enumerate() {
         let want = surface.mesh.positions[v].as_vec3().to_array();
         assert_eq!(*p, want);
+        assert_eq!(extra.len(), 2);
+        assert_eq!(
+            extra[0].to_bits(),
+            ((2.0 * kv[v]) as f32).to_bits(),
+            "R at {v}"
+        );
+        assert_eq!(extra[1].to_bits(), (kv[v] as f32).to_bits(), "K at {v}");
     }
 }
 

@@ -5,15 +5,17 @@ use glam::DVec3;
 
 use super::{Export, Metadata};
 
-/// The PLY file: `vertex` (x, y, z as float) and `face` (vertex_indices as a uchar-counted
-/// int list, then `curvature` R and `gaussian` K as float — NaN where undefined — n1, n2 as
-/// int, and red, green, blue as uchar).
+/// The PLY file: `vertex` (x, y, z as float, then — for the vertex-based methods —
+/// `curvature` R_v = 2K_v and `gaussian` K_v as float, NaN on the boundary) and `face`
+/// (vertex_indices as a uchar-counted int list, then `curvature` R and `gaussian` K as
+/// float — NaN where undefined — n1, n2 as int, and red, green, blue as uchar).
 pub fn ply(e: &Export) -> Vec<u8> {
     let faces = &e.topology.faces;
     let labels: Vec<(i32, i32)> = e.labelling.cells.iter().map(|l| (l.n1, l.n2)).collect();
     write(
         &e.metadata,
         e.positions,
+        vertex_k(e, e.positions.len()),
         faces.iter().map(|q| &q[..]),
         faces.len(),
         &e.curvature.faces.r,
@@ -35,6 +37,7 @@ pub fn ply_input_faces(
     write(
         &e.metadata,
         &soup.positions,
+        vertex_k(e, soup.positions.len()),
         (0..soup.num_faces()).map(|f| soup.face(f)),
         soup.num_faces(),
         r,
@@ -44,10 +47,18 @@ pub fn ply_input_faces(
     )
 }
 
+/// The method's K_v for the first `n` vertices (the input's own vertices come first in the
+/// quad mesh), when it has per-vertex values.
+fn vertex_k<'a>(e: &'a Export, n: usize) -> Option<&'a [f64]> {
+    let k = &e.curvature.vertices.as_ref()?.k;
+    (k.len() >= n).then(|| &k[..n])
+}
+
 #[allow(clippy::too_many_arguments)]
 fn write<'a>(
     metadata: &Metadata,
     positions: &[DVec3],
+    vertex_k: Option<&[f64]>,
     faces: impl Iterator<Item = &'a [u32]> + Clone,
     num_faces: usize,
     r: &[f64],
@@ -64,9 +75,14 @@ fn write<'a>(
     } else {
         ""
     };
+    let vertex_properties = if vertex_k.is_some() {
+        "property float curvature\nproperty float gaussian\n"
+    } else {
+        ""
+    };
     let header = format!(
         "ply\nformat binary_little_endian 1.0\ncomment written by {} (method {}, colormap {}, range [{}, {}])\n\
-         element vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+         element vertex {}\nproperty float x\nproperty float y\nproperty float z\n{vertex_properties}\
          element face {}\nproperty list {count_type} int vertex_indices\nproperty float curvature\n\
          property float gaussian\n{label_properties}\
          property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
@@ -79,9 +95,13 @@ fn write<'a>(
         num_faces
     );
     out.extend_from_slice(header.as_bytes());
-    for p in positions {
+    for (v, p) in positions.iter().enumerate() {
         for c in [p.x, p.y, p.z] {
             out.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+        if let Some(k) = vertex_k {
+            out.extend_from_slice(&((2.0 * k[v]) as f32).to_le_bytes());
+            out.extend_from_slice(&(k[v] as f32).to_le_bytes());
         }
     }
     for (f, corners) in faces.enumerate() {
