@@ -50,6 +50,12 @@ pub enum Command {
         /// to this PNG and quit.
         #[arg(long, value_name = "OUT.png")]
         screenshot: Option<PathBuf>,
+        /// Show this method (instead of the one last used).
+        #[arg(long, value_enum)]
+        method: Option<Method>,
+        /// Start with smooth (vertex-interpolated) colours.
+        #[arg(long)]
+        smooth: bool,
     },
     /// Write a built-in surface as an OBJ quad mesh.
     Generate {
@@ -331,12 +337,14 @@ pub fn run(cli: Cli) -> std::process::ExitCode {
 
 fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
-        None => view(None, None),
+        None => view(None, None, None, false),
         Some(Command::View {
             file,
             builtin,
             resolution,
             screenshot,
+            method,
+            smooth,
         }) => {
             let source = match (file, builtin) {
                 (Some(f), _) => Some(ViewSource::File(f)),
@@ -346,7 +354,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                 )),
                 (None, None) => None,
             };
-            view(source, screenshot)
+            view(source, screenshot, method, smooth)
         }
         Some(Command::Generate {
             surface,
@@ -408,17 +416,27 @@ pub enum ViewSource {
 }
 
 #[cfg(feature = "gui")]
-fn view(source: Option<ViewSource>, screenshot: Option<PathBuf>) -> Result<()> {
+fn view(
+    source: Option<ViewSource>,
+    screenshot: Option<PathBuf>,
+    method: Option<Method>,
+    smooth: bool,
+) -> Result<()> {
     use crate::app::worker::Source;
     let source = source.map(|s| match s {
         ViewSource::File(f) => Source::File(f),
         ViewSource::Builtin(k, r) => Source::Builtin(k, r),
     });
-    crate::app::run(source, screenshot)
+    crate::app::run(source, screenshot, method, smooth)
 }
 
 #[cfg(not(feature = "gui"))]
-fn view(source: Option<ViewSource>, _screenshot: Option<PathBuf>) -> Result<()> {
+fn view(
+    source: Option<ViewSource>,
+    _screenshot: Option<PathBuf>,
+    _method: Option<Method>,
+    _smooth: bool,
+) -> Result<()> {
     let file = match source {
         Some(ViewSource::File(f)) => Some(f),
         _ => None,

@@ -732,3 +732,131 @@ fn spot_from_triangles_screenshot() {
     h.step();
     save(&mut h, "spot-from-triangles");
 }
+
+#[test]
+fn unreliable_faces_are_hatched_and_named_and_smooth_colours_use_vertex_values() {
+    let mut h = harness(Source::Builtin(BuiltIn::DelaunaySphere, 300), false).unwrap();
+    settle(&mut h, computed);
+    let faces = h.state().doc.as_ref().unwrap().loaded.mesh.faces.len();
+    let hatched = |app: &App| {
+        let frame = app.frame_data([800, 600]).unwrap();
+        frame
+            .flags
+            .unwrap()
+            .1
+            .iter()
+            .filter(|&&f| f & 16 != 0)
+            .count()
+    };
+    // The holonomy method on split triangles: every quad has a valence-3 centroid corner.
+    {
+        let app = h.state();
+        assert_eq!(app.settings.method, Method::Holonomy);
+        let rel = app.reliability.as_ref().unwrap();
+        assert_eq!(rel.method, Method::Holonomy);
+        assert_eq!(rel.unreliable_faces(), faces);
+        assert_eq!(hatched(app), faces);
+    }
+    h.get_by_label_contains(&format!(
+        "holonomy: not consistent on {faces} of {faces} faces"
+    ));
+
+    // holonomy-2 is consistent everywhere: nothing hatched; it says where it used the fit.
+    h.state_mut().settings.method = Method::Holonomy2;
+    h.step();
+    h.step();
+    {
+        let app = h.state();
+        let rel = app.reliability.as_ref().unwrap();
+        assert_eq!(rel.method, Method::Holonomy2);
+        let fitted = app.results().unwrap().curvature[&Method::Holonomy2]
+            .vertices
+            .as_ref()
+            .unwrap()
+            .fitted
+            .iter()
+            .filter(|&&f| f)
+            .count();
+        assert_eq!(rel.fitted_vertices, fitted);
+        assert!(fitted > 0);
+        assert_eq!(rel.unreliable_faces(), 0);
+        assert_eq!(hatched(app), 0);
+    }
+    h.get_by_label_contains(&format!("holonomy-2: quadric fit at {} vertices", {
+        h.state().reliability.as_ref().unwrap().fitted_vertices
+    }));
+
+    // Hatching off for the holonomy method: no flag, and the status bar says it is off.
+    h.state_mut().settings.method = Method::Holonomy;
+    h.state_mut().settings.show_reliability = false;
+    h.step();
+    h.step();
+    assert_eq!(hatched(h.state()), 0);
+    h.get_by_label_contains("(hatching off)");
+    h.state_mut().settings.method = Method::Holonomy2;
+
+    // Smooth colours: four values per face, each the vertex's R = 2 K_v.
+    h.state_mut().settings.smooth_colours = true;
+    h.step();
+    h.step();
+    let app = h.state();
+    let frame = app.frame_data([800, 600]).unwrap();
+    assert_eq!(frame.uniforms.misc[1], 1.0);
+    let values = frame.values.unwrap().1;
+    assert_eq!(values.len(), 4 * faces);
+    let doc = app.doc.as_ref().unwrap();
+    let kv = &app.results().unwrap().curvature[&Method::Holonomy2]
+        .vertices
+        .as_ref()
+        .unwrap()
+        .k;
+    for (f, q) in doc.loaded.mesh.faces.iter().enumerate() {
+        for (c, &v) in q.iter().enumerate() {
+            assert_eq!(values[4 * f + c], (2.0 * kv[v as usize]) as f32);
+        }
+    }
+    // Back to flat: one value per face.
+    h.state_mut().settings.smooth_colours = false;
+    h.step();
+    let frame = h.state().frame_data([800, 600]).unwrap();
+    assert_eq!(frame.values.unwrap().1.len(), faces);
+    assert_eq!(frame.uniforms.misc[1], 0.0);
+}
+
+/// The README's irregular-mesh pictures: the same random Delaunay ellipsoid by the holonomy
+/// method (hatched: not consistent there) and by holonomy-2 with smooth colours, on one
+/// colour range.
+#[test]
+fn irregular_mesh_screenshots() {
+    let Some(mut h) = harness(Source::Builtin(BuiltIn::DelaunayEllipsoid, 1500), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    for (method, smooth, name) in [
+        (Method::Holonomy, false, "irregular-holonomy"),
+        (Method::Holonomy2, true, "irregular-holonomy-2"),
+    ] {
+        let s = &mut h.state_mut().settings;
+        s.method = method;
+        s.smooth_colours = smooth;
+        s.show_level_plot = false;
+        s.show_clashes = false;
+        s.show_label_text = false;
+        s.colormap = Colormap::Viridis;
+        s.range = RangeChoice::Manual;
+        s.manual = [0.0, 15.0];
+        s.symmetric = false;
+        h.state_mut().camera.yaw = -0.6;
+        h.step();
+        h.step();
+        let r = h.state().auto_range();
+        assert_eq!(r, (0.0, 15.0));
+        h.state_mut().range = r;
+        h.step();
+        let img = save(&mut h, name);
+        assert!(
+            colours_in(&img, 300..1200, 200..800) > 50,
+            "{name}: a blank view"
+        );
+    }
+}

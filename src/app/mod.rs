@@ -116,6 +116,12 @@ pub struct Settings {
     pub show_level_plot: bool,
     pub show_inspector: bool,
     pub show_histogram: bool,
+    /// Colour R and K by the vertex values, interpolated across faces (vertex-based
+    /// methods), instead of one colour per face.
+    pub smooth_colours: bool,
+    /// Hatch the faces where the method's value is not to be trusted
+    /// ([`crate::gravity::reliability`]).
+    pub show_reliability: bool,
     pub area_weighted: bool,
     pub plane: Plane,
     pub levels: usize,
@@ -150,6 +156,8 @@ impl Default for Settings {
             show_level_plot: true,
             show_inspector: true,
             show_histogram: true,
+            smooth_colours: false,
+            show_reliability: true,
             area_weighted: false,
             plane: Plane::XY,
             levels: 12,
@@ -230,9 +238,12 @@ impl Doc {
 /// Data derived from the document and settings, rebuilt only when its key changes.
 #[derive(Default)]
 struct Derived {
-    key: Option<(u64, u64, Quantity, Method, Method)>,
+    key: Option<(u64, u64, Quantity, Method, Method, bool)>,
     values: Arc<Vec<f64>>,
     values_f32: Arc<Vec<f32>>,
+    /// With smooth colours: the value at each face's four corners (4 per face, in the
+    /// face's corner order), from the method's vertex values.
+    corners_f32: Option<Arc<Vec<f32>>>,
     generation: u64,
 }
 
@@ -262,7 +273,9 @@ pub struct App {
     derived: Derived,
     results_generation: u64,
     next_generation: u64,
-    flags_key: Option<(u64, Option<usize>, usize, u64)>,
+    flags_key: Option<(u64, Option<usize>, usize, u64, Method, bool)>,
+    /// Where the shown method is unreliable (hatched when the setting is on).
+    pub reliability: Option<crate::gravity::reliability::Reliability>,
     flags: (u64, Arc<Vec<u32>>),
     lines_key: Option<(u64, u64, bool, Option<GlyphKey>)>,
     /// Text labels of the walkthrough's glyphs: world position, text, colour.
@@ -329,6 +342,7 @@ impl App {
             results_generation: 0,
             next_generation: 1,
             flags_key: None,
+            reliability: None,
             flags: (0, Arc::new(Vec::new())),
             lines_key: None,
             glyph_labels: Vec::new(),
@@ -657,6 +671,7 @@ impl App {
             self.settings.quantity,
             self.settings.method,
             self.settings.compare_with,
+            self.settings.smooth_colours,
         );
         if self.derived.key == Some(key) {
             return;
@@ -704,6 +719,42 @@ impl App {
                 }
             }
         };
+        self.derived.corners_f32 = None;
+        if let (true, Some(r)) = (self.settings.smooth_colours, doc.results.as_ref()) {
+            let vertex_k = |m: &Method| {
+                r.curvature
+                    .get(m)
+                    .and_then(|c| c.vertices.as_ref())
+                    .map(|v| &v.k)
+            };
+            let per_vertex: Option<Vec<f64>> = match self.settings.quantity {
+                Quantity::R => {
+                    vertex_k(&self.settings.method).map(|k| k.iter().map(|k| 2.0 * k).collect())
+                }
+                Quantity::K => vertex_k(&self.settings.method).cloned(),
+                Quantity::Difference => {
+                    let exact = doc.loaded.exact.as_deref();
+                    let b = match self.settings.compare_with {
+                        Method::Exact => exact.map(|e| e.to_vec()),
+                        m => vertex_k(&m).cloned(),
+                    };
+                    vertex_k(&self.settings.method)
+                        .zip(b)
+                        .map(|(a, b)| a.iter().zip(&b).map(|(x, y)| x - y).collect())
+                }
+                _ => None,
+            };
+            if let Some(pv) = per_vertex {
+                let corners = doc
+                    .loaded
+                    .mesh
+                    .faces
+                    .iter()
+                    .flat_map(|q| q.map(|v| pv[v as usize] as f32))
+                    .collect();
+                self.derived.corners_f32 = Some(Arc::new(corners));
+            }
+        }
         self.derived.values_f32 = Arc::new(values.iter().map(|&v| v as f32).collect());
         self.derived.values = Arc::new(values);
         self.derived.key = Some(key);
@@ -764,9 +815,31 @@ impl App {
         let seed = labelling.as_ref().map_or(usize::MAX, |l| {
             l.seeds.first().copied().unwrap_or(0) as usize
         });
-        let fkey = (doc.generation, self.picked, seed, self.results_generation);
+        let fkey = (
+            doc.generation,
+            self.picked,
+            seed,
+            self.results_generation,
+            self.settings.method,
+            self.settings.show_reliability,
+        );
         if self.flags_key != Some(fkey) {
             let mut flags = vec![0u32; n];
+            self.reliability = doc.results.as_ref().and_then(|r| {
+                let c = r.curvature.get(&self.settings.method)?;
+                Some(crate::gravity::reliability::reliability(
+                    &doc.loaded.topology,
+                    &doc.loaded.mesh.positions,
+                    c,
+                ))
+            });
+            if let (true, Some(rel)) = (self.settings.show_reliability, &self.reliability) {
+                for (flag, &u) in flags.iter_mut().zip(&rel.unreliable) {
+                    if u {
+                        *flag |= 16;
+                    }
+                }
+            }
             if seed < n {
                 flags[seed] |= 1;
             }
@@ -871,12 +944,22 @@ impl App {
             above: lin(scale.above.unwrap_or([0; 3]), scale.above.is_some()),
             nan: lin(scale.nan, true),
             edge_colour: [0.02, 0.02, 0.02, 0.6],
-            misc: [0.0; 4],
+            // y: 1 when `values` holds four corner values per face (smooth colours).
+            misc: [
+                0.0,
+                self.derived.corners_f32.is_some() as u8 as f32,
+                0.0,
+                0.0,
+            ],
+        };
+        let values = match &self.derived.corners_f32 {
+            Some(c) => c.clone(),
+            None => self.derived.values_f32.clone(),
         };
         Some(render::Frame {
             uniforms,
             mesh: Some((doc.generation, doc.loaded.upload.clone())),
-            values: Some((self.derived.generation, self.derived.values_f32.clone())),
+            values: Some((self.derived.generation, values)),
             flags: Some(self.flags.clone()),
             rank: Some(self.rank.clone()),
             lines: Some(self.lines.clone()),
@@ -1013,7 +1096,12 @@ impl eframe::App for App {
 
 /// Opens the viewer window on `source` (or the default surface) and runs until it closes;
 /// with `screenshot`, saves the 3D view once the curvature is computed and quits.
-pub fn run(source: Option<Source>, screenshot: Option<PathBuf>) -> anyhow::Result<()> {
+pub fn run(
+    source: Option<Source>,
+    screenshot: Option<PathBuf>,
+    method: Option<Method>,
+    smooth: bool,
+) -> anyhow::Result<()> {
     let started = Instant::now();
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -1030,6 +1118,10 @@ pub fn run(source: Option<Source>, screenshot: Option<PathBuf>) -> anyhow::Resul
             let mut app = App::new(cc, source);
             app.started = started;
             app.screenshot_and_quit = screenshot.map(|p| (p, false));
+            if let Some(m) = method {
+                app.settings.method = m;
+            }
+            app.settings.smooth_colours |= smooth;
             Ok(Box::new(app))
         }),
     )

@@ -158,7 +158,8 @@ impl Gpu {
         });
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
+            // The values are read per vertex (smooth colours) or per fragment (flat).
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
             ty: wgpu::BindingType::Buffer {
                 ty: wgpu::BufferBindingType::Storage { read_only: true },
                 has_dynamic_offset: false,
@@ -431,7 +432,10 @@ impl Gpu {
         let faces = self.mesh.as_ref().map_or(0, |m| m.faces);
         let mut per_face = |slot: usize, data: Option<&(u64, Arc<Vec<u32>>)>, fill: u32| {
             let (g, bytes): (u64, Vec<u8>) = match data {
-                Some((g, v)) if v.len() == faces => (*g, bytemuck::cast_slice(v).to_vec()),
+                // Values may also come four per face (smooth colours: one per corner).
+                Some((g, v)) if v.len() == faces || (slot == 1 && v.len() == 4 * faces) => {
+                    (*g, bytemuck::cast_slice(v).to_vec())
+                }
                 _ => (
                     u64::MAX - 1,
                     bytemuck::cast_slice(&vec![fill; faces]).to_vec(),

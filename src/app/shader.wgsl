@@ -14,7 +14,8 @@ struct Uniforms {
     above: vec4<f32>,
     nan: vec4<f32>,
     edge_colour: vec4<f32>,
-    // x: 1 when the blit target wants sRGB encoding done by the shader.
+    // x: 1 when the blit target wants sRGB encoding done by the shader; y: 1 when `values`
+    // holds four corner values per face (smooth colours), else one per face.
     misc: vec4<f32>,
 };
 
@@ -28,14 +29,26 @@ struct MeshOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) @interpolate(flat) face: u32,
+    // The value to colour by, interpolated across the face (constant when flat).
+    @location(2) value: f32,
 };
 
 @vertex
-fn vs_mesh(@location(0) pos: vec3<f32>, @location(1) face: u32) -> MeshOut {
+fn vs_mesh(
+    @builtin(vertex_index) vertex: u32,
+    @location(0) pos: vec3<f32>,
+    @location(1) face: u32,
+) -> MeshOut {
     var out: MeshOut;
     out.clip = u.view_proj * vec4<f32>(pos, 1.0);
     out.world = pos;
     out.face = face;
+    // Mesh vertices are unwelded, four per face in corner order: vertex 4f + k is corner k.
+    if (u.misc.y > 0.5) {
+        out.value = values[vertex];
+    } else {
+        out.value = values[face];
+    }
     return out;
 }
 
@@ -66,7 +79,7 @@ fn lookup(v: f32) -> vec3<f32> {
 @fragment
 fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
     let n = normalize(cross(dpdx(in.world), dpdy(in.world)));
-    var c = lookup(values[in.face]);
+    var c = lookup(in.value);
     if (f32(rank[in.face]) >= u.range.z) {
         c = vec3<f32>(0.82, 0.82, 0.80);
     }
@@ -83,6 +96,13 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
     }
     if ((f & 2u) != 0u) {
         c = mix(c, vec3<f32>(1.0, 1.0, 0.0), 0.7);
+    }
+    // bit 4: unreliable estimate — dark diagonal hatching over the colour, in screen space.
+    if ((f & 16u) != 0u) {
+        let d = u32(in.clip.x + in.clip.y) % 8u;
+        if (d < 2u) {
+            c = mix(c, vec3<f32>(0.05, 0.05, 0.05), 0.65);
+        }
     }
     // Two-sided headlight-style shading: ambient plus diffuse, so shape always shows.
     let diffuse = abs(dot(n, normalize(u.light.xyz)));

@@ -251,6 +251,14 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
             ui.menu_button("View", |ui| {
                 ui.checkbox(&mut app.settings.show_edges, "Edges");
                 ui.checkbox(
+                    &mut app.settings.smooth_colours,
+                    "Smooth colours (vertex values, interpolated)",
+                );
+                ui.checkbox(
+                    &mut app.settings.show_reliability,
+                    "Reliability (hatch where the method is not consistent)",
+                );
+                ui.checkbox(
                     &mut app.settings.show_clashes,
                     "Clashes and irregular vertices",
                 );
@@ -324,6 +332,23 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                         "Σ Φ_v / 2π = {total:.9} (χ = {})",
                         t.euler_characteristic()
                     ));
+                }
+                if let Some(rel) = &app.reliability {
+                    if let Some(msg) = rel.message() {
+                        ui.separator();
+                        if rel.unreliable_faces() == 0 {
+                            ui.label(msg);
+                        } else {
+                            let text = if app.settings.show_reliability {
+                                msg
+                            } else {
+                                format!("{msg} (hatching off)")
+                            };
+                            ui.label(
+                                RichText::new(text).color(egui::Color32::from_rgb(230, 170, 60)),
+                            );
+                        }
+                    }
                 }
                 ui.separator();
                 ui.label(format!(

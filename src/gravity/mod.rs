@@ -11,6 +11,7 @@ pub mod holonomy2;
 pub mod labelling;
 pub mod paper;
 pub mod reference;
+pub mod reliability;
 pub mod story;
 pub mod torsion;
 pub mod zweibein;
