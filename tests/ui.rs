@@ -24,14 +24,25 @@ fn harness(source: Source, gpu: bool) -> Option<Harness<'static, App>> {
     if !gpu {
         return Some(build());
     }
-    // No adapter: kittest's renderer panics while creating its device.
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(build)) {
-        Ok(h) => Some(h),
-        Err(_) => {
-            eprintln!("notice: no wgpu adapter here; skipping the rendering test");
-            None
-        }
+    // Skip only where there is truly no adapter (asked of wgpu itself): a panic while
+    // building the app — a shader or pipeline the device rejects — must fail the test, not
+    // pass for a missing GPU. CI installs lavapipe, so there a missing adapter fails too.
+    if !adapter_available() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "no wgpu adapter in CI: install mesa-vulkan-drivers (lavapipe)"
+        );
+        eprintln!("notice: no wgpu adapter here; skipping the rendering test");
+        return None;
     }
+    Some(build())
+}
+
+fn adapter_available() -> bool {
+    use eframe::egui_wgpu::wgpu;
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).is_ok()
 }
 
 /// Steps the harness until the worker is idle and `done` holds (60 s at most).
