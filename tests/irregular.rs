@@ -331,3 +331,81 @@ fn the_paper_method_is_undefined_where_its_stencil_touches_an_irregular_vertex()
     let c = run(&j.mesh, method(Method::Paper));
     assert_eq!(c.summary().defined_faces, j.mesh.faces.len());
 }
+
+/// A closed triangle soup through the quad conversion (every face split: no pair of these
+/// triangles makes a flat-enough quad), as a user's file would go.
+fn converted(positions: Vec<DVec3>, triangles: &[[u32; 3]]) -> QuadMesh {
+    let mut soup = zweibein::mesh::PolygonSoup::new();
+    soup.positions = positions;
+    for t in triangles {
+        soup.push_face(t);
+    }
+    let q = zweibein::mesh::quadify::quadify(&soup);
+    assert!(q.conversion.split);
+    // Sharp features: the new points stay on the flat faces.
+    assert_eq!(q.conversion.new_points.as_ref().unwrap().on_fit, 0);
+    q.mesh
+}
+
+#[test]
+fn angle_defect_on_the_tetrahedron_and_octahedron_by_hand() {
+    // Each face is split into (corner, midpoint, centroid, midpoint) quads; the quads' shorter
+    // diagonal joins the two midpoints, so each corner keeps an equilateral triangle of side
+    // s/2, non-obtuse: its Voronoi share at the corner is a third of √3/4 (s/2)².
+    let cases = [
+        (
+            vec![
+                DVec3::new(1.0, 1.0, 1.0),
+                DVec3::new(1.0, -1.0, -1.0),
+                DVec3::new(-1.0, 1.0, -1.0),
+                DVec3::new(-1.0, -1.0, 1.0),
+            ],
+            vec![[0u32, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]],
+            3.0, // faces per vertex
+            8.0, // s²
+            PI,  // 2π − 3 · π/3
+        ),
+        (
+            vec![
+                DVec3::X,
+                DVec3::NEG_X,
+                DVec3::Y,
+                DVec3::NEG_Y,
+                DVec3::Z,
+                DVec3::NEG_Z,
+            ],
+            vec![
+                [0, 2, 4],
+                [2, 1, 4],
+                [1, 3, 4],
+                [3, 0, 4],
+                [2, 0, 5],
+                [1, 2, 5],
+                [3, 1, 5],
+                [0, 3, 5],
+            ],
+            4.0,
+            2.0,
+            2.0 * PI / 3.0, // 2π − 4 · π/3
+        ),
+    ];
+    for (positions, triangles, faces_per_vertex, s2, defect) in cases {
+        let n = positions.len();
+        let mesh = converted(positions, &triangles);
+        let c = run(&mesh, method(Method::AngleDefect));
+        let v = c.vertices.as_ref().unwrap();
+        let area = faces_per_vertex * 3f64.sqrt() / 4.0 * (s2 / 4.0) / 3.0;
+        for i in 0..n {
+            assert!((v.phi[i] - defect).abs() < 1e-12, "defect {}", v.phi[i]);
+            assert!(
+                (v.area[i] - area).abs() < 1e-12,
+                "area {} vs {area}",
+                v.area[i]
+            );
+            assert!((v.k[i] - defect / area).abs() < 1e-9, "K {}", v.k[i]);
+        }
+        // The new points are flat: no defect; Gauss–Bonnet over all vertices.
+        assert!(v.phi[n..].iter().all(|p| p.abs() < 1e-12));
+        assert!((v.phi.iter().sum::<f64>() - 2.0 * TAU).abs() < 1e-12);
+    }
+}
