@@ -246,7 +246,7 @@ impl Exports {
 #[derive(Args, Debug, Clone, Copy)]
 pub struct ComputeOptions {
     /// Curvature method.
-    #[arg(long, value_enum, default_value_t = Method::Holonomy)]
+    #[arg(long, value_enum, default_value_t = Method::Holonomy2)]
     pub method: Method,
     /// Seed face index.
     #[arg(long, default_value_t = 0)]

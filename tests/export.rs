@@ -267,10 +267,15 @@ fn ply_reads_back_with_curvature_and_colour() {
         assert_eq!(n2.to_string(), rows[f][2]);
         assert_eq!(*c, scale.colour(want));
     }
-    // Per-vertex R_v and K_v of the (default, holonomy) method, from the library.
+    // Per-vertex R_v and K_v of the command line's default method (holonomy-2), from the
+    // library.
     let mut p = zweibein::pipeline::Pipeline::new(surface.mesh.clone());
+    let options = zweibein::pipeline::Options {
+        method: zweibein::gravity::Method::Holonomy2,
+        ..Default::default()
+    };
     let c = p
-        .run(Default::default(), &zweibein::progress::Silent)
+        .run(options, &zweibein::progress::Silent)
         .unwrap()
         .curvature;
     let kv = &c.vertices.as_ref().unwrap().k;

@@ -759,10 +759,14 @@ fn unreliable_faces_are_hatched_and_named_and_smooth_colours_use_vertex_values()
             .filter(|&&f| f & 16 != 0)
             .count()
     };
-    // The holonomy method on split triangles: every quad has a valence-3 centroid corner.
+    // holonomy-2 is the default; the holonomy method on split triangles is not consistent:
+    // every quad has a valence-3 centroid corner.
+    assert_eq!(h.state().settings.method, Method::Holonomy2);
+    h.state_mut().settings.method = Method::Holonomy;
+    h.step();
+    h.step();
     {
         let app = h.state();
-        assert_eq!(app.settings.method, Method::Holonomy);
         let rel = app.reliability.as_ref().unwrap();
         assert_eq!(rel.method, Method::Holonomy);
         assert_eq!(rel.unreliable_faces(), faces);

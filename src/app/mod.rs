@@ -142,7 +142,7 @@ impl Default for Settings {
         Settings {
             colormap: Colormap::CoolWarm,
             quantity: Quantity::R,
-            method: Method::Holonomy,
+            method: Method::Holonomy2,
             compare_with: Method::Exact,
             range: RangeChoice::Percentile,
             percentile: [1.0, 99.0],
