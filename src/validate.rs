@@ -211,15 +211,8 @@ pub fn families(seed: u64, max_faces: usize) -> Vec<Family> {
 /// the input) — what `zweibein compute` does with a triangle mesh. K = 1 (the new points
 /// are near, not on, the sphere; the exact value is taken as 1 there too).
 pub fn converted_sphere(n: usize, seed: u64) -> Surface {
-    use crate::mesh::{quadify::quadify, PolygonSoup};
-    let (positions, triangles) =
-        crate::generate::irregular::delaunay_sphere_triangles(1.0, n, seed);
-    let mut soup = PolygonSoup::new();
-    soup.positions = positions;
-    for t in &triangles {
-        soup.push_face(t);
-    }
-    let q = quadify(&soup);
+    let soup = crate::generate::irregular::delaunay_sphere_soup(1.0, n, seed);
+    let q = crate::mesh::quadify::quadify(&soup);
     let exact_gaussian = vec![1.0; q.mesh.positions.len()];
     Surface {
         name: format!("converted delaunay-sphere N={n} seed={seed}"),

@@ -6,6 +6,7 @@ use std::f64::consts::TAU;
 use std::path::Path;
 
 use glam::DVec3;
+use zweibein::generate::irregular::delaunay_sphere_soup;
 use zweibein::generate::{cube_sphere, peaks};
 use zweibein::gravity::{Curvature, Method};
 use zweibein::mesh::grid::{points_to_grid, GridOptions};
@@ -370,21 +371,9 @@ fn png_heightmaps_of_8_and_16_bits() {
     assert!(e.contains("rgb.png") && e.contains("grayscale"), "{e}");
 }
 
-/// A soup of the Delaunay triangles of `n` random points on the unit sphere.
-fn delaunay_sphere_soup(n: usize, seed: u64) -> PolygonSoup {
-    let (positions, triangles) =
-        zweibein::generate::irregular::delaunay_sphere_triangles(1.0, n, seed);
-    let mut soup = PolygonSoup::new();
-    soup.positions = positions;
-    for t in &triangles {
-        soup.push_face(t);
-    }
-    soup
-}
-
 #[test]
 fn split_points_go_onto_a_fit_of_the_surface_not_the_flat_faces() {
-    let soup = delaunay_sphere_soup(2000, 7);
+    let soup = delaunay_sphere_soup(1.0, 2000, 7);
     let q = quadify(&soup);
     assert!(q.conversion.split);
     let np = q.conversion.new_points.as_ref().unwrap();
@@ -424,7 +413,7 @@ fn split_points_go_onto_a_fit_of_the_surface_not_the_flat_faces() {
     let errors: Vec<f64> = [500, 2000, 8000]
         .iter()
         .map(|&n| {
-            let q = quadify(&delaunay_sphere_soup(n, 8));
+            let q = quadify(&delaunay_sphere_soup(1.0, n, 8));
             let c = run(&q.mesh, Method::Holonomy2);
             let k: Vec<f64> = c
                 .faces

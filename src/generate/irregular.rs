@@ -22,7 +22,7 @@ use std::f64::consts::{PI, TAU};
 use glam::{DVec2, DVec3};
 
 use super::{cube_sphere, parametric_gaussian, peaks_jet, Jet, Surface};
-use crate::mesh::QuadMesh;
+use crate::mesh::{PolygonSoup, QuadMesh};
 
 /// A small deterministic random generator (SplitMix64): the families must be the same on
 /// every machine and every run for a given seed.
@@ -216,12 +216,16 @@ fn random_sphere_points(n: usize, seed: u64) -> Vec<DVec3> {
     (0..n.max(4)).map(|_| rng.on_sphere()).collect()
 }
 
-/// The Delaunay triangles of `n` random points on the sphere of radius `r` (the input a
-/// triangle-mesh user has), wound outward; K = 1/r² everywhere.
-pub fn delaunay_sphere_triangles(r: f64, n: usize, seed: u64) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+/// The Delaunay triangles of `n` random points on the sphere of radius `r`, wound outward,
+/// as a polygon soup — the input a triangle-mesh user has; K = 1/r² everywhere.
+pub fn delaunay_sphere_soup(r: f64, n: usize, seed: u64) -> PolygonSoup {
     let points = random_sphere_points(n, seed);
-    let triangles = sphere_delaunay(&points);
-    (points.iter().map(|p| *p * r).collect(), triangles)
+    let mut soup = PolygonSoup::new();
+    for t in sphere_delaunay(&points) {
+        soup.push_face(&t);
+    }
+    soup.positions = points.iter().map(|p| *p * r).collect();
+    soup
 }
 
 /// Sphere of radius `r` from `n` random points: 3 (2n − 4) quads. K = 1/r².

@@ -6,10 +6,10 @@ use std::f64::consts::TAU;
 
 use glam::DVec3;
 
-use super::holonomy::{dual_area, from_vertex_values};
+use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex};
 use super::{Curvature, Method};
 pub use crate::mesh::fit::QuadricFit;
-use crate::progress::{par_map, Cancelled, Progress, Stage};
+use crate::progress::{Cancelled, Progress};
 use crate::topology::{face_of, local_edge, Topology};
 
 /// The two triangles of quad `face` split along its **shorter diagonal** (corner 1–3 when
@@ -53,33 +53,23 @@ pub fn angle_defect(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = par_map(
-        topo.num_vertices,
-        [f64::NAN; 3],
-        Stage::Curvature,
-        progress,
-        |v| {
-            let v = v as u32;
-            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
-                return [f64::NAN; 3];
+    let per_vertex = per_interior_vertex(topo, progress, [f64::NAN; 3], |v| {
+        let (mut angles, mut area) = (0.0, 0.0);
+        for h in topo.vertex_ring(v) {
+            let face = &topo.faces[face_of(h)];
+            let corner = local_edge(h);
+            for t in quad_triangles(positions, face) {
+                let Some(i) = t.iter().position(|&c| c == corner) else {
+                    continue;
+                };
+                let q = |j: usize| positions[face[t[(i + j) % 3]] as usize];
+                angles += (q(1) - q(0)).angle_between(q(2) - q(0));
+                area += mixed_voronoi(q(0), q(1), q(2))[0];
             }
-            let (mut angles, mut area) = (0.0, 0.0);
-            for h in topo.vertex_ring(v) {
-                let face = &topo.faces[face_of(h)];
-                let corner = local_edge(h);
-                for t in quad_triangles(positions, face) {
-                    let Some(i) = t.iter().position(|&c| c == corner) else {
-                        continue;
-                    };
-                    let q = |j: usize| positions[face[t[(i + j) % 3]] as usize];
-                    angles += (q(1) - q(0)).angle_between(q(2) - q(0));
-                    area += mixed_voronoi(q(0), q(1), q(2))[0];
-                }
-            }
-            let defect = TAU - angles;
-            [defect, defect / area, area]
-        },
-    )?;
+        }
+        let defect = TAU - angles;
+        [defect, defect / area, area]
+    })?;
     Ok(from_vertex_values(Method::AngleDefect, topo, &per_vertex))
 }
 
@@ -139,20 +129,10 @@ pub fn quadric(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = par_map(
-        topo.num_vertices,
-        [f64::NAN; 3],
-        Stage::Curvature,
-        progress,
-        |v| {
-            let v = v as u32;
-            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
-                return [f64::NAN; 3];
-            }
-            let k = quadric_fit(topo, positions, v).map_or(f64::NAN, |q| q.gaussian());
-            let area = dual_area(topo, positions, v);
-            [k * area, k, area]
-        },
-    )?;
+    let per_vertex = per_interior_vertex(topo, progress, [f64::NAN; 3], |v| {
+        let k = quadric_fit(topo, positions, v).map_or(f64::NAN, |q| q.gaussian());
+        let area = dual_area(topo, positions, v);
+        [k * area, k, area]
+    })?;
     Ok(from_vertex_values(Method::Quadric, topo, &per_vertex))
 }

@@ -42,22 +42,11 @@ pub fn link_references(
     frames: &[Frame],
     progress: &dyn Progress,
 ) -> Result<Vec<[f64; 4]>, Cancelled> {
-    par_map(
-        topo.num_faces(),
-        [f64::NAN; 4],
-        Stage::Frames,
-        progress,
-        |f| {
-            let face = &topo.faces[f];
-            std::array::from_fn(|k| match topo.across(f, k) {
-                Some((g, _)) => {
-                    let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
-                    link_reference(&frames[f], &frames[g], edge)
-                }
-                None => f64::NAN,
-            })
-        },
-    )
+    per_link(topo, Stage::Frames, progress, |f, k, g| {
+        let face = &topo.faces[f];
+        let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
+        link_reference(&frames[f], &frames[g], edge)
+    })
 }
 
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise).
@@ -159,6 +148,40 @@ pub fn dual_area(topo: &Topology, positions: &[DVec3], v: u32) -> f64 {
         .sum()
 }
 
+/// `f(v)` at every interior vertex, in parallel with progress; `fill` at boundary and
+/// isolated vertices (whose curvature no method defines).
+pub(crate) fn per_interior_vertex<T: Send + Sync + Copy>(
+    topo: &Topology,
+    progress: &dyn Progress,
+    fill: T,
+    f: impl Fn(u32) -> T + Sync,
+) -> Result<Vec<T>, Cancelled> {
+    par_map(topo.num_vertices, fill, Stage::Curvature, progress, |v| {
+        let v = v as u32;
+        if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
+            fill
+        } else {
+            f(v)
+        }
+    })
+}
+
+/// `f(f, k, g)` for every link, per half-edge `4 f + k` (g across face f's edge k); NaN on
+/// the boundary.
+pub(crate) fn per_link(
+    topo: &Topology,
+    stage: Stage,
+    progress: &dyn Progress,
+    link: impl Fn(usize, usize, usize) -> f64 + Sync,
+) -> Result<Vec<[f64; 4]>, Cancelled> {
+    par_map(topo.num_faces(), [f64::NAN; 4], stage, progress, |f| {
+        std::array::from_fn(|k| match topo.across(f, k) {
+            Some((g, _)) => link(f, k, g),
+            None => f64::NAN,
+        })
+    })
+}
+
 /// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`
 /// with the centroid dual areas ([`dual_area`]); see [`from_vertex_values`].
 pub(crate) fn vertex_curvature(
@@ -168,21 +191,11 @@ pub(crate) fn vertex_curvature(
     progress: &dyn Progress,
     angle: impl Fn(u32) -> f64 + Sync,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = par_map(
-        topo.num_vertices,
-        [f64::NAN; 3],
-        Stage::Curvature,
-        progress,
-        |v| {
-            let v = v as u32;
-            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
-                return [f64::NAN; 3];
-            }
-            let phi = angle(v);
-            let area = dual_area(topo, positions, v);
-            [phi, phi / area, area]
-        },
-    )?;
+    let per_vertex = per_interior_vertex(topo, progress, [f64::NAN; 3], |v| {
+        let phi = angle(v);
+        let area = dual_area(topo, positions, v);
+        [phi, phi / area, area]
+    })?;
     Ok(from_vertex_values(method, topo, &per_vertex))
 }
 

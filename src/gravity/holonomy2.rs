@@ -31,7 +31,7 @@
 use glam::{DMat2, DVec2, DVec3};
 
 use super::baseline::{quadric_fit, vertex_normal, QuadricFit};
-use super::holonomy::{dual_area, from_vertex_values};
+use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, per_link};
 use super::torsion::{polar, wrap};
 use super::zweibein::Frame;
 use super::{Curvature, Method};
@@ -57,28 +57,17 @@ pub fn levi_civita_links(
     frames: &[Frame],
     progress: &dyn Progress,
 ) -> Result<Vec<[f64; 4]>, Cancelled> {
-    par_map(
-        topo.num_faces(),
-        [f64::NAN; 4],
-        Stage::Torsion,
-        progress,
-        |f| {
-            let face = &topo.faces[f];
-            std::array::from_fn(|k| {
-                let Some((g, _)) = topo.across(f, k) else {
-                    return f64::NAN;
-                };
-                let (own, other) = (&frames[f], &frames[g]);
-                let axis = own.normal().cross(other.normal());
-                let u = if axis.length_squared() > 1e-24 {
-                    axis
-                } else {
-                    positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize]
-                };
-                wrap(polar(other.project(u)) - polar(own.project(u)))
-            })
-        },
-    )
+    per_link(topo, Stage::Torsion, progress, |f, k, g| {
+        let face = &topo.faces[f];
+        let (own, other) = (&frames[f], &frames[g]);
+        let axis = own.normal().cross(other.normal());
+        let u = if axis.length_squared() > 1e-24 {
+            axis
+        } else {
+            positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize]
+        };
+        wrap(polar(other.project(u)) - polar(own.project(u)))
+    })
 }
 
 /// Each face's normal point (see the module docs) as a 3D point in the face's plane
@@ -216,28 +205,18 @@ pub fn curvature(
     let at = |h: u32| links[face_of(h)][(h & 3) as usize];
     let fits = vertex_fits(topo, positions, progress)?;
     let points = normal_points(topo, positions, frames, &fits, progress)?;
-    let per_vertex = par_map(
-        topo.num_vertices,
-        ([f64::NAN; 3], false),
-        Stage::Curvature,
-        progress,
-        |v| {
-            let v = v as u32;
-            if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
-                return ([f64::NAN; 3], false);
-            }
-            let phi = wrap(topo.vertex_ring(v).map(|h| at(prev(h))).sum::<f64>());
-            let area = region_area(topo, positions, &points, v);
-            let dual = dual_area(topo, positions, v);
-            let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
-            if conditioned {
-                ([phi, phi / area, area], false)
-            } else {
-                let k = fits[v as usize].map_or(f64::NAN, |f| f.gaussian());
-                ([phi, k, area], true)
-            }
-        },
-    )?;
+    let per_vertex = per_interior_vertex(topo, progress, ([f64::NAN; 3], false), |v| {
+        let phi = wrap(topo.vertex_ring(v).map(|h| at(prev(h))).sum::<f64>());
+        let area = region_area(topo, positions, &points, v);
+        let dual = dual_area(topo, positions, v);
+        let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
+        if conditioned {
+            ([phi, phi / area, area], false)
+        } else {
+            let k = fits[v as usize].map_or(f64::NAN, |f| f.gaussian());
+            ([phi, k, area], true)
+        }
+    })?;
     let values: Vec<[f64; 3]> = per_vertex.iter().map(|x| x.0).collect();
     let mut result = from_vertex_values(Method::Holonomy2, topo, &values);
     if let Some(v) = &mut result.vertices {
