@@ -1,5 +1,7 @@
 //! Accuracy against exact curvature: what `zweibein validate` prints and the tests assert.
 
+use glam::DVec3;
+
 use crate::generate::Surface;
 use crate::gravity::Method;
 use crate::pipeline::{Options, Pipeline, PipelineError};
@@ -184,6 +186,20 @@ pub fn families(seed: u64, max_faces: usize) -> Vec<Family> {
             name: "converted delaunay-sphere",
             irregular: true,
             surfaces: keep(ns.map(|n| converted_sphere(n, seed)).to_vec()),
+        },
+        Family {
+            name: "quad-remesh sphere",
+            irregular: true,
+            surfaces: keep([4, 8, 16].map(|m| irr::quad_remesh(DVec3::ONE, m)).to_vec()),
+        },
+        Family {
+            name: "quad-remesh ellipsoid",
+            irregular: true,
+            surfaces: keep(
+                [4, 8, 16]
+                    .map(|m| irr::quad_remesh(ELLIPSOID_AXES, m))
+                    .to_vec(),
+            ),
         },
         Family {
             name: "jittered-sphere",

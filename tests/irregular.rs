@@ -38,9 +38,10 @@ fn irregular_builtins_are_valid_meshes_with_the_advertised_face_counts() {
             assert_eq!(topo.reoriented_faces, 0, "{}: consistently wound", s.name);
             assert!(s.exact_gaussian.iter().all(|k| k.is_finite()), "{}", s.name);
             let (chi, closed) = match kind {
-                BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid | BuiltIn::JitteredSphere => {
-                    (2, true)
-                }
+                BuiltIn::DelaunaySphere
+                | BuiltIn::DelaunayEllipsoid
+                | BuiltIn::JitteredSphere
+                | BuiltIn::QuadRemesh => (2, true),
                 BuiltIn::BumpyTorus | BuiltIn::JitteredTorus => (0, true),
                 _ => (1, false),
             };
@@ -407,5 +408,23 @@ fn angle_defect_on_the_tetrahedron_and_octahedron_by_hand() {
         // The new points are flat: no defect; Gauss–Bonnet over all vertices.
         assert!(v.phi[n..].iter().all(|p| p.abs() < 1e-12));
         assert!((v.phi.iter().sum::<f64>() - 2.0 * TAU).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn the_quad_remesh_has_valence_3_and_5_singularities_only() {
+    for m in [1, 3, 8] {
+        let s = zweibein::generate::irregular::quad_remesh(DVec3::ONE, m);
+        let topo = Topology::build(&s.mesh).unwrap();
+        assert_eq!(topo.reoriented_faces, 0);
+        assert!(topo.is_closed());
+        assert_eq!(topo.euler_characteristic(), 2);
+        assert_eq!(s.mesh.faces.len(), 60 * m * m);
+        let (irregular, _) = topo.irregular_vertices();
+        // 12 icosahedron corners of valence 5, 20 face centres of valence 3.
+        assert_eq!(irregular, vec![(3, 20), (5, 12)], "m = {m}");
+        for p in &s.mesh.positions {
+            assert!((p.length() - 1.0).abs() < 1e-12);
+        }
     }
 }

@@ -10,7 +10,8 @@ fn expected_chi(kind: BuiltIn) -> i64 {
         BuiltIn::Sphere
         | BuiltIn::DelaunaySphere
         | BuiltIn::DelaunayEllipsoid
-        | BuiltIn::JitteredSphere => 2,
+        | BuiltIn::JitteredSphere
+        | BuiltIn::QuadRemesh => 2,
         BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::BumpyTorus | BuiltIn::JitteredTorus => 0,
         _ => 1,
     }
@@ -51,7 +52,8 @@ fn invariants_hold_on_every_builtin_surface() {
                 | BuiltIn::DelaunayEllipsoid
                 | BuiltIn::BumpyTorus
                 | BuiltIn::JitteredSphere
-                | BuiltIn::JitteredTorus => 0,
+                | BuiltIn::JitteredTorus
+                | BuiltIn::QuadRemesh => 0,
                 BuiltIn::Cylinder => 2,
                 _ => 1,
             };

@@ -60,6 +60,9 @@ pub enum BuiltIn {
     JitteredSphere,
     /// The torus grid 2n × n jittered by ±25 % of the spacing; resolution n.
     JitteredTorus,
+    /// A quad-dominant remesh of the ellipsoid 1 × 0.75 × 0.5 with valence 3 and 5
+    /// singularities (the split icosahedron, each quad divided m × m); 60 m² faces.
+    QuadRemesh,
 }
 
 /// The seed of the irregular built-ins (other seeds: [`irregular`]'s functions).
@@ -69,7 +72,7 @@ pub const IRREGULAR_SEED: u64 = 1;
 pub const ELLIPSOID_AXES: DVec3 = DVec3::new(1.0, 0.75, 0.5);
 
 impl BuiltIn {
-    pub const ALL: [BuiltIn; 14] = [
+    pub const ALL: [BuiltIn; 15] = [
         BuiltIn::Sphere,
         BuiltIn::Torus,
         BuiltIn::Peaks,
@@ -84,6 +87,7 @@ impl BuiltIn {
         BuiltIn::DelaunayPeaks,
         BuiltIn::JitteredSphere,
         BuiltIn::JitteredTorus,
+        BuiltIn::QuadRemesh,
     ];
 
     /// Whether the surface's mesh is irregular (random points or jitter), not a lattice.
@@ -107,6 +111,7 @@ impl BuiltIn {
             | BuiltIn::DelaunayPeaks => 2000,
             BuiltIn::JitteredSphere => 32,
             BuiltIn::JitteredTorus => 48,
+            BuiltIn::QuadRemesh => 8,
         }
     }
 
@@ -117,7 +122,10 @@ impl BuiltIn {
             BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::JitteredTorus => 3,
             BuiltIn::DelaunaySphere | BuiltIn::DelaunayEllipsoid => 8,
             BuiltIn::BumpyTorus => 50,
-            BuiltIn::DelaunayCap | BuiltIn::DelaunayPeaks | BuiltIn::JitteredSphere => 1,
+            BuiltIn::DelaunayCap
+            | BuiltIn::DelaunayPeaks
+            | BuiltIn::JitteredSphere
+            | BuiltIn::QuadRemesh => 1,
             _ => 2,
         }
     }
@@ -132,6 +140,7 @@ impl BuiltIn {
             BuiltIn::DelaunayCap => irregular::cap_faces(n),
             BuiltIn::BumpyTorus => 6 * n,
             BuiltIn::DelaunayPeaks => irregular::peaks_faces(n),
+            BuiltIn::QuadRemesh => 60 * n * n,
             _ => (n - 1) * (n - 1),
         }
     }
@@ -156,6 +165,7 @@ impl BuiltIn {
             BuiltIn::DelaunayPeaks => irregular::delaunay_peaks(n, IRREGULAR_SEED),
             BuiltIn::JitteredSphere => irregular::jittered_sphere(n, 0.25, IRREGULAR_SEED),
             BuiltIn::JitteredTorus => irregular::jittered_torus(n, 0.25, IRREGULAR_SEED),
+            BuiltIn::QuadRemesh => irregular::quad_remesh(ELLIPSOID_AXES, n),
         }
     }
 }
