@@ -710,6 +710,21 @@ struct Report {
     seconds: BTreeMap<&'static str, f64>,
     /// RMS of K − exact K over defined faces, for built-in surfaces.
     rms_error_vs_exact: Option<f64>,
+    /// Where the method is not consistent on this mesh ([`crate::gravity::reliability`]).
+    reliability: ReliabilityReport,
+}
+
+#[derive(serde::Serialize)]
+struct ReliabilityReport {
+    /// Faces whose value is not to be trusted (lattice methods at irregular vertices and on
+    /// skewed cells).
+    unreliable_faces: usize,
+    irregular_vertices: usize,
+    skewed_cells: usize,
+    /// holonomy-2: vertices that took the quadric fit.
+    fitted_vertices: usize,
+    /// The status bar's line, if any.
+    message: Option<String>,
 }
 
 impl Report {
@@ -745,6 +760,20 @@ impl Report {
             max_residual: s.max_residual,
             seconds,
             rms_error_vs_exact,
+            reliability: {
+                let r = crate::gravity::reliability::reliability(
+                    &out.topology,
+                    &prepared.mesh.positions,
+                    &out.curvature,
+                );
+                ReliabilityReport {
+                    unreliable_faces: r.unreliable_faces(),
+                    irregular_vertices: r.irregular_vertices,
+                    skewed_cells: r.skewed_cells,
+                    fitted_vertices: r.fitted_vertices,
+                    message: r.message(),
+                }
+            },
         }
     }
 
@@ -790,6 +819,9 @@ impl Report {
             "labelling clashes: {}   max torsion residual: {:.3e}",
             self.labelling_clashes, self.max_residual
         );
+        if let Some(m) = &self.reliability.message {
+            println!("reliability: {m}");
+        }
         let secs: Vec<String> = self
             .seconds
             .iter()

@@ -435,3 +435,38 @@ fn vertex_csv_round_trips_the_per_vertex_values() {
     );
     assert!(!bad.exists());
 }
+
+#[test]
+fn compute_reports_where_the_method_is_not_consistent() {
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "delaunay-cap",
+        "--resolution",
+        "200",
+        "--method",
+        "holonomy",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let faces = v["faces"].as_u64().unwrap();
+    // Every split quad has a valence-3 centroid corner.
+    assert_eq!(v["reliability"]["unreliable_faces"], faces);
+    assert!(v["reliability"]["message"]
+        .as_str()
+        .unwrap()
+        .starts_with("holonomy: not consistent on"));
+    // On a lattice there is nothing to report.
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "torus",
+        "--method",
+        "holonomy",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["reliability"]["unreliable_faces"], 0);
+    assert!(v["reliability"]["message"].is_null());
+}

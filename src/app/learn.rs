@@ -636,6 +636,11 @@ pub fn numbers(app: &mut App, step: Step) -> Vec<String> {
                     out.push(format!("Φ = {phi:.9} rad"));
                     out.push(format!("  = {:.6}°", phi.to_degrees()));
                 }
+                None if !story.lattice_stencil => out.push(
+                    "undefined: the stencil touches an irregular vertex (valence ≠ 4), where \
+                     the lattice the paper assumes does not exist"
+                        .into(),
+                ),
                 None => out.push(
                     "the plaquette does not close here (irregular vertex or boundary)".into(),
                 ),

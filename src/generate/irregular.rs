@@ -551,12 +551,11 @@ pub fn quad_remesh(axes: DVec3, m: usize) -> Surface {
             let pts = [a, b, c];
             (pts[p] + pts[q]) * 0.5
         };
-        let corners = [a, b, c];
-        for k in 0..3 {
+        for (k, corner) in [a, b, c].into_iter().enumerate() {
             // The quad at corner k: corner, midpoint to the next, centre, midpoint to the
             // previous (anticlockwise when the triangle is).
             let (next, prev) = ((k + 1) % 3, (k + 2) % 3);
-            let mut q = [corners[k], mid(k, next), g, mid(k, prev)];
+            let mut q = [corner, mid(k, next), g, mid(k, prev)];
             if !outward {
                 q.swap(1, 3);
             }

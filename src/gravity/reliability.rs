@@ -57,7 +57,7 @@ impl Reliability {
         let total = self.unreliable.len();
         let m = self.method;
         Some(format!(
-            "{}: not consistent on {n} of {total} faces (hatched: {} irregular vertices, \
+            "{}: not consistent on {n} of {total} faces ({} irregular vertices, \
                  {} skewed cells) — its error there does not shrink with refinement; \
                  holonomy-2 is consistent",
             m.name(),

@@ -50,6 +50,9 @@ pub struct CellStory {
     pub solution: Option<TorsionSolution>,
     /// `Φ = wrap(θ1(n) + θ2(n+1) − θ1(n+2) − θ2(n))`, when the plaquette closes.
     pub phi: Option<f64>,
+    /// Whether every face of the paper method's stencil has only valence-4 interior
+    /// corners (the lattice assumption; otherwise Φ and R are undefined).
+    pub lattice_stencil: bool,
     /// `R = 4 sin(Φ/2) / A`.
     pub r: Option<f64>,
 }
@@ -184,6 +187,7 @@ impl CellStory {
             problem,
             solution,
             phi,
+            lattice_stencil,
             r,
         }
     }
