@@ -915,6 +915,10 @@ fn results_section(
     );
     for (file, alt) in [
         ("sphere-convergence.png", "sphere convergence"),
+        (
+            "irregular-sphere-convergence.png",
+            "irregular sphere convergence",
+        ),
         ("torus-convergence.png", "torus convergence"),
         ("peaks-N40000.png", "peaks at N = 40 000"),
         ("peaks-N250000.png", "peaks at N = 250 000"),

@@ -1,7 +1,8 @@
 //! The paper's experiments, as `zweibein paper` and the viewer's Help ▸ Reproduce window run
 //! them: sphere convergence (its Fig. 5), peaks at N = 40 000 and 250 000 samples (Figs.
-//! 6–8, 10), the torus error against resolution (first against second order), and the
-//! Gauss–Bonnet total of every run. Every number comes from [`validate::accuracy`], the
+//! 6–8, 10), the torus error against resolution (first against second order), the sphere
+//! again from random points (the paper's "arbitrary surface": irregular vertices and skewed
+//! cells), and the Gauss–Bonnet total of every run. Every number comes from [`validate::accuracy`], the
 //! function behind `zweibein validate`, so the two always agree.
 
 use std::fmt::Write as _;
@@ -17,7 +18,19 @@ use crate::progress::Silent;
 use crate::validate::{self, Accuracy};
 
 /// The methods compared in every experiment.
-pub const METHODS: [Method; 3] = [Method::Paper, Method::Holonomy, Method::QuadAngleDefect];
+pub const METHODS: [Method; 4] = [
+    Method::Paper,
+    Method::Holonomy,
+    Method::Holonomy2,
+    Method::QuadAngleDefect,
+];
+
+/// The experiments, in order.
+pub const EXPERIMENTS: [&str; 4] = ["sphere", "irregular sphere", "torus", "peaks"];
+
+/// Random points of the irregular sphere (Delaunay, split into 3 quads per triangle):
+/// 1 188 to 153 588 faces.
+pub const IRREGULAR_SPHERE_N: [usize; 6] = [200, 400, 1600, 3200, 6400, 25600];
 
 /// Cube-sphere resolutions k (6k² faces): 96 faces to about 400 000.
 pub const SPHERE_K: [usize; 12] = [4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 258];
@@ -51,7 +64,7 @@ impl Run {
     /// The error the experiment plots: RMS(R − 2) on the sphere, RMS(K − K̄) elsewhere.
     pub fn error(&self) -> f64 {
         match self.experiment {
-            "sphere" => 2.0 * self.accuracy.rms_k_error,
+            "sphere" | "irregular sphere" => 2.0 * self.accuracy.rms_k_error,
             _ => self.accuracy.rms_k_error,
         }
     }
@@ -95,6 +108,9 @@ pub fn plan(limits: Limits) -> Vec<(&'static str, BuiltIn, usize)> {
     let mut out = Vec::new();
     for k in SPHERE_K {
         out.push(("sphere", BuiltIn::Sphere, k));
+    }
+    for n in IRREGULAR_SPHERE_N {
+        out.push(("irregular sphere", BuiltIn::DelaunaySphere, n));
     }
     for n in TORUS_N {
         out.push(("torus", BuiltIn::Torus, n));
@@ -158,11 +174,17 @@ pub fn run(
 /// least two runs), where the error is asymptotic.
 pub fn slopes(runs: &[Run]) -> Vec<Slope> {
     let mut out = Vec::new();
-    for experiment in ["sphere", "torus", "peaks"] {
+    for experiment in EXPERIMENTS {
         for method in METHODS {
+            // Runs where the method defines no face (the paper method on split meshes)
+            // have no error to fit.
             let series: Vec<&Run> = runs
                 .iter()
-                .filter(|r| r.experiment == experiment && r.accuracy.method == method)
+                .filter(|r| {
+                    r.experiment == experiment
+                        && r.accuracy.method == method
+                        && r.error().is_finite()
+                })
                 .collect();
             if series.len() < 2 {
                 continue;
@@ -213,7 +235,7 @@ pub fn markdown(results: &Results) -> String {
     let _ = writeln!(s, "|---|---|---:|---|---:|---:|---:|---:|");
     for r in &results.runs {
         let a = &r.accuracy;
-        let max = if r.experiment == "sphere" {
+        let max = if r.experiment == "sphere" || r.experiment == "irregular sphere" {
             2.0 * a.max_k_error
         } else {
             a.max_k_error
@@ -369,6 +391,7 @@ fn method_colour(m: Method) -> plotters::style::RGBColor {
     match m {
         Method::Paper => plotters::style::RGBColor(214, 39, 40),
         Method::Holonomy => plotters::style::RGBColor(31, 119, 180),
+        Method::Holonomy2 => plotters::style::RGBColor(255, 127, 14),
         _ => plotters::style::RGBColor(44, 160, 44),
     }
 }
@@ -380,7 +403,7 @@ pub fn convergence_plot(results: &Results, experiment: &'static str) -> Result<V
     register_font();
     let (w, h) = (1000u32, 640u32);
     let mut buf = vec![0u8; (w * h * 3) as usize];
-    let by_faces = experiment == "sphere";
+    let by_faces = experiment != "torus";
     let x_of = |r: &Run| {
         if by_faces {
             r.accuracy.faces as f64
@@ -407,10 +430,12 @@ pub fn convergence_plot(results: &Results, experiment: &'static str) -> Result<V
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
-        let caption = if by_faces {
-            "Unit sphere (cube-sphere): RMS(R − 2) against the number of faces"
-        } else {
-            "Torus R = 2, r = 1: RMS(K − K̄) against the mean edge length h"
+        let caption = match experiment {
+            "sphere" => "Unit sphere (cube-sphere): RMS(R − 2) against the number of faces",
+            "irregular sphere" => {
+                "Unit sphere from random points (Delaunay, split): RMS(R − 2) against faces"
+            }
+            _ => "Torus R = 2, r = 1: RMS(K − K̄) against the mean edge length h",
         };
         let mut chart = ChartBuilder::on(&root)
             .caption(caption, ("sans-serif", 22))
@@ -453,6 +478,9 @@ pub fn convergence_plot(results: &Results, experiment: &'static str) -> Result<V
                 .filter(|r| r.accuracy.method == method)
                 .map(|r| (x_of(r), r.error()))
                 .collect();
+            if pts.is_empty() {
+                continue;
+            }
             let colour = method_colour(method);
             let order = results
                 .slopes
@@ -629,10 +657,10 @@ pub fn write(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, String> {
     put("results.csv", csv(results).as_bytes())?;
     let md = format!("{}\n{}", markdown(results), peaks_note(results));
     put("results.md", md.as_bytes())?;
-    for experiment in ["sphere", "torus"] {
+    for experiment in ["sphere", "irregular sphere", "torus"] {
         if results.runs.iter().any(|r| r.experiment == experiment) {
             put(
-                &format!("{experiment}-convergence.png"),
+                &format!("{}-convergence.png", experiment.replace(' ', "-")),
                 &convergence_plot(results, experiment)?,
             )?;
         }

@@ -604,7 +604,7 @@ fn reproduce_window_runs_on_a_thread_and_opens_a_clicked_run() {
     }
     h.step();
     let results = h.state().paper.results.clone().expect("results");
-    // Meshes up to 5 000 faces: sphere k ≤ 24, torus n ≤ 48; three methods each.
+    // Meshes up to 5 000 faces: sphere k ≤ 24, torus n ≤ 48; every method on each.
     assert!(results.runs.iter().all(|r| r.accuracy.faces <= 5000));
     assert!(results.runs.iter().any(|r| r.experiment == "torus"));
     // The same numbers as validate's function.
@@ -636,7 +636,10 @@ fn reproduce_window_runs_on_a_thread_and_opens_a_clicked_run() {
     );
     // One link per method for the run; the paper method's opens the mesh with it (the
     // command the link pushes; the table may be scrolled out of the harness's view).
-    assert_eq!(h.get_all_by_label("torus R=2 r=1 96x48").count(), 3);
+    assert_eq!(
+        h.get_all_by_label("torus R=2 r=1 96x48").count(),
+        zweibein::reproduce::METHODS.len()
+    );
     let k = results
         .runs
         .iter()

@@ -101,13 +101,14 @@ fn colour(m: Method) -> Color32 {
     match m {
         Method::Paper => Color32::from_rgb(214, 39, 40),
         Method::Holonomy => Color32::from_rgb(60, 140, 220),
+        Method::Holonomy2 => Color32::from_rgb(255, 140, 30),
         _ => Color32::from_rgb(44, 170, 44),
     }
 }
 
 /// A log–log convergence plot; returns the index (into `results.runs`) of a clicked point.
 fn convergence(ui: &mut egui::Ui, results: &Results, experiment: &'static str) -> Option<usize> {
-    let by_faces = experiment == "sphere";
+    let by_faces = experiment != "torus";
     let x_of = |r: &Run| {
         if by_faces {
             (r.accuracy.faces as f64).log10()
@@ -202,7 +203,7 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
         .default_size([760.0, 820.0])
         .vscroll(true)
         .show(ctx, |ui| {
-            ui.label("The experiments of `zweibein paper`: the sphere's convergence (Fig. 5), peaks at N = 40 000 and 250 000 (Figs. 6–8, 10), the torus against resolution, and every run's Gauss–Bonnet total. Click a point to open that mesh with that method.");
+            ui.label("The experiments of `zweibein paper`: the sphere's convergence (Fig. 5), the same sphere from random points (irregular), peaks at N = 40 000 and 250 000 (Figs. 6–8, 10), the torus against resolution, and every run's Gauss–Bonnet total. Click a point to open that mesh with that method.");
             ui.horizontal(|ui| {
                 let label = ui.label("largest mesh (faces)");
                 ui.add(egui::DragValue::new(&mut app.paper.max_faces).range(100..=2_000_000).speed(1000))
@@ -230,6 +231,8 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
             ui.separator();
             ui.label(RichText::new("Sphere convergence").strong());
             clicked = clicked.or(convergence(ui, &results, "sphere"));
+            ui.label(RichText::new("The sphere from random points (irregular)").strong());
+            clicked = clicked.or(convergence(ui, &results, "irregular sphere"));
             ui.label(RichText::new("Torus: first against second order").strong());
             clicked = clicked.or(convergence(ui, &results, "torus"));
             ui.label(RichText::new("Fitted orders").strong());
