@@ -37,7 +37,8 @@ pub struct Cli {
 pub enum Command {
     /// Open the viewer, on FILE or on a built-in surface.
     View {
-        /// A mesh file (.obj, .gltf, .glb).
+        /// A mesh file (.obj, .gltf, .glb, .ply, .stl, .off) or a height field (.csv, .tsv,
+        /// .png, .xyz).
         #[arg(conflicts_with = "builtin")]
         file: Option<PathBuf>,
         /// Open a built-in surface instead (default: peaks).
@@ -152,8 +153,9 @@ pub enum Command {
 /// A mesh file or a built-in surface.
 #[derive(Args, Debug)]
 pub struct Input {
-    /// A mesh (.obj, .gltf, .glb; triangles and polygons are converted to quads), a height
-    /// matrix (.csv, .tsv), a grayscale PNG heightmap (.png) or an x y z point grid (.xyz).
+    /// A mesh (.obj, .gltf, .glb, .ply, .stl, .off; triangles and polygons are converted to
+    /// quads), a height matrix (.csv, .tsv), a grayscale PNG heightmap (.png) or an x y z
+    /// point grid (.xyz).
     #[arg(required_unless_present = "builtin", conflicts_with = "builtin")]
     pub file: Option<PathBuf>,
     /// Use a built-in surface instead of a file.

@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use zweibein::generate::{cube_sphere, peaks};
 use zweibein::mesh::grid::{self, GridOptions};
 use zweibein::mesh::prepare::prepare;
-use zweibein::mesh::{gltf, obj, PolygonSoup};
+use zweibein::mesh::{gltf, obj, off, ply, stl, PolygonSoup};
 use zweibein::pipeline::{Options, Pipeline};
 use zweibein::progress::Silent;
 use zweibein::topology::Topology;
@@ -31,6 +31,9 @@ fn read_any(ext: &str, bytes: &[u8]) {
     let path = Path::new("fuzz").with_extension(ext);
     let result = match ext {
         "obj" => obj::read_bytes(&path, bytes),
+        "ply" => ply::read_bytes(&path, bytes),
+        "stl" => stl::read_bytes(&path, bytes),
+        "off" => off::read_bytes(&path, bytes),
         "glb" | "gltf" => gltf::read_bytes(&path, bytes),
         "csv" => grid::read_matrix(&path, bytes, &GridOptions::default()),
         "png" => grid::read_png(&path, bytes, &GridOptions::default()),
@@ -90,7 +93,57 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
             b
         })
     );
+    // PLY (ASCII and binary big-endian), STL (ASCII and binary), OFF of a small sphere.
+    let small = cube_sphere(2).mesh;
+    let header = |format: &str| {
+        format!(
+            "ply\nformat {format} 1.0\nelement vertex {}\nproperty float x\nproperty float y\n\
+             property float z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+            small.positions.len(),
+            small.faces.len()
+        )
+    };
+    let mut ply_ascii = header("ascii");
+    let mut ply_binary = header("binary_big_endian").into_bytes();
+    let mut off = format!("OFF\n{} {} 0\n", small.positions.len(), small.faces.len());
+    for p in &small.positions {
+        ply_ascii += &format!("{} {} {}\n", p.x, p.y, p.z);
+        off += &format!("{} {} {}\n", p.x, p.y, p.z);
+        for c in [p.x, p.y, p.z] {
+            ply_binary.extend_from_slice(&(c as f32).to_be_bytes());
+        }
+    }
+    let mut stl_ascii = String::from("solid s\n");
+    let mut stl_binary = vec![0u8; 80];
+    stl_binary.extend_from_slice(&(2 * small.faces.len() as u32).to_le_bytes());
+    for q in &small.faces {
+        ply_ascii += &format!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]);
+        off += &format!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]);
+        ply_binary.push(4);
+        for v in q {
+            ply_binary.extend_from_slice(&(*v as i32).to_be_bytes());
+        }
+        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            stl_ascii += "facet normal 0 0 1\nouter loop\n";
+            stl_binary.extend_from_slice(&[0u8; 12]);
+            for v in t {
+                let p = small.positions[v as usize];
+                stl_ascii += &format!("vertex {} {} {}\n", p.x, p.y, p.z);
+                for c in [p.x, p.y, p.z] {
+                    stl_binary.extend_from_slice(&(c as f32).to_le_bytes());
+                }
+            }
+            stl_ascii += "endloop\nendfacet\n";
+            stl_binary.extend_from_slice(&[0, 0]);
+        }
+    }
+    stl_ascii += "endsolid s\n";
     vec![
+        ("ply", ply_ascii.into_bytes()),
+        ("ply", ply_binary),
+        ("stl", stl_ascii.into_bytes()),
+        ("stl", stl_binary),
+        ("off", off.into_bytes()),
         ("obj", tri.into_bytes()),
         ("csv", csv.into_bytes()),
         ("xyz", xyz.into_bytes()),
@@ -174,13 +227,13 @@ fn apply(bytes: &mut Vec<u8>, e: &Edit) {
 
 proptest! {
     #[test]
-    fn random_bytes_never_panic(ext in prop::sample::select(vec!["obj", "glb", "gltf", "csv", "png", "xyz"]),
+    fn random_bytes_never_panic(ext in prop::sample::select(vec!["obj", "glb", "gltf", "ply", "stl", "off", "csv", "png", "xyz"]),
                                 bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
         read_any(ext, &bytes);
     }
 
     #[test]
-    fn mutated_files_never_panic(seed in 0usize..5, edits in proptest::collection::vec(edit(), 1..8)) {
+    fn mutated_files_never_panic(seed in 0usize..10, edits in proptest::collection::vec(edit(), 1..8)) {
         let (ext, mut bytes) = seeds().swap_remove(seed);
         for e in &edits {
             apply(&mut bytes, e);

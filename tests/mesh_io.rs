@@ -171,8 +171,12 @@ fn every_reader_error_names_file_element_and_expectation() {
         Err(e @ MeshError::Unreadable { .. }) => assert!(e.to_string().contains("missing.obj")),
         other => panic!("{other:?}"),
     }
-    match read_err(&dir, "mesh.stl", "solid x\n") {
-        MeshError::UnknownExtension { ext, .. } => assert_eq!(ext, "stl"),
+    match read_err(&dir, "mesh.fbx", "solid x\n") {
+        MeshError::UnknownExtension { ext, .. } => assert_eq!(ext, "fbx"),
+        other => panic!("{other:?}"),
+    }
+    match read_err(&dir, "empty.stl", "solid x\nendsolid x\n") {
+        e @ MeshError::Empty { .. } => assert!(e.to_string().contains("empty.stl")),
         other => panic!("{other:?}"),
     }
     match read_err(&dir, "badnum.obj", &format!("{quad}v 1 zero 2\nf 1 2 3\n")) {
@@ -280,4 +284,254 @@ fn writes_are_atomic_and_leave_no_temporary_files() {
     assert_eq!(names, vec!["out.obj".to_string()]);
     // An unwritable place fails with an error, not a panic.
     assert!(mesh::obj::write(&s, &dir.join("no/such/dir/out.obj")).is_err());
+}
+
+/// A polygon mesh with triangles, quads and a pentagon: a closed "house" (a cube with a
+/// roof ridge), for the format round trips.
+fn house() -> PolygonSoup {
+    let mut soup = PolygonSoup::new();
+    soup.positions = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [0.5, 0.0, 1.5],
+        [0.5, 1.0, 1.5],
+    ]
+    .map(glam::DVec3::from_array)
+    .to_vec();
+    for f in [
+        &[0u32, 3, 2, 1][..],
+        &[0, 1, 5, 8, 4],
+        &[3, 7, 9, 6, 2],
+        &[1, 2, 6, 5],
+        &[0, 4, 7, 3],
+        &[4, 8, 9, 7],
+        &[5, 6, 9, 8],
+    ] {
+        soup.push_face(f);
+    }
+    soup
+}
+
+/// A binary PLY writer written here from the format's description (independent of the
+/// library's reader and exporter), with extra vertex properties and an extra element the
+/// reader must skip.
+fn write_binary_ply(soup: &PolygonSoup, big: bool) -> Vec<u8> {
+    let mut out = format!(
+        "ply\nformat {} 1.0\ncomment test\nelement vertex {}\nproperty double x\nproperty float nx\n\
+         property double y\nproperty double z\nproperty uchar red\nelement face {}\n\
+         property uchar flags\nproperty list ushort uint vertex_indices\n\
+         element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n",
+        if big { "binary_big_endian" } else { "binary_little_endian" },
+        soup.positions.len(),
+        soup.num_faces()
+    )
+    .into_bytes();
+    let put = |b: &[u8], out: &mut Vec<u8>| {
+        if big {
+            out.extend(b.iter().rev());
+        } else {
+            out.extend_from_slice(b);
+        }
+    };
+    for p in &soup.positions {
+        put(&p.x.to_le_bytes(), &mut out);
+        put(&0.5f32.to_le_bytes(), &mut out);
+        put(&p.y.to_le_bytes(), &mut out);
+        put(&p.z.to_le_bytes(), &mut out);
+        out.push(200);
+    }
+    for f in 0..soup.num_faces() {
+        out.push(7);
+        let c = soup.face(f);
+        put(&(c.len() as u16).to_le_bytes(), &mut out);
+        for &v in c {
+            put(&v.to_le_bytes(), &mut out);
+        }
+    }
+    put(&0i32.to_le_bytes(), &mut out);
+    put(&1i32.to_le_bytes(), &mut out);
+    out
+}
+
+#[test]
+fn binary_ply_round_trips_in_both_byte_orders() {
+    let dir = common::scratch("ply_round_trip");
+    let house = house();
+    for big in [false, true] {
+        let p = dir.join(if big { "be.ply" } else { "le.ply" });
+        std::fs::write(&p, write_binary_ply(&house, big)).unwrap();
+        let soup = mesh::read(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(soup.positions, house.positions, "big endian: {big}");
+        assert_eq!(face_positions(&soup), face_positions(&house));
+        assert_eq!(soup.faces_by_arity(), vec![(4, 5), (5, 2)]);
+    }
+    // ASCII, with comments and a property order of our own.
+    let text = "ply\nformat ascii 1.0\ncomment a house\nelement vertex 10\nproperty float z\n\
+                property float y\nproperty float x\nelement face 7\n\
+                property list uchar int vertex_index\nend_header\n"
+        .to_string()
+        + &house
+            .positions
+            .iter()
+            .map(|p| format!("{} {} {}\n", p.z, p.y, p.x))
+            .collect::<String>()
+        + &(0..house.num_faces())
+            .map(|f| {
+                let c = house.face(f);
+                format!(
+                    "{} {}\n",
+                    c.len(),
+                    c.iter()
+                        .map(|v| v.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                )
+            })
+            .collect::<String>();
+    let p = write(&dir, "ascii.ply", &text);
+    let soup = mesh::read(&p).unwrap();
+    assert_eq!(soup.positions, house.positions);
+    assert_eq!(face_positions(&soup), face_positions(&house));
+}
+
+#[test]
+fn our_ply_export_reads_back() {
+    // `compute --ply` writes float positions and per-face values; the reader keeps the
+    // positions (as f32) and the quads.
+    let dir = common::scratch("ply_export_back");
+    let out = dir.join("torus.ply");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_zweibein"))
+        .args([
+            "compute",
+            "--builtin",
+            "torus",
+            "--resolution",
+            "6",
+            "--ply",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let soup = mesh::read(&out).unwrap();
+    let torus = zweibein::generate::torus(2.0, 1.0, 12, 6);
+    assert_eq!(soup.num_faces(), torus.mesh.faces.len());
+    for (a, b) in soup.positions.iter().zip(&torus.mesh.positions) {
+        assert_eq!(a.as_vec3(), b.as_vec3());
+    }
+}
+
+/// A binary STL writer written here: 80-byte header, count, 50 bytes per triangle.
+fn write_binary_stl(positions: &[[f32; 3]], triangles: &[[usize; 3]]) -> Vec<u8> {
+    let mut out = vec![b' '; 80];
+    out[..5].copy_from_slice(b"solid"); // a binary file may start like an ASCII one
+    out.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
+    for t in triangles {
+        for _ in 0..3 {
+            out.extend_from_slice(&0f32.to_le_bytes());
+        }
+        for &v in t {
+            for c in positions[v] {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&[0, 0]);
+    }
+    out
+}
+
+#[test]
+fn stl_soups_are_welded_in_both_encodings() {
+    let dir = common::scratch("stl_round_trip");
+    // The cube-sphere k = 3 as triangles: 54 quads, 108 triangles, 56 vertices.
+    let s = zweibein::generate::cube_sphere(3).mesh;
+    let positions: Vec<[f32; 3]> = s.positions.iter().map(|p| p.as_vec3().to_array()).collect();
+    let triangles: Vec<[usize; 3]> = s
+        .faces
+        .iter()
+        .flat_map(|q| {
+            let q = q.map(|v| v as usize);
+            [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
+        })
+        .collect();
+    let p = dir.join("sphere.stl");
+    std::fs::write(&p, write_binary_stl(&positions, &triangles)).unwrap();
+    let soup = mesh::read(&p).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(soup.num_faces(), 108);
+    assert_eq!(
+        soup.positions.len(),
+        56,
+        "welded back to the sphere's vertices"
+    );
+    assert!(
+        soup.notes.iter().any(|n| n.contains("welded 268 vertices")),
+        "{:?}",
+        soup.notes
+    );
+    for (f, t) in triangles.iter().enumerate() {
+        let got: Vec<[f32; 3]> = soup
+            .face(f)
+            .iter()
+            .map(|&v| soup.positions[v as usize].as_vec3().to_array())
+            .collect();
+        let want: Vec<[f32; 3]> = t.iter().map(|&v| positions[v]).collect();
+        assert_eq!(got, want, "triangle {f}");
+    }
+    // The same as ASCII.
+    let mut text = String::from("solid sphere\n");
+    for t in &triangles {
+        text += "  facet normal 0 0 0\n    outer loop\n";
+        for &v in t {
+            let [x, y, z] = positions[v];
+            text += &format!("      vertex {x:e} {y:e} {z:e}\n");
+        }
+        text += "    endloop\n  endfacet\n";
+    }
+    text += "endsolid sphere\n";
+    let p = write(&dir, "ascii.stl", &text);
+    let ascii = mesh::read(&p).unwrap();
+    // The decimal text reads back as the nearest f64, which rounds to the same f32.
+    let f32s = |s: &PolygonSoup| -> Vec<[f32; 3]> {
+        s.positions.iter().map(|p| p.as_vec3().to_array()).collect()
+    };
+    assert_eq!(f32s(&ascii), f32s(&soup));
+    assert_eq!(ascii.num_faces(), soup.num_faces());
+    for f in 0..soup.num_faces() {
+        assert_eq!(ascii.face(f), soup.face(f));
+    }
+    // And it computes: a closed sphere, χ = 2, through pairing.
+    let prepared = mesh::prepare::prepare(soup, &p).unwrap();
+    let topo = zweibein::topology::Topology::build(&prepared.mesh).unwrap();
+    assert_eq!(topo.euler_characteristic(), 2);
+}
+
+#[test]
+fn off_reads_polygons_with_comments_and_colours() {
+    let dir = common::scratch("off_read");
+    let house = house();
+    let mut text = String::from("# a house\nCOFF\n10 7 15\n");
+    for p in &house.positions {
+        text += &format!("{} {} {} 255 0 0 255\n", p.x, p.y, p.z);
+    }
+    for f in 0..house.num_faces() {
+        let c = house.face(f);
+        text += &format!(
+            "{} {}   # face {f}\n",
+            c.len(),
+            c.iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
+    let p = write(&dir, "house.off", &text);
+    let soup = mesh::read(&p).unwrap();
+    assert_eq!(soup.positions, house.positions);
+    assert_eq!(face_positions(&soup), face_positions(&house));
 }

@@ -878,3 +878,50 @@ fn irregular_mesh_screenshots() {
         );
     }
 }
+
+#[test]
+fn ply_stl_and_off_files_open_in_the_viewer() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_formats");
+    std::fs::create_dir_all(&dir).unwrap();
+    let s = zweibein::generate::cube_sphere(3).mesh;
+    let mut off = format!("OFF\n{} {} 0\n", s.positions.len(), s.faces.len());
+    let mut ply = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\n\
+         property double z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        s.positions.len(),
+        s.faces.len()
+    );
+    let mut stl = String::from("solid s\n");
+    for p in &s.positions {
+        off += &format!("{} {} {}\n", p.x, p.y, p.z);
+        ply += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    for q in &s.faces {
+        off += &format!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]);
+        ply += &format!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]);
+        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            stl += "facet normal 0 0 0\nouter loop\n";
+            for v in t {
+                let p = s.positions[v as usize];
+                stl += &format!("vertex {} {} {}\n", p.x, p.y, p.z);
+            }
+            stl += "endloop\nendfacet\n";
+        }
+    }
+    stl += "endsolid s\n";
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    for (name, text) in [("s.off", off), ("s.ply", ply), ("s.stl", stl)] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        h.state_mut().commands.push(Command::Open(path));
+        h.step();
+        settle(&mut h, |a| {
+            a.doc.as_ref().is_some_and(|d| d.loaded.name.contains(name)) && computed(a)
+        });
+        let doc = h.state().doc.as_ref().unwrap();
+        // Quads as they are; the STL's 108 triangles paired back into the 54 quads.
+        assert_eq!(doc.loaded.mesh.faces.len(), 54, "{name}");
+        assert_eq!(doc.loaded.topology.euler_characteristic(), 2, "{name}");
+    }
+}

@@ -396,7 +396,7 @@ impl App {
             Command::OpenDialog => {
                 let mut dialog = rfd::FileDialog::new()
                     .add_filter("surfaces", &crate::mesh::EXTENSIONS)
-                    .add_filter("meshes", &["obj", "gltf", "glb"])
+                    .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
                     .add_filter(
                         "height fields and point grids",
                         &["csv", "tsv", "png", "xyz"],

@@ -8,9 +8,12 @@ pub mod fit;
 pub mod gltf;
 pub mod grid;
 pub mod obj;
+pub mod off;
+pub mod ply;
 pub mod prepare;
 pub mod quadify;
 pub mod stats;
+pub mod stl;
 
 use std::path::{Path, PathBuf};
 
@@ -257,6 +260,18 @@ pub enum MeshError {
     Unsupported { path: PathBuf, message: String },
     #[error("{}: not a grid: {message}", path.display())]
     NotAGrid { path: PathBuf, message: String },
+    /// A file whose layout contradicts itself (a binary header's counts against its size).
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
+    /// An element as the file numbers it (0-based: PLY, STL, OFF), with what was wrong.
+    #[error("{}: {element} {index}{}: {message}", path.display(), line_suffix(line))]
+    Element {
+        path: PathBuf,
+        element: &'static str,
+        index: usize,
+        line: Option<usize>,
+        message: String,
+    },
 }
 
 /// `bytes` as UTF-8 text, or a parse error naming the line of the first bad byte.
@@ -272,9 +287,12 @@ pub(crate) fn utf8_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str, Mes
 }
 
 /// The file extensions [`read`] knows: meshes, height matrices, heightmaps, point lists.
-pub const EXTENSIONS: [&str; 7] = ["obj", "gltf", "glb", "csv", "tsv", "png", "xyz"];
+pub const EXTENSIONS: [&str; 10] = [
+    "obj", "gltf", "glb", "ply", "stl", "off", "csv", "tsv", "png", "xyz",
+];
 
-/// Reads a mesh file, choosing the reader by extension (`.obj`, `.gltf`, `.glb`; height
+/// Reads a mesh file, choosing the reader by extension (`.obj`, `.gltf`, `.glb`, `.ply`,
+/// `.stl`, `.off`; height
 /// fields `.csv`, `.tsv`, `.png`; point grids `.xyz`), with default grid options.
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
     read_with(path, &grid::GridOptions::default())
@@ -302,6 +320,9 @@ pub fn read_with(path: &Path, grid_options: &grid::GridOptions) -> Result<Polygo
     let soup = match ext.as_str() {
         "obj" => obj::read(path)?,
         "gltf" | "glb" => gltf::read(path)?,
+        "ply" => ply::read(path)?,
+        "stl" => stl::read(path)?,
+        "off" => off::read(path)?,
         "csv" | "tsv" => grid::read_matrix(path, &bytes()?, grid_options)?,
         "png" => grid::read_png(path, &bytes()?, grid_options)?,
         _ => grid::read_xyz(path, &bytes()?)?,
