@@ -171,6 +171,10 @@ pub struct Input {
     /// Height of the brightest pixel of a PNG heightmap.
     #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
     pub z_scale: f64,
+    /// Refuse what would be repaired (degenerate faces, non-manifold vertices), naming it,
+    /// instead of repairing it.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// `DX` or `DX,DY`, positive and finite.
@@ -282,6 +286,8 @@ pub struct Loaded {
     pub path: Option<PathBuf>,
     pub soup: PolygonSoup,
     pub surface: Option<Surface>,
+    /// `--strict`: refuse instead of repairing.
+    pub strict: bool,
 }
 
 impl Input {
@@ -301,6 +307,7 @@ impl Input {
                 path: None,
                 soup: surface.mesh.to_soup(),
                 surface: Some(surface),
+                strict: self.strict,
             });
         }
         let path = self.file.clone().context("no input file")?;
@@ -310,6 +317,7 @@ impl Input {
             path: Some(path),
             soup,
             surface: None,
+            strict: self.strict,
         })
     }
 }
@@ -321,7 +329,11 @@ impl Loaded {
             .path
             .clone()
             .unwrap_or_else(|| PathBuf::from(&self.name));
-        Ok(mesh::prepare::prepare(self.soup.clone(), &path)?)
+        Ok(mesh::prepare::prepare_with(
+            self.soup.clone(),
+            &path,
+            self.strict,
+        )?)
     }
 }
 
@@ -467,6 +479,11 @@ fn info(input: &Input, json: bool) -> Result<()> {
         v["file"] = serde_json::Value::String(loaded.name.clone());
         v["closed"] = serde_json::Value::Bool(s.closed());
         v["notes"] = serde_json::to_value(&loaded.soup.notes)?;
+        // What preparing would repair (null when it refuses the file, as with --strict).
+        v["repairs"] = match loaded.prepare() {
+            Ok(p) => serde_json::to_value(&p.repairs)?,
+            Err(_) => serde_json::Value::Null,
+        };
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
@@ -714,6 +731,8 @@ struct Report {
     rms_error_vs_exact: Option<f64>,
     /// Where the method is not consistent on this mesh ([`crate::gravity::reliability`]).
     reliability: ReliabilityReport,
+    /// What was repaired on the way in (all counts 0 with `--strict`).
+    repairs: mesh::repair::Repairs,
 }
 
 #[derive(serde::Serialize)]
@@ -762,6 +781,7 @@ impl Report {
             max_residual: s.max_residual,
             seconds,
             rms_error_vs_exact,
+            repairs: prepared.repairs.clone(),
             reliability: {
                 let r = crate::gravity::reliability::reliability(
                     &out.topology,

@@ -161,10 +161,14 @@ fn exit_codes_bad_usage_two_bad_input_one() {
     assert_eq!(v["faces"], 3);
     assert_eq!(v["conversion"]["split"], true);
     assert_eq!(v["conversion"]["irregular_introduced"], 1);
-    // A triangle with a repeated corner is refused, naming the face.
+    // A triangle with a repeated corner: repaired away (nothing is left, an error naming the
+    // file), and with --strict refused, naming the face.
     let degenerate = dir.join("degenerate.obj");
     std::fs::write(&degenerate, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2\n").unwrap();
     let o = zweibein(&["compute", degenerate.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no faces"), "{}", stderr(&o));
+    let o = zweibein(&["compute", degenerate.to_str().unwrap(), "--strict"]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
     assert!(

@@ -5,13 +5,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use zweibein::mesh::{self, prepare::prepare};
+use zweibein::mesh::{self, prepare::prepare_with};
 use zweibein::topology::Topology;
 
-/// The whole way in, as `zweibein compute` goes: read, prepare, topology. Returns the notes.
-fn load(path: &Path) -> Result<Vec<String>, String> {
+/// The whole way in, as `zweibein compute` goes (with `--strict` when `strict`): read,
+/// prepare, topology. Returns the notes.
+fn load(path: &Path, strict: bool) -> Result<Vec<String>, String> {
     let soup = mesh::read(path).map_err(|e| e.to_string())?;
-    let prepared = prepare(soup, path).map_err(|e| e.to_string())?;
+    let prepared = prepare_with(soup, path, strict).map_err(|e| e.to_string())?;
     let topology =
         Topology::build(&prepared.mesh).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut notes = prepared.notes;
@@ -41,10 +42,10 @@ fn every_corpus_file_gets_its_expected_message() {
         listed.push(name.to_string());
         let path = corpus().join(name);
         let t0 = Instant::now();
-        let result = load(&path);
+        let result = load(&path, kind == "strict");
         let seconds = t0.elapsed().as_secs_f64();
         let ok = match (kind, &result) {
-            ("error", Err(e)) => e.contains(text) && e.contains(name),
+            ("error" | "strict", Err(e)) => e.contains(text) && e.contains(name),
             ("note", Ok(notes)) => notes.iter().any(|n| n.contains(text)),
             ("ok", Ok(_)) => true,
             _ => false,

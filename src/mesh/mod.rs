@@ -12,6 +12,7 @@ pub mod off;
 pub mod ply;
 pub mod prepare;
 pub mod quadify;
+pub mod repair;
 pub mod stats;
 pub mod stl;
 

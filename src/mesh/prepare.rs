@@ -1,12 +1,14 @@
-//! From what a file holds to the quad mesh the method runs on: checks that name the face or
-//! edge at fault, clean-ups that are safe (duplicate faces, unused vertices) with a note, and
-//! [`quadify`] when the faces are not all quads.
+//! From what a file holds to the quad mesh the method runs on: repairs (by default; see
+//! [`super::repair`]), checks that name the face or edge at fault, clean-ups that are safe
+//! (duplicate faces, unused vertices) with a note, and [`quadify`] when the faces are not
+//! all quads.
 
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
 use super::quadify::{quadify, Quadified};
+use super::repair::{repair, Repairs};
 use super::{MeshError, PolygonSoup, QuadMesh};
 
 /// A surface ready for the engine.
@@ -20,6 +22,8 @@ pub struct Prepared {
     pub quadified: Option<Quadified>,
     /// What was done on the way: the reader's notes, then these.
     pub notes: Vec<String>,
+    /// What was repaired (empty with `strict`).
+    pub repairs: Repairs,
 }
 
 impl Prepared {
@@ -41,10 +45,31 @@ fn bad(path: &Path, message: String) -> MeshError {
     }
 }
 
-/// Checks and converts a validated soup (see [`PolygonSoup::validate`]); `path` is used in
-/// messages.
-pub fn prepare(mut soup: PolygonSoup, path: &Path) -> Result<Prepared, MeshError> {
+/// Repairs, checks and converts a validated soup (see [`PolygonSoup::validate`]); `path`
+/// is used in messages.
+pub fn prepare(soup: PolygonSoup, path: &Path) -> Result<Prepared, MeshError> {
+    prepare_with(soup, path, false)
+}
+
+/// As [`prepare`]; with `strict`, nothing is repaired: a degenerate face or non-manifold
+/// vertex is refused, naming it.
+pub fn prepare_with(
+    mut soup: PolygonSoup,
+    path: &Path,
+    strict: bool,
+) -> Result<Prepared, MeshError> {
     let mut notes = std::mem::take(&mut soup.notes);
+    let repairs = if strict {
+        Repairs::default()
+    } else {
+        repair(&mut soup)
+    };
+    notes.extend(repairs.notes());
+    if soup.num_faces() == 0 {
+        return Err(MeshError::Empty {
+            path: path.to_path_buf(),
+        });
+    }
     check_faces(&soup, path)?;
     let duplicates = drop_duplicate_faces(&mut soup);
     if let Some((count, (f, g))) = duplicates {
@@ -70,6 +95,7 @@ pub fn prepare(mut soup: PolygonSoup, path: &Path) -> Result<Prepared, MeshError
         mesh,
         quadified,
         notes,
+        repairs,
     })
 }
 
@@ -90,16 +116,8 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
             }
         }
         let p: Vec<DVec3> = c.iter().map(|&v| soup.positions[v as usize]).collect();
-        let centre = p.iter().copied().sum::<DVec3>() / p.len() as f64;
-        let mut normal = DVec3::ZERO;
-        let mut scale = 0.0f64;
-        for i in 0..p.len() {
-            let (a, b) = (p[i] - centre, p[(i + 1) % p.len()] - centre);
-            normal += a.cross(b);
-            scale = scale.max((p[(i + 1) % p.len()] - p[i]).length_squared());
-        }
         // The same relative threshold as the topology's check of quads.
-        if !(normal.length() > 1e-12 * scale) {
+        if super::repair::zero_area(&p) {
             return Err(bad(
                 path,
                 format!("face {f}: zero area, expected a non-degenerate polygon"),
