@@ -569,6 +569,15 @@ fn info(input: &Input, json: bool) -> Result<()> {
     for note in &loaded.soup.notes {
         println!("note: {note}");
     }
+    // What preparing the file repairs (or why it refuses it).
+    match loaded.prepare() {
+        Ok(p) => {
+            for note in p.repairs.notes() {
+                println!("note: {note}");
+            }
+        }
+        Err(e) => println!("refused: {e:#}"),
+    }
     Ok(())
 }
 
