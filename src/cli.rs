@@ -1219,5 +1219,50 @@ fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
             soup.num_faces()
         );
     }
+    // The whole way in (repairs, checks, conversion) on the holed soup with defects added:
+    // a degenerate triangle every 10 000 faces and a second sheet touching the surface at
+    // one vertex (a bow-tie).
+    let mut defective = holed.clone();
+    let n = defective.positions.len() as u32;
+    for f in (0..holed.num_faces()).step_by(10_000) {
+        let c = holed.face(f);
+        defective.push_face(&[c[0], c[1], c[1]]);
+    }
+    let apex = holed.face(0)[0];
+    let p = defective.positions[apex as usize];
+    defective
+        .positions
+        .push(p + glam::DVec3::new(1.0, 0.0, 0.0));
+    defective
+        .positions
+        .push(p + glam::DVec3::new(0.0, 1.0, 0.0));
+    defective.push_face(&[apex, n, n + 1]);
+    for (name, soup, strict) in [
+        ("prepare, strict", &holed, true),
+        ("prepare + repair", &defective, false),
+    ] {
+        let mut times = Vec::new();
+        let mut repairs = String::new();
+        for _ in 0..runs {
+            let t = Instant::now();
+            let prepared = crate::mesh::prepare::prepare_with(
+                soup.clone(),
+                std::path::Path::new("bench"),
+                strict,
+            )?;
+            times.push(t.elapsed().as_secs_f64());
+            repairs = prepared.repairs.notes().join("; ");
+        }
+        println!(
+            "{name:>16}: median {:.3} s for {} faces (clone included){}",
+            median(&mut times),
+            soup.num_faces(),
+            if repairs.is_empty() {
+                String::new()
+            } else {
+                format!(" — {repairs}")
+            }
+        );
+    }
     Ok(())
 }

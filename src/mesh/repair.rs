@@ -12,6 +12,7 @@
 //! edges are still refused.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::PolygonSoup;
 
@@ -115,7 +116,25 @@ pub(crate) fn zero_area(p: &[DVec3]) -> bool {
 /// soup's before the repair.
 pub fn repair(soup: &mut PolygonSoup) -> Repairs {
     let mut report = Repairs::default();
-    // 1. Degenerate faces.
+    // 1. Degenerate faces (the soup is rebuilt only when one is found).
+    let degenerate = |f: usize| {
+        let c = soup.face(f);
+        (0..c.len()).any(|i| c[i + 1..].contains(&c[i]))
+            || zero_area(
+                &c.iter()
+                    .map(|&v| soup.positions[v as usize])
+                    .collect::<Vec<_>>(),
+            )
+    };
+    if (0..soup.num_faces()).into_par_iter().any(degenerate) {
+        repair_degenerate(soup, &mut report);
+    }
+    split_fans(soup, &mut report);
+    report
+}
+
+/// Merges repeated corners and drops degenerate faces (see the module docs).
+fn repair_degenerate(soup: &mut PolygonSoup, report: &mut Repairs) {
     let mut kept = PolygonSoup::new();
     let mut corners: Vec<u32> = Vec::new();
     for f in 0..soup.num_faces() {
@@ -143,8 +162,12 @@ pub fn repair(soup: &mut PolygonSoup) -> Repairs {
     kept.positions = std::mem::take(&mut soup.positions);
     kept.notes = std::mem::take(&mut soup.notes);
     *soup = kept;
-    // 2. Non-manifold vertices: corners around a vertex are in one fan when their faces
-    // share an edge at it; a union–find over corners, joined by sorted (vertex, other end).
+}
+
+/// Splits every non-manifold vertex into one vertex per fan: corners around a vertex are in
+/// one fan when their faces share an edge at it — a union–find over the corners, joined by
+/// their sorted (vertex, other end) incidences.
+fn split_fans(soup: &mut PolygonSoup, report: &mut Repairs) {
     let n_corners = soup.face_indices.len();
     let mut parent: Vec<u32> = (0..n_corners as u32).collect();
     fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -165,7 +188,7 @@ pub fn repair(soup: &mut PolygonSoup) -> Repairs {
             incidences.push((c[i], prev, corner));
         }
     }
-    incidences.sort_unstable();
+    incidences.par_sort_unstable();
     for w in incidences.windows(2) {
         if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
             let (a, b) = (find(&mut parent, w[0].2), find(&mut parent, w[1].2));
@@ -181,7 +204,7 @@ pub fn repair(soup: &mut PolygonSoup) -> Repairs {
             (soup.face_indices[corner as usize], root, corner)
         })
         .collect();
-    fans.sort_unstable();
+    fans.par_sort_unstable();
     let mut i = 0;
     while i < fans.len() {
         let v = fans[i].0;
@@ -205,5 +228,4 @@ pub fn repair(soup: &mut PolygonSoup) -> Repairs {
         }
         i = j;
     }
-    report
 }
