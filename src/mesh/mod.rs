@@ -321,9 +321,9 @@ pub fn read_with(path: &Path, grid_options: &grid::GridOptions) -> Result<Polygo
     let soup = match ext.as_str() {
         "obj" => obj::read(path)?,
         "gltf" | "glb" => gltf::read(path)?,
-        "ply" => ply::read(path)?,
-        "stl" => stl::read(path)?,
-        "off" => off::read(path)?,
+        "ply" => ply::read_bytes(path, &bytes()?)?,
+        "stl" => stl::read_bytes(path, &bytes()?)?,
+        "off" => off::read_bytes(path, &bytes()?)?,
         "csv" | "tsv" => grid::read_matrix(path, &bytes()?, grid_options)?,
         "png" => grid::read_png(path, &bytes()?, grid_options)?,
         _ => grid::read_xyz(path, &bytes()?)?,

@@ -12,16 +12,7 @@ use super::{MeshError, PolygonSoup, MAX_ELEMENTS};
 /// Corners of one face at most.
 const MAX_CORNERS: usize = 1 << 20;
 
-/// Reads an OFF file.
-pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
-        path: path.to_path_buf(),
-        cause,
-    })?;
-    read_bytes(path, &bytes)
-}
-
-/// As [`read`], from the file's contents; `path` is used in messages only.
+/// Reads the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let text = super::utf8_text(path, bytes)?;
     let fail = |line: usize, message: String| MeshError::Parse {

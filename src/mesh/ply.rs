@@ -100,15 +100,6 @@ enum Format {
     Big,
 }
 
-/// Reads a PLY file.
-pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
-        path: path.to_path_buf(),
-        cause,
-    })?;
-    read_bytes(path, &bytes)
-}
-
 fn header_error(path: &Path, line: usize, message: impl Into<String>) -> MeshError {
     MeshError::Parse {
         path: path.to_path_buf(),
@@ -117,7 +108,7 @@ fn header_error(path: &Path, line: usize, message: impl Into<String>) -> MeshErr
     }
 }
 
-/// As [`read`], from the file's contents; `path` is used in messages only.
+/// Reads the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let (format, elements, body_start, header_lines) = header(path, bytes)?;
     let body = &bytes[body_start..];

@@ -9,16 +9,7 @@ use glam::DVec3;
 
 use super::{weld_identical, MeshError, PolygonSoup, MAX_ELEMENTS};
 
-/// Reads an STL file.
-pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
-        path: path.to_path_buf(),
-        cause,
-    })?;
-    read_bytes(path, &bytes)
-}
-
-/// As [`read`], from the file's contents; `path` is used in messages only.
+/// Reads the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     // Binary when the size matches the count (an ASCII file may begin with "solid" and a
     // binary one too: the size decides).
