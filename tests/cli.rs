@@ -387,15 +387,7 @@ fn vertex_csv_round_trips_the_per_vertex_values() {
     assert!(o.status.success(), "{}", stderr(&o));
     // The same values from the library, read back exactly (shortest round-trip floats).
     let s = zweibein::generate::BuiltIn::DelaunaySphere.generate(300);
-    let mut p = zweibein::pipeline::Pipeline::new(s.mesh.clone());
-    let options = zweibein::pipeline::Options {
-        method: zweibein::gravity::Method::Holonomy2,
-        ..Default::default()
-    };
-    let c = p
-        .run(options, &zweibein::progress::Silent)
-        .unwrap()
-        .curvature;
+    let c = common::curvature(&s.mesh, zweibein::gravity::Method::Holonomy2);
     let v = c.vertices.as_ref().unwrap();
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();

@@ -269,15 +269,7 @@ fn ply_reads_back_with_curvature_and_colour() {
     }
     // Per-vertex R_v and K_v of the command line's default method (holonomy-2), from the
     // library.
-    let mut p = zweibein::pipeline::Pipeline::new(surface.mesh.clone());
-    let options = zweibein::pipeline::Options {
-        method: zweibein::gravity::Method::Holonomy2,
-        ..Default::default()
-    };
-    let c = p
-        .run(options, &zweibein::progress::Silent)
-        .unwrap()
-        .curvature;
+    let c = common::curvature(&surface.mesh, zweibein::gravity::Method::Holonomy2);
     let kv = &c.vertices.as_ref().unwrap().k;
     for (v, (p, extra)) in vertices.iter().enumerate() {
         let want = surface.mesh.positions[v].as_vec3().to_array();

@@ -1,6 +1,8 @@
 //! Issue 12: the irregular families, the classical baselines and `holonomy-2`, against
 //! hand-computed values, exact curvature and invariants.
 
+mod common;
+
 use std::f64::consts::{PI, TAU};
 
 use glam::{DMat3, DVec3};
@@ -99,24 +101,12 @@ fn mixed_voronoi_areas_by_hand() {
 
 /// A cube of side 2 as six quads, wound outward.
 fn cube() -> QuadMesh {
-    let positions = (0..8)
-        .map(|i| {
-            DVec3::new(
-                if i & 1 == 0 { -1.0 } else { 1.0 },
-                if i & 2 == 0 { -1.0 } else { 1.0 },
-                if i & 4 == 0 { -1.0 } else { 1.0 },
-            )
-        })
-        .collect();
-    let faces = vec![
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    QuadMesh { positions, faces }
+    QuadMesh {
+        positions: (0..8)
+            .map(|i| DVec3::from_array(common::cube_corner(i, -1.0, 1.0)))
+            .collect(),
+        faces: common::CUBE_FACES.to_vec(),
+    }
 }
 
 #[test]

@@ -1,14 +1,14 @@
 //! Issue 13's repairs: meshes with defects built here, repaired by `prepare` (and refused by
 //! `prepare_with(.., strict)`), with the repaired topology and the report checked.
 
+mod common;
+
 use std::path::Path;
 
 use glam::DVec3;
 use zweibein::gravity::Method;
 use zweibein::mesh::prepare::{prepare, prepare_with};
 use zweibein::mesh::PolygonSoup;
-use zweibein::pipeline::{Options, Pipeline};
-use zweibein::progress::Silent;
 use zweibein::topology::Topology;
 
 fn soup(positions: &[[f64; 3]], faces: &[&[u32]]) -> PolygonSoup {
@@ -22,51 +22,25 @@ fn soup(positions: &[[f64; 3]], faces: &[&[u32]]) -> PolygonSoup {
 
 /// Σ Φ_v / 2π of holonomy-2 on a prepared mesh.
 fn gauss_bonnet(mesh: &zweibein::mesh::QuadMesh) -> f64 {
-    let mut p = Pipeline::new(mesh.clone());
-    let options = Options {
-        method: Method::Holonomy2,
-        ..Options::default()
-    };
-    p.run(options, &Silent)
-        .unwrap()
-        .curvature
+    common::curvature(mesh, Method::Holonomy2)
         .summary()
         .total_over_2pi
         .unwrap()
-}
-
-/// The unit cube's six faces over its corners 0..8 (`cube_corner`), wound outward.
-fn cube_faces() -> Vec<Vec<u32>> {
-    [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ]
-    .iter()
-    .map(|f| f.to_vec())
-    .collect()
-}
-
-fn cube_corner(i: u32) -> [f64; 3] {
-    [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]
 }
 
 #[test]
 fn two_cubes_touching_at_a_corner_are_split_into_two_closed_surfaces() {
     // Cube A = [0, 1]³ and cube B = [-1, 0]³ share the vertex 0 = (0, 0, 0), as two cones
     // touch at their apex: its faces form two fans.
-    let mut positions: Vec<[f64; 3]> = (0..8).map(cube_corner).collect();
+    let mut positions: Vec<[f64; 3]> = (0..8).map(|i| common::cube_corner(i, 0.0, 1.0)).collect();
     // B's corner i (at corner(i) − 1) is vertex 8 + i for i < 7; its corner 7 is the
     // origin, vertex 0.
     for i in 0..7u32 {
-        positions.push(cube_corner(i).map(|c| c - 1.0));
+        positions.push(common::cube_corner(i, -1.0, 0.0));
     }
     let b = |i: u32| if i == 7 { 0 } else { 8 + i };
-    let mut faces = cube_faces();
-    for f in cube_faces() {
+    let mut faces: Vec<Vec<u32>> = common::CUBE_FACES.iter().map(|f| f.to_vec()).collect();
+    for f in common::CUBE_FACES {
         faces.push(f.iter().map(|&i| b(i)).collect());
     }
     let faces: Vec<&[u32]> = faces.iter().map(|f| &f[..]).collect();

@@ -109,3 +109,36 @@ pub fn triangulated_sphere_obj(k: usize) -> String {
     }
     text
 }
+
+/// `method`'s curvature of `mesh` from the library (default seed and solver).
+pub fn curvature(
+    mesh: &zweibein::mesh::QuadMesh,
+    method: zweibein::gravity::Method,
+) -> zweibein::gravity::Curvature {
+    let mut p = zweibein::pipeline::Pipeline::new(mesh.clone());
+    let options = zweibein::pipeline::Options {
+        method,
+        ..Default::default()
+    };
+    (*p.run(options, &zweibein::progress::Silent)
+        .unwrap()
+        .curvature)
+        .clone()
+}
+
+/// The six faces of a cube over its corners 0..8, corner i at bit 0 → x, 1 → y, 2 → z,
+/// wound outward.
+pub const CUBE_FACES: [[u32; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
+
+/// Corner i of the cube [lo, hi]³ in the numbering of [`CUBE_FACES`].
+pub fn cube_corner(i: u32, lo: f64, hi: f64) -> [f64; 3] {
+    let pick = |bit: u32| if i >> bit & 1 == 0 { lo } else { hi };
+    [pick(0), pick(1), pick(2)]
+}
