@@ -167,9 +167,9 @@ fn condition(h: DMat2) -> DMat2 {
     h + DMat2::from_cols(e * (e.x * delta), e * (e.y * delta))
 }
 
-/// Signed area of vertex v's normal-point polygon, seen along its normal.
-fn region_area(topo: &Topology, positions: &[DVec3], points: &[DVec3], v: u32) -> f64 {
-    let n = vertex_normal(topo, positions, v);
+/// Signed area of vertex v's normal-point polygon, seen along its normal;
+/// `n` is v's area-weighted normal (its quadric fit already holds it).
+fn region_area(topo: &Topology, positions: &[DVec3], points: &[DVec3], v: u32, n: DVec3) -> f64 {
     let o = positions[v as usize];
     let ring: Vec<DVec3> = topo
         .vertex_ring(v)
@@ -207,7 +207,8 @@ pub fn curvature(
     let points = normal_points(topo, positions, frames, &fits, progress)?;
     let per_vertex = per_interior_vertex(topo, progress, ([f64::NAN; 3], false), |v| {
         let phi = wrap(topo.vertex_ring(v).map(|h| at(prev(h))).sum::<f64>());
-        let area = region_area(topo, positions, &points, v);
+        let normal = fits[v as usize].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
+        let area = region_area(topo, positions, &points, v, normal);
         let dual = dual_area(topo, positions, v);
         let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
         if conditioned {
