@@ -323,6 +323,15 @@ impl Input {
 }
 
 impl Loaded {
+    /// What preparing would repair — its first step, run alone on a copy, without the
+    /// conversion behind it (nothing with `--strict`).
+    pub fn repairs(&self) -> mesh::repair::Repairs {
+        if self.strict {
+            return mesh::repair::Repairs::default();
+        }
+        mesh::repair::repair(&mut self.soup.clone())
+    }
+
     /// The quad mesh the method runs on (converted when the input is not all quads).
     pub fn prepare(&self) -> Result<Prepared> {
         let path = self
@@ -479,11 +488,7 @@ fn info(input: &Input, json: bool) -> Result<()> {
         v["file"] = serde_json::Value::String(loaded.name.clone());
         v["closed"] = serde_json::Value::Bool(s.closed());
         v["notes"] = serde_json::to_value(&loaded.soup.notes)?;
-        // What preparing would repair (null when it refuses the file, as with --strict).
-        v["repairs"] = match loaded.prepare() {
-            Ok(p) => serde_json::to_value(&p.repairs)?,
-            Err(_) => serde_json::Value::Null,
-        };
+        v["repairs"] = serde_json::to_value(loaded.repairs())?;
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
@@ -569,14 +574,8 @@ fn info(input: &Input, json: bool) -> Result<()> {
     for note in &loaded.soup.notes {
         println!("note: {note}");
     }
-    // What preparing the file repairs (or why it refuses it).
-    match loaded.prepare() {
-        Ok(p) => {
-            for note in p.repairs.notes() {
-                println!("note: {note}");
-            }
-        }
-        Err(e) => println!("refused: {e:#}"),
+    for note in loaded.repairs().notes() {
+        println!("note: {note}");
     }
     Ok(())
 }
