@@ -190,14 +190,18 @@ pub fn families(seed: u64, max_faces: usize) -> Vec<Family> {
         Family {
             name: "quad-remesh sphere",
             irregular: true,
-            surfaces: keep([4, 8, 16].map(|m| irr::quad_remesh(DVec3::ONE, m)).to_vec()),
+            surfaces: keep(
+                [4, 8, 16]
+                    .map(|m| crate::generate::remesh::quad_remesh(DVec3::ONE, m))
+                    .to_vec(),
+            ),
         },
         Family {
             name: "quad-remesh ellipsoid",
             irregular: true,
             surfaces: keep(
                 [4, 8, 16]
-                    .map(|m| irr::quad_remesh(ELLIPSOID_AXES, m))
+                    .map(|m| crate::generate::remesh::quad_remesh(ELLIPSOID_AXES, m))
                     .to_vec(),
             ),
         },

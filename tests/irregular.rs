@@ -404,7 +404,7 @@ fn angle_defect_on_the_tetrahedron_and_octahedron_by_hand() {
 #[test]
 fn the_quad_remesh_has_valence_3_and_5_singularities_only() {
     for m in [1, 3, 8] {
-        let s = zweibein::generate::irregular::quad_remesh(DVec3::ONE, m);
+        let s = zweibein::generate::remesh::quad_remesh(DVec3::ONE, m);
         let topo = Topology::build(&s.mesh).unwrap();
         assert_eq!(topo.reoriented_faces, 0);
         assert!(topo.is_closed());

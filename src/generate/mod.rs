@@ -13,6 +13,7 @@ use glam::DVec3;
 use crate::mesh::QuadMesh;
 
 pub mod irregular;
+pub mod remesh;
 
 /// A generated quad mesh and the exact Gaussian curvature at each of its vertices.
 #[derive(Clone, Debug)]
@@ -165,7 +166,7 @@ impl BuiltIn {
             BuiltIn::DelaunayPeaks => irregular::delaunay_peaks(n, IRREGULAR_SEED),
             BuiltIn::JitteredSphere => irregular::jittered_sphere(n, 0.25, IRREGULAR_SEED),
             BuiltIn::JitteredTorus => irregular::jittered_torus(n, 0.25, IRREGULAR_SEED),
-            BuiltIn::QuadRemesh => irregular::quad_remesh(ELLIPSOID_AXES, n),
+            BuiltIn::QuadRemesh => remesh::quad_remesh(ELLIPSOID_AXES, n),
         }
     }
 }
