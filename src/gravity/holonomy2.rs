@@ -44,7 +44,7 @@ use crate::topology::{face_of, prev, Topology};
 pub const CONDITION: f64 = 2.0;
 
 /// The smallest ratio of the fitted second fundamental form's eigenvalues kept when
-/// placing normal points (see [`condition`]).
+/// placing normal points (see `condition`, private).
 pub const ANISOTROPY_FLOOR: f64 = 0.1;
 
 /// The discrete Levi-Civita connection: `θ_{f←g}` per half-edge `4 f + k` (g across edge
