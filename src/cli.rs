@@ -175,6 +175,18 @@ pub struct Input {
     /// instead of repairing it.
     #[arg(long)]
     pub strict: bool,
+    /// Weld vertices closer than EPS × the bounding-box diagonal (scans split at UV seams);
+    /// OBJ, PLY and OFF vertices otherwise stay as the file indexes them.
+    #[arg(long, value_name = "EPS", value_parser = parse_tolerance)]
+    pub weld_tolerance: Option<f64>,
+}
+
+/// A tolerance: finite and not negative.
+fn parse_tolerance(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number ≥ 0")),
+    }
 }
 
 /// `DX` or `DX,DY`, positive and finite.
@@ -286,8 +298,8 @@ pub struct Loaded {
     pub path: Option<PathBuf>,
     pub soup: PolygonSoup,
     pub surface: Option<Surface>,
-    /// `--strict`: refuse instead of repairing.
-    pub strict: bool,
+    /// `--strict` and `--weld-tolerance`.
+    pub repair: mesh::repair::Options,
 }
 
 impl Input {
@@ -299,6 +311,13 @@ impl Input {
         }
     }
 
+    pub fn repair_options(&self) -> mesh::repair::Options {
+        mesh::repair::Options {
+            strict: self.strict,
+            weld_tolerance: self.weld_tolerance,
+        }
+    }
+
     pub fn load(&self) -> Result<Loaded> {
         if let Some(kind) = self.builtin {
             let surface = kind.generate(self.resolution.unwrap_or(kind.default_resolution()));
@@ -307,7 +326,7 @@ impl Input {
                 path: None,
                 soup: surface.mesh.to_soup(),
                 surface: Some(surface),
-                strict: self.strict,
+                repair: self.repair_options(),
             });
         }
         let path = self.file.clone().context("no input file")?;
@@ -317,19 +336,16 @@ impl Input {
             path: Some(path),
             soup,
             surface: None,
-            strict: self.strict,
+            repair: self.repair_options(),
         })
     }
 }
 
 impl Loaded {
     /// What preparing would repair — its first step, run alone on a copy, without the
-    /// conversion behind it (nothing with `--strict`).
+    /// conversion behind it.
     pub fn repairs(&self) -> mesh::repair::Repairs {
-        if self.strict {
-            return mesh::repair::Repairs::default();
-        }
-        mesh::repair::repair(&mut self.soup.clone())
+        mesh::repair::repair(&mut self.soup.clone(), &self.repair)
     }
 
     /// The quad mesh the method runs on (converted when the input is not all quads).
@@ -341,7 +357,7 @@ impl Loaded {
         Ok(mesh::prepare::prepare_with(
             self.soup.clone(),
             &path,
-            self.strict,
+            &self.repair,
         )?)
     }
 }
@@ -1247,7 +1263,10 @@ fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
             let prepared = crate::mesh::prepare::prepare_with(
                 soup.clone(),
                 std::path::Path::new("bench"),
-                strict,
+                &crate::mesh::repair::Options {
+                    strict,
+                    weld_tolerance: None,
+                },
             )?;
             times.push(t.elapsed().as_secs_f64());
             repairs = prepared.repairs.notes().join("; ");

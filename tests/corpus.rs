@@ -5,14 +5,18 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use zweibein::mesh::{self, prepare::prepare_with};
+use zweibein::mesh::{self, prepare::prepare_with, repair};
 use zweibein::topology::Topology;
 
 /// The whole way in, as `zweibein compute` goes (with `--strict` when `strict`): read,
 /// prepare, topology. Returns the notes.
 fn load(path: &Path, strict: bool) -> Result<Vec<String>, String> {
     let soup = mesh::read(path).map_err(|e| e.to_string())?;
-    let prepared = prepare_with(soup, path, strict).map_err(|e| e.to_string())?;
+    let options = repair::Options {
+        strict,
+        weld_tolerance: None,
+    };
+    let prepared = prepare_with(soup, path, &options).map_err(|e| e.to_string())?;
     let topology =
         Topology::build(&prepared.mesh).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut notes = prepared.notes;

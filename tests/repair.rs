@@ -1,5 +1,5 @@
 //! Issue 13's repairs: meshes with defects built here, repaired by `prepare` (and refused by
-//! `prepare_with(.., strict)`), with the repaired topology and the report checked.
+//! `prepare_with(.., &STRICT)`), with the repaired topology and the report checked.
 
 mod common;
 
@@ -8,8 +8,14 @@ use std::path::Path;
 use glam::DVec3;
 use zweibein::gravity::Method;
 use zweibein::mesh::prepare::{prepare, prepare_with};
+use zweibein::mesh::repair::Options;
 use zweibein::mesh::PolygonSoup;
 use zweibein::topology::Topology;
+
+const STRICT: Options = Options {
+    strict: true,
+    weld_tolerance: None,
+};
 
 fn soup(positions: &[[f64; 3]], faces: &[&[u32]]) -> PolygonSoup {
     let mut s = PolygonSoup::new();
@@ -46,7 +52,7 @@ fn two_cubes_touching_at_a_corner_are_split_into_two_closed_surfaces() {
     let faces: Vec<&[u32]> = faces.iter().map(|f| &f[..]).collect();
     let path = Path::new("cubes.obj");
     // Strict: nothing is split, and the topology refuses the vertex, naming it.
-    let strict = prepare_with(soup(&positions, &faces), path, true).unwrap();
+    let strict = prepare_with(soup(&positions, &faces), path, &STRICT).unwrap();
     let e = Topology::build(&strict.mesh).unwrap_err();
     assert!(e.to_string().contains("vertex 0 is non-manifold"), "{e}");
 
@@ -90,7 +96,7 @@ fn a_cube_with_a_sliver_a_duplicate_and_a_repeated_corner_is_mended() {
         &[2, 2, 6],       // two distinct corners: dropped
     ];
     let path = Path::new("cube.obj");
-    assert!(prepare_with(soup(&positions, &faces), path, true).is_err());
+    assert!(prepare_with(soup(&positions, &faces), path, &STRICT).is_err());
     let p = prepare(soup(&positions, &faces), path).unwrap();
     assert_eq!(p.repairs.merged_corners.first, vec![5, 8]);
     assert_eq!(p.repairs.dropped_degenerate_faces.first, vec![6, 8]);
@@ -138,4 +144,254 @@ fn compute_reports_repairs_and_strict_refuses() {
     let o = run(&["--strict"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("vertex 2 is non-manifold"));
+}
+
+/// The repaired soup's χ, boundary loops and components (by the soup statistics, an
+/// independent count from the topology's).
+fn shape_of(p: &zweibein::mesh::prepare::Prepared) -> (i64, usize, usize) {
+    let s = zweibein::mesh::stats::stats(&p.soup);
+    (s.euler_characteristic, s.boundary_loops, s.components)
+}
+
+#[test]
+fn three_quads_on_one_edge_keep_the_flat_sheet_and_detach_the_fin() {
+    // Pages A (y > 0) and B (y < 0) lie flat in z = 0 and wind consistently across the
+    // edge 0–1; page C stands up in y = 0 and runs the edge as A does.
+    let positions = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [1.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0],
+    ];
+    let faces: [&[u32]; 3] = [&[0, 1, 2, 3], &[1, 0, 5, 4], &[0, 1, 6, 7]];
+    let path = Path::new("book.obj");
+    let e = prepare_with(soup(&positions, &faces), path, &STRICT).unwrap_err();
+    assert!(
+        e.to_string().contains("edge (0, 1) is used by 3 faces"),
+        "{e}"
+    );
+    let p = prepare(soup(&positions, &faces), path).unwrap();
+    assert_eq!(p.repairs.non_manifold_edges.count, 1);
+    assert_eq!(p.repairs.non_manifold_edges.first, vec![[0, 1]]);
+    assert_eq!(p.repairs.detached_faces.first, vec![2]);
+    assert_eq!(p.repairs.dropped_non_manifold_faces.count, 0);
+    // C got its own copies of 0 and 1.
+    assert_eq!(p.repairs.vertices_added, 2);
+    assert_eq!(p.soup.num_faces(), 3);
+    assert_eq!(p.soup.positions.len(), 10);
+    // A + B is one disc, C another: χ = 2, two boundary loops, two components.
+    assert_eq!(shape_of(&p), (2, 2, 2));
+    let topo = Topology::build(&p.mesh).unwrap();
+    assert_eq!(
+        (topo.euler_characteristic(), topo.num_boundary_loops),
+        (2, 2)
+    );
+    // A and B still share their edge: the sheet's vertex 0 is in both.
+    let a = p.soup.face(0);
+    let b = p.soup.face(1);
+    assert!(a.contains(&0) && a.contains(&1) && b.contains(&0) && b.contains(&1));
+    assert!(!p.soup.face(2).contains(&0) && !p.soup.face(2).contains(&1));
+    // Every face touched a repaired place (0 and 1 are on all three).
+    assert_eq!(p.repairs.touched, vec![true, true, true]);
+    assert!(p.notes.iter().any(|n| n.contains("1 non-manifold edges")));
+}
+
+/// A triangulated cube whose vertex 0 has a twin `m` (at `offset` from it) taking its place
+/// in one triangle, the gap closed by two needles (0, b, m) and (0, m, c): a closed surface
+/// with two near-zero-area faces.
+fn cube_with_needles(offset: f64) -> (Vec<[f64; 3]>, Vec<Vec<u32>>) {
+    let mut positions: Vec<[f64; 3]> = (0..8).map(|i| common::cube_corner(i, 0.0, 1.0)).collect();
+    let mut faces: Vec<Vec<u32>> = Vec::new();
+    for q in common::CUBE_FACES {
+        faces.push(vec![q[0], q[1], q[2]]);
+        faces.push(vec![q[0], q[2], q[3]]);
+    }
+    let m = positions.len() as u32;
+    positions.push([offset, 0.0, 0.0]);
+    // The first triangle with vertex 0 first: (0, b, c) becomes (m, b, c).
+    let t = faces.iter().position(|f| f[0] == 0).unwrap();
+    let (b, c) = (faces[t][1], faces[t][2]);
+    faces[t][0] = m;
+    faces.push(vec![0, b, m]);
+    faces.push(vec![0, m, c]);
+    (positions, faces)
+}
+
+#[test]
+fn needles_are_collapsed_and_the_surface_stays_closed() {
+    let path = Path::new("needles.obj");
+    for offset in [0.0, 1e-9] {
+        let (positions, faces) = cube_with_needles(offset);
+        let faces: Vec<&[u32]> = faces.iter().map(|f| &f[..]).collect();
+        let strict = prepare_with(soup(&positions, &faces), path, &STRICT);
+        if offset == 0.0 {
+            let e = strict.unwrap_err().to_string();
+            assert!(e.contains("face 12: zero area"), "{e}");
+        }
+        let p = prepare(soup(&positions, &faces), path).unwrap();
+        assert_eq!(p.repairs.collapsed_needles.first, vec![12, 13], "{offset}");
+        assert_eq!(p.repairs.collapse_removed_faces, 2);
+        assert_eq!(p.repairs.dropped_degenerate_faces.count, 0);
+        assert!(
+            p.repairs.collapse_max_move <= offset,
+            "{}",
+            p.repairs.collapse_max_move
+        );
+        assert_eq!(p.soup.num_faces(), 12);
+        assert_eq!(shape_of(&p), (2, 0, 1));
+        let topo = Topology::build(&p.mesh).unwrap();
+        assert!(topo.is_closed());
+        let total = gauss_bonnet(&p.mesh);
+        assert!((total - 2.0).abs() < 1e-9, "{total}");
+    }
+}
+
+/// A torus as a u × v grid whose seam u = 0 ≡ 2π is stored twice, the copies `gap` apart (a
+/// scan split for its texture).
+fn seamed_torus(nu: usize, nv: usize, gap: f64) -> PolygonSoup {
+    let mut s = PolygonSoup::new();
+    for i in 0..=nu {
+        for j in 0..nv {
+            let u = std::f64::consts::TAU * i as f64 / nu as f64;
+            let v = std::f64::consts::TAU * j as f64 / nv as f64;
+            let r = 2.0 + v.cos();
+            let shift = if i == nu { gap } else { 0.0 };
+            s.positions
+                .push(DVec3::new(r * u.cos() + shift, r * u.sin(), v.sin()));
+        }
+    }
+    let id = |i: usize, j: usize| (i * nv + j % nv) as u32;
+    for i in 0..nu {
+        for j in 0..nv {
+            s.push_face(&[id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    s
+}
+
+#[test]
+fn a_seam_opens_the_surface_until_welded_within_a_tolerance() {
+    let path = Path::new("seam.obj");
+    let open = prepare(seamed_torus(24, 12, 1e-9), path).unwrap();
+    // Cut along the seam: a cylinder, two boundary loops.
+    assert_eq!(shape_of(&open), (0, 2, 1));
+    assert!(open.repairs.is_empty());
+    let weld = Options {
+        strict: false,
+        weld_tolerance: Some(1e-6),
+    };
+    let p = prepare_with(seamed_torus(24, 12, 1e-9), path, &weld).unwrap();
+    assert_eq!(p.repairs.welded_vertices.count, 12);
+    assert_eq!(
+        p.repairs.welded_vertices.first,
+        vec![288, 289, 290, 291, 292]
+    );
+    assert_eq!(shape_of(&p), (0, 0, 1));
+    assert!(Topology::build(&p.mesh).unwrap().is_closed());
+    assert!(p.notes.iter().any(|n| n.contains("welded 12 vertices")));
+    // Only the seam's faces are marked as repaired.
+    assert_eq!(p.repairs.touched_faces(), 2 * 12);
+    let total = gauss_bonnet(&p.mesh);
+    assert!(total.abs() < 1e-9, "{total}");
+    // A tolerance below the gap welds nothing.
+    let tight = Options {
+        strict: false,
+        weld_tolerance: Some(1e-12),
+    };
+    let p = prepare_with(seamed_torus(24, 12, 1e-9), path, &tight).unwrap();
+    assert_eq!(p.repairs.welded_vertices.count, 0);
+    assert_eq!(shape_of(&p), (0, 2, 1));
+}
+
+#[test]
+fn small_components_are_kept_and_listed() {
+    // A 12 × 12 grid (144 quads) and, far away, a single quad.
+    let mut s = PolygonSoup::new();
+    for i in 0..13 {
+        for j in 0..13 {
+            s.positions.push(DVec3::new(i as f64, j as f64, 0.0));
+        }
+    }
+    for i in 0..12u32 {
+        for j in 0..12u32 {
+            let id = |a: u32, b: u32| a * 13 + b;
+            s.push_face(&[id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let n = s.positions.len() as u32;
+    for p in [
+        [50.0, 0.0, 0.0],
+        [51.0, 0.0, 0.0],
+        [51.0, 1.0, 0.0],
+        [50.0, 1.0, 0.0],
+    ] {
+        s.positions.push(DVec3::from_array(p));
+    }
+    s.push_face(&[n, n + 1, n + 2, n + 3]);
+    let p = prepare(s, Path::new("islands.obj")).unwrap();
+    assert_eq!(p.repairs.small_components.count, 1);
+    let c = p.repairs.small_components.first[0];
+    assert_eq!((c.first_face, c.faces), (144, 1));
+    assert_eq!(p.soup.num_faces(), 145, "kept");
+    assert!(p
+        .notes
+        .iter()
+        .any(|n| n.contains("kept 1 small components")
+            && n.contains("from input face 144 (1 faces)")));
+    // Listing is not repairing.
+    assert!(p.repairs.is_empty());
+}
+
+#[test]
+fn obj_groups_keep_the_files_vertex_numbering() {
+    // Two objects share the edge 2–3 by index; vertices 5 and 6 coincide but are distinct
+    // records, and vertex 1 (the second record) is used by nobody. Nothing is welded: faces
+    // 1 and 2 stay apart along 5 | 6.
+    let text = "v 0 0 0\nv 9 9 9\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 0 0\nv 2 1 0\n\
+                o first\nf 1 3 4 5\ng second\nf 3 6 8 4\nf 3 7 8\n";
+    let soup = zweibein::mesh::obj::read_bytes(Path::new("groups.obj"), text.as_bytes()).unwrap();
+    assert_eq!(
+        soup.positions.len(),
+        8,
+        "the file's vertices, unused ones included"
+    );
+    assert_eq!(soup.face(0), &[0, 2, 3, 4]);
+    assert_eq!(soup.face(1), &[2, 5, 7, 3]);
+    assert_eq!(soup.face(2), &[2, 6, 7]);
+    assert_eq!(soup.positions[5], soup.positions[6]);
+    assert_eq!(soup.positions[7], DVec3::new(2.0, 1.0, 0.0));
+    // Edges 4 + 4 + 3, one shared (2–3); welding 6 into 5 would share two more.
+    let s = zweibein::mesh::stats::stats(&soup);
+    assert_eq!((s.edges, s.boundary_edges, s.isolated_vertices), (10, 9, 1));
+    let p = prepare(soup, Path::new("groups.obj")).unwrap();
+    assert!(p
+        .notes
+        .iter()
+        .any(|n| n.contains("dropped 1 vertices that no face uses")));
+    assert!(!p.notes.iter().any(|n| n.contains("weld")), "{:?}", p.notes);
+}
+
+#[test]
+fn a_fin_joined_to_the_sheet_at_both_ends_is_dropped_as_a_last_resort() {
+    // A and B form the sheet across edge a–b; the fin C on the same edge is tied to A at a
+    // (through E) and to B at b (through F), so splitting vertices cannot detach it.
+    let positions = [
+        [0.0, 0.0, 0.0],  // a
+        [1.0, 0.0, 0.0],  // b
+        [0.5, 1.0, 0.0],  // p
+        [0.5, -1.0, 0.0], // q
+        [0.5, 0.0, 1.0],  // r
+    ];
+    let faces: [&[u32]; 5] = [&[0, 1, 2], &[1, 0, 3], &[0, 1, 4], &[0, 4, 2], &[1, 4, 3]];
+    let p = prepare(soup(&positions, &faces), Path::new("fin.obj")).unwrap();
+    assert_eq!(p.repairs.non_manifold_edges.first, vec![[0, 1]]);
+    assert_eq!(p.repairs.dropped_non_manifold_faces.first, vec![2]);
+    assert_eq!(p.soup.num_faces(), 4);
+    let s = zweibein::mesh::stats::stats(&p.soup);
+    assert_eq!(s.non_manifold_edges, 0);
+    assert!(Topology::build(&p.mesh).is_ok());
 }

@@ -4,6 +4,7 @@
 //! and faces as vertex loops of any length. Every reader error is a [`MeshError`] that names
 //! the file, the element (line, face or vertex) and what was expected.
 
+mod disjoint;
 pub mod fit;
 pub mod gltf;
 pub mod grid;

@@ -6,11 +6,13 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{weld_identical, MeshError, PolygonSoup, MAX_ELEMENTS};
+use super::{MeshError, PolygonSoup, MAX_ELEMENTS};
 
 /// Reads an OBJ file: `v` and `f` records (`v`, `v/vt`, `v//vn`, `v/vt/vn` corner forms,
 /// negative relative indices), any number of objects and groups merged into one soup,
-/// comments and blank lines ignored. Vertices no face uses are dropped (with a note).
+/// comments and blank lines ignored. Vertices keep the file's numbering: `o` and `g` lines
+/// change nothing (coincident vertices are not welded, vertices no face uses stay, for
+/// `prepare` to drop).
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
     let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
         path: path.to_path_buf(),
@@ -22,7 +24,7 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
 /// As [`read`], from the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let text = super::utf8_text(path, bytes)?;
-    let declared_vertices = scan(path, text)?;
+    let records = scan(path, text)?;
 
     let options = tobj::LoadOptions {
         single_index: false,
@@ -40,54 +42,61 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
         message: format!("OBJ reader: {e}"),
     })?;
 
+    // tobj numbers each object's vertices anew; the scan knows the file's number of every
+    // corner (the models' faces are the file's `f` records in order), so the soup gets the
+    // file's numbering back, with tobj's positions.
     let mut soup = PolygonSoup::new();
+    soup.positions = records.positions;
+    let mut corner = 0usize;
+    let disagree = || MeshError::Parse {
+        path: path.to_path_buf(),
+        line: 0,
+        message: "the OBJ reader and the record scan disagree on the faces".into(),
+    };
+    let mut loop_: Vec<u32> = Vec::new();
     for model in &models {
         let mesh = &model.mesh;
-        let base = soup.positions.len() as u32;
-        soup.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|c| DVec3::new(c[0], c[1], c[2])),
-        );
+        let arities: Vec<usize> = if mesh.face_arities.is_empty() {
+            vec![3; mesh.indices.len() / 3]
+        } else {
+            mesh.face_arities.iter().map(|&a| a as usize).collect()
+        };
         let mut start = 0usize;
-        let mut push = |arity: usize, soup: &mut PolygonSoup| {
-            let loop_: Vec<u32> = mesh.indices[start..start + arity]
-                .iter()
-                .map(|&i| base + i)
-                .collect();
+        for arity in arities {
+            loop_.clear();
+            for &local in mesh
+                .indices
+                .get(start..start + arity)
+                .ok_or_else(disagree)?
+            {
+                let global = *records.corners.get(corner).ok_or_else(disagree)?;
+                let p = mesh
+                    .positions
+                    .get(3 * local as usize..3 * local as usize + 3)
+                    .ok_or_else(disagree)?;
+                soup.positions[global as usize] = DVec3::new(p[0], p[1], p[2]);
+                loop_.push(global);
+                corner += 1;
+            }
             soup.push_face(&loop_);
             start += arity;
-        };
-        if mesh.face_arities.is_empty() {
-            for _ in 0..mesh.indices.len() / 3 {
-                push(3, &mut soup);
-            }
-        } else {
-            for &arity in &mesh.face_arities {
-                push(arity as usize, &mut soup);
-            }
         }
     }
-    if models.len() > 1 {
-        let welded = weld_identical(&mut soup);
-        if welded > 0 {
-            soup.notes.push(format!(
-                "merged {} objects/groups, welding {welded} vertices they share",
-                models.len()
-            ));
-        }
-    }
-    let isolated = declared_vertices.saturating_sub(soup.positions.len());
-    if isolated > 0 {
-        soup.notes
-            .push(format!("dropped {isolated} vertices that no face uses"));
+    if corner != records.corners.len() {
+        return Err(disagree());
     }
     Ok(soup)
 }
 
-/// Validates the records the soup is made of, so every error can name its line: returns
-/// the number of `v` records.
-fn scan(path: &Path, text: &str) -> Result<usize, MeshError> {
+/// What the validating scan found: every vertex position and the file's (0-based) vertex
+/// number of every face corner, in order.
+struct Records {
+    positions: Vec<DVec3>,
+    corners: Vec<u32>,
+}
+
+/// Validates the records the soup is made of, so every error can name its line.
+fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
     let err = |line: usize, message: String| MeshError::Parse {
         path: path.to_path_buf(),
         line,
@@ -95,6 +104,8 @@ fn scan(path: &Path, text: &str) -> Result<usize, MeshError> {
     };
     let mut vertices = 0usize;
     let mut faces = 0usize;
+    let mut positions: Vec<DVec3> = Vec::new();
+    let mut corners: Vec<u32> = Vec::new();
     // Positive indices may in principle refer forward; check them once all `v` are known.
     let mut max_positive: Option<(usize, usize, i64)> = None; // (line, face, index)
     for (i, raw) in text.lines().enumerate() {
@@ -113,7 +124,8 @@ fn scan(path: &Path, text: &str) -> Result<usize, MeshError> {
                         ),
                     ));
                 }
-                for c in &coords[..3] {
+                let mut xyz = [0.0; 3];
+                for (c, slot) in coords[..3].iter().zip(&mut xyz) {
                     let value: f64 = c.parse().map_err(|_| {
                         err(line, format!("vertex coordinate {c:?} is not a number"))
                     })?;
@@ -124,7 +136,9 @@ fn scan(path: &Path, text: &str) -> Result<usize, MeshError> {
                             line: Some(line),
                         });
                     }
+                    *slot = value;
                 }
+                positions.push(DVec3::from_array(xyz));
                 vertices += 1;
                 if vertices > MAX_ELEMENTS {
                     return Err(MeshError::TooLarge {
@@ -159,6 +173,13 @@ fn scan(path: &Path, text: &str) -> Result<usize, MeshError> {
                     if index > 0 && max_positive.is_none_or(|(_, _, m)| index > m) {
                         max_positive = Some((line, faces, index));
                     }
+                    // Relative indices count back from the vertices read so far; a positive
+                    // one beyond them is caught after the scan.
+                    corners.push(if index > 0 {
+                        (index - 1).min(u32::MAX as i64) as u32
+                    } else {
+                        (vertices as i64 + index) as u32
+                    });
                 }
                 if arity < 3 {
                     return Err(MeshError::FaceTooSmall {
@@ -197,7 +218,7 @@ fn scan(path: &Path, text: &str) -> Result<usize, MeshError> {
             path: path.to_path_buf(),
         });
     }
-    Ok(vertices)
+    Ok(Records { positions, corners })
 }
 
 /// The soup as OBJ text. Coordinates are written in Rust's shortest round-trip form, so

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use super::quadify::{quadify, Quadified};
-use super::repair::{repair, Repairs};
+use super::repair::{repair, Options, Repairs};
 use super::{MeshError, PolygonSoup, QuadMesh};
 
 /// A surface ready for the engine.
@@ -48,36 +48,29 @@ fn bad(path: &Path, message: String) -> MeshError {
 /// Repairs, checks and converts a validated soup (see [`PolygonSoup::validate`]); `path`
 /// is used in messages.
 pub fn prepare(soup: PolygonSoup, path: &Path) -> Result<Prepared, MeshError> {
-    prepare_with(soup, path, false)
+    prepare_with(soup, path, &Options::default())
 }
 
-/// As [`prepare`]; with `strict`, nothing is repaired: a degenerate face or non-manifold
-/// vertex is refused, naming it.
+/// As [`prepare`], with the repair options: with `strict`, nothing is repaired and a
+/// degenerate face or non-manifold edge is refused, naming it (a non-manifold vertex is
+/// refused by the topology).
 pub fn prepare_with(
     mut soup: PolygonSoup,
     path: &Path,
-    strict: bool,
+    options: &Options,
 ) -> Result<Prepared, MeshError> {
     let mut notes = std::mem::take(&mut soup.notes);
-    let repairs = if strict {
-        Repairs::default()
-    } else {
-        repair(&mut soup)
-    };
+    let repairs = repair(&mut soup, options);
     notes.extend(repairs.notes());
     if soup.num_faces() == 0 {
         return Err(MeshError::Empty {
             path: path.to_path_buf(),
         });
     }
-    check_faces(&soup, path)?;
-    let duplicates = drop_duplicate_faces(&mut soup);
-    if let Some((count, (f, g))) = duplicates {
-        notes.push(format!(
-            "dropped {count} duplicate faces (the first: input face {g} repeats face {f})"
-        ));
+    if options.strict {
+        check_faces(&soup, path)?;
+        check_edges(&soup, path)?;
     }
-    check_edges(&soup, path)?;
     let unused = soup.drop_unused_vertices();
     if unused > 0 {
         notes.push(format!("dropped {unused} vertices that no face uses"));
@@ -125,41 +118,6 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
         }
     }
     Ok(())
-}
-
-/// Drops faces with the same corners as an earlier face (in any rotation or direction);
-/// returns how many, and the first (original, duplicate) pair.
-fn drop_duplicate_faces(soup: &mut PolygonSoup) -> Option<(usize, (usize, usize))> {
-    let nf = soup.num_faces();
-    let mut keys: Vec<(Vec<u32>, usize)> = (0..nf)
-        .map(|f| {
-            let mut k = soup.face(f).to_vec();
-            k.sort_unstable();
-            (k, f)
-        })
-        .collect();
-    keys.sort_unstable();
-    let mut duplicate = vec![false; nf];
-    let mut first = None;
-    for w in keys.windows(2) {
-        if w[0].0 == w[1].0 {
-            duplicate[w[1].1] = true;
-            let pair = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
-            first = Some(first.map_or(pair, |p: (usize, usize)| p.min(pair)));
-        }
-    }
-    let count = duplicate.iter().filter(|d| **d).count();
-    if count == 0 {
-        return None;
-    }
-    let mut kept = PolygonSoup::new();
-    kept.positions = std::mem::take(&mut soup.positions);
-    for (f, _) in duplicate.iter().enumerate().filter(|(_, d)| !**d) {
-        kept.push_face(soup.face(f));
-    }
-    kept.notes = std::mem::take(&mut soup.notes);
-    *soup = kept;
-    first.map(|p| (count, p))
 }
 
 /// Every edge used by at most two faces.

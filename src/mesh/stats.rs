@@ -1,5 +1,6 @@
 //! Counts that describe any polygon soup (not only quads): what `zweibein info` prints.
 
+use super::disjoint::DisjointSets;
 use super::PolygonSoup;
 
 /// Edge, boundary, component and valence counts of a polygon soup.
@@ -36,21 +37,6 @@ impl SoupStats {
     }
 }
 
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        parent[x as usize] = parent[parent[x as usize] as usize];
-        x = parent[x as usize];
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        parent[ra.max(rb) as usize] = ra.min(rb);
-    }
-}
-
 /// Computes [`SoupStats`] by sorting the faces' edges; indices must be in range (as after
 /// [`PolygonSoup::validate`]).
 pub fn stats(soup: &PolygonSoup) -> SoupStats {
@@ -67,8 +53,8 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
         }
     }
     edges.sort_unstable();
-    let mut parent_v: Vec<u32> = (0..nv as u32).collect();
-    let mut boundary_parent: Vec<u32> = (0..nv as u32).collect();
+    let mut parent_v = DisjointSets::new(nv);
+    let mut boundary_parent = DisjointSets::new(nv);
     let mut on_boundary = vec![false; nv];
     let (mut n_edges, mut n_boundary, mut n_nm, mut n_incons) = (0, 0, 0, 0);
     let mut boundary_vertex_edges = vec![0u32; nv];
@@ -80,7 +66,7 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
         }
         let (a, b) = (edges[i].0, edges[i].1);
         n_edges += 1;
-        union(&mut parent_v, a, b);
+        parent_v.union(a, b);
         match j - i {
             1 => {
                 n_boundary += 1;
@@ -88,7 +74,7 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
                 on_boundary[b as usize] = true;
                 boundary_vertex_edges[a as usize] += 1;
                 boundary_vertex_edges[b as usize] += 1;
-                union(&mut boundary_parent, a, b);
+                boundary_parent.union(a, b);
             }
             2 => {
                 if edges[i].2 == edges[i + 1].2 {
@@ -102,10 +88,10 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
     let used: Vec<bool> = faces_at.iter().map(|&n| n > 0).collect();
     let n_used = used.iter().filter(|&&u| u).count();
     let components = (0..nv as u32)
-        .filter(|&v| used[v as usize] && find(&mut parent_v, v) == v)
+        .filter(|&v| used[v as usize] && parent_v.find(v) == v)
         .count();
     let boundary_loops = (0..nv as u32)
-        .filter(|&v| on_boundary[v as usize] && find(&mut boundary_parent, v) == v)
+        .filter(|&v| on_boundary[v as usize] && boundary_parent.find(v) == v)
         .count();
     let mut interior = std::collections::BTreeMap::new();
     let mut boundary = std::collections::BTreeMap::new();
