@@ -343,9 +343,11 @@ impl Input {
 
 impl Loaded {
     /// What preparing would repair — its first step, run alone on a copy, without the
-    /// conversion behind it.
-    pub fn repairs(&self) -> mesh::repair::Repairs {
-        mesh::repair::repair(&mut self.soup.clone(), &self.repair)
+    /// conversion behind it — and the counts of the repaired surface.
+    pub fn repaired(&self) -> (mesh::repair::Repairs, mesh::stats::SoupStats) {
+        let mut soup = self.soup.clone();
+        let repairs = mesh::repair::repair(&mut soup, &self.repair);
+        (repairs, mesh::stats::stats(&soup))
     }
 
     /// The quad mesh the method runs on (converted when the input is not all quads).
@@ -499,12 +501,21 @@ fn view(
 fn info(input: &Input, json: bool) -> Result<()> {
     let loaded = input.load()?;
     let s = mesh::stats::stats(&loaded.soup);
+    let (repairs, repaired) = loaded.repaired();
     if json {
         let mut v = serde_json::to_value(&s)?;
         v["file"] = serde_json::Value::String(loaded.name.clone());
         v["closed"] = serde_json::Value::Bool(s.closed());
         v["notes"] = serde_json::to_value(&loaded.soup.notes)?;
-        v["repairs"] = serde_json::to_value(loaded.repairs())?;
+        v["repairs"] = serde_json::to_value(&repairs)?;
+        v["repaired"] = serde_json::json!({
+            "vertices": repaired.vertices - repaired.isolated_vertices,
+            "faces": repaired.faces,
+            "boundary_loops": repaired.boundary_loops,
+            "components": repaired.components,
+            "euler_characteristic": repaired.euler_characteristic,
+            "non_manifold_edges": repaired.non_manifold_edges,
+        });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
@@ -590,8 +601,17 @@ fn info(input: &Input, json: bool) -> Result<()> {
     for note in &loaded.soup.notes {
         println!("note: {note}");
     }
-    for note in loaded.repairs().notes() {
+    for note in repairs.notes() {
         println!("note: {note}");
+    }
+    if !repairs.is_empty() {
+        println!(
+            "repaired: {} faces, {} boundary loops, {} components, Euler characteristic {}",
+            repaired.faces,
+            repaired.boundary_loops,
+            repaired.components,
+            repaired.euler_characteristic
+        );
     }
     Ok(())
 }
@@ -733,7 +753,10 @@ struct Report {
     input_faces: usize,
     /// How the input faces became quads; null when they were quads already.
     conversion: Option<mesh::quadify::Conversion>,
+    /// χ, boundary loops and components of the surface computed on (after the repairs).
     euler_characteristic: i64,
+    boundary_loops: usize,
+    components: usize,
     method: Method,
     solver: Solver,
     seed: usize,
@@ -790,6 +813,8 @@ impl Report {
             input_faces: loaded.soup.num_faces(),
             conversion: prepared.quadified.as_ref().map(|q| q.conversion.clone()),
             euler_characteristic: out.topology.euler_characteristic(),
+            boundary_loops: out.topology.num_boundary_loops,
+            components: out.topology.num_components,
             method: out.options.method,
             solver: out.options.solver,
             seed: out.options.seed,

@@ -395,3 +395,51 @@ fn a_fin_joined_to_the_sheet_at_both_ends_is_dropped_as_a_last_resort() {
     assert_eq!(s.non_manifold_edges, 0);
     assert!(Topology::build(&p.mesh).is_ok());
 }
+
+#[test]
+fn info_and_compute_report_the_repaired_surface_and_weld_on_request() {
+    let dir = common::scratch("repair_info");
+    let bin = env!("CARGO_BIN_EXE_zweibein");
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
+    let json = |args: &[&std::ffi::OsStr]| {
+        let o = std::process::Command::new(bin).args(args).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let edge = corpus.join("obj_non_manifold_edge.obj");
+    let v = json(&["info".as_ref(), edge.as_os_str(), "--json".as_ref()]);
+    assert_eq!(v["non_manifold_edges"], 1, "the file as it is");
+    assert_eq!(v["repairs"]["non_manifold_edges"]["first"][0][0], 0);
+    assert_eq!(v["repaired"]["non_manifold_edges"], 0);
+    assert_eq!(v["repaired"]["components"], 2);
+    assert_eq!(v["repaired"]["euler_characteristic"], 2);
+    let v = json(&["compute".as_ref(), edge.as_os_str(), "--json".as_ref()]);
+    assert_eq!(v["repairs"]["detached_faces"]["first"][0], 2);
+    assert_eq!(v["components"], 2);
+    assert_eq!(v["boundary_loops"], 2);
+    // The seamed torus through the binary: open, then closed with --weld-tolerance.
+    let torus = dir.join("seam.obj");
+    zweibein::mesh::obj::write(&seamed_torus(24, 12, 1e-9), &torus).unwrap();
+    let v = json(&["compute".as_ref(), torus.as_os_str(), "--json".as_ref()]);
+    assert_eq!(v["boundary_loops"], 2);
+    let v = json(&[
+        "compute".as_ref(),
+        torus.as_os_str(),
+        "--json".as_ref(),
+        "--weld-tolerance".as_ref(),
+        "1e-6".as_ref(),
+    ]);
+    assert_eq!(v["boundary_loops"], 0);
+    assert_eq!(v["repairs"]["welded_vertices"]["count"], 12);
+    assert!(v["holonomy_total_over_2pi"].as_f64().unwrap().abs() < 1e-9);
+    let o = std::process::Command::new(bin)
+        .args(["info", "--weld-tolerance", "-1"])
+        .arg(&torus)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a negative tolerance is bad usage"
+    );
+}
