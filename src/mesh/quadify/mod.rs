@@ -1,0 +1,292 @@
+//! Any polygon mesh to a quad mesh: triangles paired back into the quads they were split
+//! from (a maximum matching that prefers planar, near-rectangular pairs), and, when anything
+//! other than quads remains, every face split into quads through its edge midpoints and its
+//! centroid (an n-gon into n quads), which keeps the result conforming.
+//!
+//! Each output quad remembers which input faces it covers and by how much area
+//! ([`Quadified::origin`]), so values computed on the quads can be carried back to the input
+//! faces ([`Quadified::to_input_faces`]).
+
+mod pair;
+mod split;
+
+use glam::DVec3;
+
+use super::{PolygonSoup, QuadMesh};
+use pair::pair_triangles;
+use split::{place_on_fit, split};
+
+/// What [`quadify`] did, in numbers (the `conversion` object of `zweibein compute --json`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Conversion {
+    pub input_faces: usize,
+    /// (arity, count) of the input faces, by arity.
+    pub input_faces_by_arity: Vec<(usize, usize)>,
+    pub output_faces: usize,
+    /// Input quads kept as they were (before any split).
+    pub kept_quads: usize,
+    /// Pairs of triangles joined into one quad across their shared edge.
+    pub paired: usize,
+    /// Triangles that found no partner.
+    pub unpaired_triangles: usize,
+    /// Whether every face was split through edge midpoints and its centroid.
+    pub split: bool,
+    /// Faces that were split (all of them when `split`), each n-gon into n quads.
+    pub split_faces: usize,
+    /// Interior vertices of the result whose valence is not 4 and boundary vertices whose
+    /// valence is not 2.
+    pub irregular_vertices: usize,
+    /// Irregular vertices that are new: centroids of split triangles and n-gons (n ≠ 4).
+    pub irregular_introduced: usize,
+    /// Where the split's new points (edge midpoints, centroids) were put; null when
+    /// nothing was split.
+    pub new_points: Option<NewPoints>,
+}
+
+/// How the split placed its new points: on a quadric fitted through the neighbouring
+/// input vertices (the surface the input samples), not on the flat input faces.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct NewPoints {
+    /// `"quadric-fit"`: each new point is the mean of its source vertices' fitted
+    /// quadrics evaluated above its flat position (source vertices: an edge's two ends, a
+    /// face's corners; each fit over the vertex's 2-ring, in the tangent plane of its
+    /// area-weighted normal).
+    pub placement: &'static str,
+    /// New points moved onto the fit.
+    pub on_fit: usize,
+    /// New points left flat: at a feature (source normals more than 30° apart, e.g. a
+    /// cube's edges and faces) or where no fit could be made.
+    pub flat: usize,
+    /// Largest move, relative to the length of the edge (or the face's longest edge) it
+    /// came from.
+    pub max_offset: f64,
+}
+
+impl Conversion {
+    /// One line for a status bar or a note.
+    pub fn summary(&self) -> String {
+        let mut s = format!(
+            "{} input faces → {} quads",
+            self.input_faces, self.output_faces
+        );
+        if self.paired > 0 {
+            s += &format!("; {} triangle pairs joined", self.paired);
+        }
+        if self.split {
+            s += &format!(
+                "; {} faces split through edge midpoints and centroids ({} irregular vertices introduced)",
+                self.split_faces, self.irregular_introduced
+            );
+        }
+        if let Some(p) = &self.new_points {
+            s += &format!(
+                "; {} new points on a quadric fit of the input, {} left flat at features",
+                p.on_fit, p.flat
+            );
+        }
+        s
+    }
+}
+
+/// A quad mesh made from a polygon soup, with where each quad came from.
+#[derive(Clone, Debug)]
+pub struct Quadified {
+    pub mesh: QuadMesh,
+    /// For each output quad, the input faces it covers and the area it covers of each
+    /// (the second entry has weight 0 when the quad lies in one input face).
+    pub origin: Vec<[(u32, f64); 2]>,
+    pub conversion: Conversion,
+}
+
+impl Quadified {
+    /// Values on the output quads carried back to the input faces: for each input face the
+    /// area-weighted mean of the quads that cover it (NaN values are skipped; NaN where
+    /// none is defined).
+    pub fn to_input_faces(&self, values: &[f64]) -> Vec<f64> {
+        let n = self.conversion.input_faces;
+        let mut sum = vec![0.0; n];
+        let mut weight = vec![0.0; n];
+        for (o, parts) in self.origin.iter().enumerate() {
+            let v = values.get(o).copied().unwrap_or(f64::NAN);
+            if !v.is_finite() {
+                continue;
+            }
+            for &(f, w) in parts {
+                if w > 0.0 {
+                    sum[f as usize] += w * v;
+                    weight[f as usize] += w;
+                }
+            }
+        }
+        sum.iter()
+            .zip(&weight)
+            .map(|(&s, &w)| if w > 0.0 { s / w } else { f64::NAN })
+            .collect()
+    }
+}
+
+/// Converts a validated soup (indices in range, faces of at least three vertices) into a
+/// quad mesh. Deterministic: the same soup gives the same quads in the same order.
+pub fn quadify(soup: &PolygonSoup) -> Quadified {
+    let nf = soup.num_faces();
+    let pairs = pair_triangles(soup);
+    let mut conversion = Conversion {
+        input_faces: nf,
+        input_faces_by_arity: soup.faces_by_arity(),
+        ..Default::default()
+    };
+
+    // The polygon mesh after pairing: (loop, owners of its edges, origin faces).
+    let mut polys: Vec<Poly> = Vec::with_capacity(nf);
+    let mut partner = vec![u32::MAX; nf];
+    for &(a, b) in &pairs {
+        partner[a as usize] = b;
+        partner[b as usize] = a;
+    }
+    for (f, &p) in partner.iter().enumerate() {
+        let corners = soup.face(f);
+        if p != u32::MAX {
+            if (p as usize) < f {
+                continue; // emitted with its partner
+            }
+            polys.push(join(soup, f as u32, p));
+            conversion.paired += 1;
+        } else {
+            if corners.len() == 3 {
+                conversion.unpaired_triangles += 1;
+            }
+            if corners.len() == 4 {
+                conversion.kept_quads += 1;
+            }
+            polys.push(Poly {
+                corners: corners.to_vec(),
+                edge_owner: vec![f as u32; corners.len()],
+            });
+        }
+    }
+
+    let all_quads = polys.iter().all(|p| p.corners.len() == 4);
+    let (mesh, origin) = if all_quads {
+        let origin = polys.iter().map(|p| whole_origin(soup, p)).collect();
+        let faces = polys
+            .iter()
+            .map(|p| [p.corners[0], p.corners[1], p.corners[2], p.corners[3]])
+            .collect();
+        (
+            QuadMesh {
+                positions: soup.positions.clone(),
+                faces,
+            },
+            origin,
+        )
+    } else {
+        conversion.split = true;
+        conversion.split_faces = polys.len();
+        conversion.irregular_introduced = polys.iter().filter(|p| p.corners.len() != 4).count();
+        let (mut mesh, origin, sources) = split(soup, &polys);
+        conversion.new_points = Some(place_on_fit(soup, &mut mesh.positions, &sources));
+        (mesh, origin)
+    };
+    conversion.output_faces = mesh.faces.len();
+    conversion.irregular_vertices = irregular_vertices(&mesh);
+    Quadified {
+        mesh,
+        origin,
+        conversion,
+    }
+}
+
+/// Interior vertices of valence ≠ 4 and boundary vertices of valence ≠ 2.
+fn irregular_vertices(mesh: &QuadMesh) -> usize {
+    use rayon::prelude::*;
+    let mut keys: Vec<u64> = mesh
+        .faces
+        .par_iter()
+        .flat_map_iter(|q| {
+            (0..4).map(move |k| {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                (a.min(b) as u64) << 32 | a.max(b) as u64
+            })
+        })
+        .collect();
+    keys.par_sort_unstable();
+    let n = mesh.positions.len();
+    let mut boundary = vec![false; n];
+    let mut i = 0;
+    while i < keys.len() {
+        let mut j = i + 1;
+        while j < keys.len() && keys[j] == keys[i] {
+            j += 1;
+        }
+        if j - i == 1 {
+            boundary[(keys[i] >> 32) as usize] = true;
+            boundary[(keys[i] & 0xFFFF_FFFF) as usize] = true;
+        }
+        i = j;
+    }
+    let mut valence = vec![0u32; n];
+    for q in &mesh.faces {
+        for &v in q {
+            valence[v as usize] += 1;
+        }
+    }
+    (0..n)
+        .filter(|&v| valence[v] > 0 && valence[v] != if boundary[v] { 2 } else { 4 })
+        .count()
+}
+
+/// A face of the paired mesh: its corners and, for each edge `k` (corner k → k+1), the
+/// input face that edge came from.
+struct Poly {
+    corners: Vec<u32>,
+    edge_owner: Vec<u32>,
+}
+
+fn area(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    0.5 * (b - a).cross(c - a).length()
+}
+
+fn polygon_area(p: &[DVec3]) -> f64 {
+    let c = p.iter().copied().sum::<DVec3>() / p.len() as f64;
+    (0..p.len())
+        .map(|i| area(c, p[i], p[(i + 1) % p.len()]))
+        .sum()
+}
+
+fn whole_origin(soup: &PolygonSoup, p: &Poly) -> [(u32, f64); 2] {
+    let first = p.edge_owner[0];
+    match p.edge_owner.iter().find(|&&o| o != first) {
+        None => [(first, 1.0), (first, 0.0)],
+        Some(&second) => {
+            let a = |f: u32| {
+                let pts: Vec<DVec3> = soup
+                    .face(f as usize)
+                    .iter()
+                    .map(|&v| soup.positions[v as usize])
+                    .collect();
+                polygon_area(&pts)
+            };
+            [(first, a(first)), (second, a(second))]
+        }
+    }
+}
+
+/// The quad of triangles `t1` and `t2` across their shared edge, in `t1`'s winding.
+fn join(soup: &PolygonSoup, t1: u32, t2: u32) -> Poly {
+    Poly {
+        corners: join_corners(soup, t1, t2).to_vec(),
+        edge_owner: vec![t1, t1, t2, t2],
+    }
+}
+
+/// The corners of [`join`]'s quad: edges 0 and 1 come from `t1`, edges 2 and 3 from `t2`.
+fn join_corners(soup: &PolygonSoup, t1: u32, t2: u32) -> [u32; 4] {
+    let a = soup.face(t1 as usize);
+    let b = soup.face(t2 as usize);
+    // Rotate t1 so that its corners not in t2 come last: t1 = [p, q, r1].
+    let k = (0..3).find(|&k| !b.contains(&a[(k + 2) % 3])).unwrap_or(0);
+    let (p, q, r1) = (a[k], a[(k + 1) % 3], a[(k + 2) % 3]);
+    let r2 = *b.iter().find(|&&v| v != p && v != q).unwrap_or(&r1);
+    // t1 runs p → q → r1; the quad keeps q → r1 → p from t1 and p → r2 → q from t2.
+    [q, r1, p, r2]
+}
