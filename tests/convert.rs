@@ -161,8 +161,12 @@ fn polygons_are_split_into_conforming_quads_and_values_carry_back() {
     let q = prepared.quadified.as_ref().unwrap();
     let c = &q.conversion;
     assert!(c.split);
-    assert_eq!(c.output_faces, 2 * 5 + 5 * 4);
+    // The pentagons through their centres, each side quad in two (a strip from one pentagon
+    // to the other).
+    assert_eq!(c.output_faces, 2 * 5 + 5 * 2);
     assert_eq!(c.split_faces, 7);
+    assert_eq!(c.strip_quads, 5);
+    assert_eq!(c.unchanged_quads, 0);
     // The two pentagon centres have valence 5.
     assert_eq!(c.irregular_introduced, 2);
     // Conforming and closed: the topology pairs every edge, χ = 2, and Gauss–Bonnet holds.
@@ -198,6 +202,52 @@ fn polygons_are_split_into_conforming_quads_and_values_carry_back() {
         .sum();
     let face_integral: f64 = (0..soup.num_faces()).map(|f| covered[f] * back[f]).sum();
     assert!((quad_integral - face_integral).abs() < 1e-12);
+}
+
+#[test]
+fn a_quad_mesh_with_two_triangles_splits_only_the_strips_between_them() {
+    // The 16 × 16 cube-sphere with one edge welded shut: its two quads become triangles
+    // that share only a vertex, so they cannot pair.
+    let sphere = cube_sphere(16);
+    let mut soup = sphere.mesh.to_soup();
+    let [a, b, _, _] = sphere.mesh.faces[600];
+    for i in &mut soup.face_indices {
+        if *i == b {
+            *i = a;
+        }
+    }
+    let prepared = prepare(soup, Path::new("welded.obj")).unwrap();
+    let q = prepared.quadified.as_ref().unwrap();
+    let c = &q.conversion;
+    assert_eq!(c.input_faces_by_arity, vec![(3, 2), (4, 1534)]);
+    assert_eq!(c.unpaired_triangles, 2);
+    assert!(c.split);
+    // Splitting everything would give 4 · 1534 + 3 · 2 = 6142 quads; the strips touch a
+    // few rings of the sphere (each about 4 · 16 quads long).
+    assert_eq!(
+        c.output_faces,
+        1534 + c.strip_quads + 3 * c.crossed_quads + 2 * 3
+    );
+    assert!(
+        c.strip_quads > 0 && c.strip_quads <= 6 * 4 * 16,
+        "{}",
+        c.strip_quads
+    );
+    assert_eq!(c.unchanged_quads, 1534 - c.strip_quads - c.crossed_quads);
+    assert_eq!(c.split_faces, 2 + c.strip_quads + c.crossed_quads);
+    assert!(c.output_faces < 1900, "{}", c.summary());
+    // The quads from the triangles are marked (3 each).
+    assert_eq!(q.from_non_quad.iter().filter(|x| **x).count(), 6);
+    // Conforming and closed: χ = 2, Gauss–Bonnet of holonomy-2 to 1e-9.
+    let mut p = Pipeline::new(prepared.mesh.clone());
+    let out = p.run(Options::default(), &Silent).unwrap();
+    assert!(out.topology.is_closed());
+    assert_eq!(out.topology.euler_characteristic(), 2);
+    let total = total_over_2pi(&run(&prepared.mesh, Method::Holonomy2));
+    assert!((total - 2.0).abs() < 1e-9, "{total}");
+    // Values carried back: a constant stays constant on every input face.
+    let back = q.to_input_faces(&vec![1.25; c.output_faces]);
+    assert!(back.iter().all(|v| (v - 1.25).abs() < 1e-12));
 }
 
 #[test]

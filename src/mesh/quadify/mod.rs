@@ -23,16 +23,24 @@ pub struct Conversion {
     /// (arity, count) of the input faces, by arity.
     pub input_faces_by_arity: Vec<(usize, usize)>,
     pub output_faces: usize,
-    /// Input quads kept as they were (before any split).
+    /// Input quads (not paired; before any split).
     pub kept_quads: usize,
+    /// Input quads that are output quads unchanged (no split crossed them).
+    pub unchanged_quads: usize,
     /// Pairs of triangles joined into one quad across their shared edge.
     pub paired: usize,
     /// Triangles that found no partner.
     pub unpaired_triangles: usize,
-    /// Whether every face was split through edge midpoints and its centroid.
+    /// Whether anything was split: faces that are not quads (unpaired triangles, n-gons),
+    /// through their edge midpoints and centroid, and the strips of quads between them.
     pub split: bool,
-    /// Faces that were split (all of them when `split`), each n-gon into n quads.
+    /// Faces of the paired mesh that were split: those through their centroid (an n-gon
+    /// into n quads) and the `strip_quads`.
     pub split_faces: usize,
+    /// Quads on the strips between non-quad faces, each split in two across the strip.
+    pub strip_quads: usize,
+    /// Quads where two strips cross, split in four through their centroid.
+    pub crossed_quads: usize,
     /// Interior vertices of the result whose valence is not 4 and boundary vertices whose
     /// valence is not 2.
     pub irregular_vertices: usize,
@@ -72,10 +80,21 @@ impl Conversion {
         if self.paired > 0 {
             s += &format!("; {} triangle pairs joined", self.paired);
         }
+        if self.kept_quads > 0 {
+            s += &format!(
+                "; {} of {} input quads unchanged",
+                self.unchanged_quads, self.kept_quads
+            );
+        }
         if self.split {
             s += &format!(
-                "; {} faces split through edge midpoints and centroids ({} irregular vertices introduced)",
-                self.split_faces, self.irregular_introduced
+                "; {} faces that are not quads split through edge midpoints and centroids \
+                 ({} irregular vertices introduced), {} quads on the strips between them \
+                 split in two, {} where strips cross in four",
+                self.split_faces - self.strip_quads - self.crossed_quads,
+                self.irregular_introduced,
+                self.strip_quads,
+                self.crossed_quads
             );
         }
         if let Some(p) = &self.new_points {
@@ -96,6 +115,9 @@ pub struct Quadified {
     /// (the second entry has weight 0 when the quad lies in one input face).
     pub origin: Vec<[(u32, f64); 2]>,
     pub conversion: Conversion,
+    /// For each output quad, whether it comes from an input face that is not a quad and
+    /// found no partner (an unpaired triangle, an n-gon): where the split started.
+    pub from_non_quad: Vec<bool>,
 }
 
 impl Quadified {
@@ -166,6 +188,7 @@ pub fn quadify(soup: &PolygonSoup) -> Quadified {
     }
 
     let all_quads = polys.iter().all(|p| p.corners.len() == 4);
+    let mut from_non_quad = Vec::new();
     let (mesh, origin) = if all_quads {
         let origin = polys.iter().map(|p| whole_origin(soup, p)).collect();
         let faces = polys
@@ -181,18 +204,32 @@ pub fn quadify(soup: &PolygonSoup) -> Quadified {
         )
     } else {
         conversion.split = true;
-        conversion.split_faces = polys.len();
         conversion.irregular_introduced = polys.iter().filter(|p| p.corners.len() != 4).count();
-        let (mut mesh, origin, sources) = split(soup, &polys);
-        conversion.new_points = Some(place_on_fit(soup, &mut mesh.positions, &sources));
-        (mesh, origin)
+        let mut cut = split(soup, &polys);
+        conversion.split_faces = cut.through_centre + cut.in_two;
+        conversion.strip_quads = cut.in_two;
+        conversion.crossed_quads = cut.in_four;
+        conversion.unchanged_quads = polys
+            .iter()
+            .zip(&cut.whole_polys)
+            .filter(|(p, &w)| w && p.edge_owner.iter().all(|&o| o == p.edge_owner[0]))
+            .count();
+        conversion.new_points = Some(place_on_fit(soup, &mut cut.mesh.positions, &cut.sources));
+        from_non_quad = cut.from_non_quad;
+        (cut.mesh, cut.origin)
     };
+    if !conversion.split {
+        conversion.unchanged_quads = conversion.kept_quads;
+        from_non_quad = vec![false; mesh.faces.len()];
+    }
+    debug_assert_eq!(from_non_quad.len(), mesh.faces.len());
     conversion.output_faces = mesh.faces.len();
     conversion.irregular_vertices = irregular_vertices(&mesh);
     Quadified {
         mesh,
         origin,
         conversion,
+        from_non_quad,
     }
 }
 

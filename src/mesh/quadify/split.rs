@@ -9,59 +9,218 @@ use super::{area, NewPoints, Poly};
 use crate::mesh::fit::QuadricFit;
 use crate::mesh::{PolygonSoup, QuadMesh};
 
-/// Every face split into quads through its edge midpoints and its centroid.
-/// The split mesh, the quads' origins, and for each new point (in order, from the soup's
-/// vertex count on) the input vertices it was made from.
-#[allow(clippy::type_complexity)]
-pub(super) fn split(
-    soup: &PolygonSoup,
-    polys: &[Poly],
-) -> (QuadMesh, Vec<[(u32, f64); 2]>, Vec<Vec<u32>>) {
-    let mut positions = soup.positions.clone();
-    let mut sources: Vec<Vec<u32>> = Vec::new();
-    let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut faces = Vec::new();
-    let mut origin = Vec::new();
-    for poly in polys {
+/// Which edges of the paired mesh are split, by poly edge (`offsets[p] + k`): every edge of
+/// a face that is not a quad, then closed under two rules — an edge split on one side is
+/// split on the other, and a quad with one edge split has its opposite edge split. The
+/// split edges run in strips of quads from one non-quad face to another (or to the
+/// boundary): the least a conforming split through edge midpoints must touch.
+fn split_edges(polys: &[Poly]) -> (Vec<usize>, Vec<bool>) {
+    use rayon::prelude::*;
+    let mut offsets = Vec::with_capacity(polys.len() + 1);
+    offsets.push(0usize);
+    for p in polys {
+        offsets.push(offsets.last().unwrap() + p.corners.len());
+    }
+    let total = *offsets.last().unwrap();
+    // Twins: poly edges sorted by their vertices.
+    let mut keys: Vec<(u64, u32)> = Vec::with_capacity(total);
+    for (p, poly) in polys.iter().enumerate() {
         let n = poly.corners.len();
+        for k in 0..n {
+            let (a, b) = (poly.corners[k], poly.corners[(k + 1) % n]);
+            keys.push((
+                ((a.min(b) as u64) << 32) | a.max(b) as u64,
+                (offsets[p] + k) as u32,
+            ));
+        }
+    }
+    keys.par_sort_unstable();
+    let mut twin = vec![u32::MAX; total];
+    for run in keys.chunk_by(|x, y| x.0 == y.0) {
+        if let [x, y] = run {
+            twin[x.1 as usize] = y.1;
+            twin[y.1 as usize] = x.1;
+        }
+    }
+    let mut owner = vec![0u32; total];
+    for p in 0..polys.len() {
+        owner[offsets[p]..offsets[p + 1]].fill(p as u32);
+    }
+    let mut split = vec![false; total];
+    let mut stack: Vec<u32> = Vec::new();
+    for (p, poly) in polys.iter().enumerate() {
+        if poly.corners.len() != 4 {
+            for e in offsets[p]..offsets[p + 1] {
+                split[e] = true;
+                stack.push(e as u32);
+            }
+        }
+    }
+    while let Some(e) = stack.pop() {
+        let p = owner[e as usize] as usize;
+        let mut next = [twin[e as usize], u32::MAX];
+        if polys[p].corners.len() == 4 {
+            let k = e as usize - offsets[p];
+            next[1] = (offsets[p] + (k + 2) % 4) as u32;
+        }
+        for n in next {
+            if n != u32::MAX && !split[n as usize] {
+                split[n as usize] = true;
+                stack.push(n);
+            }
+        }
+    }
+    (offsets, split)
+}
+
+/// The split mesh and what it is made of.
+pub(super) struct Split {
+    pub mesh: QuadMesh,
+    /// For each output quad, the input faces it covers and by how much area.
+    pub origin: Vec<[(u32, f64); 2]>,
+    /// For each new point (in order, from the soup's vertex count on), the input vertices
+    /// it was made from.
+    pub sources: Vec<Vec<u32>>,
+    /// For each output quad, whether it comes from a face that was not a quad.
+    pub from_non_quad: Vec<bool>,
+    /// Per poly, whether it was left whole.
+    pub whole_polys: Vec<bool>,
+    /// Polys split through their centroid (non-quads, and quads where two strips cross),
+    /// quads split in two, quads split in four.
+    pub through_centre: usize,
+    pub in_two: usize,
+    pub in_four: usize,
+}
+
+/// Area of the part of `poly` (a convex polygon) on the side of the line `a`–`b` (in the
+/// polygon's plane) where `side` lies.
+fn area_beside(poly: &[DVec3], a: DVec3, b: DVec3, side: DVec3) -> f64 {
+    let centre = poly.iter().copied().sum::<DVec3>() / poly.len() as f64;
+    let normal: DVec3 = (0..poly.len())
+        .map(|i| (poly[i] - centre).cross(poly[(i + 1) % poly.len()] - centre))
+        .sum();
+    let sign = (b - a).cross(side - a).dot(normal).signum();
+    let d = |p: DVec3| sign * (b - a).cross(p - a).dot(normal);
+    let mut kept: Vec<DVec3> = Vec::with_capacity(poly.len() + 2);
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (dp, dq) = (d(p), d(q));
+        if dp >= 0.0 {
+            kept.push(p);
+        }
+        if (dp >= 0.0) != (dq >= 0.0) {
+            kept.push(p + (q - p) * (dp / (dp - dq)));
+        }
+    }
+    if kept.len() < 3 {
+        return 0.0;
+    }
+    super::polygon_area(&kept)
+}
+
+/// Faces that are not quads split into quads through their edge midpoints and centroid, the
+/// quads on the strips between them ([`split_edges`]) split in two (or in four where two
+/// strips cross), every other quad left whole.
+pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
+    let (offsets, split) = split_edges(polys);
+    let mut out = Split {
+        mesh: QuadMesh {
+            positions: soup.positions.clone(),
+            faces: Vec::new(),
+        },
+        origin: Vec::new(),
+        sources: Vec::new(),
+        from_non_quad: Vec::new(),
+        whole_polys: vec![false; polys.len()],
+        through_centre: 0,
+        in_two: 0,
+        in_four: 0,
+    };
+    let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
+    for (p, poly) in polys.iter().enumerate() {
+        let n = poly.corners.len();
+        let cut = &split[offsets[p]..offsets[p + 1]];
         let pts: Vec<DVec3> = poly
             .corners
             .iter()
             .map(|&v| soup.positions[v as usize])
             .collect();
+        if n == 4 && !cut.iter().any(|c| *c) {
+            out.mesh.faces.push([
+                poly.corners[0],
+                poly.corners[1],
+                poly.corners[2],
+                poly.corners[3],
+            ]);
+            out.origin.push(super::whole_origin(soup, poly));
+            out.from_non_quad.push(false);
+            out.whole_polys[p] = true;
+            continue;
+        }
+        let positions = &mut out.mesh.positions;
+        let sources = &mut out.sources;
+        let mut mid = |i: usize| {
+            let (a, b) = (poly.corners[i], poly.corners[(i + 1) % n]);
+            let key = (a.min(b), a.max(b));
+            *midpoint.entry(key).or_insert_with(|| {
+                positions.push((soup.positions[a as usize] + soup.positions[b as usize]) * 0.5);
+                sources.push(vec![a, b]);
+                (positions.len() - 1) as u32
+            })
+        };
+        if n == 4 && !(cut[0] && cut[1]) {
+            // In two, across the pair of opposite edges that is cut.
+            let k = if cut[0] { 0 } else { 1 };
+            let (m0, m2) = (mid(k), mid(k + 2));
+            let c = |i: usize| poly.corners[(k + i) % 4];
+            let halves = [[c(0), m0, m2, c(3)], [m0, c(1), c(2), m2]];
+            for q in halves {
+                let corners: Vec<DVec3> = q.iter().map(|&v| positions[v as usize]).collect();
+                let whole = super::polygon_area(&corners);
+                let (t1, t2) = (poly.edge_owner[0], poly.edge_owner[2]);
+                out.origin.push(if t1 == t2 {
+                    [(t1, whole), (t1, 0.0)]
+                } else {
+                    // A joined pair: t1 is the triangle (0, 1, 2), t2 is (2, 3, 0).
+                    let w1 = area_beside(&corners, pts[0], pts[2], pts[1]);
+                    [(t1, w1), (t2, (whole - w1).max(0.0))]
+                });
+                out.mesh.faces.push(q);
+                out.from_non_quad.push(false);
+            }
+            out.in_two += 1;
+            continue;
+        }
+        let mids: Vec<u32> = (0..n).map(&mut mid).collect();
         let centre = pts.iter().copied().sum::<DVec3>() / n as f64;
         let c = positions.len() as u32;
         positions.push(centre);
         sources.push(poly.corners.clone());
-        let mids: Vec<u32> = (0..n)
-            .map(|i| {
-                let (a, b) = (poly.corners[i], poly.corners[(i + 1) % n]);
-                let key = (a.min(b), a.max(b));
-                *midpoint.entry(key).or_insert_with(|| {
-                    positions.push((soup.positions[a as usize] + soup.positions[b as usize]) * 0.5);
-                    sources.push(vec![a, b]);
-                    (positions.len() - 1) as u32
-                })
-            })
-            .collect();
         for i in 0..n {
             let prev = (i + n - 1) % n;
-            faces.push([poly.corners[i], mids[i], c, mids[prev]]);
-            let mi = positions[mids[i] as usize];
-            let mp = positions[mids[prev] as usize];
+            out.mesh
+                .faces
+                .push([poly.corners[i], mids[i], c, mids[prev]]);
+            let mi = out.mesh.positions[mids[i] as usize];
+            let mp = out.mesh.positions[mids[prev] as usize];
             // The half towards edge i lies in that edge's face, the other half in the
             // previous edge's face.
             let w_next = area(pts[i], mi, centre);
             let w_prev = area(pts[i], centre, mp);
             let (on, op) = (poly.edge_owner[i], poly.edge_owner[prev]);
-            origin.push(if on == op {
+            out.origin.push(if on == op {
                 [(on, w_next + w_prev), (on, 0.0)]
             } else {
                 [(on, w_next), (op, w_prev)]
             });
+            out.from_non_quad.push(n != 4);
+        }
+        out.through_centre += 1;
+        if n == 4 {
+            out.in_four += 1;
         }
     }
-    (QuadMesh { positions, faces }, origin, sources)
+    out
 }
 
 /// Largest angle between source normals at which a new point still goes onto the fit.
