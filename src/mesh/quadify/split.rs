@@ -50,10 +50,8 @@ fn split_edges(polys: &[Poly]) -> (Vec<usize>, Vec<bool>) {
     let mut stack: Vec<u32> = Vec::new();
     for (p, poly) in polys.iter().enumerate() {
         if poly.corners.len() != 4 {
-            for e in offsets[p]..offsets[p + 1] {
-                split[e] = true;
-                stack.push(e as u32);
-            }
+            split[offsets[p]..offsets[p + 1]].fill(true);
+            stack.extend(offsets[p] as u32..offsets[p + 1] as u32);
         }
     }
     while let Some(e) = stack.pop() {
