@@ -925,3 +925,63 @@ fn ply_stl_and_off_files_open_in_the_viewer() {
         assert_eq!(doc.loaded.topology.euler_characteristic(), 2, "{name}");
     }
 }
+
+#[test]
+fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ui_repairs");
+    std::fs::create_dir_all(&dir).unwrap();
+    // The corpus's three triangles on one edge: one is detached.
+    let path = dir.join("book.obj");
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/corpus/obj_non_manifold_edge.obj"),
+        &path,
+    )
+    .unwrap();
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().commands.push(Command::Open(path.clone()));
+    h.step();
+    settle(&mut h, |a| {
+        a.doc.as_ref().is_some_and(|d| d.loaded.name.contains("book")) && computed(a)
+    });
+    {
+        let doc = h.state().doc.as_ref().unwrap();
+        let r = doc.loaded.repairs.as_ref().unwrap();
+        assert_eq!(r.non_manifold_edges.count, 1);
+        assert_eq!(doc.loaded.topology.num_components, 2);
+        // The three triangles pair with none (the flat pair would make a quad with a
+        // straight corner), so all are split; every quad comes from a repaired face.
+        let marks = &doc.loaded.marks;
+        assert_eq!(marks.len(), doc.loaded.mesh.faces.len());
+        assert!(marks.iter().all(|m| m & 1 != 0), "{marks:?}");
+    }
+    // The status bar says how much; a click opens the window, which lists the kinds; the
+    // toggle marks the faces (flag bit 32).
+    h.get_by_label("repaired: 3 faces touched (Repairs…)").click();
+    for _ in 0..4 {
+        h.step();
+    }
+    assert!(h.state().repairs_open);
+    h.get_by_label("non-manifold edges (vertex pairs)");
+    h.get_by_label("(0, 1)");
+    let flagged = |app: &App, bit: u32| {
+        let frame = app.frame_data([800, 600]).unwrap();
+        frame.flags.unwrap().1.iter().filter(|&&f| f & bit != 0).count()
+    };
+    assert_eq!(flagged(h.state(), 32), 0, "off by default");
+    h.get_by_label("Highlight the repaired places (cyan)").click();
+    h.step();
+    h.step();
+    let n = h.state().doc.as_ref().unwrap().loaded.mesh.faces.len();
+    assert_eq!(flagged(h.state(), 32), n);
+    // Strict, then reload: refused, naming the edge; the mesh stays.
+    h.get_by_label("Strict: refuse what would be repaired, naming it").click();
+    h.step();
+    h.get_by_label("Reload the file with these options").click();
+    h.step();
+    settle(&mut h, |a| a.error.is_some());
+    let e = h.state().error.clone().unwrap();
+    assert!(e.contains("book.obj") && e.contains("edge (0, 1) is used by 3 faces"), "{e}");
+    assert!(h.state().doc.as_ref().unwrap().loaded.name.contains("book"));
+}

@@ -11,6 +11,7 @@ pub mod camera;
 pub mod learn;
 pub mod paper;
 pub mod render;
+mod repairs;
 mod ui;
 pub mod worker;
 
@@ -133,8 +134,35 @@ pub struct Settings {
     /// of a heightmap's brightest pixel.
     pub grid_spacing: [f64; 2],
     pub z_scale: f64,
+    /// Files: refuse what would be repaired (`--strict`).
+    pub strict_input: bool,
+    /// Files: weld vertices closer than this fraction of the bounding-box diagonal (0 =
+    /// off; `--weld-tolerance`).
+    pub weld_tolerance: f64,
+    /// Tint the faces a repair touched.
+    pub show_repaired: bool,
+    /// Dot the quads made from unpaired triangles and n-gons.
+    pub show_from_non_quad: bool,
     pub recent: Vec<PathBuf>,
     pub last_dir: Option<PathBuf>,
+}
+
+impl Settings {
+    /// How files are read, from these settings.
+    pub fn input_options(&self) -> worker::InputOptions {
+        let [dx, dy] = self.grid_spacing;
+        worker::InputOptions {
+            grid: crate::mesh::grid::GridOptions {
+                dx: (dx > 0.0).then_some(dx),
+                dy: (dy > 0.0).then_some(dy),
+                z_scale: self.z_scale,
+            },
+            repair: crate::mesh::repair::Options {
+                strict: self.strict_input,
+                weld_tolerance: (self.weld_tolerance > 0.0).then_some(self.weld_tolerance),
+            },
+        }
+    }
 }
 
 impl Default for Settings {
@@ -167,6 +195,10 @@ impl Default for Settings {
             click_sets_seed: false,
             grid_spacing: [0.0, 0.0],
             z_scale: 0.25,
+            strict_input: false,
+            weld_tolerance: 0.0,
+            show_repaired: false,
+            show_from_non_quad: false,
             recent: Vec::new(),
             last_dir: None,
         }
@@ -211,7 +243,13 @@ pub enum Command {
     /// Export the surface coloured by R (.glb, .gltf, .ply or .csv, by extension); `None`
     /// asks with a dialog.
     Export(Option<PathBuf>),
+    /// Load the current file again (with the repair options now set).
+    Reload,
 }
+
+/// What the face flags were computed from: document, pick, seed, results, method, and the
+/// reliability, repaired and from-non-quad toggles.
+type FlagsKey = (u64, Option<usize>, usize, u64, Method, bool, bool, bool);
 
 /// The mesh on screen and its results.
 pub struct Doc {
@@ -267,13 +305,15 @@ pub struct App {
     pub learn: learn::Walkthrough,
     /// Help ▸ Reproduce the paper.
     pub paper: paper::PaperWindow,
+    /// The Repairs window is open.
+    pub repairs_open: bool,
     pub started: Instant,
     pub first_frame_seconds: Option<f64>,
     pub frame_ms: f64,
     derived: Derived,
     results_generation: u64,
     next_generation: u64,
-    flags_key: Option<(u64, Option<usize>, usize, u64, Method, bool)>,
+    flags_key: Option<FlagsKey>,
     /// Where the shown method is unreliable (hatched when the setting is on).
     pub reliability: Option<crate::gravity::reliability::Reliability>,
     flags: (u64, Arc<Vec<u32>>),
@@ -348,6 +388,7 @@ impl App {
             glyph_labels: Vec::new(),
             learn: learn::Walkthrough::default(),
             paper: paper::PaperWindow::default(),
+            repairs_open: false,
             lines: (0, Arc::new(Vec::new())),
             rank: (0, Arc::new(Vec::new())),
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
@@ -384,13 +425,7 @@ impl App {
                 self.settings.recent.retain(|p| p != &path);
                 self.settings.recent.insert(0, path.clone());
                 self.settings.recent.truncate(10);
-                let [dx, dy] = self.settings.grid_spacing;
-                self.worker
-                    .set_grid_options(crate::mesh::grid::GridOptions {
-                        dx: (dx > 0.0).then_some(dx),
-                        dy: (dy > 0.0).then_some(dy),
-                        z_scale: self.settings.z_scale,
-                    });
+                self.worker.set_input_options(self.settings.input_options());
                 self.worker.load(Source::File(path));
             }
             Command::OpenDialog => {
@@ -410,6 +445,13 @@ impl App {
                 }
             }
             Command::OpenExample(kind, res) => self.worker.load(Source::Builtin(kind, res)),
+            Command::Reload => {
+                if let Some(Source::File(path)) = self.doc.as_ref().map(|d| d.loaded.source.clone())
+                {
+                    self.worker.set_input_options(self.settings.input_options());
+                    self.worker.load(Source::File(path));
+                }
+            }
             Command::Pick(face) => {
                 self.picked = face.filter(|&f| {
                     self.doc
@@ -822,6 +864,8 @@ impl App {
             self.results_generation,
             self.settings.method,
             self.settings.show_reliability,
+            self.settings.show_repaired,
+            self.settings.show_from_non_quad,
         );
         if self.flags_key != Some(fkey) {
             let mut flags = vec![0u32; n];
@@ -838,6 +882,14 @@ impl App {
                     if u {
                         *flag |= 16;
                     }
+                }
+            }
+            for (flag, &m) in flags.iter_mut().zip(doc.loaded.marks.iter()) {
+                if self.settings.show_repaired && m & worker::MARK_REPAIRED != 0 {
+                    *flag |= 32;
+                }
+                if self.settings.show_from_non_quad && m & worker::MARK_FROM_NON_QUAD != 0 {
+                    *flag |= 64;
                 }
             }
             if seed < n {

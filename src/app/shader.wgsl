@@ -104,6 +104,16 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
             c = mix(c, vec3<f32>(0.05, 0.05, 0.05), 0.65);
         }
     }
+    // bit 5: a repair touched the face — a cyan tint.
+    if ((f & 32u) != 0u) {
+        c = mix(c, vec3<f32>(0.0, 0.85, 0.95), 0.6);
+    }
+    // bit 6: made from an unpaired triangle or n-gon — dark dots, in screen space.
+    if ((f & 64u) != 0u) {
+        if (u32(in.clip.x) % 6u < 2u && u32(in.clip.y) % 6u < 2u) {
+            c = vec3<f32>(0.05, 0.05, 0.05);
+        }
+    }
     // Two-sided headlight-style shading: ambient plus diffuse, so shape always shows.
     let diffuse = abs(dot(n, normalize(u.light.xyz)));
     let shade = u.light.w + (1.0 - u.light.w) * diffuse;

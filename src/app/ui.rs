@@ -146,6 +146,7 @@ pub struct LevelPlotCache {
 pub fn show(app: &mut App, ui: &mut egui::Ui) {
     menu_bar(app, ui);
     super::paper::window(app, &ui.ctx().clone());
+    super::repairs::window(app, &ui.ctx().clone());
     status_bar(app, ui);
     egui::Panel::left("controls")
         .resizable(true)
@@ -267,6 +268,7 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                     "Labels on faces when zoomed in",
                 );
                 ui.checkbox(&mut app.settings.show_level_plot, "Level plot");
+                ui.checkbox(&mut app.repairs_open, "Repairs");
                 ui.checkbox(&mut app.settings.show_inspector, "Inspector");
                 ui.checkbox(&mut app.settings.show_histogram, "Histogram");
                 ui.checkbox(&mut app.camera.orthographic, "Orthographic");
@@ -312,8 +314,9 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                 ui.separator();
                 let how = if c.split {
                     format!(
-                        "split ({} irregular vertices introduced)",
-                        c.irregular_introduced
+                        "{} of {} quads kept, {} unpaired triangles split ({} irregular \
+                         vertices introduced)",
+                        c.unchanged_quads, c.kept_quads, c.unpaired_triangles, c.irregular_introduced
                     )
                 } else {
                     format!("{} triangle pairs joined", c.paired)
@@ -363,6 +366,7 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                     total, doc.loaded.seconds
                 ));
             }
+            super::repairs::status(app, ui);
             ui.separator();
             ui.label(format!("frame {:.1} ms", app.frame_ms));
             for m in &app.messages {

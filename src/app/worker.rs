@@ -44,7 +44,43 @@ pub struct Loaded {
     pub notes: Vec<String>,
     /// How the file's faces became quads, when they were not quads already.
     pub conversion: Option<crate::mesh::quadify::Conversion>,
+    /// What was repaired on the way in (files only).
+    pub repairs: Option<crate::mesh::repair::Repairs>,
+    /// Per quad: [`MARK_REPAIRED`] where a repair touched its input face,
+    /// [`MARK_FROM_NON_QUAD`] where it comes from an unpaired triangle or an n-gon.
+    pub marks: Arc<Vec<u8>>,
     pub seconds: f64,
+}
+
+/// [`Loaded::marks`] bits.
+pub const MARK_REPAIRED: u8 = 1;
+pub const MARK_FROM_NON_QUAD: u8 = 2;
+
+/// How the next loads read files.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct InputOptions {
+    /// Spacing and height scale for height fields.
+    pub grid: crate::mesh::grid::GridOptions,
+    pub repair: crate::mesh::repair::Options,
+}
+
+/// Per quad of a prepared file, its [`Loaded::marks`].
+fn marks(prepared: &mesh::prepare::Prepared) -> Vec<u8> {
+    let touched = |f: u32| prepared.repairs.touched.get(f as usize) == Some(&true);
+    match &prepared.quadified {
+        None => (0..prepared.mesh.faces.len() as u32)
+            .map(|f| if touched(f) { MARK_REPAIRED } else { 0 })
+            .collect(),
+        Some(q) => q
+            .origin
+            .iter()
+            .zip(&q.from_non_quad)
+            .map(|(o, &n)| {
+                let repaired = o.iter().any(|&(f, w)| (w > 0.0 || f == o[0].0) && touched(f));
+                (if repaired { MARK_REPAIRED } else { 0 }) | if n { MARK_FROM_NON_QUAD } else { 0 }
+            })
+            .collect(),
+    }
 }
 
 impl Loaded {
@@ -101,8 +137,8 @@ struct Shared {
     status: Mutex<Status>,
     cancel: AtomicBool,
     repaint: Box<dyn Fn() + Send + Sync>,
-    /// Spacing and height scale for height fields the next loads read.
-    grid: Mutex<crate::mesh::grid::GridOptions>,
+    /// How the next loads read files.
+    input: Mutex<InputOptions>,
 }
 
 impl Progress for Shared {
@@ -133,7 +169,7 @@ impl Worker {
             status: Mutex::new(Status::default()),
             cancel: AtomicBool::new(false),
             repaint: Box::new(repaint),
-            grid: Mutex::new(Default::default()),
+            input: Mutex::new(Default::default()),
         });
         let s = shared.clone();
         std::thread::Builder::new()
@@ -147,9 +183,9 @@ impl Worker {
         }
     }
 
-    /// How the following loads read height matrices and heightmaps.
-    pub fn set_grid_options(&self, options: crate::mesh::grid::GridOptions) {
-        if let Ok(mut g) = self.shared.grid.lock() {
+    /// How the following loads read files (height fields, repairs).
+    pub fn set_input_options(&self, options: InputOptions) {
+        if let Ok(mut g) = self.shared.input.lock() {
             *g = options;
         }
     }
@@ -219,8 +255,8 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
         let reply = match job {
             Job::Load(source) => {
                 set_status(&shared, true, "loading");
-                let grid = shared.grid.lock().map(|g| *g).unwrap_or_default();
-                match load(&source, &*shared, &grid) {
+                let input = shared.input.lock().map(|g| *g).unwrap_or_default();
+                match load(&source, &*shared, &input) {
                     Ok((loaded, p)) => {
                         pipeline = Some(p);
                         pending.retain(|j| !matches!(j, Job::Load(_)));
@@ -255,23 +291,28 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
 fn load(
     source: &Source,
     progress: &dyn Progress,
-    grid: &crate::mesh::grid::GridOptions,
+    input: &InputOptions,
 ) -> Result<(Loaded, Pipeline), String> {
     let t0 = Instant::now();
-    let (name, mesh, exact, notes, conversion) = match source {
+    let (name, mesh, exact, notes, conversion, repairs, marks) = match source {
         Source::Builtin(kind, res) => {
             let s = kind.generate(*res);
+            let n = s.mesh.faces.len();
             (
                 s.name.clone(),
                 s.mesh,
                 Some(Arc::new(s.exact_gaussian)),
                 Vec::new(),
                 None,
+                None,
+                vec![0; n],
             )
         }
         Source::File(path) => {
-            let soup = mesh::read_with(path, grid).map_err(|e| e.to_string())?;
-            let prepared = mesh::prepare::prepare(soup, path).map_err(|e| e.to_string())?;
+            let soup = mesh::read_with(path, &input.grid).map_err(|e| e.to_string())?;
+            let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
+                .map_err(|e| e.to_string())?;
+            let marks = marks(&prepared);
             let conversion = prepared.quadified.map(|q| q.conversion);
             (
                 path.display().to_string(),
@@ -279,6 +320,8 @@ fn load(
                 None,
                 prepared.notes,
                 conversion,
+                Some(prepared.repairs),
+                marks,
             )
         }
     };
@@ -324,6 +367,8 @@ fn load(
             upload,
             notes,
             conversion,
+            repairs,
+            marks: Arc::new(marks),
             seconds: t0.elapsed().as_secs_f64(),
         },
         pipeline,

@@ -145,6 +145,57 @@ impl Repairs {
             && self.split_vertices.count == 0
     }
 
+    /// Each kind as (what, how many, the first elements): a table's rows.
+    pub fn kinds(&self) -> Vec<(&'static str, usize, String)> {
+        vec![
+            (
+                "vertices welded within the tolerance",
+                self.welded_vertices.count,
+                list(&self.welded_vertices),
+            ),
+            (
+                "faces with repeated corners merged",
+                self.merged_corners.count,
+                list(&self.merged_corners),
+            ),
+            (
+                "needles collapsed",
+                self.collapsed_needles.count,
+                list(&self.collapsed_needles),
+            ),
+            (
+                "degenerate faces dropped",
+                self.dropped_degenerate_faces.count,
+                list(&self.dropped_degenerate_faces),
+            ),
+            (
+                "duplicate faces dropped",
+                self.dropped_duplicate_faces.count,
+                list(&self.dropped_duplicate_faces),
+            ),
+            (
+                "non-manifold edges (vertex pairs)",
+                self.non_manifold_edges.count,
+                list(&self.non_manifold_edges),
+            ),
+            (
+                "faces detached from them",
+                self.detached_faces.count,
+                list(&self.detached_faces),
+            ),
+            (
+                "faces dropped that could not be detached",
+                self.dropped_non_manifold_faces.count,
+                list(&self.dropped_non_manifold_faces),
+            ),
+            (
+                "non-manifold vertices split",
+                self.split_vertices.count,
+                list(&self.split_vertices),
+            ),
+        ]
+    }
+
     /// How many faces a repair touched.
     pub fn touched_faces(&self) -> usize {
         self.touched.iter().filter(|t| **t).count()
