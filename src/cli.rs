@@ -1226,7 +1226,8 @@ fn bench(resolution: usize, runs: usize, methods: &[Method], convert: bool) -> R
 
 /// Times the quad conversion on the cube-sphere with every quad split along a diagonal
 /// chosen by a hash (pairing recovers every quad), and with one triangle removed (an odd
-/// count: pairing cannot be perfect, so every face is split).
+/// count: its partner stays unpaired, and the strips from it are split); then the whole
+/// preparation, strict on that mesh and repairing it with defects added.
 fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
     let mut soup = PolygonSoup::new();
     soup.positions = mesh.positions.clone();
@@ -1259,24 +1260,13 @@ fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
             soup.num_faces()
         );
     }
-    // The whole way in (repairs, checks, conversion) on the holed soup with defects added:
-    // a degenerate triangle every 10 000 faces and a second sheet touching the surface at
-    // one vertex (a bow-tie).
-    let mut defective = holed.clone();
-    let n = defective.positions.len() as u32;
-    for f in (0..holed.num_faces()).step_by(10_000) {
-        let c = holed.face(f);
-        defective.push_face(&[c[0], c[1], c[1]]);
-    }
-    let apex = holed.face(0)[0];
-    let p = defective.positions[apex as usize];
-    defective
-        .positions
-        .push(p + glam::DVec3::new(1.0, 0.0, 0.0));
-    defective
-        .positions
-        .push(p + glam::DVec3::new(0.0, 1.0, 0.0));
-    defective.push_face(&[apex, n, n + 1]);
+    // The whole way in (repairs, checks, conversion) on the holed soup with 20 of each
+    // defect added (holes, fins on edges, bow-ties, needle pairs, duplicate faces).
+    let (defective, _) = crate::mesh::repair::inject::add_defects(
+        &holed,
+        20,
+        &crate::mesh::repair::inject::Defect::ALL,
+    );
     for (name, soup, strict) in [
         ("prepare, strict", &holed, true),
         ("prepare + repair", &defective, false),

@@ -443,3 +443,48 @@ fn info_and_compute_report_the_repaired_surface_and_weld_on_request() {
         "a negative tolerance is bad usage"
     );
 }
+
+#[test]
+fn a_scan_like_mesh_with_every_defect_is_repaired_to_the_expected_surface() {
+    use zweibein::mesh::repair::inject::{add_defects, Defect};
+    // 2 000 random points on the unit sphere, Delaunay triangles (the shape of a scan).
+    let sphere = zweibein::generate::irregular::delaunay_sphere_soup(1.0, 2000, 1);
+    let (soup, injected) = add_defects(&sphere, 3, &Defect::ALL);
+    assert_eq!(
+        (
+            injected.holes,
+            injected.fins,
+            injected.bowties,
+            injected.needle_pairs,
+            injected.duplicates
+        ),
+        (3, 3, 3, 3, 3)
+    );
+    let path = Path::new("scan.obj");
+    assert!(prepare_with(soup.clone(), path, &STRICT).is_err());
+    let p = prepare(soup, path).unwrap();
+    let r = &p.repairs;
+    assert_eq!(r.non_manifold_edges.count, 3);
+    assert_eq!(r.detached_faces.count, 3);
+    assert_eq!(r.collapsed_needles.count, 6, "two needles per twin");
+    assert_eq!(r.dropped_duplicate_faces.count, 3);
+    // The bow-ties' apexes, and both ends of each fin's edge, split.
+    assert_eq!(r.split_vertices.count, 3 + 2 * 3);
+    // Fins and bow-ties become triangles of their own, kept and listed as small.
+    assert_eq!(r.small_components.count, 6);
+    // The sphere with 3 holes (χ = −1) and 6 separate triangles (χ = 1 each).
+    assert_eq!(shape_of(&p), (-1 + 6, 3 + 6, 7));
+    let topo = Topology::build(&p.mesh).unwrap();
+    assert_eq!(topo.euler_characteristic(), 5);
+    assert_eq!(topo.num_boundary_loops, 9);
+    assert_eq!(topo.num_components, 7);
+
+    // Without holes, fins and bow-ties the repaired sphere is closed again, and holonomy-2's
+    // Gauss–Bonnet holds on it to 1e-9.
+    let (soup, _) = add_defects(&sphere, 3, &[Defect::Needle, Defect::Duplicate]);
+    let p = prepare(soup, path).unwrap();
+    assert_eq!(p.repairs.collapsed_needles.count, 6);
+    assert_eq!(shape_of(&p), (2, 0, 1));
+    let total = gauss_bonnet(&p.mesh);
+    assert!((total - 2.0).abs() < 1e-9, "{total}");
+}

@@ -943,7 +943,10 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     h.state_mut().commands.push(Command::Open(path.clone()));
     h.step();
     settle(&mut h, |a| {
-        a.doc.as_ref().is_some_and(|d| d.loaded.name.contains("book")) && computed(a)
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.loaded.name.contains("book"))
+            && computed(a)
     });
     {
         let doc = h.state().doc.as_ref().unwrap();
@@ -958,7 +961,8 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     }
     // The status bar says how much; a click opens the window, which lists the kinds; the
     // toggle marks the faces (flag bit 32).
-    h.get_by_label("repaired: 3 faces touched (Repairs…)").click();
+    h.get_by_label("repaired: 3 faces touched (Repairs…)")
+        .click();
     for _ in 0..4 {
         h.step();
     }
@@ -967,21 +971,32 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     h.get_by_label("(0, 1)");
     let flagged = |app: &App, bit: u32| {
         let frame = app.frame_data([800, 600]).unwrap();
-        frame.flags.unwrap().1.iter().filter(|&&f| f & bit != 0).count()
+        frame
+            .flags
+            .unwrap()
+            .1
+            .iter()
+            .filter(|&&f| f & bit != 0)
+            .count()
     };
     assert_eq!(flagged(h.state(), 32), 0, "off by default");
-    h.get_by_label("Highlight the repaired places (cyan)").click();
+    h.get_by_label("Highlight the repaired places (cyan)")
+        .click();
     h.step();
     h.step();
     let n = h.state().doc.as_ref().unwrap().loaded.mesh.faces.len();
     assert_eq!(flagged(h.state(), 32), n);
     // Strict, then reload: refused, naming the edge; the mesh stays.
-    h.get_by_label("Strict: refuse what would be repaired, naming it").click();
+    h.get_by_label("Strict: refuse what would be repaired, naming it")
+        .click();
     h.step();
     h.get_by_label("Reload the file with these options").click();
     h.step();
     settle(&mut h, |a| a.error.is_some());
     let e = h.state().error.clone().unwrap();
-    assert!(e.contains("book.obj") && e.contains("edge (0, 1) is used by 3 faces"), "{e}");
+    assert!(
+        e.contains("book.obj") && e.contains("edge (0, 1) is used by 3 faces"),
+        "{e}"
+    );
     assert!(h.state().doc.as_ref().unwrap().loaded.name.contains("book"));
 }

@@ -15,10 +15,7 @@ pub fn status(app: &mut App, ui: &mut egui::Ui) {
     };
     let strict = app.settings.strict_input;
     let text = if !r.is_empty() {
-        format!(
-            "repaired: {} faces touched (Repairs…)",
-            r.touched_faces()
-        )
+        format!("repaired: {} faces touched (Repairs…)", r.touched_faces())
     } else if strict {
         "strict: nothing repaired".to_string()
     } else {
@@ -144,7 +141,10 @@ fn body(app: &mut App, ui: &mut egui::Ui) {
     });
     let is_file = matches!(doc.loaded.source, super::worker::Source::File(_));
     if ui
-        .add_enabled(is_file, egui::Button::new("Reload the file with these options"))
+        .add_enabled(
+            is_file,
+            egui::Button::new("Reload the file with these options"),
+        )
         .clicked()
     {
         app.commands.push(Command::Reload);

@@ -316,7 +316,10 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                     format!(
                         "{} of {} quads kept, {} unpaired triangles split ({} irregular \
                          vertices introduced)",
-                        c.unchanged_quads, c.kept_quads, c.unpaired_triangles, c.irregular_introduced
+                        c.unchanged_quads,
+                        c.kept_quads,
+                        c.unpaired_triangles,
+                        c.irregular_introduced
                     )
                 } else {
                     format!("{} triangle pairs joined", c.paired)

@@ -76,7 +76,9 @@ fn marks(prepared: &mesh::prepare::Prepared) -> Vec<u8> {
             .iter()
             .zip(&q.from_non_quad)
             .map(|(o, &n)| {
-                let repaired = o.iter().any(|&(f, w)| (w > 0.0 || f == o[0].0) && touched(f));
+                let repaired = o
+                    .iter()
+                    .any(|&(f, w)| (w > 0.0 || f == o[0].0) && touched(f));
                 (if repaired { MARK_REPAIRED } else { 0 }) | if n { MARK_FROM_NON_QUAD } else { 0 }
             })
             .collect(),

@@ -147,24 +147,22 @@ pub(super) fn mend_degenerate(work: &mut Work, report: &mut Repairs) {
     // Which faces need anything: a repeated corner, or a sliver.
     let flags: Vec<(bool, Shape)> = (0..work.soup.num_faces())
         .into_par_iter()
-        .map(|f| {
-            let c = work.soup.face(f);
-            let mut merged = Vec::with_capacity(c.len());
-            merge_consecutive(c, &mut merged);
-            let consecutive = merged.len() != c.len();
-            let s = if merged.len() < 3 || has_repeat(&merged) {
-                Shape::Cap
-            } else if consecutive {
-                let p: Vec<DVec3> = merged
-                    .iter()
-                    .map(|&v| work.soup.positions[v as usize])
-                    .collect();
-                shape(&p)
-            } else {
-                shape(&corners_of(work, f))
-            };
-            (consecutive, s)
-        })
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(merged, p): &mut (Vec<u32>, Vec<DVec3>), f| {
+                let c = work.soup.face(f);
+                merge_consecutive(c, merged);
+                let consecutive = merged.len() != c.len();
+                let s = if merged.len() < 3 || has_repeat(merged) {
+                    Shape::Cap
+                } else {
+                    p.clear();
+                    p.extend(merged.iter().map(|&v| work.soup.positions[v as usize]));
+                    shape(p)
+                };
+                (consecutive, s)
+            },
+        )
         .collect();
     if flags.iter().all(|&(c, s)| !c && s == Shape::Fine) {
         return;
@@ -173,6 +171,7 @@ pub(super) fn mend_degenerate(work: &mut Work, report: &mut Repairs) {
     let n = work.soup.positions.len();
     let mut sets = DisjointSets::new(n);
     let mut collapsed_any = false;
+    let mut moved = vec![false; n];
     for (f, &(_, s)) in flags.iter().enumerate() {
         if s != Shape::Needle {
             continue;
@@ -206,6 +205,9 @@ pub(super) fn mend_degenerate(work: &mut Work, report: &mut Repairs) {
         }
         let mean = |r: u32| clusters.get(&r).map(|(s, k)| *s / *k as f64);
         for (v, &r) in roots.iter().enumerate() {
+            moved[v] = clusters.contains_key(&r);
+        }
+        for (v, &r) in roots.iter().enumerate() {
             if let Some(m) = mean(r) {
                 let moved = positions[v].distance(m) / diagonal;
                 report.collapse_max_move = report.collapse_max_move.max(moved);
@@ -227,6 +229,13 @@ pub(super) fn mend_degenerate(work: &mut Work, report: &mut Repairs) {
     let mut touched_faces = Vec::new();
     for (f, &(consecutive, s)) in flags.iter().enumerate() {
         let input = work.origin[f] as usize;
+        let face = work.soup.face(f);
+        if !consecutive && s == Shape::Fine && !face.iter().any(|&v| moved[v as usize]) {
+            // Untouched (the common case): kept as it is.
+            kept.push_face(face);
+            origin.push(work.origin[f]);
+            continue;
+        }
         if consecutive {
             report.merged_corners.add(input);
         }
@@ -260,44 +269,34 @@ pub(super) fn mend_degenerate(work: &mut Work, report: &mut Repairs) {
 /// Drops faces with the same corners as an earlier face (in any rotation or direction).
 pub(super) fn drop_duplicates(work: &mut Work, report: &mut Repairs) {
     let nf = work.soup.num_faces();
-    // A coarse key (arity, smallest corner, sum of corners) sorts candidates together;
-    // equal keys are then compared exactly.
+    // A coarse key (a mix of the arity, the smallest corner and the sum of the corners)
+    // sorts candidates together; equal keys are then compared exactly.
     let key = |f: usize| {
         let c = work.soup.face(f);
-        let min = c.iter().copied().min().unwrap_or(0);
+        let min = c.iter().copied().min().unwrap_or(0) as u64;
         let sum: u64 = c.iter().map(|&v| v as u64).sum();
-        (c.len(), min, sum, f)
+        let mix = (min << 32 | (c.len() as u64) << 24) ^ sum.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        (mix, f as u32)
     };
-    let mut keys: Vec<(usize, u32, u64, usize)> = (0..nf).into_par_iter().map(key).collect();
+    let mut keys: Vec<(u64, u32)> = (0..nf).into_par_iter().map(key).collect();
     keys.par_sort_unstable();
-    let sorted = |f: usize| {
-        let mut k = work.soup.face(f).to_vec();
+    let sorted = |f: u32| {
+        let mut k = work.soup.face(f as usize).to_vec();
         k.sort_unstable();
         k
     };
     let mut duplicate = vec![false; nf];
     let mut any = false;
-    let mut i = 0;
-    while i < keys.len() {
-        let mut j = i + 1;
-        while j < keys.len()
-            && keys[j].0 == keys[i].0
-            && keys[j].1 == keys[i].1
-            && keys[j].2 == keys[i].2
-        {
-            j += 1;
-        }
-        if j - i > 1 {
-            let run: Vec<(Vec<u32>, usize)> =
-                keys[i..j].iter().map(|k| (sorted(k.3), k.3)).collect();
-            for (a, (ka, fa)) in run.iter().enumerate() {
-                if run[..a].iter().any(|(kb, fb)| kb == ka && fb < fa) {
-                    duplicate[*fa] = true;
+    for run in keys.chunk_by(|x, y| x.0 == y.0) {
+        if run.len() > 1 {
+            let faces: Vec<(Vec<u32>, u32)> = run.iter().map(|k| (sorted(k.1), k.1)).collect();
+            for (a, (ka, fa)) in faces.iter().enumerate() {
+                if faces[..a].iter().any(|(kb, fb)| kb == ka && fb < fa) {
+                    duplicate[*fa as usize] = true;
                     any = true;
                 }
             }
         }
-        i = j;
     }
     if !any {
         return;

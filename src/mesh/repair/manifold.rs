@@ -10,27 +10,63 @@ use super::{Repairs, SmallComponent, Work, SMALL_COMPONENT};
 use crate::mesh::disjoint::DisjointSets;
 use crate::mesh::PolygonSoup;
 
-/// (vertex, other end, corner) for both edges of every corner, sorted.
-fn incidences(soup: &PolygonSoup) -> Vec<(u32, u32, u32)> {
-    let mut out: Vec<(u32, u32, u32)> = Vec::with_capacity(2 * soup.face_indices.len());
-    for f in 0..soup.num_faces() {
-        let start = soup.face_offsets[f] as usize;
-        let c = soup.face(f);
-        for i in 0..c.len() {
-            let corner = (start + i) as u32;
-            let (prev, next) = (c[(i + c.len() - 1) % c.len()], c[(i + 1) % c.len()]);
-            out.push((c[i], next, corner));
-            out.push((c[i], prev, corner));
-        }
-    }
-    out.par_sort_unstable();
-    out
+/// For every vertex, its corners' two edges as (other end, corner), sorted: a counting
+/// sort by vertex, then a small sort per vertex (linear in the corners, unlike one sort of
+/// them all).
+struct Around {
+    offsets: Vec<usize>,
+    entries: Vec<(u32, u32)>,
 }
 
-/// Runs of `incidences` with the same (vertex, other end): the faces on one edge, seen from
-/// one of its ends.
-fn runs(inc: &[(u32, u32, u32)]) -> impl Iterator<Item = &[(u32, u32, u32)]> {
-    inc.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1)
+impl Around {
+    fn new(soup: &PolygonSoup) -> Around {
+        let n = soup.positions.len();
+        let mut offsets = vec![0usize; n + 1];
+        for &v in &soup.face_indices {
+            offsets[v as usize + 1] += 2;
+        }
+        for v in 0..n {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut fill = offsets.clone();
+        let mut entries = vec![(0u32, 0u32); offsets[n]];
+        for f in 0..soup.num_faces() {
+            let start = soup.face_offsets[f] as usize;
+            let c = soup.face(f);
+            for i in 0..c.len() {
+                let corner = (start + i) as u32;
+                let (prev, next) = (c[(i + c.len() - 1) % c.len()], c[(i + 1) % c.len()]);
+                let at = &mut fill[c[i] as usize];
+                entries[*at] = (next, corner);
+                entries[*at + 1] = (prev, corner);
+                *at += 2;
+            }
+        }
+        let mut rest: &mut [(u32, u32)] = &mut entries;
+        let mut buckets = Vec::with_capacity(n);
+        for v in 0..n {
+            let (bucket, tail) = rest.split_at_mut(offsets[v + 1] - offsets[v]);
+            if bucket.len() > 2 {
+                buckets.push(bucket);
+            }
+            rest = tail;
+        }
+        buckets.into_par_iter().for_each(|b| b.sort_unstable());
+        Around { offsets, entries }
+    }
+
+    fn vertices(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    fn of(&self, v: usize) -> &[(u32, u32)] {
+        &self.entries[self.offsets[v]..self.offsets[v + 1]]
+    }
+
+    /// The runs of vertex `v`'s entries with the same other end: the faces on one edge.
+    fn runs(&self, v: usize) -> impl Iterator<Item = &[(u32, u32)]> {
+        self.of(v).chunk_by(|a, b| a.0 == b.0)
+    }
 }
 
 /// Unit Newell normal of face `f`.
@@ -100,26 +136,29 @@ fn corner_faces(soup: &PolygonSoup) -> Vec<u32> {
     out
 }
 
+/// A non-manifold edge (low end, high end), all the faces on it, and the pair kept.
+struct Decision {
+    ends: (u32, u32),
+    faces: Vec<u32>,
+    pair: (u32, u32),
+}
+
 /// Detaches faces from non-manifold edges, splits non-manifold vertices, lists small
 /// components.
 pub(super) fn mend(work: &mut Work, report: &mut Repairs) {
-    let kept = split(work, report, true);
-    // Where a detached face still shares a fan with the kept sheet at both ends of the edge,
-    // nothing separated it: drop it (then split again; no edge has three faces any more).
-    let inc = incidences(work.soup);
-    let corner_face = corner_faces(work.soup);
+    let decisions = split(work, report, true);
+    // Where a detached face still shares a fan with the kept sheet at both ends of the
+    // edge, the split left it on the edge: drop it (then split again; no edge has three
+    // faces any more).
     let mut drop = vec![false; work.soup.num_faces()];
     let mut any = false;
-    for run in runs(&inc) {
-        if run.len() > 2 && run[0].0 < run[0].1 {
-            let key = (run[0].0, run[0].1);
-            let pair = kept.get(&key).copied();
-            for &(_, _, corner) in run {
-                let f = corner_face[corner as usize];
-                if pair.is_none_or(|(p, q)| f != p && f != q) {
-                    drop[f as usize] = true;
-                    any = true;
-                }
+    for d in &decisions {
+        let (a, b) = d.ends;
+        for &f in &d.faces {
+            let c = work.soup.face(f as usize);
+            if f != d.pair.0 && f != d.pair.1 && c.contains(&a) && c.contains(&b) {
+                drop[f as usize] = true;
+                any = true;
             }
         }
     }
@@ -135,86 +174,171 @@ pub(super) fn mend(work: &mut Work, report: &mut Repairs) {
     }
 }
 
-/// One pass: decides the pair kept on each non-manifold edge (when `first`, reporting it),
-/// joins corners across the kept edges, gives every fan after a vertex's first a new vertex,
-/// and lists the small components. Returns the kept pairs, by (low, high) end.
-fn split(work: &mut Work, report: &mut Repairs, first: bool) -> HashMap<(u32, u32), (u32, u32)> {
-    let soup = &*work.soup;
-    let inc = incidences(soup);
-    let corner_face = corner_faces(soup);
-    let mut kept: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
-    for run in runs(&inc) {
-        let (a, b) = (run[0].0, run[0].1);
-        if run.len() > 2 && a < b {
-            let faces: Vec<u32> = run.iter().map(|r| corner_face[r.2 as usize]).collect();
-            let pair = kept_pair(soup, a, b, &faces);
-            kept.insert((a, b), pair);
-            if first {
-                report.non_manifold_edges.add([a as usize, b as usize]);
-                for &f in &faces {
-                    if f != pair.0 && f != pair.1 {
-                        report.detached_faces.add(work.origin[f as usize] as usize);
-                        work.touched_faces.push(f);
-                    }
-                }
-                work.touched_vertices.extend([a, b]);
+/// Buffers [`fans_at`] reuses from vertex to vertex.
+#[derive(Default)]
+struct Scratch {
+    corners: Vec<u32>,
+    parent: Vec<u32>,
+}
+
+fn root(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let up = parent[parent[x as usize] as usize];
+        parent[x as usize] = up;
+        x = up;
+    }
+    x
+}
+
+/// Vertex `v`'s fans: its corners, each with the index of its fan (0 for the fan of the
+/// lowest corner), when there are several; `None` when there is one. Corners are in one
+/// fan when their faces share an edge at `v` (on a non-manifold edge, only the kept pair's
+/// do).
+fn fans_at(
+    entries: &[(u32, u32)],
+    v: u32,
+    corner_face: &[u32],
+    kept: &HashMap<(u32, u32), (u32, u32)>,
+    scratch: &mut Scratch,
+) -> Option<Vec<(u32, usize)>> {
+    // Local disjoint sets over the distinct corners at v (each corner has two entries).
+    let corners = &mut scratch.corners;
+    corners.clear();
+    corners.extend(entries.iter().map(|e| e.1));
+    corners.sort_unstable();
+    corners.dedup();
+    if corners.len() < 2 {
+        return None;
+    }
+    let parent = &mut scratch.parent;
+    parent.clear();
+    parent.extend(0..corners.len() as u32);
+    let index = |c: u32| corners.binary_search(&c).unwrap_or(0) as u32;
+    let join = |parent: &mut Vec<u32>, x: u32, y: u32| {
+        let (a, b) = (root(parent, index(x)), root(parent, index(y)));
+        parent[a.max(b) as usize] = a.min(b);
+    };
+    for run in entries.chunk_by(|a, b| a.0 == b.0) {
+        if run.len() > 2 {
+            let b = run[0].0;
+            let (p, q) = kept[&(v.min(b), v.max(b))];
+            let mut on_pair = run
+                .iter()
+                .filter(|r| corner_face[r.1 as usize] == p || corner_face[r.1 as usize] == q);
+            if let (Some(x), Some(y)) = (on_pair.next(), on_pair.next()) {
+                join(parent, x.1, y.1);
             }
+        } else if let [x, y] = run {
+            join(parent, x.1, y.1);
         }
     }
-    // Corners around a vertex are in one fan when their faces share an edge at it.
-    let n_corners = soup.face_indices.len();
-    let mut fans = DisjointSets::new(n_corners);
-    let mut components = DisjointSets::new(soup.num_faces());
-    for run in runs(&inc) {
-        let joined: Vec<u32> = if run.len() > 2 {
-            let (a, b) = (run[0].0, run[0].1);
-            let (p, q) = kept[&(a.min(b), a.max(b))];
-            run.iter()
-                .map(|r| r.2)
-                .filter(|&c| corner_face[c as usize] == p || corner_face[c as usize] == q)
-                .collect()
-        } else {
-            run.iter().map(|r| r.2).collect()
-        };
-        for w in joined.windows(2) {
-            fans.union(w[0], w[1]);
-            components.union(corner_face[w[0] as usize], corner_face[w[1] as usize]);
-        }
+    if (0..corners.len() as u32).all(|i| root(parent, i) == 0) {
+        return None;
     }
-    // Per vertex, its fans (roots); every fan after the first gets a new vertex.
-    let mut by_vertex: Vec<(u32, u32, u32)> = (0..n_corners as u32)
-        .map(|corner| {
-            (
-                soup.face_indices[corner as usize],
-                fans.find(corner),
-                corner,
-            )
+    // Fans numbered by their lowest corner (a root is the lowest index of its set).
+    let roots: Vec<u32> = (0..corners.len() as u32).map(|i| root(parent, i)).collect();
+    let mut order = roots.clone();
+    order.sort_unstable();
+    order.dedup();
+    Some(
+        corners
+            .iter()
+            .zip(&roots)
+            .map(|(&c, r)| (c, order.binary_search(r).unwrap_or(0)))
+            .collect(),
+    )
+}
+
+/// One pass: decides the pair kept on each non-manifold edge (when `first`, reporting it),
+/// gives every fan after a vertex's first a new vertex, and lists the small components.
+/// Returns the decisions.
+fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
+    let soup = &*work.soup;
+    let around = Around::new(soup);
+    let corner_face = corner_faces(soup);
+    // Non-manifold edges, found in parallel, decided in order.
+    let found: Vec<(u32, u32, Vec<u32>)> = (0..around.vertices())
+        .into_par_iter()
+        .flat_map_iter(|a| {
+            around
+                .runs(a)
+                .filter(move |run| run.len() > 2 && (a as u32) < run[0].0)
+                .map(|run| {
+                    let faces = run.iter().map(|r| corner_face[r.1 as usize]).collect();
+                    (a as u32, run[0].0, faces)
+                })
+                .collect::<Vec<_>>()
         })
         .collect();
-    by_vertex.par_sort_unstable();
-    let mut renumber: Vec<(usize, u32)> = Vec::new();
-    for group in by_vertex.chunk_by(|a, b| a.0 == b.0) {
-        let v = group[0].0;
-        let mut copy = v;
-        let mut fan = 0;
-        for k in 0..group.len() {
-            if k > 0 && group[k].1 != group[k - 1].1 {
-                fan += 1;
-                copy = work.soup.positions.len() as u32;
-                work.soup.positions.push(work.soup.positions[v as usize]);
-                report.vertices_added += 1;
-                work.touched_vertices.extend([v, copy]);
-                if fan == 1 {
-                    report.split_vertices.add(v as usize);
+    let mut kept: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
+    let mut decisions = Vec::with_capacity(found.len());
+    for (a, b, faces) in found {
+        let pair = kept_pair(soup, a, b, &faces);
+        kept.insert((a, b), pair);
+        if first {
+            report.non_manifold_edges.add([a as usize, b as usize]);
+            for &f in &faces {
+                if f != pair.0 && f != pair.1 {
+                    report.detached_faces.add(work.origin[f as usize] as usize);
+                    work.touched_faces.push(f);
                 }
             }
-            if fan > 0 {
-                renumber.push((group[k].2 as usize, copy));
+            work.touched_vertices.extend([a, b]);
+        }
+        decisions.push(Decision {
+            ends: (a, b),
+            faces,
+            pair,
+        });
+    }
+    // Components: faces joined across every edge (on a non-manifold one, the kept pair).
+    let mut components = DisjointSets::new(soup.num_faces());
+    for a in 0..around.vertices() {
+        for run in around.runs(a) {
+            let b = run[0].0;
+            if (a as u32) > b {
+                continue;
+            }
+            match run {
+                [x, y] => {
+                    components.union(corner_face[x.1 as usize], corner_face[y.1 as usize]);
+                }
+                r if r.len() > 2 => {
+                    let (p, q) = kept[&(a as u32, b)];
+                    components.union(p, q);
+                }
+                _ => {}
             }
         }
     }
-    for (corner, copy) in renumber {
-        work.soup.face_indices[corner] = copy;
+    // Fans, per vertex in parallel; every fan after a vertex's first gets a new vertex.
+    let split_at: Vec<(u32, Vec<(u32, usize)>)> = (0..around.vertices())
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, v| {
+            let entries = around.of(v);
+            if entries.len() <= 2 {
+                return None;
+            }
+            fans_at(entries, v as u32, &corner_face, &kept, scratch).map(|f| (v as u32, f))
+        })
+        .flatten()
+        .collect();
+    for (v, fans) in split_at {
+        report.split_vertices.add(v as usize);
+        work.touched_vertices.push(v);
+        let count = fans.iter().map(|f| f.1).max().unwrap_or(0);
+        let first_copy = work.soup.positions.len() as u32;
+        for _ in 0..count {
+            work.soup.positions.push(work.soup.positions[v as usize]);
+            report.vertices_added += 1;
+        }
+        work.touched_vertices
+            .extend(first_copy..first_copy + count as u32);
+        for (corner, fan) in fans {
+            if fan > 0 {
+                work.soup.face_indices[corner as usize] = first_copy + fan as u32 - 1;
+            }
+        }
     }
     // Small components.
     let nf = work.soup.num_faces();
@@ -238,5 +362,5 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> HashMap<(u32, u3
             report.small_components.add(c);
         }
     }
-    kept
+    decisions
 }

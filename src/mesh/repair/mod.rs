@@ -23,6 +23,7 @@
 //! 5. **Small components** are kept and listed.
 
 mod faces;
+pub mod inject;
 mod manifold;
 
 use glam::DVec3;
