@@ -1000,3 +1000,63 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     );
     assert!(h.state().doc.as_ref().unwrap().loaded.name.contains("book"));
 }
+
+/// The README's repair picture: a real-world model (Keenan Crane's spot, as triangles, from
+/// the shared meshes; the random Delaunay sphere where they are absent) with holes, fins,
+/// bow-ties, needles and duplicate faces added, opened as a file, repaired, coloured by
+/// curvature with the repaired places highlighted and the Repairs window open.
+#[test]
+fn a_defective_scan_opens_repaired_with_its_report() {
+    use zweibein::mesh::repair::inject::{add_defects, Defect};
+    let spot = common::shared_mesh("spot_triangulated_quads.obj");
+    let sound = match &spot {
+        Some(p) => zweibein::mesh::read(p).unwrap(),
+        None => zweibein::generate::irregular::delaunay_sphere_soup(1.0, 2000, 1),
+    };
+    let (defective, injected) = add_defects(&sound, 5, &Defect::ALL);
+    let dir = common::scratch("ui_defective");
+    let path = dir.join("defective.obj");
+    zweibein::mesh::obj::write(&defective, &path).unwrap();
+    let Some(mut h) = harness(Source::File(path), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    {
+        let doc = h.state().doc.as_ref().unwrap();
+        let r = doc.loaded.repairs.as_ref().unwrap();
+        assert_eq!(r.non_manifold_edges.count, injected.fins);
+        assert_eq!(r.collapsed_needles.count, 2 * injected.needle_pairs);
+        assert_eq!(r.dropped_duplicate_faces.count, injected.duplicates);
+        assert_eq!(r.small_components.count, injected.fins + injected.bowties);
+        let t = &doc.loaded.topology;
+        assert_eq!(t.num_components, 1 + injected.fins + injected.bowties);
+        assert_eq!(
+            t.num_boundary_loops,
+            injected.holes + injected.fins + injected.bowties
+        );
+    }
+    let s = &mut h.state_mut().settings;
+    s.show_level_plot = false;
+    s.show_repaired = true;
+    s.show_clashes = false;
+    s.show_label_text = false;
+    s.show_edges = true;
+    s.percentile = [5.0, 95.0];
+    s.show_inspector = false;
+    h.state_mut().repairs_open = true;
+    h.state_mut().camera.yaw = if spot.is_some() { -2.4 } else { 0.5 };
+    h.state_mut().camera.distance *= 0.8;
+    for _ in 0..4 {
+        h.step();
+    }
+    let r = h.state().auto_range();
+    h.state_mut().range = r;
+    h.step();
+    h.get_by_label("non-manifold edges (vertex pairs)");
+    let img = if spot.is_some() {
+        save(&mut h, "repaired-spot")
+    } else {
+        h.render().expect("render")
+    };
+    assert!(colours_in(&img, 500..1100, 200..700) > 50, "a blank view");
+}

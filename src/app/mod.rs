@@ -657,7 +657,18 @@ impl App {
                     let generation = self.generation();
                     self.camera =
                         Camera::fit(loaded.centre, loaded.radius, self.settings.orthographic);
-                    self.messages = loaded.notes.clone();
+                    // The repairs have their own entry and window; the other notes show.
+                    let repairs = loaded
+                        .repairs
+                        .as_ref()
+                        .map(|r| r.notes())
+                        .unwrap_or_default();
+                    self.messages = loaded
+                        .notes
+                        .iter()
+                        .filter(|n| !repairs.contains(n))
+                        .cloned()
+                        .collect();
                     self.doc = Some(Doc {
                         loaded: *loaded,
                         results: None,

@@ -313,12 +313,14 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
             if let Some(c) = &doc.loaded.conversion {
                 ui.separator();
                 let how = if c.split {
+                    let kept = if c.kept_quads > 0 {
+                        format!("{} of {} quads kept, ", c.unchanged_quads, c.kept_quads)
+                    } else {
+                        String::new()
+                    };
                     format!(
-                        "{} of {} quads kept, {} unpaired triangles split ({} irregular \
-                         vertices introduced)",
-                        c.unchanged_quads,
-                        c.kept_quads,
-                        c.unpaired_triangles,
+                        "{kept}{} unpaired faces split ({} irregular vertices introduced)",
+                        c.split_faces - c.strip_quads - c.crossed_quads,
                         c.irregular_introduced
                     )
                 } else {
