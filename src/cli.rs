@@ -1267,29 +1267,39 @@ fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
         20,
         &crate::mesh::repair::inject::Defect::ALL,
     );
+    let options = |strict| crate::mesh::repair::Options {
+        strict,
+        weld_tolerance: None,
+    };
     for (name, soup, strict) in [
         ("prepare, strict", &holed, true),
-        ("prepare + repair", &defective, false),
+        ("prepare, repairing", &holed, false),
+        ("prepare, repairing defects", &defective, false),
     ] {
         let mut times = Vec::new();
+        let mut repair_times = Vec::new();
         let mut repairs = String::new();
         for _ in 0..runs {
             let t = Instant::now();
             let prepared = crate::mesh::prepare::prepare_with(
                 soup.clone(),
                 std::path::Path::new("bench"),
-                &crate::mesh::repair::Options {
-                    strict,
-                    weld_tolerance: None,
-                },
+                &options(strict),
             )?;
             times.push(t.elapsed().as_secs_f64());
             repairs = prepared.repairs.notes().join("; ");
+            // The repair step alone, on a copy.
+            let mut copy = soup.clone();
+            let t = Instant::now();
+            crate::mesh::repair::repair(&mut copy, &options(strict));
+            repair_times.push(t.elapsed().as_secs_f64());
         }
         println!(
-            "{name:>16}: median {:.3} s for {} faces (clone included){}",
+            "{name:>26}: median {:.3} s for {} faces (clone included; the repair step alone \
+             {:.3} s){}",
             median(&mut times),
             soup.num_faces(),
+            median(&mut repair_times),
             if repairs.is_empty() {
                 String::new()
             } else {
