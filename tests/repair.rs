@@ -488,3 +488,19 @@ fn a_scan_like_mesh_with_every_defect_is_repaired_to_the_expected_surface() {
     let total = gauss_bonnet(&p.mesh);
     assert!((total - 2.0).abs() < 1e-9, "{total}");
 }
+
+#[test]
+fn a_vanishing_weld_tolerance_neither_hangs_nor_welds_the_distinct() {
+    // 80 400 vertices: with a cell per 1e-300 of the diagonal every point would fall in the
+    // same saturated grid cell and the weld would compare all pairs.
+    let s = seamed_torus(400, 200, 1e-6);
+    let tiny = Options {
+        strict: false,
+        weld_tolerance: Some(1e-300),
+    };
+    let p = prepare_with(s, Path::new("tiny.obj"), &tiny).unwrap();
+    assert_eq!(p.repairs.welded_vertices.count, 0);
+    let d = p.repairs.weld_distance.unwrap();
+    assert!(d > 0.0 && d < 1e-10, "{d}");
+    assert_eq!(shape_of(&p), (0, 2, 1));
+}

@@ -78,6 +78,9 @@ fn merge_consecutive(c: &[u32], out: &mut Vec<u32>) {
     }
 }
 
+/// The smallest weld tolerance used, relative to the bounding-box diagonal.
+pub const MIN_WELD: f64 = 1e-12;
+
 /// Welds every vertex within `tolerance` × the bounding-box diagonal of an earlier kept
 /// vertex into it (the earlier vertex keeps its position). A grid of cells of that size
 /// holds only kept vertices, so clusters do not chain and no cell grows large.
@@ -85,7 +88,13 @@ pub(super) fn weld_within(work: &mut Work, tolerance: f64, report: &mut Repairs)
     let Some((lo, hi)) = work.soup.bounding_box() else {
         return;
     };
-    let distance = tolerance * lo.distance(hi);
+    if !(tolerance > 0.0) || !tolerance.is_finite() {
+        return;
+    }
+    // Below 1e-12 of the diagonal the grid would need more cells than coordinates can
+    // count (and all points would share the last one): such tolerances weld at 1e-12.
+    let diagonal = lo.distance(hi);
+    let distance = tolerance.max(MIN_WELD) * diagonal;
     report.weld_distance = Some(distance);
     if !(distance > 0.0) || !distance.is_finite() {
         return;
