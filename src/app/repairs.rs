@@ -81,17 +81,7 @@ fn body(app: &mut App, ui: &mut egui::Ui) {
                 ));
             }
             if r.small_components.count > 0 {
-                let items: Vec<String> = r
-                    .small_components
-                    .first
-                    .iter()
-                    .map(|c| format!("from face {} ({} faces)", c.first_face, c.faces))
-                    .collect();
-                ui.label(format!(
-                    "Kept {} small components: {}",
-                    r.small_components.count,
-                    items.join(", ")
-                ));
+                ui.label(r.small_components_note());
             }
         }
     }

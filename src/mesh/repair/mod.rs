@@ -202,6 +202,26 @@ impl Repairs {
         self.touched.iter().filter(|t| **t).count()
     }
 
+    /// "kept N small components (…): from input face F (K faces), …".
+    pub fn small_components_note(&self) -> String {
+        let items: Vec<String> = self
+            .small_components
+            .first
+            .iter()
+            .map(|c| format!("from input face {} ({} faces)", c.first_face, c.faces))
+            .collect();
+        let more = if self.small_components.count > items.len() {
+            ", …"
+        } else {
+            ""
+        };
+        format!(
+            "kept {} small components (under 1 % of the faces): {}{more}",
+            self.small_components.count,
+            items.join(", ")
+        )
+    }
+
     /// One note per kind repaired.
     pub fn notes(&self) -> Vec<String> {
         let mut out = Vec::new();
@@ -276,22 +296,7 @@ impl Repairs {
             ));
         }
         if self.small_components.count > 0 {
-            let items: Vec<String> = self
-                .small_components
-                .first
-                .iter()
-                .map(|c| format!("from input face {} ({} faces)", c.first_face, c.faces))
-                .collect();
-            out.push(format!(
-                "kept {} small components (under 1 % of the faces): {}{}",
-                self.small_components.count,
-                items.join(", "),
-                if self.small_components.count > items.len() {
-                    ", …"
-                } else {
-                    ""
-                }
-            ));
+            out.push(self.small_components_note());
         }
         out
     }
