@@ -243,7 +243,7 @@ proptest! {
 
     /// Random polygon soups (valid indices, any arity, any geometry) through preparation,
     /// quad conversion and topology: an answer or an error, and when it is an answer, quads
-    /// that cover every input face.
+    /// that cover every input face and no non-manifold element left.
     #[test]
     fn random_soups_quadify_without_panic(
         positions in proptest::collection::vec(prop::array::uniform3(-4i8..4), 3..24),
@@ -268,6 +268,13 @@ proptest! {
                     }
                 }
                 prop_assert!(covered.iter().all(|c| *c));
+            }
+            // The repairs leave no non-manifold edge or vertex behind (a Möbius band may
+            // still be refused as non-orientable).
+            let stats = zweibein::mesh::stats::stats(&prepared.soup);
+            prop_assert_eq!(stats.non_manifold_edges, 0);
+            if let Err(e) = Topology::build(&prepared.mesh) {
+                prop_assert!(!e.to_string().contains("non-manifold"), "{}", e);
             }
             if Topology::build(&prepared.mesh).is_ok() {
                 let _ = Pipeline::new(prepared.mesh).run(Options::default(), &Silent);

@@ -138,31 +138,51 @@ fn corner_faces(soup: &PolygonSoup) -> Vec<u32> {
 
 /// A non-manifold edge (low end, high end), all the faces on it, and the pair kept.
 struct Decision {
-    ends: (u32, u32),
-    faces: Vec<u32>,
+    /// Each face on the edge with its corners at the two ends (corner indices, which a
+    /// split does not change).
+    faces: Vec<(u32, [u32; 2])>,
     pair: (u32, u32),
+}
+
+/// The corner of face `f` next to `corner` (in either direction) whose vertex is `b`.
+fn corner_towards(soup: &PolygonSoup, f: usize, corner: u32, b: u32) -> u32 {
+    let start = soup.face_offsets[f];
+    let c = soup.face(f);
+    let i = (corner - start) as usize;
+    let (next, prev) = ((i + 1) % c.len(), (i + c.len() - 1) % c.len());
+    start + if c[next] == b { next } else { prev } as u32
 }
 
 /// Detaches faces from non-manifold edges, splits non-manifold vertices, lists small
 /// components.
 pub(super) fn mend(work: &mut Work, report: &mut Repairs) {
-    let decisions = split(work, report, true);
-    // Where a detached face still shares a fan with the kept sheet at both ends of the
-    // edge, the split left it on the edge: drop it (then split again; no edge has three
-    // faces any more).
-    let mut drop = vec![false; work.soup.num_faces()];
-    let mut any = false;
-    for d in &decisions {
-        let (a, b) = d.ends;
-        for &f in &d.faces {
-            let c = work.soup.face(f as usize);
-            if f != d.pair.0 && f != d.pair.1 && c.contains(&a) && c.contains(&b) {
-                drop[f as usize] = true;
-                any = true;
+    let mut first = true;
+    loop {
+        let decisions = split(work, report, first);
+        first = false;
+        // A face that still shares the edge with the kept pair after the split (its corners
+        // at both ends have the same vertices as the pair's) was tied to the sheet around
+        // both ends: detaching cannot separate it, so it is dropped, and the split runs
+        // again (each round drops a face; no split adds an edge's face).
+        let v = &work.soup.face_indices;
+        let mut drop = vec![false; work.soup.num_faces()];
+        let mut any = false;
+        for d in &decisions {
+            let ends = |f: u32| {
+                let c = d.faces.iter().find(|x| x.0 == f).map_or([0, 0], |x| x.1);
+                [v[c[0] as usize], v[c[1] as usize]]
+            };
+            let sheet = ends(d.pair.0);
+            for &(f, c) in &d.faces {
+                if f != d.pair.0 && f != d.pair.1 && [v[c[0] as usize], v[c[1] as usize]] == sheet {
+                    drop[f as usize] = true;
+                    any = true;
+                }
             }
         }
-    }
-    if any {
+        if !any {
+            return;
+        }
         for (f, _) in drop.iter().enumerate().filter(|d| *d.1) {
             report
                 .dropped_non_manifold_faces
@@ -170,7 +190,6 @@ pub(super) fn mend(work: &mut Work, report: &mut Repairs) {
             work.touched_vertices.extend_from_slice(work.soup.face(f));
         }
         work.retain_faces(|f| !drop[f]);
-        split(work, report, false);
     }
 }
 
@@ -257,14 +276,22 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
     let around = Around::new(soup);
     let corner_face = corner_faces(soup);
     // Non-manifold edges, found in parallel, decided in order.
-    let found: Vec<(u32, u32, Vec<u32>)> = (0..around.vertices())
+    #[allow(clippy::type_complexity)]
+    let found: Vec<(u32, u32, Vec<(u32, [u32; 2])>)> = (0..around.vertices())
         .into_par_iter()
         .flat_map_iter(|a| {
             around
                 .runs(a)
                 .filter(move |run| run.len() > 2 && (a as u32) < run[0].0)
                 .map(|run| {
-                    let faces = run.iter().map(|r| corner_face[r.1 as usize]).collect();
+                    let faces = run
+                        .iter()
+                        .map(|r| {
+                            let f = corner_face[r.1 as usize];
+                            let at_b = corner_towards(soup, f as usize, r.1, run[0].0);
+                            (f, [r.1, at_b])
+                        })
+                        .collect();
                     (a as u32, run[0].0, faces)
                 })
                 .collect::<Vec<_>>()
@@ -272,7 +299,8 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
         .collect();
     let mut kept: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
     let mut decisions = Vec::with_capacity(found.len());
-    for (a, b, faces) in found {
+    for (a, b, on_edge) in found {
+        let faces: Vec<u32> = on_edge.iter().map(|x| x.0).collect();
         let pair = kept_pair(soup, a, b, &faces);
         kept.insert((a, b), pair);
         if first {
@@ -286,8 +314,7 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
             work.touched_vertices.extend([a, b]);
         }
         decisions.push(Decision {
-            ends: (a, b),
-            faces,
+            faces: on_edge,
             pair,
         });
     }
