@@ -1060,3 +1060,86 @@ fn a_defective_scan_opens_repaired_with_its_report() {
     };
     assert!(colours_in(&img, 500..1100, 200..700) > 50, "a blank view");
 }
+
+/// Every run uses the options the panel shows: restored settings for the first mesh, for a
+/// mesh from Examples, and after switching only the solver.
+#[test]
+fn restored_orientation_solver_and_method_are_what_the_engine_runs() {
+    use zweibein::app::Settings;
+    for (orientation, solver, method) in [
+        (Orientation::Clockwise, Solver::Newton, Method::Paper),
+        (
+            Orientation::Anticlockwise,
+            Solver::Closed,
+            Method::Holonomy2,
+        ),
+        (Orientation::Clockwise, Solver::Closed, Method::Holonomy),
+    ] {
+        let settings = Settings {
+            orientation,
+            solver,
+            method,
+            ..Settings::default()
+        };
+        let mut h = Harness::builder()
+            .with_size([1600.0, 1000.0])
+            .build_eframe(move |cc| {
+                App::with_settings(
+                    cc,
+                    Some(Source::Builtin(BuiltIn::Sphere, 8)),
+                    settings.clone(),
+                )
+            });
+        settle(&mut h, computed);
+        let check = |app: &App, what: &str| {
+            let r = app.results().unwrap();
+            assert_eq!(r.options.orientation, orientation, "{what}");
+            assert_eq!(r.options.solver, solver, "{what}");
+            assert_eq!(r.options.method, method, "{what}");
+            assert_eq!(
+                r.labelling.orientation, orientation,
+                "{what}: the labelling itself"
+            );
+        };
+        check(h.state(), "first mesh");
+        h.state_mut()
+            .commands
+            .push(Command::OpenExample(BuiltIn::Torus, 8));
+        h.step();
+        settle(&mut h, |a| {
+            a.doc
+                .as_ref()
+                .is_some_and(|d| d.loaded.name.contains("torus"))
+                && computed(a)
+        });
+        check(h.state(), "a mesh from Examples");
+        let clashes = h.state().results().unwrap().labelling.clashes.len();
+        // Switching the solver only changes the solver: same labelling, same clashes.
+        let other = if solver == Solver::Closed {
+            Solver::Newton
+        } else {
+            Solver::Closed
+        };
+        h.state_mut().commands.push(Command::SetSolver(other));
+        h.step();
+        settle(&mut h, |a| {
+            a.results().is_some_and(|r| r.options.solver == other)
+        });
+        let r = h.state().results().unwrap();
+        assert_eq!(r.labelling.orientation, orientation);
+        assert_eq!(r.labelling.clashes.len(), clashes);
+    }
+}
+
+/// A file that fails to open, with no mesh before it, says so instead of "loading…".
+#[test]
+fn a_bad_first_file_says_no_mesh_instead_of_loading_forever() {
+    let dir = common::scratch("ui_bad_first");
+    let bad = dir.join("broken.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+    let mut h = harness(Source::File(bad), false).unwrap();
+    settle(&mut h, |a| a.error.is_some());
+    assert!(h.state().doc.is_none());
+    h.get_by_label_contains("no mesh loaded — ");
+    assert!(h.query_by_label("loading…").is_none());
+}

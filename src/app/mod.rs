@@ -148,6 +148,18 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// The run options these settings give for a mesh just loaded (seed face 0, start
+    /// edge 0, as the new document starts).
+    pub fn new_mesh_options(&self) -> Options {
+        Options {
+            method: self.method,
+            solver: self.solver,
+            seed: 0,
+            orientation: self.orientation,
+            start_edge: 0,
+        }
+    }
+
     /// How files are read, from these settings.
     pub fn input_options(&self) -> worker::InputOptions {
         let [dx, dy] = self.grid_spacing;
@@ -343,11 +355,22 @@ const SETTINGS_KEY: &str = "zweibein-settings";
 
 impl App {
     /// Creates the viewer, on `source` or the default surface (peaks).
+    /// The viewer with the settings restored from the last session, opening `source` (a
+    /// built-in surface when `None`).
     pub fn new(cc: &eframe::CreationContext<'_>, source: Option<Source>) -> App {
         let settings: Settings = cc
             .storage
             .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
             .unwrap_or_default();
+        App::with_settings(cc, source, settings)
+    }
+
+    /// As [`App::new`], with `settings` as if restored.
+    pub fn with_settings(
+        cc: &eframe::CreationContext<'_>,
+        source: Option<Source>,
+        settings: Settings,
+    ) -> App {
         let has_gpu = match cc.wgpu_render_state.as_ref() {
             Some(rs) => {
                 let gpu = render::Gpu::new(&rs.device, Some(rs.target_format));
@@ -359,7 +382,11 @@ impl App {
         install_fonts(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         let worker = Worker::spawn(move || ctx.request_repaint());
-        worker.load(source.unwrap_or(Source::Builtin(BuiltIn::Peaks, 100)));
+        worker.set_input_options(settings.input_options());
+        worker.load(
+            source.unwrap_or(Source::Builtin(BuiltIn::Peaks, 100)),
+            settings.new_mesh_options(),
+        );
         App {
             camera: Camera {
                 orthographic: settings.orthographic,
@@ -426,7 +453,8 @@ impl App {
                 self.settings.recent.insert(0, path.clone());
                 self.settings.recent.truncate(10);
                 self.worker.set_input_options(self.settings.input_options());
-                self.worker.load(Source::File(path));
+                self.worker
+                    .load(Source::File(path), self.settings.new_mesh_options());
             }
             Command::OpenDialog => {
                 let mut dialog = rfd::FileDialog::new()
@@ -444,12 +472,15 @@ impl App {
                     self.apply(Command::Open(path));
                 }
             }
-            Command::OpenExample(kind, res) => self.worker.load(Source::Builtin(kind, res)),
+            Command::OpenExample(kind, res) => self
+                .worker
+                .load(Source::Builtin(kind, res), self.settings.new_mesh_options()),
             Command::Reload => {
                 if let Some(Source::File(path)) = self.doc.as_ref().map(|d| d.loaded.source.clone())
                 {
                     self.worker.set_input_options(self.settings.input_options());
-                    self.worker.load(Source::File(path));
+                    self.worker
+                        .load(Source::File(path), self.settings.new_mesh_options());
                 }
             }
             Command::Pick(face) => {
@@ -572,7 +603,8 @@ impl App {
             }
             Command::Lesson(lesson) => {
                 self.learn.pending = Some(lesson);
-                self.worker.load(lesson.source());
+                self.worker
+                    .load(lesson.source(), self.settings.new_mesh_options());
             }
             Command::OpenPaperRun(k) => {
                 let run = self
@@ -585,7 +617,8 @@ impl App {
                     self.settings.quantity = Quantity::R;
                     self.settings.lock_range = false;
                     let (kind, res) = run.surface;
-                    self.worker.load(Source::Builtin(kind, res));
+                    self.worker
+                        .load(Source::Builtin(kind, res), self.settings.new_mesh_options());
                 }
             }
         }

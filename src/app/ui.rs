@@ -299,7 +299,15 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
     egui::Panel::bottom("status").show(ui, |ui| {
         ui.horizontal_wrapped(|ui| {
             let Some(doc) = &app.doc else {
-                ui.label("loading…");
+                // Loading, or nothing to show: a file that failed leaves no mesh.
+                let text = if app.busy() {
+                    "loading…".to_string()
+                } else if let Some(e) = &app.error {
+                    format!("no mesh loaded — {e}")
+                } else {
+                    "no mesh loaded: File ▸ Open… or drop a file".to_string()
+                };
+                ui.label(text);
                 return;
             };
             let t = &doc.loaded.topology;

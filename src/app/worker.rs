@@ -121,7 +121,8 @@ pub enum Reply {
 }
 
 enum Job {
-    Load(Source),
+    /// Load, then compute with these options (the panel's, for the new mesh).
+    Load(Source, Options),
     Compute(Options),
 }
 
@@ -192,9 +193,10 @@ impl Worker {
         }
     }
 
-    pub fn load(&self, source: Source) {
+    /// Loads `source`, then computes with `then` (unless a later compute replaces it).
+    pub fn load(&self, source: Source, then: Options) {
         self.shared.cancel.store(false, Ordering::Relaxed);
-        let _ = self.jobs.send(Job::Load(source));
+        let _ = self.jobs.send(Job::Load(source, then));
     }
 
     pub fn compute(&self, options: Options) {
@@ -246,24 +248,24 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
         let mut job = job;
         for next in jobs.try_iter() {
             job = match (&job, next) {
-                (_, Job::Load(s)) => Job::Load(s),
-                (Job::Load(s), Job::Compute(o)) => {
+                (_, Job::Load(s, o)) => Job::Load(s, o),
+                (Job::Load(s, then), Job::Compute(o)) => {
                     pending.push(Job::Compute(o));
-                    Job::Load(s.clone())
+                    Job::Load(s.clone(), *then)
                 }
                 (_, c) => c,
             };
         }
         let reply = match job {
-            Job::Load(source) => {
+            Job::Load(source, then) => {
                 set_status(&shared, true, "loading");
                 let input = shared.input.lock().map(|g| *g).unwrap_or_default();
                 match load(&source, &*shared, &input) {
                     Ok((loaded, p)) => {
                         pipeline = Some(p);
-                        pending.retain(|j| !matches!(j, Job::Load(_)));
+                        pending.retain(|j| !matches!(j, Job::Load(..)));
                         if pending.is_empty() {
-                            pending.push(Job::Compute(Options::default()));
+                            pending.push(Job::Compute(then));
                         }
                         Reply::Loaded(Box::new(loaded))
                     }
