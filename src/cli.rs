@@ -79,7 +79,8 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Compute curvature and print a summary (text or JSON); optionally write a CSV.
+    /// Compute curvature and print a summary (text or JSON); optionally export it (CSV,
+    /// vertex CSV, GLB, glTF, PLY).
     Compute {
         #[command(flatten)]
         input: Input,
@@ -231,7 +232,8 @@ pub struct Exports {
     /// Colormap of the exported colours.
     #[arg(long, value_enum, default_value_t = Colormap::CoolWarm)]
     pub colormap: Colormap,
-    /// Colour range MIN,MAX of R (default: the 1st–99th percentile, symmetric about 0).
+    /// Colour range MIN,MAX of R (default: the 1st–99th percentile, made symmetric about 0
+    /// when at least 5 % of the faces lie each side of it).
     #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = parse_range)]
     pub range: Option<(f64, f64)>,
 }
@@ -733,6 +735,7 @@ fn export_of<'a>(
         scale,
         metadata: export::Metadata::new(
             &loaded.name,
+            export::z_up_source(loaded.path.as_deref()),
             &out.options,
             &out.topology,
             &out.curvature,

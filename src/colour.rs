@@ -216,9 +216,28 @@ pub fn percentile(values: &[f64], p: f64) -> f64 {
     v[i] + (v[j] - v[i]) * (x - i as f64)
 }
 
+/// The share of the finite values each side of zero at or above which a range is made
+/// symmetric about zero.
+pub const BOTH_SIGNS_SHARE: f64 = 0.05;
+
+/// Whether at least [`BOTH_SIGNS_SHARE`] of the finite values are negative and as many
+/// positive: only then does a diverging range about zero show the data (the unit sphere's
+/// R, all near 2, is otherwise one colour).
+pub fn both_signs(values: &[f64]) -> bool {
+    let (mut neg, mut pos, mut n) = (0usize, 0usize, 0usize);
+    for &x in values.iter().filter(|x| x.is_finite()) {
+        n += 1;
+        neg += (x < 0.0) as usize;
+        pos += (x > 0.0) as usize;
+    }
+    let need = BOTH_SIGNS_SHARE * n as f64;
+    n > 0 && neg as f64 >= need && pos as f64 >= need
+}
+
 /// The range for `values` under `mode`; `symmetric` widens it to [−m, m] around zero
-/// (m the larger magnitude), as diverging maps want. Never empty: a constant field gets a
-/// small range around its value.
+/// (m the larger magnitude), as diverging maps want, when the values take [`both_signs`].
+/// Never empty: a constant field gets a small range around its value. The viewer, the
+/// command line and the exports all choose their default range with this rule.
 pub fn range(values: &[f64], mode: RangeMode, symmetric: bool) -> (f64, f64) {
     let (mut lo, mut hi) = match mode {
         RangeMode::Percentile { low, high } => (percentile(values, low), percentile(values, high)),
@@ -233,7 +252,7 @@ pub fn range(values: &[f64], mode: RangeMode, symmetric: bool) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {
         return (-1.0, 1.0);
     }
-    if symmetric {
+    if symmetric && both_signs(values) {
         let m = lo.abs().max(hi.abs());
         (lo, hi) = (-m, m);
     }
@@ -293,7 +312,14 @@ mod tests {
         let v: Vec<f64> = (0..=100).map(|i| i as f64).chain([f64::NAN]).collect();
         assert_eq!(percentile(&v, 1.0), 1.0);
         assert_eq!(percentile(&v, 99.0), 99.0);
-        assert_eq!(range(&v, RangeMode::MinMax, true), (-100.0, 100.0));
+        // All of one sign: symmetric is not applied (it would waste half the map).
+        assert_eq!(range(&v, RangeMode::MinMax, true), (0.0, 100.0));
+        // Both signs, each at least 5 %: symmetric.
+        let w: Vec<f64> = (-10..=100).map(|i| i as f64).collect();
+        assert_eq!(range(&w, RangeMode::MinMax, true), (-100.0, 100.0));
+        // 4 of 104 negative (under 5 %): not symmetric.
+        let x: Vec<f64> = (-4..=100).map(|i| i as f64).collect();
+        assert_eq!(range(&x, RangeMode::MinMax, true), (-4.0, 100.0));
         let (lo, hi) = range(&[3.0; 5], RangeMode::MinMax, false);
         assert!(lo < 3.0 && hi > 3.0);
         assert_eq!(ticks(-1.0, 1.0, 4), vec![-1.0, -0.5, 0.0, 0.5, 1.0]);

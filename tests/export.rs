@@ -105,8 +105,10 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
     let scale = ColourScale::new(Colormap::Viridis, -4.0, 6.0);
     for file in [&glb, &gltf_file, &embedded] {
         let (doc, a) = attributes(file);
-        // Unwelded: two triangles with their own three vertices per quad.
-        assert_eq!(a["POSITION"].len(), faces * 6, "{}", file.display());
+        // Four vertices of its own per quad, two indexed triangles over them.
+        assert_eq!(a["POSITION"].len(), faces * 4, "{}", file.display());
+        let prim = doc.meshes().next().unwrap().primitives().next().unwrap();
+        assert_eq!(prim.indices().unwrap().count(), faces * 6);
         for key in [
             "NORMAL",
             "COLOR_0",
@@ -117,13 +119,13 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
             "_FACE",
             "_DEFINED",
         ] {
-            assert_eq!(a[key].len(), faces * 6, "{key}");
+            assert_eq!(a[key].len(), faces * 4, "{key}");
         }
         let mut defined = 0;
         #[allow(clippy::needless_range_loop)] // v indexes eight attribute arrays at once
-        for v in 0..faces * 6 {
+        for v in 0..faces * 4 {
             let f = a["_FACE"][v][0] as usize;
-            assert_eq!(f, v / 6);
+            assert_eq!(f, v / 4);
             let r = r_of[f];
             // The colour is the colormap of the face's value, in linear light.
             let want = if r.is_nan() {
@@ -147,7 +149,7 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
             let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
             assert!((len - 1.0).abs() < 1e-5);
         }
-        assert!(defined > 0 && defined < faces * 6);
+        assert!(defined > 0 && defined < faces * 4);
         let extras = doc.meshes().next().unwrap().extras().clone().unwrap();
         let e: serde_json::Value = serde_json::from_str(extras.get()).unwrap();
         assert_eq!(e["method"], "paper");
@@ -156,11 +158,19 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
         assert_eq!(e["orientation"], "ccw");
         assert_eq!(e["start_edge"], 0);
         assert_eq!(e["colormap"], "viridis");
-        assert_eq!(e["range"], serde_json::json!([-4.0, 6.0]));
+        assert_eq!(e["colour_range"], serde_json::json!([-4.0, 6.0]));
+        assert_eq!(e["colour_quantity"], "R = 2K (1/length²)");
+        assert_eq!(
+            (e["quads"].as_u64(), e["triangles"].as_u64()),
+            (Some(400), Some(800))
+        );
+        // A built-in surface is Z-up: written Y-up, and the extras say so.
+        assert_eq!(e["source_up"], "Z");
+        assert!(!e["source"].as_str().unwrap().contains('/'));
         assert_eq!(e["euler_characteristic"], 1);
         assert!(e["program"].as_str().unwrap().starts_with("zweibein "));
         assert!(
-            e["total_holonomy"].is_null(),
+            e["total_holonomy_over_2pi"].is_null(),
             "the paper method has no vertex holonomy"
         );
     }
@@ -324,4 +334,116 @@ fn exports_never_overwrite_the_input_and_report_unwritable_paths() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(names.len(), 1, "no temporary files left: {names:?}");
+}
+
+/// Issue 14's export checks: Y-up for Z-up sources, a default range that shows the data,
+/// extras without folders.
+#[test]
+fn glb_is_y_up_shows_the_sphere_s_variation_and_names_no_folder() {
+    let dir = common::scratch("export_conventions");
+    let peaks = dir.join("peaks.glb");
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "peaks",
+        "--resolution",
+        "30",
+        "--glb",
+        peaks.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Peaks spans [-3, 3]² in x, y with heights of about ±8 in z: in the file the heights
+    // run along +Y, and the old y along −Z.
+    let (_, a) = attributes(&peaks);
+    let extent = |k: usize| {
+        let v: Vec<f32> = a["POSITION"].iter().map(|p| p[k]).collect();
+        let lo = v.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        (lo, hi)
+    };
+    let surface = zweibein::generate::BuiltIn::Peaks.generate(30);
+    let zmax = surface
+        .mesh
+        .positions
+        .iter()
+        .map(|p| p.z)
+        .fold(f64::MIN, f64::max) as f32;
+    let ymin = surface
+        .mesh
+        .positions
+        .iter()
+        .map(|p| p.y)
+        .fold(f64::MAX, f64::min) as f32;
+    assert!(
+        (extent(1).1 - zmax).abs() < 1e-5,
+        "height along +Y: {:?}",
+        extent(1)
+    );
+    assert!(
+        (extent(2).1 + ymin).abs() < 1e-5,
+        "y along −Z: {:?}",
+        extent(2)
+    );
+    // Normals turned too: a height field's faces all face up, now +Y.
+    assert!(a["NORMAL"].iter().all(|n| n[1] > 0.0));
+
+    // The unit sphere's R lies within [1.99, 2.24]: all positive, so the default range is
+    // the percentile range itself, and the colours vary.
+    let sphere = dir.join("sphere.glb");
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "sphere",
+        "--resolution",
+        "16",
+        "--glb",
+        sphere.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let (doc, a) = attributes(&sphere);
+    let mut colours: Vec<[u32; 3]> = a["COLOR_0"]
+        .iter()
+        .map(|c| [c[0].to_bits(), c[1].to_bits(), c[2].to_bits()])
+        .collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(colours.len() >= 20, "{} distinct colours", colours.len());
+    let e: serde_json::Value =
+        serde_json::from_str(doc.meshes().next().unwrap().extras().clone().unwrap().get()).unwrap();
+    let range = e["colour_range"].as_array().unwrap();
+    assert!(range[0].as_f64().unwrap() > 1.9, "{range:?}");
+
+    // A file in a folder: the extras name the file only, and its axes are kept.
+    let obj = dir.join("cube-sphere.obj");
+    zweibein::mesh::obj::write(&zweibein::generate::cube_sphere(4).mesh.to_soup(), &obj).unwrap();
+    let out = dir.join("from-file.glb");
+    let o = zweibein(&[
+        "compute",
+        obj.to_str().unwrap(),
+        "--glb",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let (doc, a) = attributes(&out);
+    let e: serde_json::Value =
+        serde_json::from_str(doc.meshes().next().unwrap().extras().clone().unwrap().get()).unwrap();
+    assert_eq!(e["source"], "cube-sphere.obj");
+    assert_eq!(e["source_up"], "as input");
+    let text = std::fs::read(&out).unwrap();
+    let dir_name = dir.to_str().unwrap().as_bytes();
+    assert!(
+        !text.windows(dir_name.len()).any(|w| w == dir_name),
+        "the folder appears in the file"
+    );
+    let s = zweibein::generate::cube_sphere(4).mesh;
+    let first = s.faces[0][0] as usize;
+    let p = a["POSITION"][0].clone();
+    assert_eq!(
+        p,
+        vec![
+            s.positions[first].x as f32,
+            s.positions[first].y as f32,
+            s.positions[first].z as f32
+        ]
+    );
 }

@@ -141,11 +141,12 @@ fn load_pick_seed_orientation_colormap_range() {
         .copied()
         .filter(|x| x.is_finite())
         .collect();
-    let m = vals.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    assert!(
-        (lo + m).abs() < 1e-12 && (hi - m).abs() < 1e-12,
-        "symmetric min-max"
-    );
+    // The sphere's R is positive everywhere: "symmetric" does not apply (issue 14: it
+    // would make the sphere one colour), the range is the values' own extent.
+    assert!(!zweibein::colour::both_signs(&vals));
+    let min = vals.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!((lo, hi), (min, max), "min-max, not made symmetric");
     h.get_by_label("manual").click();
     h.step();
     h.state_mut().settings.manual = [-3.0, 5.0];
@@ -178,7 +179,7 @@ fn file_export_writes_a_glb_of_the_view() {
     let (doc, _, _) = gltf::import(&path).unwrap();
     let prim = doc.meshes().next().unwrap().primitives().next().unwrap();
     let count = prim.get(&gltf::Semantic::Positions).unwrap().count();
-    assert_eq!(count, 16 * 8 * 6);
+    assert_eq!(count, 16 * 8 * 4, "four vertices per quad");
 }
 
 #[test]

@@ -659,6 +659,10 @@ impl App {
             scale,
             metadata: crate::export::Metadata::new(
                 &doc.loaded.name,
+                crate::export::z_up_source(match &doc.loaded.source {
+                    Source::File(p) => Some(p.as_path()),
+                    Source::Builtin(..) => None,
+                }),
                 &r.options,
                 &doc.loaded.topology,
                 c,

@@ -547,7 +547,7 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     }
     ui.checkbox(
         &mut app.settings.symmetric,
-        "symmetric about zero (signed quantities)",
+        "symmetric about zero (when ≥ 5 % of faces lie each side)",
     );
     ui.checkbox(&mut app.settings.lock_range, "lock range");
     ui.checkbox(

@@ -1,7 +1,14 @@
-//! Coloured glTF 2.0 / GLB. Per-face colours need unwelded vertices: each quad becomes two
-//! triangles with their own three vertices each, so nothing is shared and nothing bleeds.
+//! Coloured glTF 2.0 / GLB. Per-face colours need vertices of their own: each quad has its
+//! four vertices (shared by its two indexed triangles, by no other quad), so nothing bleeds
+//! across faces. 264 bytes per quad (was 360 with six vertices per quad): 4 × 60 bytes of
+//! attributes and 6 indices. Positions stay f32 (KHR_mesh_quantization's 16-bit positions
+//! would cost the precision the values are computed at).
 //!
-//! Attributes: `POSITION`, `NORMAL` (flat, per triangle), `COLOR_0` (linear RGB floats — the
+//! glTF is Y-up: a Z-up source (built-in surfaces, height fields) is turned by
+//! (x, y, z) → (x, z, −y) — a rotation, so windings and handedness are kept — and the
+//! extras say so (`source_up`).
+//!
+//! Attributes: `POSITION`, `NORMAL` (flat, the quad's), `COLOR_0` (linear RGB floats — the
 //! viewer's sRGB colours converted, so a renderer that encodes to sRGB shows the same
 //! colours), and application attributes `_CURVATURE` (R), `_GAUSSIAN` (K), `_N1`, `_N2`,
 //! `_FACE` (face index) and `_DEFINED` (1, or 0 where R and K are undefined — glTF floats
@@ -15,7 +22,10 @@ use super::Export;
 use crate::colour::srgb_to_linear;
 
 const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 const FLOAT: u32 = 5126;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
 
 struct Attributes {
     position: Vec<[f32; 3]>,
@@ -24,9 +34,15 @@ struct Attributes {
     scalars: Vec<(&'static str, Vec<f32>)>,
 }
 
+/// Z-up to Y-up: (x, y, z) → (x, z, −y).
+fn y_up(p: DVec3) -> DVec3 {
+    DVec3::new(p.x, p.z, -p.y)
+}
+
 fn attributes(e: &Export) -> Attributes {
     let faces = &e.topology.faces;
-    let n = faces.len() * 6;
+    let n = faces.len() * 4;
+    let turn = |p: DVec3| if e.metadata.z_up() { y_up(p) } else { p };
     let colours = e.face_colours();
     let mut a = Attributes {
         position: Vec::with_capacity(n),
@@ -39,11 +55,11 @@ fn attributes(e: &Export) -> Attributes {
     };
     let c = &e.curvature.faces;
     for (f, q) in faces.iter().enumerate() {
-        let p = q.map(|v| e.positions[v as usize]);
-        let quad_normal = (p[2] - p[0])
+        let p = q.map(|v| turn(e.positions[v as usize]));
+        let normal = (p[2] - p[0])
             .cross(p[3] - p[1])
             .try_normalize()
-            .unwrap_or(DVec3::Z);
+            .unwrap_or(DVec3::Y);
         let colour = colours[f].map(srgb_to_linear);
         let defined = c.undefined[f].is_none() && c.r[f].is_finite();
         let l = e.labelling.cells[f];
@@ -55,18 +71,12 @@ fn attributes(e: &Export) -> Attributes {
             f as f32,
             if defined { 1.0 } else { 0.0 },
         ];
-        for t in [[0, 1, 2], [0, 2, 3]] {
-            let normal = (p[t[1]] - p[t[0]])
-                .cross(p[t[2]] - p[t[0]])
-                .try_normalize()
-                .unwrap_or(quad_normal);
-            for &i in &t {
-                a.position.push(p[i].as_vec3().to_array());
-                a.normal.push(normal.as_vec3().to_array());
-                a.colour.push(colour);
-                for (k, (_, v)) in a.scalars.iter_mut().enumerate() {
-                    v.push(values[k]);
-                }
+        for corner in p {
+            a.position.push(corner.as_vec3().to_array());
+            a.normal.push(normal.as_vec3().to_array());
+            a.colour.push(colour);
+            for (k, (_, v)) in a.scalars.iter_mut().enumerate() {
+                v.push(values[k]);
             }
         }
     }
@@ -112,6 +122,24 @@ fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
             hi[k] = hi[k].max(p[k]);
         }
     }
+    // Two triangles per quad over its four vertices: (0, 1, 2), (0, 2, 3).
+    let quads = e.topology.faces.len();
+    let index = |f: usize| [0, 1, 2, 0, 2, 3].map(|k| (4 * f + k) as u32);
+    let (index_bytes, index_type): (Vec<u8>, u32) = if 4 * quads <= 1 << 16 {
+        (
+            (0..quads)
+                .flat_map(|f| index(f).into_iter().flat_map(|i| (i as u16).to_le_bytes()))
+                .collect(),
+            UNSIGNED_SHORT,
+        )
+    } else {
+        (
+            (0..quads)
+                .flat_map(|f| index(f).into_iter().flat_map(|i| i.to_le_bytes()))
+                .collect(),
+            UNSIGNED_INT,
+        )
+    };
     let mut attrs = serde_json::Map::new();
     let pos = add(
         &vec3_bytes(&a.position),
@@ -128,6 +156,20 @@ fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
         let i = add(&bytes, "SCALAR", None);
         attrs.insert((*name).into(), json!(i));
     }
+    let offset = bin.len();
+    bin.extend_from_slice(&index_bytes);
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    views.push(json!({
+        "buffer": 0, "byteOffset": offset, "byteLength": index_bytes.len(),
+        "target": ELEMENT_ARRAY_BUFFER
+    }));
+    accessors.push(json!({
+        "bufferView": views.len() - 1, "componentType": index_type, "count": 6 * quads,
+        "type": "SCALAR"
+    }));
+    let indices = accessors.len() - 1;
     let extras = serde_json::to_value(&e.metadata).unwrap_or(Value::Null);
     let mut mesh_extras = extras.clone();
     mesh_extras["undefined_faces"] =
@@ -149,7 +191,7 @@ fn build(e: &Export, uri: Option<&str>) -> (Value, Vec<u8>) {
         "nodes": [{ "mesh": 0, "name": "surface" }],
         "meshes": [{
             "name": "surface",
-            "primitives": [{ "attributes": attrs, "mode": 4, "material": 0 }],
+            "primitives": [{ "attributes": attrs, "indices": indices, "mode": 4, "material": 0 }],
             "extras": mesh_extras,
         }],
         "materials": [{

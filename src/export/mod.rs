@@ -33,6 +33,7 @@ pub enum ExportError {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Metadata {
     pub program: String,
+    /// The input's file name (never its folder), or the built-in surface's name.
     pub source: String,
     pub method: Method,
     pub solver: Solver,
@@ -40,39 +41,74 @@ pub struct Metadata {
     pub orientation: Orientation,
     pub start_edge: usize,
     pub colormap: String,
-    pub range: [f64; 2],
+    /// What the colours show, and the range the colormap spans.
+    pub colour_quantity: &'static str,
+    pub colour_range: [f64; 2],
     pub euler_characteristic: i64,
-    /// Σ Φ_v over interior vertices (vertex-based methods).
-    pub total_holonomy: Option<f64>,
-    pub faces: usize,
+    /// Σ Φ_v / 2π over interior vertices (vertex-based methods).
+    pub total_holonomy_over_2pi: Option<f64>,
+    /// The quads computed on, and the triangles a glTF file holds (two per quad).
+    pub quads: usize,
+    pub triangles: usize,
+    /// The source's up axis: "Z" for built-in surfaces and height fields (z = f(x, y)),
+    /// "as input" for meshes read from files.
+    pub source_up: &'static str,
 }
 
 impl Metadata {
     /// The description of `curvature` computed with `options` (its method is taken from
     /// `curvature`) on `topology`, coloured by `scale`.
+    ///
+    /// `source` is the input's path or the built-in surface's name; `z_up` whether it is
+    /// Z-up (see [`z_up_source`]).
     pub fn new(
         source: &str,
+        z_up: bool,
         options: &crate::pipeline::Options,
         topology: &Topology,
         curvature: &Curvature,
         scale: &ColourScale,
     ) -> Metadata {
+        let name = Path::new(source)
+            .file_name()
+            .map_or_else(|| source.to_string(), |n| n.to_string_lossy().into_owned());
         Metadata {
             program: format!("zweibein {}", env!("CARGO_PKG_VERSION")),
-            source: source.to_string(),
+            source: name,
             method: curvature.method,
             solver: options.solver,
             seed: options.seed,
             orientation: options.orientation,
             start_edge: options.start_edge,
             colormap: scale.colormap.name().to_string(),
-            range: [scale.min, scale.max],
+            colour_quantity: "R = 2K (1/length²)",
+            colour_range: [scale.min, scale.max],
             euler_characteristic: topology.euler_characteristic(),
-            total_holonomy: curvature
-                .summary()
-                .total_over_2pi
-                .map(|t| t * std::f64::consts::TAU),
-            faces: topology.num_faces(),
+            total_holonomy_over_2pi: curvature.summary().total_over_2pi,
+            quads: topology.num_faces(),
+            triangles: 2 * topology.num_faces(),
+            source_up: if z_up { "Z" } else { "as input" },
+        }
+    }
+
+    /// Whether positions are turned from Z-up to glTF's Y-up on export.
+    pub fn z_up(&self) -> bool {
+        self.source_up == "Z"
+    }
+}
+
+/// Whether a source is Z-up: built-in surfaces (`None`) and height fields (matrices,
+/// heightmaps, point grids: z = f(x, y)). Meshes from files keep their own axes.
+pub fn z_up_source(path: Option<&Path>) -> bool {
+    match path {
+        None => true,
+        Some(p) => {
+            let ext = p
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(|e| e.to_ascii_lowercase())
+                .unwrap_or_default();
+            matches!(ext.as_str(), "csv" | "tsv" | "png" | "xyz")
         }
     }
 }

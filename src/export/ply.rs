@@ -81,7 +81,7 @@ fn write<'a>(
         ""
     };
     let header = format!(
-        "ply\nformat binary_little_endian 1.0\ncomment written by {} (method {}, colormap {}, range [{}, {}])\n\
+        "ply\nformat binary_little_endian 1.0\ncomment written by {} (method {}, colormap {}, range of R [{}, {}])\n\
          element vertex {}\nproperty float x\nproperty float y\nproperty float z\n{vertex_properties}\
          element face {}\nproperty list {count_type} int vertex_indices\nproperty float curvature\n\
          property float gaussian\n{label_properties}\
@@ -89,8 +89,8 @@ fn write<'a>(
         metadata.program,
         metadata.method.name(),
         metadata.colormap,
-        metadata.range[0],
-        metadata.range[1],
+        metadata.colour_range[0],
+        metadata.colour_range[1],
         positions.len(),
         num_faces
     );
