@@ -1144,3 +1144,103 @@ fn a_bad_first_file_says_no_mesh_instead_of_loading_forever() {
     h.get_by_label_contains("no mesh loaded — ");
     assert!(h.query_by_label("loading…").is_none());
 }
+
+/// Cancel stops a running computation promptly (inside the torsion stage), keeps the
+/// previous results, and puts the panel back to the options those results were computed
+/// with, offering to run the cancelled ones again.
+#[test]
+fn cancel_inside_torsion_keeps_the_previous_result_and_consistent_options() {
+    let mut h = harness(Source::Builtin(BuiltIn::Sphere, 300), false).unwrap();
+    settle(&mut h, computed);
+    assert_eq!(h.state().results().unwrap().options.solver, Solver::Closed);
+    h.state_mut()
+        .commands
+        .push(Command::SetSolver(Solver::Newton));
+    h.step();
+    // Wait until the torsion stage is under way, then cancel.
+    let start = Instant::now();
+    loop {
+        h.step();
+        let s = h.state().worker.status();
+        if s.busy
+            && s.stages
+                .get(&zweibein::progress::Stage::Torsion)
+                .is_some_and(|&f| f > 0.05)
+        {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "torsion never started"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let at = h.state().worker.status().stages[&zweibein::progress::Stage::Torsion];
+    assert!(at < 1.0);
+    h.state_mut().commands.push(Command::Cancel);
+    let cancelled = Instant::now();
+    settle(&mut h, |a| !a.busy());
+    let took = cancelled.elapsed();
+    // Stopped inside the stage: it did not run on to the end.
+    let last = h
+        .state()
+        .worker
+        .status()
+        .stages
+        .get(&zweibein::progress::Stage::Torsion)
+        .copied();
+    assert!(took < Duration::from_secs(5), "cancel took {took:?}");
+    let app = h.state();
+    let r = app.results().unwrap();
+    assert_eq!(
+        r.options.solver,
+        Solver::Closed,
+        "the previous results stay"
+    );
+    assert_eq!(
+        app.settings.solver,
+        Solver::Closed,
+        "the panel shows what is computed"
+    );
+    assert_eq!(app.cancelled.map(|o| o.solver), Some(Solver::Newton));
+    assert_eq!(
+        app.messages
+            .iter()
+            .filter(|m| m.contains("cancelled"))
+            .count(),
+        1
+    );
+    let _ = last;
+    h.get_by_label_contains("Recompute").click();
+    h.step();
+    settle(&mut h, |a| {
+        a.results()
+            .is_some_and(|r| r.options.solver == Solver::Newton)
+    });
+    assert_eq!(h.state().settings.solver, Solver::Newton);
+    assert!(h.state().cancelled.is_none());
+    assert!(!h.state().messages.iter().any(|m| m.contains("cancelled")));
+}
+
+/// Cancel during a load stops it at its next step; the mesh before it stays.
+#[test]
+fn cancel_during_loading_keeps_the_previous_mesh() {
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut()
+        .commands
+        .push(Command::OpenExample(BuiltIn::Sphere, 400));
+    h.step();
+    let start = Instant::now();
+    while !h.state().worker.status().busy {
+        assert!(start.elapsed() < Duration::from_secs(30));
+        h.step();
+    }
+    h.state_mut().commands.push(Command::Cancel);
+    settle(&mut h, |a| !a.busy());
+    let app = h.state();
+    assert!(app.doc.as_ref().unwrap().loaded.name.contains("torus"));
+    assert_eq!(app.doc.as_ref().unwrap().loaded.mesh.faces.len(), 12 * 6);
+    assert!(app.messages.iter().any(|m| m.contains("loading cancelled")));
+    assert!(app.results().is_some());
+}

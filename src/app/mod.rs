@@ -257,7 +257,13 @@ pub enum Command {
     Export(Option<PathBuf>),
     /// Load the current file again (with the repair options now set).
     Reload,
+    /// Run the computation that was cancelled.
+    Recompute,
 }
+
+/// The messages a cancelled computation or load leaves (once).
+const CANCELLED: &str = "computation cancelled";
+const LOAD_CANCELLED: &str = "loading cancelled; the previous mesh stays";
 
 /// What the face flags were computed from: document, pick, seed, results, method, and the
 /// reliability, repaired and from-non-quad toggles.
@@ -319,6 +325,9 @@ pub struct App {
     pub paper: paper::PaperWindow,
     /// The Repairs window is open.
     pub repairs_open: bool,
+    /// The options of a computation that was cancelled (the panel went back to the shown
+    /// results' options; "Recompute" runs these).
+    pub cancelled: Option<Options>,
     pub started: Instant,
     pub first_frame_seconds: Option<f64>,
     pub frame_ms: f64,
@@ -416,6 +425,7 @@ impl App {
             learn: learn::Walkthrough::default(),
             paper: paper::PaperWindow::default(),
             repairs_open: false,
+            cancelled: None,
             lines: (0, Arc::new(Vec::new())),
             rank: (0, Arc::new(Vec::new())),
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
@@ -475,6 +485,7 @@ impl App {
             Command::OpenExample(kind, res) => self
                 .worker
                 .load(Source::Builtin(kind, res), self.settings.new_mesh_options()),
+            Command::Recompute => self.recompute_cancelled(),
             Command::Reload => {
                 if let Some(Source::File(path)) = self.doc.as_ref().map(|d| d.loaded.source.clone())
                 {
@@ -678,6 +689,38 @@ impl App {
         if let Some(doc) = &self.doc {
             self.worker.compute(doc.options(&self.settings));
         }
+        self.cancelled = None;
+        self.messages.retain(|m| m != CANCELLED);
+    }
+
+    /// A computation was cancelled: the shown results stay, and the panel goes back to the
+    /// options they were computed with, remembering the cancelled ones for "Recompute".
+    fn on_cancelled(&mut self) {
+        if let Some(doc) = &mut self.doc {
+            let wanted = doc.options(&self.settings);
+            if let Some(r) = &doc.results {
+                let shown = r.options;
+                self.settings.solver = shown.solver;
+                self.settings.orientation = shown.orientation;
+                doc.seed = shown.seed;
+                doc.start_edge = shown.start_edge;
+            }
+            self.cancelled = Some(wanted);
+        }
+        if !self.messages.iter().any(|m| m == CANCELLED) {
+            self.messages.push(CANCELLED.into());
+        }
+    }
+
+    /// Runs the computation that was cancelled.
+    pub fn recompute_cancelled(&mut self) {
+        if let (Some(o), Some(doc)) = (self.cancelled, &mut self.doc) {
+            self.settings.solver = o.solver;
+            self.settings.orientation = o.orientation;
+            doc.seed = o.seed;
+            doc.start_edge = o.start_edge;
+            self.recompute();
+        }
     }
 
     fn look_at_face(&mut self, f: usize) {
@@ -730,7 +773,12 @@ impl App {
                     }
                 }
                 Reply::Failed(e) => self.error = Some(e),
-                Reply::Cancelled => self.messages.push("computation cancelled".into()),
+                Reply::Cancelled => self.on_cancelled(),
+                Reply::LoadCancelled => {
+                    if !self.messages.iter().any(|m| m == LOAD_CANCELLED) {
+                        self.messages.push(LOAD_CANCELLED.into());
+                    }
+                }
             }
         }
     }

@@ -593,6 +593,20 @@ fn progress(app: &mut App, ui: &mut egui::Ui) {
                 )));
             }
         }
+    } else if let Some(o) = app.cancelled {
+        ui.horizontal(|ui| {
+            ui.label("cancelled; showing the previous results");
+            if ui
+                .button("Recompute")
+                .on_hover_text(format!(
+                    "run what was cancelled: solver {:?}, {:?}, seed {}",
+                    o.solver, o.orientation, o.seed
+                ))
+                .clicked()
+            {
+                app.commands.push(Command::Recompute);
+            }
+        });
     } else if let Some(r) = app.results() {
         let mut s: Vec<String> = r
             .seconds

@@ -118,6 +118,8 @@ pub enum Reply {
     Computed(Box<Results>),
     Failed(String),
     Cancelled,
+    /// A load was cancelled: the mesh before it stays.
+    LoadCancelled,
 }
 
 enum Job {
@@ -269,7 +271,8 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
                         }
                         Reply::Loaded(Box::new(loaded))
                     }
-                    Err(e) => Reply::Failed(e),
+                    Err(Some(e)) => Reply::Failed(e),
+                    Err(None) => Reply::LoadCancelled,
                 }
             }
             Job::Compute(options) => match pipeline.as_mut() {
@@ -296,8 +299,17 @@ fn load(
     source: &Source,
     progress: &dyn Progress,
     input: &InputOptions,
-) -> Result<(Loaded, Pipeline), String> {
+) -> Result<(Loaded, Pipeline), Option<String>> {
     let t0 = Instant::now();
+    // Between the steps of a load (reading, preparing, topology, picking structure), a
+    // cancel stops it; `None` is the cancelled load.
+    let check = || {
+        if progress.cancelled() {
+            Err(None)
+        } else {
+            Ok(())
+        }
+    };
     let (name, mesh, exact, notes, conversion, repairs, marks) = match source {
         Source::Builtin(kind, res) => {
             let s = kind.generate(*res);
@@ -313,9 +325,11 @@ fn load(
             )
         }
         Source::File(path) => {
-            let soup = mesh::read_with(path, &input.grid).map_err(|e| e.to_string())?;
+            let soup = mesh::read_with(path, &input.grid).map_err(|e| Some(e.to_string()))?;
+            check()?;
             let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| Some(e.to_string()))?;
+            check()?;
             let marks = marks(&prepared);
             let conversion = prepared.quadified.map(|q| q.conversion);
             (
@@ -329,9 +343,11 @@ fn load(
             )
         }
     };
+    check()?;
     progress.report(Stage::Topology, 0.0);
-    let topology = Topology::build(&mesh).map_err(|e| format!("{name}: {e}"))?;
+    let topology = Topology::build(&mesh).map_err(|e| Some(format!("{name}: {e}")))?;
     progress.report(Stage::Topology, 1.0);
+    check()?;
     let mut notes = notes;
     notes.extend(topology.notes.iter().cloned());
     let (lo, hi) = mesh
@@ -353,6 +369,7 @@ fn load(
     // Upload in the topology's (possibly reoriented) winding.
     let upload = Arc::new(MeshUpload::new(&rel, &topology.faces));
     let bvh = Arc::new(Bvh::build(&mesh));
+    check()?;
     let topology = Arc::new(topology);
     let mut pipeline = Pipeline::new(mesh.clone());
     if let Some(e) = &exact {
