@@ -1244,3 +1244,78 @@ fn cancel_during_loading_keeps_the_previous_mesh() {
     assert!(app.messages.iter().any(|m| m.contains("loading cancelled")));
     assert!(app.results().is_some());
 }
+
+/// Without a desktop file-dialog service, File ▸ Open, Export and Save screenshot use the
+/// in-app browser; the status bar says so; saving names the absolute path it wrote.
+#[test]
+fn the_in_app_file_browser_opens_where_no_portal_runs() {
+    use zweibein::app::files::{Dialogs, Purpose};
+    let dir = common::scratch("ui_browser");
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    let obj = dir.join("cube-sphere.obj");
+    zweibein::mesh::obj::write(&zweibein::generate::cube_sphere(3).mesh.to_soup(), &obj).unwrap();
+    std::fs::write(dir.join("notes.txt"), "not a mesh").unwrap();
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    if std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_none() {
+        assert_eq!(
+            h.state().dialogs,
+            Dialogs::InApp,
+            "no session bus: no portal"
+        );
+    }
+    h.state_mut().dialogs = Dialogs::InApp;
+    h.state_mut().settings.last_dir = Some(dir.clone());
+    h.step();
+    h.get_by_label("file dialog: in-app (no desktop file-dialog service)");
+    // File ▸ Open: the browser lists the folder (folders first, meshes, not the .txt).
+    h.state_mut().commands.push(Command::OpenDialog);
+    for _ in 0..4 {
+        h.step();
+    }
+    assert_eq!(h.state().browser.purpose, Some(Purpose::Open));
+    let names: Vec<&str> = h
+        .state()
+        .browser
+        .entries
+        .iter()
+        .map(|e| e.0.as_str())
+        .collect();
+    assert_eq!(names, vec!["sub", "cube-sphere.obj"]);
+    h.get_by_label("cube-sphere.obj").click();
+    h.step();
+    h.get_by_label("Open").click();
+    h.step();
+    settle(&mut h, |a| {
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.loaded.name.contains("cube-sphere"))
+            && computed(a)
+    });
+    assert!(h.state().browser.purpose.is_none(), "closed once chosen");
+    // Export through the browser: the message names the absolute path.
+    h.state_mut().commands.push(Command::Export(None));
+    for _ in 0..4 {
+        h.step();
+    }
+    assert_eq!(h.state().browser.purpose, Some(Purpose::Export));
+    h.state_mut().browser.name = "out.glb".into();
+    h.step();
+    h.get_by_label("Save").click();
+    h.step();
+    h.step();
+    let want = format!(
+        "exported {}",
+        dir.canonicalize().unwrap().join("out.glb").display()
+    );
+    assert!(
+        h.state().messages.iter().any(|m| m == &want),
+        "{:?}",
+        h.state().messages
+    );
+    assert!(dir.join("out.glb").exists());
+    // Save screenshot with no path asks (never writes into the working folder).
+    h.state_mut().commands.push(Command::SaveScreenshot(None));
+    h.step();
+    assert_eq!(h.state().browser.purpose, Some(Purpose::Screenshot));
+}

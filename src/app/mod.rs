@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod files;
 pub mod learn;
 pub mod paper;
 pub mod render;
@@ -261,6 +262,12 @@ pub enum Command {
     Recompute,
 }
 
+/// `path` made absolute (against the working folder), for messages that say where a file
+/// went.
+fn absolute(path: &std::path::Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
 /// The messages a cancelled computation or load leaves (once).
 const CANCELLED: &str = "computation cancelled";
 const LOAD_CANCELLED: &str = "loading cancelled; the previous mesh stays";
@@ -325,6 +332,9 @@ pub struct App {
     pub paper: paper::PaperWindow,
     /// The Repairs window is open.
     pub repairs_open: bool,
+    /// Which file dialog is used, and the in-app one's state.
+    pub dialogs: files::Dialogs,
+    pub browser: files::Browser,
     /// The options of a computation that was cancelled (the panel went back to the shown
     /// results' options; "Recompute" runs these).
     pub cancelled: Option<Options>,
@@ -426,6 +436,8 @@ impl App {
             paper: paper::PaperWindow::default(),
             repairs_open: false,
             cancelled: None,
+            dialogs: files::Dialogs::detect(),
+            browser: files::Browser::default(),
             lines: (0, Arc::new(Vec::new())),
             rank: (0, Arc::new(Vec::new())),
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
@@ -466,22 +478,7 @@ impl App {
                 self.worker
                     .load(Source::File(path), self.settings.new_mesh_options());
             }
-            Command::OpenDialog => {
-                let mut dialog = rfd::FileDialog::new()
-                    .add_filter("surfaces", &crate::mesh::EXTENSIONS)
-                    .add_filter("meshes", &["obj", "gltf", "glb", "ply", "stl", "off"])
-                    .add_filter(
-                        "height fields and point grids",
-                        &["csv", "tsv", "png", "xyz"],
-                    )
-                    .add_filter("all files", &["*"]);
-                if let Some(dir) = &self.settings.last_dir {
-                    dialog = dialog.set_directory(dir);
-                }
-                if let Some(path) = dialog.pick_file() {
-                    self.apply(Command::Open(path));
-                }
-            }
+            Command::OpenDialog => files::ask(self, files::Purpose::Open),
             Command::OpenExample(kind, res) => self
                 .worker
                 .load(Source::Builtin(kind, res), self.settings.new_mesh_options()),
@@ -555,50 +552,22 @@ impl App {
                     self.look_at_face(f);
                 }
             }
-            Command::Export(path) => {
-                let path = path.or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("glTF binary", &["glb"])
-                        .add_filter("glTF", &["gltf"])
-                        .add_filter("PLY", &["ply"])
-                        .add_filter("CSV", &["csv"])
-                        .set_file_name("zweibein.glb")
-                        .save_file()
-                });
-                if let Some(path) = path {
-                    match self.export(&path) {
-                        Ok(()) => self.messages.push(format!("exported {}", path.display())),
-                        Err(e) => self.error = Some(e),
-                    }
-                }
-            }
-            Command::SaveScreenshot(path) => {
-                let path = path
-                    .or_else(|| {
-                        rfd::FileDialog::new()
-                            .add_filter("PNG", &["png"])
-                            .set_file_name("zweibein.png")
-                            .save_file()
-                    })
-                    .unwrap_or_else(|| {
-                        let t = std::time::SystemTime::now()
-                            .duration_since(std::time::UNIX_EPOCH)
-                            .map(|d| d.as_secs())
-                            .unwrap_or(0);
-                        PathBuf::from(format!("zweibein-{t}.png"))
-                    });
+            Command::Export(None) => files::ask(self, files::Purpose::Export),
+            Command::Export(Some(path)) => match self.export(&path) {
+                Ok(()) => self
+                    .messages
+                    .push(format!("exported {}", absolute(&path).display())),
+                Err(e) => self.error = Some(e),
+            },
+            Command::SaveScreenshot(None) => files::ask(self, files::Purpose::Screenshot),
+            Command::SaveScreenshot(Some(path)) => {
                 self.pending_screenshot = Some((path, false));
             }
-            Command::SaveWindowScreenshot(path) => {
-                let path = path.or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("PNG", &["png"])
-                        .set_file_name("zweibein-slide.png")
-                        .save_file()
-                });
-                if let Some(path) = path {
-                    self.pending_screenshot = Some((path, true));
-                }
+            Command::SaveWindowScreenshot(None) => {
+                files::ask(self, files::Purpose::WindowScreenshot)
+            }
+            Command::SaveWindowScreenshot(Some(path)) => {
+                self.pending_screenshot = Some((path, true));
             }
             Command::Walkthrough(step) => match step {
                 Some(step) => {
@@ -1153,7 +1122,8 @@ impl App {
             });
             match ui::save_png(&image, crop, &path) {
                 Ok(()) => {
-                    self.messages.push(format!("saved {}", path.display()));
+                    self.messages
+                        .push(format!("saved {}", absolute(&path).display()));
                     if self
                         .screenshot_and_quit
                         .as_ref()

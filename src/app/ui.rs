@@ -147,6 +147,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     menu_bar(app, ui);
     super::paper::window(app, &ui.ctx().clone());
     super::repairs::window(app, &ui.ctx().clone());
+    super::files::window(app, &ui.ctx().clone());
     status_bar(app, ui);
     egui::Panel::left("controls")
         .resizable(true)
@@ -380,6 +381,8 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                 ));
             }
             super::repairs::status(app, ui);
+            ui.separator();
+            ui.label(app.dialogs.describe());
             ui.separator();
             ui.label(format!("frame {:.1} ms", app.frame_ms));
             for m in &app.messages {
