@@ -4,6 +4,8 @@
 //! its shader mirrors [`ColourScale::colour`]; exports call the same function, so a face has
 //! the same colour everywhere. Colours are sRGB-encoded 8-bit unless a name says linear.
 
+mod tables;
+
 /// The colormaps on offer.
 #[derive(
     Clone,
@@ -83,37 +85,22 @@ impl Colormap {
                 [178, 24, 43],
                 [103, 0, 31],
             ],
-            Colormap::Viridis => &[
-                [68, 1, 84],
-                [72, 40, 120],
-                [62, 74, 137],
-                [49, 104, 142],
-                [38, 130, 142],
-                [31, 158, 137],
-                [53, 183, 121],
-                [109, 205, 89],
-                [180, 222, 44],
-                [253, 231, 37],
-            ],
-            Colormap::Turbo => &[
-                [48, 18, 59],
-                [70, 107, 227],
-                [40, 187, 236],
-                [49, 242, 153],
-                [162, 252, 60],
-                [237, 208, 58],
-                [251, 128, 34],
-                [208, 47, 5],
-                [122, 4, 3],
-            ],
+            Colormap::Viridis => &tables::VIRIDIS,
+            Colormap::Turbo => &tables::TURBO,
             Colormap::Grey => &[[0, 0, 0], [255, 255, 255]],
         }
     }
 
-    /// The colour at `t` ∈ [0, 1] (clamped), interpolated between the map's stops in sRGB.
+    /// The colour at `t` ∈ [0, 1] (clamped): for the published 256-entry tables (turbo,
+    /// viridis) the nearest entry, so that the 256 bins of [`Colormap::table`] are the
+    /// table itself; for the maps defined by a few stops (coolwarm, RdBu's 11 ColorBrewer
+    /// colours, grey) linear interpolation in sRGB, as matplotlib defines them.
     pub fn sample(self, t: f64) -> [u8; 3] {
         let stops = self.stops();
         let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+        if stops.len() == 256 {
+            return stops[(t * 255.0).round() as usize];
+        }
         let x = t * (stops.len() - 1) as f64;
         let i = (x.floor() as usize).min(stops.len() - 2);
         let f = x - i as f64;
@@ -129,8 +116,11 @@ impl Colormap {
     }
 }
 
-/// Colour of undefined (NaN) values: a neutral dark grey that no colormap contains.
-pub const NAN_COLOUR: [u8; 3] = [64, 64, 64];
+/// Colour of undefined (NaN) values: a saturated green that no colormap comes near (the
+/// nearest entry of any map is more than 100 away in RGB; grey, which the grey map holds
+/// and turbo's dark end nearly, is not used). Below- and above-range colours are black and
+/// magenta.
+pub const NAN_COLOUR: [u8; 3] = [0, 160, 0];
 
 /// How values map to colours: a colormap on [min, max], with their own colours for values
 /// below and above the range (by default the map's ends) and for NaN.
@@ -305,6 +295,37 @@ mod tests {
         let c = s.colour(0.0);
         assert!(c.iter().all(|&x| (210..=235).contains(&x)), "{c:?}");
         assert_eq!(s.colour(f64::NAN), NAN_COLOUR);
+    }
+
+    #[test]
+    fn the_tables_are_the_published_ones_and_nan_stands_apart() {
+        // Entries 0, 64, 128, 192 and 255 of Google's Turbo and matplotlib's viridis.
+        let t = Colormap::Turbo.table(TABLE_SIZE);
+        assert_eq!(
+            [t[0], t[64], t[128], t[192], t[255]],
+            [
+                [48, 18, 59],
+                [40, 188, 235],
+                [164, 252, 60],
+                [251, 126, 33],
+                [122, 4, 3]
+            ]
+        );
+        let v = Colormap::Viridis.table(TABLE_SIZE);
+        assert_eq!(
+            [v[0], v[128], v[255]],
+            [[68, 1, 84], [33, 145, 140], [253, 231, 37]]
+        );
+        // The undefined colour is far from every map's every entry.
+        for m in Colormap::ALL {
+            for c in m.table(TABLE_SIZE) {
+                let d: f64 = (0..3)
+                    .map(|k| (c[k] as f64 - NAN_COLOUR[k] as f64).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(d > 100.0, "{m:?} {c:?}");
+            }
+        }
     }
 
     #[test]
