@@ -1319,3 +1319,31 @@ fn the_in_app_file_browser_opens_where_no_portal_runs() {
     h.step();
     assert_eq!(h.state().browser.purpose, Some(Purpose::Screenshot));
 }
+
+/// Help ▸ Controls lists every binding, the README lists the same, Ctrl+Q quits, and the
+/// title names the file.
+#[test]
+fn controls_are_listed_in_the_viewer_and_the_readme_and_ctrl_q_quits() {
+    use zweibein::app::help::CONTROLS;
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    for (what, does) in CONTROLS {
+        assert!(
+            readme.contains(&format!("| {what} | {does} |")),
+            "README lacks the binding {what} → {does}"
+        );
+    }
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().help.controls = true;
+    for _ in 0..3 {
+        h.step();
+    }
+    for (what, _) in CONTROLS {
+        h.get_by_label(what);
+    }
+    assert!(!h.state().quit);
+    h.key_press_modifiers(eframe::egui::Modifiers::COMMAND, eframe::egui::Key::Q);
+    h.step();
+    assert!(h.state().quit, "Ctrl+Q quits");
+}

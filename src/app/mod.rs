@@ -9,6 +9,7 @@
 pub mod bench;
 pub mod camera;
 pub mod files;
+pub mod help;
 pub mod learn;
 pub mod paper;
 pub mod render;
@@ -260,6 +261,15 @@ pub enum Command {
     Reload,
     /// Run the computation that was cancelled.
     Recompute,
+    /// Close the window (File ▸ Quit, Ctrl+Q).
+    Quit,
+}
+
+/// A loaded surface's name for the title: a file's name without its folder.
+fn title_name(name: &str) -> String {
+    std::path::Path::new(name)
+        .file_name()
+        .map_or_else(|| name.to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// `path` made absolute (against the working folder), for messages that say where a file
@@ -332,6 +342,12 @@ pub struct App {
     pub paper: paper::PaperWindow,
     /// The Repairs window is open.
     pub repairs_open: bool,
+    /// The help windows that are open.
+    pub help: help::HelpWindows,
+    /// Quit at the end of this frame.
+    pub quit: bool,
+    /// The window title last set.
+    title: String,
     /// Which file dialog is used, and the in-app one's state.
     pub dialogs: files::Dialogs,
     pub browser: files::Browser,
@@ -436,6 +452,9 @@ impl App {
             paper: paper::PaperWindow::default(),
             repairs_open: false,
             cancelled: None,
+            help: help::HelpWindows::default(),
+            quit: false,
+            title: String::new(),
             dialogs: files::Dialogs::detect(),
             browser: files::Browser::default(),
             lines: (0, Arc::new(Vec::new())),
@@ -483,6 +502,7 @@ impl App {
                 .worker
                 .load(Source::Builtin(kind, res), self.settings.new_mesh_options()),
             Command::Recompute => self.recompute_cancelled(),
+            Command::Quit => self.quit = true,
             Command::Reload => {
                 if let Some(Source::File(path)) = self.doc.as_ref().map(|d| d.loaded.source.clone())
                 {
@@ -1129,6 +1149,8 @@ impl App {
                         .as_ref()
                         .is_some_and(|(p, _)| p == &path)
                     {
+                        // `view --screenshot` says where it wrote.
+                        println!("{}", absolute(&path).display());
                         ctx.send_viewport_cmd(egui::ViewportCommand::Close);
                     }
                 }
@@ -1161,10 +1183,24 @@ impl eframe::App for App {
         for p in dropped {
             self.commands.push(Command::Open(p));
         }
+        help::shortcuts(self, &ui.ctx().clone());
         ui::show(self, ui);
         let commands = std::mem::take(&mut self.commands);
         for c in commands {
             self.apply(c);
+        }
+        // The file name in the window title.
+        let title = match &self.doc {
+            Some(d) => format!("zweibein — {}", title_name(&d.loaded.name)),
+            None => "zweibein".to_string(),
+        };
+        if title != self.title {
+            ui.ctx()
+                .send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+        if self.quit {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
         if let Some((path, requested)) = &mut self.screenshot_and_quit {
             let ready = self.doc.as_ref().is_some_and(|d| d.results.is_some());

@@ -148,6 +148,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     super::paper::window(app, &ui.ctx().clone());
     super::repairs::window(app, &ui.ctx().clone());
     super::files::window(app, &ui.ctx().clone());
+    super::help::windows(app, &ui.ctx().clone());
     status_bar(app, ui);
     egui::Panel::left("controls")
         .resizable(true)
@@ -184,7 +185,11 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
     egui::Panel::top("menu").show(ui, |ui| {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button("Open…").clicked() {
+                if ui
+                    .add(egui::Button::new("Open…").shortcut_text("Ctrl+O"))
+                    .on_hover_text("Open a mesh, height field or point grid")
+                    .clicked()
+                {
                     app.commands.push(Command::OpenDialog);
                 }
                 ui.menu_button("Examples", |ui| {
@@ -223,7 +228,11 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                             .labelled_by(label.id);
                     });
                 });
-                if ui.button("Export…").clicked() {
+                if ui
+                    .add(egui::Button::new("Export…").shortcut_text("Ctrl+E"))
+                    .on_hover_text("Write the surface coloured by R: .glb, .gltf, .ply or .csv")
+                    .clicked()
+                {
                     app.commands.push(Command::Export(None));
                 }
                 ui.menu_button("Recent", |ui| {
@@ -236,6 +245,13 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                         }
                     }
                 });
+                ui.separator();
+                if ui
+                    .add(egui::Button::new("Quit").shortcut_text("Ctrl+Q"))
+                    .clicked()
+                {
+                    app.commands.push(Command::Quit);
+                }
             });
             ui.menu_button("Learn", |ui| {
                 if ui.button("Walkthrough").clicked() {
@@ -288,8 +304,14 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                 }
             });
             ui.menu_button("Help", |ui| {
+                if ui.button("Controls").clicked() {
+                    app.help.controls = true;
+                }
                 if ui.button("Reproduce the paper").clicked() {
                     app.paper.open = true;
+                }
+                if ui.button("About").clicked() {
+                    app.help.about = true;
                 }
             });
         });
@@ -345,8 +367,15 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                     .and_then(|c| c.summary().total_over_2pi)
                 {
                     ui.separator();
+                    // −0 prints as 0.
+                    let total = total + 0.0;
+                    let open = if t.is_closed() {
+                        String::new()
+                    } else {
+                        " — open surface: the boundary term is not included".to_string()
+                    };
                     ui.label(format!(
-                        "Σ Φ_v / 2π = {total:.9} (χ = {})",
+                        "Σ Φ_v / 2π = {total:.9} (χ = {}){open}",
                         t.euler_characteristic()
                     ));
                 }
@@ -369,10 +398,16 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                 }
                 ui.separator();
                 ui.label(format!(
-                    "clashes {} ({} frame)",
+                    "labelling clashes {} ({} of them frame clashes)",
                     r.labelling.clashes.len(),
                     r.labelling.frame_clashes
-                ));
+                ))
+                .on_hover_text(
+                    "Links where the labelling propagated from the seed disagrees with the \
+                     neighbour's labels (a closed surface always has some); frame clashes \
+                     are those where the start edge (the labelling's frame) disagrees too, \
+                     not only the integer labels, as on a torus's wrap-around seam",
+                );
                 ui.separator();
                 let total: f64 = r.seconds.values().sum();
                 ui.label(format!(
