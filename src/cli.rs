@@ -232,10 +232,21 @@ pub struct Exports {
     /// Colormap of the exported colours.
     #[arg(long, value_enum, default_value_t = Colormap::CoolWarm)]
     pub colormap: Colormap,
+    /// Colour scale of the exported colours: linear, or symmetric log (linear within ± the
+    /// median |R|, logarithmic beyond; the viewer's default).
+    #[arg(long, value_enum, default_value_t = ScaleArg::Linear)]
+    pub scale: ScaleArg,
     /// Colour range MIN,MAX of R (default: the 1st–99th percentile, made symmetric about 0
     /// when at least 5 % of the faces lie each side of it).
     #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = parse_range)]
     pub range: Option<(f64, f64)>,
+}
+
+/// `--scale`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScaleArg {
+    Linear,
+    Symlog,
 }
 
 /// `MIN,MAX` with MIN < MAX, both finite.
@@ -719,7 +730,11 @@ fn export_of<'a>(
             true,
         ),
     };
-    let scale = colour::ColourScale::new(exports.colormap, lo, hi);
+    let mode = match exports.scale {
+        ScaleArg::Linear => colour::ScaleMode::Linear,
+        ScaleArg::Symlog => colour::ScaleMode::symlog_for(&out.curvature.faces.r),
+    };
+    let scale = colour::ColourScale::new(exports.colormap, lo, hi).with_mode(mode);
     // Topology may have re-wound faces, never re-ordered them: face f is face f.
     let input_faces = exports.input_faces.then(|| export::InputFaces {
         soup: &prepared.soup,

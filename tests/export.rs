@@ -447,3 +447,63 @@ fn glb_is_y_up_shows_the_sphere_s_variation_and_names_no_folder() {
         ]
     );
 }
+
+#[test]
+fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
+    let dir = common::scratch("export_symlog");
+    let (glb, csv) = (dir.join("p.glb"), dir.join("p.csv"));
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "peaks",
+        "--resolution",
+        "30",
+        "--scale",
+        "symlog",
+        "--range",
+        "-20,20",
+        "--glb",
+        glb.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: Vec<f64> = read_csv(&csv)
+        .iter()
+        .map(|row| row[6].parse().unwrap())
+        .collect();
+    let mode = zweibein::colour::ScaleMode::symlog_for(&r);
+    let scale = ColourScale::new(Colormap::CoolWarm, -20.0, 20.0).with_mode(mode);
+    let (doc, a) = attributes(&glb);
+    for (v, c) in a["COLOR_0"].iter().enumerate() {
+        let f = a["_FACE"][v][0] as usize;
+        let want = scale.colour(r[f]).map(srgb_to_linear);
+        for k in 0..3 {
+            assert!((c[k] - want[k]).abs() < 1e-6, "face {f}");
+        }
+    }
+    let e: serde_json::Value =
+        serde_json::from_str(doc.meshes().next().unwrap().extras().clone().unwrap().get()).unwrap();
+    assert!(e["colour_scale"]
+        .as_str()
+        .unwrap()
+        .starts_with("symmetric log, threshold"));
+    // Near zero the symmetric log spreads colours the linear scale packs together.
+    let linear = ColourScale::new(Colormap::CoolWarm, -20.0, 20.0);
+    let distinct = |s: &ColourScale| {
+        let mut c: Vec<[u8; 3]> = r
+            .iter()
+            .filter(|x| x.abs() < 2.0)
+            .map(|&x| s.colour(x))
+            .collect();
+        c.sort_unstable();
+        c.dedup();
+        c.len()
+    };
+    assert!(
+        distinct(&scale) > 2 * distinct(&linear),
+        "{} vs {}",
+        distinct(&scale),
+        distinct(&linear)
+    );
+}

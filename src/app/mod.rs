@@ -99,11 +99,22 @@ pub enum RangeChoice {
     Manual,
 }
 
+/// How positions in the colour range are measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ScaleChoice {
+    Linear,
+    /// Symmetric log with the median magnitude as threshold ([`colour::ScaleMode`]).
+    SymLog,
+}
+
 /// What persists between runs (eframe storage).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct Settings {
     pub colormap: Colormap,
+    /// Linear or symmetric-log colour scale for R, K and differences (labels and orders
+    /// are always linear).
+    pub scale: ScaleChoice,
     pub quantity: Quantity,
     pub method: Method,
     pub compare_with: Method,
@@ -183,6 +194,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             colormap: Colormap::CoolWarm,
+            scale: ScaleChoice::SymLog,
             quantity: Quantity::R,
             method: Method::Holonomy2,
             compare_with: Method::Exact,
@@ -317,6 +329,8 @@ struct Derived {
     /// With smooth colours: the value at each face's four corners (4 per face, in the
     /// face's corner order), from the method's vertex values.
     corners_f32: Option<Arc<Vec<f32>>>,
+    /// The symmetric-log scale for these values (its threshold their median magnitude).
+    symlog: colour::ScaleMode,
     generation: u64,
 }
 
@@ -883,6 +897,7 @@ impl App {
             }
         }
         self.derived.values_f32 = Arc::new(values.iter().map(|&v| v as f32).collect());
+        self.derived.symlog = colour::ScaleMode::symlog_for(&values);
         self.derived.values = Arc::new(values);
         self.derived.key = Some(key);
         self.derived.generation = self.generation();
@@ -915,6 +930,9 @@ impl App {
     /// The colour scale in use (the shader mirrors it).
     pub fn scale(&self) -> ColourScale {
         let mut s = ColourScale::new(self.settings.colormap, self.range.0, self.range.1);
+        if self.settings.scale == ScaleChoice::SymLog && self.settings.quantity.signed() {
+            s.mode = self.derived.symlog;
+        }
         if self.settings.out_of_range_colours {
             s.below = Some([0, 0, 0]);
             s.above = Some([255, 0, 255]);
@@ -1082,11 +1100,15 @@ impl App {
             nan: lin(scale.nan, true),
             edge_colour: [0.02, 0.02, 0.02, 0.6],
             // y: 1 when `values` holds four corner values per face (smooth colours).
+            // z: 1 for the symmetric-log scale, w: its threshold.
             misc: [
                 0.0,
                 self.derived.corners_f32.is_some() as u8 as f32,
-                0.0,
-                0.0,
+                matches!(scale.mode, colour::ScaleMode::SymLog { .. }) as u8 as f32,
+                match scale.mode {
+                    colour::ScaleMode::SymLog { threshold } => threshold as f32,
+                    colour::ScaleMode::Linear => 1.0,
+                },
             ],
         };
         let values = match &self.derived.corners_f32 {

@@ -15,7 +15,8 @@ struct Uniforms {
     nan: vec4<f32>,
     edge_colour: vec4<f32>,
     // x: 1 when the blit target wants sRGB encoding done by the shader; y: 1 when `values`
-    // holds four corner values per face (smooth colours), else one per face.
+    // holds four corner values per face (smooth colours), else one per face; z: 1 for the
+    // symmetric-log scale, w: its threshold.
     misc: vec4<f32>,
 };
 
@@ -57,14 +58,24 @@ fn is_nan(v: f32) -> bool {
     return (bitcast<u32>(v) & 0x7fffffffu) > 0x7f800000u;
 }
 
+// The scale's measure of a value: itself, or sign(v) ln(1 + |v| / threshold) (mirrors
+// `colour::ScaleMode::apply`).
+fn measure(v: f32) -> f32 {
+    if (u.misc.z > 0.5) {
+        return sign(v) * log(1.0 + abs(v) / u.misc.w);
+    }
+    return v;
+}
+
 fn lookup(v: f32) -> vec3<f32> {
     if (is_nan(v)) {
         return u.nan.rgb;
     }
-    let span = u.range.y - u.range.x;
+    let lo = measure(u.range.x);
+    let span = measure(u.range.y) - lo;
     var t = 0.5;
     if (span > 0.0) {
-        t = (v - u.range.x) / span;
+        t = (measure(v) - lo) / span;
     }
     if (t < 0.0 && u.below.a > 0.5) {
         return u.below.rgb;

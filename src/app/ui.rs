@@ -11,7 +11,7 @@ use glam::DVec3;
 use super::render::LineVertex;
 use super::worker::Loaded;
 use super::{App, Command, Extreme, Quantity, RangeChoice};
-use crate::colour::{self, Colormap};
+use crate::colour::Colormap;
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::{Direction, Labelling, Orientation};
 use crate::gravity::torsion::Solver;
@@ -562,6 +562,24 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
         ui.selectable_value(&mut app.settings.range, RangeChoice::MinMax, "min–max");
         ui.selectable_value(&mut app.settings.range, RangeChoice::Manual, "manual");
     });
+    ui.horizontal(|ui| {
+        ui.selectable_value(
+            &mut app.settings.scale,
+            super::ScaleChoice::Linear,
+            "linear",
+        )
+        .on_hover_text("Colour proportional to the value");
+        ui.selectable_value(
+            &mut app.settings.scale,
+            super::ScaleChoice::SymLog,
+            "symlog",
+        )
+        .on_hover_text(
+            "Symmetric log: linear within ± the median |value|, logarithmic beyond — \
+                 heavy-tailed curvature shows its structure near zero and its extremes",
+        );
+        ui.label("scale");
+    });
     match app.settings.range {
         RangeChoice::Percentile => {
             ui.add(egui::Slider::new(&mut app.settings.percentile[0], 0.0..=50.0).text("low %"));
@@ -903,7 +921,6 @@ fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
 }
 
 fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
-    let (lo, hi) = app.range;
     let scale = app.scale();
     let bar = egui::Rect::from_min_size(
         egui::pos2(rect.max.x - 90.0, rect.min.y + 40.0),
@@ -919,8 +936,8 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
     let n = 128;
     for i in 0..n {
         let t0 = i as f32 / n as f32;
-        let v = lo + (hi - lo) * (1.0 - (i as f64 + 0.5) / n as f64);
-        let [r, g, b] = scale.colour(v);
+        // Evenly in the map's position; the ticks sit where their values fall.
+        let [r, g, b] = scale.colour_at(1.0 - (i as f64 + 0.5) / n as f64);
         let y0 = bar.min.y + t0 * bar.height();
         p.rect_filled(
             egui::Rect::from_min_max(
@@ -931,8 +948,8 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
             Color32::from_rgb(r, g, b),
         );
     }
-    for t in colour::ticks(lo, hi, 6) {
-        let y = bar.max.y - ((t - lo) / (hi - lo)) as f32 * bar.height();
+    for t in scale.ticks(6) {
+        let y = bar.max.y - scale.normalise(t) as f32 * bar.height();
         p.line_segment(
             [egui::pos2(bar.max.x, y), egui::pos2(bar.max.x + 5.0, y)],
             egui::Stroke::new(1.0, Color32::WHITE),

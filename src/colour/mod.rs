@@ -122,8 +122,53 @@ impl Colormap {
 /// magenta.
 pub const NAN_COLOUR: [u8; 3] = [0, 160, 0];
 
-/// How values map to colours: a colormap on [min, max], with their own colours for values
-/// below and above the range (by default the map's ends) and for NaN.
+/// How a value's position in the range is measured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum ScaleMode {
+    /// Proportional to the value.
+    #[default]
+    Linear,
+    /// Symmetric logarithm, as ParaView and matplotlib offer it: s(v) = sign(v) ·
+    /// ln(1 + |v| / threshold) — linear within about ±threshold, logarithmic beyond, so a
+    /// heavy-tailed field shows its structure near zero and its extremes at once.
+    SymLog { threshold: f64 },
+}
+
+impl ScaleMode {
+    /// The symmetric-log scale with the median magnitude of the finite values as its
+    /// threshold (the range's width / 100 when that is zero).
+    pub fn symlog_for(values: &[f64]) -> ScaleMode {
+        let mags: Vec<f64> = values
+            .iter()
+            .filter(|x| x.is_finite())
+            .map(|x| x.abs())
+            .collect();
+        let mut threshold = percentile(&mags, 50.0);
+        if !(threshold > 0.0) {
+            threshold = (percentile(&mags, 100.0) / 100.0).max(1e-300);
+        }
+        ScaleMode::SymLog { threshold }
+    }
+
+    fn apply(self, v: f64) -> f64 {
+        match self {
+            ScaleMode::Linear => v,
+            ScaleMode::SymLog { threshold } => v.signum() * (v.abs() / threshold).ln_1p(),
+        }
+    }
+
+    /// Words for a legend or an export's extras.
+    pub fn describe(self) -> String {
+        match self {
+            ScaleMode::Linear => "linear".into(),
+            ScaleMode::SymLog { threshold } => format!("symmetric log, threshold {threshold:.4e}"),
+        }
+    }
+}
+
+/// How values map to colours: a colormap on [min, max] (linearly or on a symmetric-log
+/// scale), with their own colours for values below and above the range (by default the
+/// map's ends) and for NaN.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ColourScale {
     pub colormap: Colormap,
@@ -132,6 +177,8 @@ pub struct ColourScale {
     pub below: Option<[u8; 3]>,
     pub above: Option<[u8; 3]>,
     pub nan: [u8; 3],
+    #[serde(default)]
+    pub mode: ScaleMode,
 }
 
 /// Size of the colormap lookup table (and texture).
@@ -146,14 +193,70 @@ impl ColourScale {
             below: None,
             above: None,
             nan: NAN_COLOUR,
+            mode: ScaleMode::Linear,
         }
     }
 
-    /// Position of `v` in the range, 0 at min and 1 at max (unclamped; NaN stays NaN).
+    /// The same scale measured by `mode`.
+    pub fn with_mode(mut self, mode: ScaleMode) -> ColourScale {
+        self.mode = mode;
+        self
+    }
+
+    /// The colour at position `t` ∈ [0, 1] of the map, as the table's bins give it (for a
+    /// colour bar drawn evenly in position).
+    pub fn colour_at(&self, t: f64) -> [u8; 3] {
+        let i = ((t.clamp(0.0, 1.0) * TABLE_SIZE as f64) as usize).min(TABLE_SIZE - 1);
+        self.colormap.sample((i as f64 + 0.5) / TABLE_SIZE as f64)
+    }
+
+    /// About `count` tick values across the range, at nice values of the scale: 1, 2, 5 ×
+    /// 10^k steps when linear; on the symmetric-log scale, 0 and ±1, 2, 5 × 10^k, kept where
+    /// they lie at least 1/(count + 1) of the bar apart.
+    pub fn ticks(&self, count: usize) -> Vec<f64> {
+        match self.mode {
+            ScaleMode::Linear => ticks(self.min, self.max, count),
+            ScaleMode::SymLog { threshold } => {
+                let (lo, hi) = (self.min, self.max);
+                let top = lo.abs().max(hi.abs()).max(threshold);
+                let mut candidates = vec![0.0];
+                let mut k = (threshold.log10().floor() as i32) - 1;
+                while 10f64.powi(k) <= top * 1.0001 && k < 400 {
+                    for m in [1.0, 2.0, 5.0] {
+                        let v = m * 10f64.powi(k);
+                        candidates.push(v);
+                        candidates.push(-v);
+                    }
+                    k += 1;
+                }
+                candidates.retain(|v| *v >= lo && *v <= hi);
+                // Larger magnitudes first after zero, so the ends of the bar get ticks.
+                candidates.sort_by(|a, b| {
+                    (a.abs() > 0.0)
+                        .cmp(&(b.abs() > 0.0))
+                        .then(b.abs().total_cmp(&a.abs()))
+                });
+                let gap = 1.0 / (count as f64 + 1.0);
+                let mut kept: Vec<f64> = Vec::new();
+                for v in candidates {
+                    let t = self.normalise(v);
+                    if kept.iter().all(|k| (self.normalise(*k) - t).abs() >= gap) {
+                        kept.push(v);
+                    }
+                }
+                kept.sort_by(|a, b| a.total_cmp(b));
+                kept
+            }
+        }
+    }
+
+    /// Position of `v` in the range, 0 at min and 1 at max (unclamped; NaN stays NaN), on
+    /// the scale's measure.
     pub fn normalise(&self, v: f64) -> f64 {
-        let span = self.max - self.min;
+        let (lo, hi) = (self.mode.apply(self.min), self.mode.apply(self.max));
+        let span = hi - lo;
         if span > 0.0 {
-            (v - self.min) / span
+            (self.mode.apply(v) - lo) / span
         } else {
             0.5
         }
@@ -326,6 +429,35 @@ mod tests {
                 assert!(d > 100.0, "{m:?} {c:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_symmetric_log_scale_is_linear_near_zero_and_logarithmic_beyond() {
+        let s = ColourScale::new(Colormap::CoolWarm, -100.0, 100.0)
+            .with_mode(ScaleMode::SymLog { threshold: 1.0 });
+        assert_eq!(s.normalise(0.0), 0.5);
+        assert_eq!(s.normalise(-100.0), 0.0);
+        assert_eq!(s.normalise(100.0), 1.0);
+        // ln(1 + 1) / ln(1 + 100) of the half-range at the threshold: far more than the
+        // linear 1 %.
+        let t = s.normalise(1.0) - 0.5;
+        assert!((t - 0.5 * 2f64.ln() / 101f64.ln()).abs() < 1e-12, "{t}");
+        // Odd about zero, monotone.
+        assert!((s.normalise(-7.0) - (1.0 - s.normalise(7.0))).abs() < 1e-12);
+        let ticks = s.ticks(6);
+        assert!(ticks.contains(&0.0) && ticks.contains(&100.0) && ticks.contains(&-100.0));
+        for w in ticks.windows(2) {
+            assert!(
+                s.normalise(w[1]) - s.normalise(w[0]) >= 1.0 / 7.0 - 1e-12,
+                "{ticks:?}"
+            );
+        }
+        // The median magnitude as threshold.
+        let v = [-3.0, -1.0, 0.5, 2.0, 40.0];
+        assert_eq!(
+            ScaleMode::symlog_for(&v),
+            ScaleMode::SymLog { threshold: 2.0 }
+        );
     }
 
     #[test]

@@ -44,6 +44,8 @@ pub struct Metadata {
     /// What the colours show, and the range the colormap spans.
     pub colour_quantity: &'static str,
     pub colour_range: [f64; 2],
+    /// "linear", or "symmetric log, threshold …".
+    pub colour_scale: String,
     pub euler_characteristic: i64,
     /// Σ Φ_v / 2π over interior vertices (vertex-based methods).
     pub total_holonomy_over_2pi: Option<f64>,
@@ -83,6 +85,7 @@ impl Metadata {
             colormap: scale.colormap.name().to_string(),
             colour_quantity: "R = 2K (1/length²)",
             colour_range: [scale.min, scale.max],
+            colour_scale: scale.mode.describe(),
             euler_characteristic: topology.euler_characteristic(),
             total_holonomy_over_2pi: curvature.summary().total_over_2pi,
             quads: topology.num_faces(),
