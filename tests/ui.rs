@@ -862,6 +862,7 @@ fn irregular_mesh_screenshots() {
         s.show_clashes = false;
         s.show_label_text = false;
         s.colormap = Colormap::Viridis;
+        s.scale = zweibein::app::ScaleChoice::Linear;
         s.range = RangeChoice::Manual;
         s.manual = [0.0, 15.0];
         s.symmetric = false;

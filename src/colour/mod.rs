@@ -116,11 +116,11 @@ impl Colormap {
     }
 }
 
-/// Colour of undefined (NaN) values: a saturated green that no colormap comes near (the
-/// nearest entry of any map is more than 100 away in RGB; grey, which the grey map holds
-/// and turbo's dark end nearly, is not used). Below- and above-range colours are black and
-/// magenta.
-pub const NAN_COLOUR: [u8; 3] = [0, 160, 0];
+/// Colour of undefined (NaN) values: olive, which no colormap comes near (the nearest entry
+/// of any map is more than 100 away in RGB; grey, which the grey map holds and turbo's dark
+/// end nearly, is not used; green is the viewer's stencil highlight). Below- and
+/// above-range colours are black and magenta.
+pub const NAN_COLOUR: [u8; 3] = [128, 128, 0];
 
 /// How a value's position in the range is measured.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -245,6 +245,10 @@ impl ColourScale {
                     }
                 }
                 kept.sort_by(|a, b| a.total_cmp(b));
+                if kept.len() < 3 {
+                    // A narrow range away from zero: linear nice values, placed on the scale.
+                    return ticks(lo, hi, count);
+                }
                 kept
             }
         }
