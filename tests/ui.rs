@@ -1348,3 +1348,61 @@ fn controls_are_listed_in_the_viewer_and_the_readme_and_ctrl_q_quits() {
     h.step();
     assert!(h.state().quit, "Ctrl+Q quits");
 }
+
+/// Settings do not leak: a manual range is for its mesh and its quantity, label colourings
+/// get their own extent and a discrete legend, a lesson restores what it changed.
+#[test]
+fn ranges_belong_to_their_quantity_and_lessons_restore_the_view() {
+    let mut h = harness(Source::Builtin(BuiltIn::Sphere, 8), false).unwrap();
+    settle(&mut h, computed);
+    {
+        let s = &mut h.state_mut().settings;
+        s.range = RangeChoice::Manual;
+        s.manual = [-3.0, 5.0];
+        s.symmetric = false;
+    }
+    h.step();
+    h.step();
+    assert_eq!(h.state().auto_range(), (-3.0, 5.0));
+    // The checkerboard ignores the curvature's manual range: 0 and 1, named.
+    h.state_mut().settings.quantity = Quantity::Checker;
+    h.step();
+    h.step();
+    assert_eq!(h.state().range, (0.0, 1.0));
+    assert_eq!(
+        h.state().legend(),
+        vec![(0.0, "even".to_string()), (1.0, "odd".to_string())]
+    );
+    h.state_mut().settings.quantity = Quantity::N1;
+    h.step();
+    h.step();
+    assert!(h.state().legend().iter().all(|(t, _)| t.fract() == 0.0));
+    h.state_mut().settings.quantity = Quantity::R;
+    h.step();
+    // A new mesh: the manual range was for the sphere.
+    h.state_mut()
+        .commands
+        .push(Command::OpenExample(BuiltIn::Torus, 8));
+    h.step();
+    settle(&mut h, |a| {
+        a.doc
+            .as_ref()
+            .is_some_and(|d| d.loaded.name.contains("torus"))
+            && computed(a)
+    });
+    assert_eq!(h.state().settings.range, RangeChoice::Percentile);
+    assert_ne!(h.state().range, (-3.0, 5.0));
+    // A lesson changes the view; closing the walkthrough puts it back.
+    h.state_mut().settings.show_level_plot = true;
+    h.state_mut().settings.show_label_text = true;
+    h.state_mut().settings.quantity = Quantity::K;
+    let lesson = zweibein::app::learn::Lesson::ALL[0];
+    h.state_mut().commands.push(Command::Lesson(lesson));
+    h.step();
+    settle(&mut h, |a| a.learn.open && a.learn.pending.is_none());
+    h.state_mut().commands.push(Command::Walkthrough(None));
+    h.step();
+    let s = &h.state().settings;
+    assert!(s.show_level_plot && s.show_label_text);
+    assert_eq!(s.quantity, Quantity::K);
+}

@@ -158,6 +158,9 @@ pub struct Walkthrough {
     pub magnify: f64,
     /// A lesson waiting for its surface to load.
     pub pending: Option<Lesson>,
+    /// The view settings from before the walkthrough changed them, restored when it
+    /// closes.
+    pub saved: Option<super::Settings>,
 }
 
 impl Default for Walkthrough {
@@ -170,11 +173,31 @@ impl Default for Walkthrough {
             clock: Instant::now(),
             magnify: 1.0,
             pending: None,
+            saved: None,
         }
     }
 }
 
 impl Walkthrough {
+    /// Puts back what the walkthrough changed in the view (quantity, method, colours, range,
+    /// panels, labels), keeping everything else as it is now.
+    pub fn restore(&mut self, settings: &mut super::Settings) {
+        if let Some(saved) = self.saved.take() {
+            settings.quantity = saved.quantity;
+            settings.method = saved.method;
+            settings.colormap = saved.colormap;
+            settings.scale = saved.scale;
+            settings.range = saved.range;
+            settings.manual = saved.manual;
+            settings.percentile = saved.percentile;
+            settings.show_edges = saved.show_edges;
+            settings.show_clashes = saved.show_clashes;
+            settings.show_label_text = saved.show_label_text;
+            settings.show_level_plot = saved.show_level_plot;
+            settings.plane = saved.plane;
+        }
+    }
+
     /// The story of the current cell, rebuilt when the results or the cell change.
     pub fn story(
         &mut self,
@@ -220,6 +243,9 @@ pub fn auto_cell(app: &App) -> Option<usize> {
 
 /// What entering a step does to the view.
 pub fn enter(app: &mut App, step: Step) {
+    if app.learn.saved.is_none() {
+        app.learn.saved = Some(app.settings.clone());
+    }
     let s = &mut app.settings;
     app.playing = false;
     app.bfs_step = None;
@@ -320,6 +346,9 @@ pub fn finish_lesson(app: &mut App) {
         return;
     }
     app.learn.pending = None;
+    if app.learn.saved.is_none() {
+        app.learn.saved = Some(app.settings.clone());
+    }
     app.learn.open = true;
     app.learn.cell = None;
     app.settings.show_level_plot = lesson == Lesson::Peaks;

@@ -78,6 +78,15 @@ impl Quantity {
             Quantity::LogResidual => "log10 torsion residual",
         }
     }
+    /// Integer-valued quantities (labels, the checkerboard, BFS order): a discrete legend
+    /// and their whole extent as the range.
+    pub fn discrete(self) -> bool {
+        matches!(
+            self,
+            Quantity::N1 | Quantity::N2 | Quantity::Checker | Quantity::BfsOrder
+        )
+    }
+
     /// Signed quantities get a diverging map centred on zero.
     pub fn signed(self) -> bool {
         matches!(self, Quantity::R | Quantity::K | Quantity::Difference)
@@ -608,7 +617,10 @@ impl App {
                     self.learn.open = true;
                     learn::enter(self, step);
                 }
-                None => self.learn.open = false,
+                None => {
+                    self.learn.open = false;
+                    self.learn.restore(&mut self.settings);
+                }
             },
             Command::WalkthroughCell(cell) => {
                 let n = self.doc.as_ref().map_or(0, |d| d.loaded.mesh.faces.len());
@@ -762,6 +774,10 @@ impl App {
                     self.picked = None;
                     self.bfs_step = None;
                     self.error = None;
+                    // A manual range was for the mesh before (unless locked).
+                    if self.settings.range == RangeChoice::Manual && !self.settings.lock_range {
+                        self.settings.range = RangeChoice::Percentile;
+                    }
                     // The walkthrough's cell belonged to the old mesh.
                     self.learn.cell = None;
                 }
@@ -909,6 +925,11 @@ impl App {
     /// The range the settings ask for, from the current values.
     pub fn auto_range(&self) -> (f64, f64) {
         let v = &self.derived.values;
+        if self.settings.quantity.discrete() {
+            // Labels, the checkerboard and BFS order: their whole extent (a range chosen
+            // for curvature does not apply).
+            return colour::range(v, RangeMode::MinMax, false);
+        }
         let mode = match self.settings.range {
             RangeChoice::Percentile => RangeMode::Percentile {
                 low: self.settings.percentile[0],
@@ -925,6 +946,23 @@ impl App {
             mode,
             self.settings.symmetric && self.settings.quantity.signed(),
         )
+    }
+
+    /// The colour bar's ticks and their labels: "even"/"odd" for the checkerboard, integers
+    /// for labels and BFS order, the scale's ticks otherwise.
+    pub fn legend(&self) -> Vec<(f64, String)> {
+        let scale = self.scale();
+        if self.settings.quantity == Quantity::Checker {
+            return vec![(scale.min, "even".into()), (scale.max, "odd".into())];
+        }
+        let mut ticks = scale.ticks(6);
+        if self.settings.quantity.discrete() {
+            ticks.retain(|x| x.fract() == 0.0);
+            if ticks.is_empty() {
+                ticks = vec![scale.min.round(), scale.max.round()];
+            }
+        }
+        ticks.into_iter().map(|t| (t, ui::format_tick(t))).collect()
     }
 
     /// The colour scale in use (the shader mirrors it).

@@ -948,7 +948,7 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
             Color32::from_rgb(r, g, b),
         );
     }
-    for t in scale.ticks(6) {
+    for (t, label) in app.legend() {
         let y = bar.max.y - scale.normalise(t) as f32 * bar.height();
         p.line_segment(
             [egui::pos2(bar.max.x, y), egui::pos2(bar.max.x + 5.0, y)],
@@ -957,7 +957,15 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
         p.text(
             egui::pos2(bar.max.x + 8.0, y),
             egui::Align2::LEFT_CENTER,
-            format_tick(t),
+            if app.settings.quantity == Quantity::Checker {
+                if t == scale.min {
+                    "even".to_string()
+                } else {
+                    "odd".to_string()
+                }
+            } else {
+                format_tick(t)
+            },
             egui::FontId::proportional(11.0),
             Color32::WHITE,
         );
@@ -1007,7 +1015,7 @@ fn short_quantity(q: Quantity) -> &'static str {
     }
 }
 
-fn format_tick(t: f64) -> String {
+pub(super) fn format_tick(t: f64) -> String {
     if t == 0.0 {
         "0".into()
     } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
