@@ -957,15 +957,7 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
         p.text(
             egui::pos2(bar.max.x + 8.0, y),
             egui::Align2::LEFT_CENTER,
-            if app.settings.quantity == Quantity::Checker {
-                if t == scale.min {
-                    "even".to_string()
-                } else {
-                    "odd".to_string()
-                }
-            } else {
-                format_tick(t)
-            },
+            label,
             egui::FontId::proportional(11.0),
             Color32::WHITE,
         );
