@@ -373,14 +373,21 @@ fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
         [-0.2, 0.15],
         [0.1, -0.25],
         [-0.3, -0.1],
+        [0.5, 0.4],
+        [-0.5, 0.3],
+        [0.4, -0.5],
     ]
     .iter()
     .filter_map(|&ndc| h.state().pick_at(ndc, 1.5))
     .find(|&f| {
-        h.state().results().unwrap().curvature[&Method::Paper]
-            .faces
-            .r[f]
-            .is_finite()
+        // A face away from the cube-sphere's valence-3 corners (where the paper method is
+        // not consistent), with a defined value.
+        let topo = &h.state().doc.as_ref().unwrap().loaded.topology;
+        topo.faces[f].iter().all(|&v| topo.valence(v) == 4)
+            && h.state().results().unwrap().curvature[&Method::Paper]
+                .faces
+                .r[f]
+                .is_finite()
     })
     .unwrap();
     h.state_mut().commands.push(Command::Pick(Some(face)));
@@ -474,8 +481,9 @@ fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
             Step::Curvature => {
                 h.get_by_label_contains(&format!("R = 4 sin(Φ/2)/A = {}", fmt6(paper.r[face])));
                 h.get_by_label_contains(&format!("exact R = 2K̄ = {}", fmt6(exact_r)));
-                // And the value is the sphere's: R ≈ 2 on the unit sphere.
-                assert!((paper.r[face] - 2.0).abs() < 0.3);
+                // And the value is the sphere's: R ≈ 2 on the unit sphere, within the first-order
+                // method's error on this coarse (k = 6) mesh near the cube's edges.
+                assert!((paper.r[face] - 2.0).abs() < 0.4, "face {face}: R {}", paper.r[face]);
             }
             Step::GaussBonnet => {
                 h.get_by_label_contains(&format!("Σ_v Φ_v / 2π = {holonomy_total:.12}"));

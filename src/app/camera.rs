@@ -51,6 +51,52 @@ impl Camera {
         self.distance = radius / (0.5 * self.fov_y).sin() * 1.1;
     }
 
+    /// Keeps the direction and moves so that `points` fill the view of aspect `aspect`
+    /// (width / height) with a 5 % margin, looking at the centre of their extent on screen:
+    /// a flat or elongated surface fills the view instead of its bounding sphere.
+    pub fn frame_points(&mut self, points: &[DVec3], aspect: f64) {
+        if points.is_empty() {
+            return;
+        }
+        let f = self.forward();
+        let up = if f.cross(DVec3::Z).length() < 1e-9 {
+            DVec3::Y
+        } else {
+            DVec3::Z
+        };
+        let s = f.cross(up).normalize();
+        let u = s.cross(f);
+        // Centre the points' extent in the view's right/up plane (and in depth).
+        let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        for p in points {
+            let q = DVec3::new(p.dot(s), p.dot(u), p.dot(f));
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+        let c = (lo + hi) * 0.5;
+        let centre = s * c.x + u * c.y + f * c.z;
+        let ty = (0.5 * self.fov_y).tan();
+        let tx = ty * aspect.max(1e-3);
+        let mut d: f64 = 0.0;
+        for p in points {
+            let q = *p - centre;
+            let (x, y, z) = (q.dot(s).abs(), q.dot(u).abs(), q.dot(f));
+            d = if self.orthographic {
+                d.max(x / tx).max(y / ty)
+            } else {
+                // A point at depth z beyond the target is seen at distance d + z.
+                d.max(x / tx - z).max(y / ty - z)
+            };
+        }
+        self.target = centre;
+        self.scene_radius = points
+            .iter()
+            .map(|p| p.distance(centre))
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        self.distance = (d * 1.05).max(self.scene_radius * 0.05);
+    }
+
     pub fn forward(&self) -> DVec3 {
         -DVec3::new(
             self.pitch.cos() * self.yaw.cos(),
@@ -173,6 +219,29 @@ mod tests {
             let (o, d) = c.ray(ndc, 1.5);
             let miss = (q - o).cross(d).length();
             assert!(miss < 1e-9, "ray misses by {miss}");
+        }
+    }
+
+    #[test]
+    fn framing_points_fills_the_view_without_cutting_them() {
+        // A flat, wide patch (the peaks' shape): 6 × 6 with heights of ±1.
+        let pts: Vec<DVec3> = (0..=20)
+            .flat_map(|i| {
+                (0..=20).map(move |j| {
+                    let (x, y) = (i as f64 * 0.3 - 3.0, j as f64 * 0.3 - 3.0);
+                    DVec3::new(x, y, (x * y).sin())
+                })
+            })
+            .collect();
+        for ortho in [false, true] {
+            let mut c = Camera::fit(DVec3::ZERO, 4.3, ortho);
+            let aspect = 1.6;
+            c.frame_points(&pts, aspect);
+            let ndc: Vec<[f64; 2]> = pts.iter().map(|p| c.project(*p, aspect).unwrap()).collect();
+            let max = |k: usize| ndc.iter().map(|q| q[k].abs()).fold(0.0, f64::max);
+            assert!(max(0) <= 1.0 && max(1) <= 1.0, "cut: {} {}", max(0), max(1));
+            // It fills one direction to within the 5 % margin (and a little perspective).
+            assert!(max(0).max(max(1)) > 0.85, "fills {} × {}", max(0), max(1));
         }
     }
 }

@@ -564,11 +564,7 @@ impl App {
                 self.recompute();
             }
             Command::Cancel => self.worker.cancel(),
-            Command::FitView => {
-                if let Some(doc) = &self.doc {
-                    self.camera.frame(doc.loaded.centre, doc.loaded.radius);
-                }
-            }
+            Command::FitView => self.fit_view(),
             Command::ResetView => {
                 if let Some(doc) = &self.doc {
                     self.camera = Camera::fit(
@@ -577,6 +573,7 @@ impl App {
                         self.settings.orthographic,
                     );
                 }
+                self.fit_view();
             }
             Command::JumpTo(extreme) => {
                 let v = &self.derived.values;
@@ -752,6 +749,7 @@ impl App {
                     let generation = self.generation();
                     self.camera =
                         Camera::fit(loaded.centre, loaded.radius, self.settings.orthographic);
+
                     // The repairs have their own entry and window; the other notes show.
                     let repairs = loaded
                         .repairs
@@ -780,6 +778,8 @@ impl App {
                     }
                     // The walkthrough's cell belonged to the old mesh.
                     self.learn.cell = None;
+                    // Fill the view with the surface, not with its bounding sphere.
+                    self.fit_view();
                 }
                 Reply::Computed(results) => {
                     self.results_generation = self.generation();
@@ -946,6 +946,21 @@ impl App {
             mode,
             self.settings.symmetric && self.settings.quantity.signed(),
         )
+    }
+
+    /// Moves the camera (keeping its direction) so that the surface fills the 3D view.
+    pub fn fit_view(&mut self) {
+        let Some(doc) = &self.doc else {
+            return;
+        };
+        let aspect = self
+            .viewport_rect
+            .map_or(1.6, |r| r.width() as f64 / r.height().max(1.0) as f64);
+        // A sample of the vertices (at most 200 000) is plenty to frame.
+        let p = &doc.loaded.mesh.positions;
+        let step = (p.len() / 200_000).max(1);
+        let sample: Vec<DVec3> = p.iter().step_by(step).copied().collect();
+        self.camera.frame_points(&sample, aspect);
     }
 
     /// The colour bar's ticks and their labels: "even"/"odd" for the checkerboard, integers
