@@ -483,7 +483,11 @@ fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
                 h.get_by_label_contains(&format!("exact R = 2K̄ = {}", fmt6(exact_r)));
                 // And the value is the sphere's: R ≈ 2 on the unit sphere, within the first-order
                 // method's error on this coarse (k = 6) mesh near the cube's edges.
-                assert!((paper.r[face] - 2.0).abs() < 0.4, "face {face}: R {}", paper.r[face]);
+                assert!(
+                    (paper.r[face] - 2.0).abs() < 0.4,
+                    "face {face}: R {}",
+                    paper.r[face]
+                );
             }
             Step::GaussBonnet => {
                 h.get_by_label_contains(&format!("Σ_v Φ_v / 2π = {holonomy_total:.12}"));
@@ -1413,4 +1417,45 @@ fn ranges_belong_to_their_quantity_and_lessons_restore_the_view() {
     let s = &h.state().settings;
     assert!(s.show_level_plot && s.show_label_text);
     assert_eq!(s.quantity, Quantity::K);
+}
+
+/// Small windows: the panels give way, the 3D view keeps at least half the width and a
+/// usable height, and the colour bar sits beside it.
+#[test]
+fn small_windows_keep_a_usable_3d_view() {
+    for (size, name) in [
+        ([1000.0, 700.0], Some("small-window-1000x700")),
+        ([640.0, 420.0], None),
+    ] {
+        let build = move || {
+            Harness::builder()
+                .with_size(size)
+                .build_eframe(|cc| App::new(cc, Some(Source::Builtin(BuiltIn::Peaks, 60))))
+        };
+        let mut h = build();
+        settle(&mut h, computed);
+        for _ in 0..3 {
+            h.step();
+        }
+        let view = h.state().viewport_rect.unwrap();
+        assert!(view.width() >= 0.45 * size[0], "{size:?}: 3D view {view:?}");
+        assert!(
+            view.height() >= 0.25 * size[1],
+            "{size:?}: 3D view {view:?}"
+        );
+        if let Some(name) = name {
+            if adapter_available() {
+                drop(h);
+                let mut h = Harness::builder()
+                    .with_size(size)
+                    .wgpu()
+                    .build_eframe(|cc| App::new(cc, Some(Source::Builtin(BuiltIn::Peaks, 60))));
+                settle(&mut h, computed);
+                for _ in 0..3 {
+                    h.step();
+                }
+                save(&mut h, name);
+            }
+        }
+    }
 }

@@ -137,6 +137,8 @@ pub struct Settings {
     pub show_clashes: bool,
     pub show_label_text: bool,
     pub show_level_plot: bool,
+    /// The left panel (labelling, solver, colour controls).
+    pub show_controls: bool,
     pub show_inspector: bool,
     pub show_histogram: bool,
     /// Colour R and K by the vertex values, interpolated across faces (vertex-based
@@ -217,6 +219,7 @@ impl Default for Settings {
             show_clashes: true,
             show_label_text: true,
             show_level_plot: true,
+            show_controls: true,
             show_inspector: true,
             show_histogram: true,
             smooth_colours: false,
@@ -394,7 +397,8 @@ pub struct App {
     rank: (u64, Arc<Vec<u32>>),
     colormap_table: (Colormap, u64, Arc<Vec<[u8; 3]>>),
     level: ui::LevelPlotCache,
-    viewport_rect: Option<egui::Rect>,
+    /// Where the 3D view was drawn last frame (points).
+    pub viewport_rect: Option<egui::Rect>,
     screenshot: ScreenshotSlot,
     /// The file, and whether to save the whole window rather than the 3D view.
     pending_screenshot: Option<(PathBuf, bool)>,

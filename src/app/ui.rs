@@ -150,32 +150,50 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     super::files::window(app, &ui.ctx().clone());
     super::help::windows(app, &ui.ctx().clone());
     status_bar(app, ui);
-    egui::Panel::left("controls")
-        .resizable(true)
-        .default_size(300.0)
-        .show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| controls(app, ui));
-        });
+    // Side panels are resizable and can be hidden (View menu); together they leave the 3D
+    // view at least half the window's width, the level plot at least half its height.
+    let screen = ui.ctx().content_rect();
+    let (w, h) = (screen.width(), screen.height());
+    let side = |default: f32| {
+        let most = (0.2 * w).max(120.0);
+        (default.min(most), most)
+    };
+    if app.settings.show_controls {
+        let (default, most) = side(300.0);
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(default)
+            .max_size(most)
+            .show(ui, |ui| {
+                egui::ScrollArea::both().show(ui, |ui| controls(app, ui));
+            });
+    }
     if app.learn.open {
+        let (default, most) = side(420.0);
         egui::Panel::right("walkthrough")
             .resizable(true)
-            .default_size(420.0)
+            .default_size(default)
+            .max_size(most)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| super::learn::panel(app, ui));
             });
     } else if app.settings.show_inspector {
+        let (default, most) = side(330.0);
         egui::Panel::right("inspector")
             .resizable(true)
-            .default_size(330.0)
+            .default_size(default)
+            .max_size(most)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| inspector(app, ui));
             });
     }
     if app.settings.show_level_plot {
+        let most = (0.45 * h).max(120.0);
         egui::Panel::bottom("level plot")
             .resizable(true)
-            .default_size(320.0)
-            .min_size(300.0)
+            .default_size(320.0f32.min(most))
+            .min_size(100.0f32.min(most))
+            .max_size(most)
             .show(ui, |ui| level_plot(app, ui));
     }
     egui::CentralPanel::default().show(ui, |ui| viewport(app, ui));
@@ -284,6 +302,7 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                     &mut app.settings.show_label_text,
                     "Labels on faces when zoomed in",
                 );
+                ui.checkbox(&mut app.settings.show_controls, "Controls panel");
                 ui.checkbox(&mut app.settings.show_level_plot, "Level plot");
                 ui.checkbox(&mut app.repairs_open, "Repairs");
                 ui.checkbox(&mut app.settings.show_inspector, "Inspector");
@@ -759,7 +778,13 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
             }
         });
     }
-    let rect = ui.available_rect_before_wrap();
+    // The colour bar has a strip of its own beside the 3D view, never over the surface.
+    let whole = ui.available_rect_before_wrap();
+    let strip = COLOUR_BAR_STRIP.min(ui.ctx().content_rect().width() * 0.1);
+    let rect = egui::Rect::from_min_max(whole.min, egui::pos2(whole.max.x - strip, whole.max.y));
+    let bar_strip = egui::Rect::from_min_max(egui::pos2(rect.max.x, whole.min.y), whole.max);
+    ui.painter()
+        .rect_filled(bar_strip, 0.0, Color32::from_rgb(30, 31, 35));
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
     app.viewport_rect = Some(rect);
     let ppp = ui.ctx().pixels_per_point();
@@ -834,8 +859,11 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
     }
     face_labels(app, ui, rect, aspect);
     glyph_labels(app, ui, rect, aspect);
-    colour_bar(app, ui, rect);
+    colour_bar(app, ui, bar_strip);
 }
+
+/// Width of the strip beside the 3D view that holds the colour bar.
+const COLOUR_BAR_STRIP: f32 = 110.0;
 
 /// The walkthrough's glyph names, painted where their 3D points land.
 fn glyph_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
@@ -920,10 +948,11 @@ fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
     }
 }
 
+/// The colour bar in its strip (`rect`) beside the 3D view.
 fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
     let scale = app.scale();
     let bar = egui::Rect::from_min_size(
-        egui::pos2(rect.max.x - 90.0, rect.min.y + 40.0),
+        egui::pos2(rect.min.x + 14.0, rect.min.y + 40.0),
         egui::vec2(18.0, (rect.height() * 0.55).max(60.0)),
     );
     let p = ui.painter();
