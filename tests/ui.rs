@@ -1459,3 +1459,37 @@ fn small_windows_keep_a_usable_3d_view() {
         }
     }
 }
+
+/// Zoom goes towards the point under the cursor: it stays under the cursor.
+#[test]
+fn zoom_keeps_the_point_under_the_cursor() {
+    let mut h = harness(Source::Builtin(BuiltIn::Peaks, 40), false).unwrap();
+    settle(&mut h, computed);
+    let aspect = 1.5;
+    let app = h.state_mut();
+    let doc = app.doc.as_ref().unwrap();
+    let (ndc, p) = [
+        [0.25, 0.1],
+        [0.0, 0.0],
+        [-0.2, -0.1],
+        [0.1, -0.3],
+        [-0.3, 0.2],
+    ]
+    .into_iter()
+    .find_map(|ndc| {
+        let (o, d) = app.camera.ray(ndc, aspect);
+        doc.loaded
+            .bvh
+            .ray_cast(&doc.loaded.mesh, o, d)
+            .map(|hit| (ndc, hit.point))
+    })
+    .expect("the surface is under the cursor somewhere");
+    let before = app.camera.distance;
+    app.zoom_at(ndc, aspect, 2.0);
+    assert!((app.camera.distance - before / 2.0).abs() < 1e-12);
+    let q = app.camera.project(p, aspect).unwrap();
+    assert!(
+        (q[0] - ndc[0]).abs() < 1e-9 && (q[1] - ndc[1]).abs() < 1e-9,
+        "{q:?}"
+    );
+}

@@ -1188,6 +1188,22 @@ impl App {
     }
 
     /// The face under normalised device coordinates in the 3D view.
+    /// Zooms by `factor` towards the surface point under `ndc` (the camera's target moves
+    /// with it, so that point stays under the cursor), or about the target when the cursor
+    /// is off the surface.
+    pub fn zoom_at(&mut self, ndc: [f64; 2], aspect: f64, factor: f64) {
+        let hit = self.doc.as_ref().and_then(|doc| {
+            let (origin, dir) = self.camera.ray(ndc, aspect);
+            doc.loaded.bvh.ray_cast(&doc.loaded.mesh, origin, dir)
+        });
+        let before = self.camera.distance;
+        self.camera.zoom(factor);
+        if let Some(h) = hit {
+            let k = 1.0 - self.camera.distance / before;
+            self.camera.target += (h.point - self.camera.target) * k;
+        }
+    }
+
     pub fn pick_at(&self, ndc: [f64; 2], aspect: f64) -> Option<usize> {
         let doc = self.doc.as_ref()?;
         let (origin, dir) = self.camera.ray(ndc, aspect);

@@ -808,11 +808,18 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
     }
     if response.hovered() {
         let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
-        if scroll != 0.0 {
-            app.camera.zoom((scroll as f64 * 0.002).exp());
-        }
-        if zoom != 1.0 {
-            app.camera.zoom(zoom as f64);
+        let cursor = response.hover_pos().map(|p| {
+            [
+                ((p.x - rect.min.x) / rect.width() * 2.0 - 1.0) as f64,
+                (1.0 - (p.y - rect.min.y) / rect.height() * 2.0) as f64,
+            ]
+        });
+        let factor = (scroll as f64 * 0.002).exp() * zoom as f64;
+        if factor != 1.0 {
+            match cursor {
+                Some(ndc) => app.zoom_at(ndc, aspect, factor),
+                None => app.camera.zoom(factor),
+            }
         }
         if ui.input(|i| i.key_pressed(egui::Key::F)) {
             app.commands.push(Command::FitView);
@@ -918,31 +925,57 @@ fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
             )
         })
     };
-    let mut drawn = 0;
+    let mut drawn: Vec<egui::Rect> = Vec::new();
     for f in 0..d.mesh.faces.len() {
         let c = d.face_centre(f);
         if face_normal(d, f).dot(eye - c) <= 0.0 {
             continue;
         }
-        let (Some(sc), Some(sv)) = (
-            to_screen(c),
-            to_screen(d.mesh.positions[d.topology.faces[f][0] as usize]),
-        ) else {
+        let Some(sc) = to_screen(c) else {
             continue;
         };
-        if !rect.contains(sc) || sc.distance(sv) < 26.0 {
+        if !rect.contains(sc) {
             continue;
         }
+        // Only where the face is big enough on screen in both directions (steep, thin faces
+        // get none), and where no label is already.
+        let corners: Vec<egui::Pos2> = d.topology.faces[f]
+            .iter()
+            .filter_map(|&v| to_screen(d.mesh.positions[v as usize]))
+            .collect();
+        if corners.len() < 4 {
+            continue;
+        }
+        let short = corners[0]
+            .distance(corners[2])
+            .min(corners[1].distance(corners[3]));
         let l = r.labelling.cells[f];
+        let text = format!("{},{}", l.n1, l.n2);
+        let size = egui::vec2(6.5 * text.len() as f32 + 4.0, 13.0);
+        if short < size.x.max(30.0) {
+            continue;
+        }
+        let area = egui::Rect::from_center_size(sc, size);
+        if drawn.iter().any(|r| r.intersects(area)) {
+            continue;
+        }
+        // Hidden behind a nearer face: no label.
+        let ndc = [
+            ((sc.x - rect.min.x) / rect.width() * 2.0 - 1.0) as f64,
+            (1.0 - (sc.y - rect.min.y) / rect.height() * 2.0) as f64,
+        ];
+        if app.pick_at(ndc, aspect).is_some_and(|g| g != f) {
+            continue;
+        }
         ui.painter().text(
             sc,
             egui::Align2::CENTER_CENTER,
-            format!("{},{}", l.n1, l.n2),
+            text,
             egui::FontId::monospace(10.0),
             Color32::BLACK,
         );
-        drawn += 1;
-        if drawn >= 400 {
+        drawn.push(area);
+        if drawn.len() >= 400 {
             break;
         }
     }
@@ -965,8 +998,15 @@ fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
     let n = 128;
     for i in 0..n {
         let t0 = i as f32 / n as f32;
-        // Evenly in the map's position; the ticks sit where their values fall.
-        let [r, g, b] = scale.colour_at(1.0 - (i as f64 + 0.5) / n as f64);
+        // Evenly in the map's position; the ticks sit where their values fall. The
+        // checkerboard has two classes: two blocks.
+        let t = 1.0 - (i as f64 + 0.5) / n as f64;
+        let t = if app.settings.quantity == Quantity::Checker {
+            t.round()
+        } else {
+            t
+        };
+        let [r, g, b] = scale.colour_at(t);
         let y0 = bar.min.y + t0 * bar.height();
         p.rect_filled(
             egui::Rect::from_min_max(
