@@ -9,7 +9,7 @@ use super::{App, Command};
 pub const CONTROLS: &[(&str, &str)] = &[
     ("left drag", "orbit the camera"),
     ("right or middle drag, shift + drag", "pan"),
-    ("scroll, pinch", "zoom"),
+    ("scroll, pinch", "zoom towards the point under the cursor"),
     ("click a face", "select it (inspector, stencil)"),
     ("double-click a face", "make it the seed face"),
     ("F", "fit the surface to the view"),

@@ -184,7 +184,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
             .default_size(default)
             .max_size(most)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| inspector(app, ui));
+                egui::ScrollArea::both().show(ui, |ui| inspector(app, ui));
             });
     }
     if app.settings.show_level_plot {
@@ -1200,6 +1200,8 @@ fn vec3(v: DVec3) -> String {
 }
 
 fn inspector(app: &mut App, ui: &mut egui::Ui) {
+    // Values never wrap mid-number: a long line scrolls sideways instead.
+    ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
     ui.heading("Inspector");
     ui.horizontal(|ui| {
         if ui.button("jump to min").clicked() {
