@@ -535,3 +535,85 @@ fn off_reads_polygons_with_comments_and_colours() {
     assert_eq!(soup.positions, house.positions);
     assert_eq!(face_positions(&soup), face_positions(&house));
 }
+
+/// A one-triangle glTF whose buffer is `uri` (36 bytes of positions), and the bytes.
+fn triangle_gltf(uri: &str, byte_length: usize) -> (String, Vec<u8>) {
+    let positions: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let bin: Vec<u8> = positions.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+"buffers":[{{"uri":"{uri}","byteLength":{byte_length}}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}]}}"#
+    );
+    (json, bin)
+}
+
+/// glTF buffers are read only from inside the glTF's own folder, as regular files, checked
+/// against byteLength first; URIs are percent-decoded; nothing hangs or panics.
+#[test]
+fn gltf_buffers_stay_inside_their_folder() {
+    let dir = common::scratch("gltf_uris");
+    let inside = dir.join("model");
+    std::fs::create_dir_all(&inside).unwrap();
+    let run = |uri: &str, byte_length: usize| {
+        let (json, bin) = triangle_gltf(uri, byte_length);
+        let file = inside.join("t.gltf");
+        std::fs::write(&file, json).unwrap();
+        std::fs::write(inside.join("ok.bin"), &bin).unwrap();
+        std::fs::write(inside.join("my buffer.bin"), &bin).unwrap();
+        std::fs::write(dir.join("outside.bin"), &bin).unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_zweibein"))
+            .args(["info", "--json"])
+            .arg(&file)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(!stderr.contains("panicked"), "{uri}: {stderr}");
+        (o.status.code(), stderr)
+    };
+    // Read: a plain relative name, and a percent-encoded one.
+    assert_eq!(run("ok.bin", 36).0, Some(0));
+    assert_eq!(run("my%20buffer.bin", 36).0, Some(0), "{}", run("my%20buffer.bin", 36).1);
+    // Refused, each with its reason and the buffer named.
+    for (uri, want) in [
+        ("/etc/passwd", "not a relative path inside the glTF's folder"),
+        ("/dev/zero", "not a relative path inside the glTF's folder"),
+        ("file:///etc/passwd", "not a relative path inside the glTF's folder"),
+        ("../outside.bin", "points outside the glTF's folder"),
+        ("%FF.bin", "is not valid"),
+        ("%2e%2e/outside.bin", "points outside the glTF's folder"),
+    ] {
+        let (code, stderr) = run(uri, 36);
+        assert_eq!(code, Some(1), "{uri}: {stderr}");
+        assert!(stderr.contains("buffer 0") && stderr.contains(want), "{uri}: {stderr}");
+    }
+    // A byteLength the file cannot hold, checked before reading.
+    let (code, stderr) = run("ok.bin", 1000);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("holds 36 bytes, expected byteLength 1000"), "{stderr}");
+    // Over the limit: refused before anything is read.
+    let (code, stderr) = run("ok.bin", 1 << 40);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("over the limit"), "{stderr}");
+    // A symbolic link out of the folder, and one to a device: refused.
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(dir.join("outside.bin"), inside.join("link.bin")).unwrap();
+        let (code, stderr) = run("link.bin", 36);
+        assert_eq!(code, Some(1));
+        assert!(stderr.contains("points outside"), "{stderr}");
+        std::os::unix::fs::symlink("/dev/zero", inside.join("zero.bin")).unwrap();
+        let (code, stderr) = run("zero.bin", 36);
+        assert_eq!(code, Some(1));
+        assert!(stderr.contains("points outside"), "{stderr}");
+        // A named pipe inside the folder: not a regular file, refused without waiting.
+        let fifo = inside.join("pipe.bin");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+        let (code, stderr) = run("pipe.bin", 36);
+        assert_eq!(code, Some(1));
+        assert!(stderr.contains("is not a regular file"), "{stderr}");
+    }
+}

@@ -31,25 +31,8 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes))
         .map_err(|_| invalid("an index points past the end of its array".to_string()))?;
     let gltf = parsed.map_err(|e| invalid(e.to_string()))?;
-    let base = path.parent();
     let gltf::Gltf { document, blob } = gltf;
-    // Name a side buffer that is missing (the glTF crate's error does not).
-    for buffer in document.buffers() {
-        if let gltf::buffer::Source::Uri(uri) = buffer.source() {
-            if !uri.starts_with("data:") {
-                let file = base.unwrap_or(Path::new(".")).join(uri);
-                if let Err(e) = std::fs::metadata(&file) {
-                    return Err(invalid(format!(
-                        "buffer {}: cannot read {}: {e}",
-                        buffer.index(),
-                        file.display()
-                    )));
-                }
-            }
-        }
-    }
-    let buffers =
-        gltf::import_buffers(&document, base, blob).map_err(|e| invalid(e.to_string()))?;
+    let buffers = load_buffers(path, &document, blob)?;
 
     // The reader indexes into the buffers with the accessors' offsets; a hostile file must
     // give an error, never a panic.
@@ -67,6 +50,165 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
         ));
     }
     Ok(soup)
+}
+
+/// The largest buffer a glTF may declare (4 GiB): checked before anything is read.
+pub const MAX_BUFFER_BYTES: usize = 1 << 32;
+
+/// Every buffer's bytes, read under rules a hostile file cannot get around: the GLB's own
+/// binary chunk; `data:` URIs (base64); or a relative URI, percent-decoded (RFC 3986), that
+/// names a regular file inside the glTF's own folder once `..` and symbolic links are
+/// resolved — never an absolute path, another scheme, a device or a pipe. Each is checked
+/// against its `byteLength` before it is read, and only that many bytes are read.
+fn load_buffers(
+    path: &Path,
+    document: &gltf::Document,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<gltf::buffer::Data>, MeshError> {
+    let invalid = |message: String| MeshError::Gltf {
+        path: path.to_path_buf(),
+        message,
+    };
+    let folder = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut out = Vec::new();
+    for buffer in document.buffers() {
+        let i = buffer.index();
+        let length = buffer.length();
+        if length > MAX_BUFFER_BYTES {
+            return Err(invalid(format!(
+                "buffer {i}: byteLength {length} is over the limit of {MAX_BUFFER_BYTES} bytes"
+            )));
+        }
+        let mut data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob
+                .take()
+                .ok_or_else(|| invalid(format!("buffer {i}: no binary chunk to read")))?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let (_, payload) = uri
+                    .split_once(";base64,")
+                    .ok_or_else(|| invalid(format!("buffer {i}: a data URI that is not base64")))?;
+                if payload.len() > 4 * (MAX_BUFFER_BYTES / 3) + 8 {
+                    return Err(invalid(format!("buffer {i}: the data URI is too long")));
+                }
+                decode_base64(payload).ok_or_else(|| {
+                    invalid(format!("buffer {i}: the data URI is not valid base64"))
+                })?
+            }
+            gltf::buffer::Source::Uri(uri) => read_side_buffer(folder, uri, length)
+                .map_err(|m| invalid(format!("buffer {i}: {m}")))?,
+        };
+        if data.len() < length {
+            return Err(invalid(format!(
+                "buffer {i}: holds {} bytes, expected byteLength {length}",
+                data.len()
+            )));
+        }
+        while data.len() % 4 != 0 {
+            data.push(0);
+        }
+        out.push(gltf::buffer::Data(data));
+    }
+    Ok(out)
+}
+
+/// `uri` percent-decoded (RFC 3986): `%XX` to its byte; `None` for a malformed escape or
+/// bytes that are not UTF-8.
+fn percent_decode(uri: &str) -> Option<String> {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// The side buffer `uri` names, read from `folder` (see [`load_buffers`] for the rules).
+fn read_side_buffer(folder: &Path, uri: &str, length: usize) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let name = percent_decode(uri).ok_or_else(|| format!("the URI {uri:?} is not valid"))?;
+    let scheme = name
+        .split_once(':')
+        .is_some_and(|(s, _)| !s.is_empty() && !s.contains('/'));
+    let relative = Path::new(&name);
+    if scheme || relative.is_absolute() || name.starts_with('\\') {
+        return Err(format!(
+            "the URI {uri:?} is not a relative path inside the glTF's folder"
+        ));
+    }
+    let joined = folder.join(relative);
+    let outside = || format!("the URI {uri:?} points outside the glTF's folder");
+    let real_folder = std::fs::canonicalize(folder)
+        .map_err(|e| format!("cannot read {}: {e}", folder.display()))?;
+    let real = std::fs::canonicalize(&joined)
+        .map_err(|e| format!("cannot read {}: {e}", joined.display()))?;
+    if !real.starts_with(&real_folder) {
+        return Err(outside());
+    }
+    let meta =
+        std::fs::metadata(&real).map_err(|e| format!("cannot read {}: {e}", joined.display()))?;
+    if !meta.is_file() {
+        return Err(format!("{} is not a regular file", joined.display()));
+    }
+    if (meta.len() as u128) < length as u128 {
+        return Err(format!(
+            "{} holds {} bytes, expected byteLength {length}",
+            joined.display(),
+            meta.len()
+        ));
+    }
+    let file =
+        std::fs::File::open(&real).map_err(|e| format!("cannot read {}: {e}", joined.display()))?;
+    let mut data = Vec::with_capacity(length);
+    file.take(length as u64)
+        .read_to_end(&mut data)
+        .map_err(|e| format!("cannot read {}: {e}", joined.display()))?;
+    Ok(data)
+}
+
+/// Standard base64 (with or without padding); `None` on a character outside the alphabet.
+fn decode_base64(s: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let bytes: Vec<u8> = s
+        .bytes()
+        .filter(|&c| c != b'=' && !c.is_ascii_whitespace())
+        .collect();
+    let mut out = Vec::with_capacity(bytes.len() / 4 * 3 + 3);
+    for chunk in bytes.chunks(4) {
+        let mut acc = 0u32;
+        for (k, &c) in chunk.iter().enumerate() {
+            acc |= value(c)? << (18 - 6 * k);
+        }
+        let n = match chunk.len() {
+            4 => 3,
+            3 => 2,
+            2 => 1,
+            _ => return None,
+        };
+        for k in 0..n {
+            out.push((acc >> (16 - 8 * k)) as u8);
+        }
+    }
+    Some(out)
 }
 
 fn collect(
