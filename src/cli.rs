@@ -657,8 +657,16 @@ impl Progress for Bar {
 fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Result<()> {
     let loaded = input.load()?;
     let prepared = loaded.prepare()?;
+    let inputs = export::input_files(loaded.path.as_deref());
     for out in exports.paths().chain(&exports.vertex_csv) {
-        export::refuse_input(out, loaded.path.as_deref())?;
+        export::refuse_input(out, &inputs)?;
+        if out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf"))
+            && !exports.embed
+        {
+            export::refuse_input(&out.with_extension("bin"), &inputs)?;
+        }
     }
     let mut pipeline = Pipeline::new(prepared.mesh.clone());
     if let Some(s) = &loaded.surface {
@@ -681,7 +689,7 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
     if !written.is_empty() {
         let e = export_of(&loaded, &prepared, &out, pipeline.mesh(), exports);
         for path in &written {
-            e.write(path, loaded.path.as_deref())?;
+            e.write(path, &inputs)?;
         }
     }
     if let Some(path) = &exports.vertex_csv {

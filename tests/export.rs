@@ -507,3 +507,119 @@ fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
         distinct(&linear)
     );
 }
+
+/// Exports never overwrite an input (the glTF's side buffer included), never replace what is
+/// not a regular file, and work with names up to the file system's limit.
+#[test]
+fn exports_spare_every_input_file_and_replace_only_regular_files() {
+    let dir = common::scratch("export_inputs");
+    // scene.gltf reads its positions from plane.bin; exporting --gltf plane.gltf would write
+    // plane.bin.
+    let positions: [f32; 12] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0];
+    let bin: Vec<u8> = positions.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
+    let mut all = bin.clone();
+    all.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("plane.bin"), &all).unwrap();
+    let json = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+"buffers":[{"uri":"plane.bin","byteLength":60}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":12}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+{"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}]}"#;
+    let scene = dir.join("scene.gltf");
+    std::fs::write(&scene, json).unwrap();
+    let before = std::fs::read(dir.join("plane.bin")).unwrap();
+    let o = zweibein(&[
+        "compute",
+        scene.to_str().unwrap(),
+        "--gltf",
+        dir.join("plane.gltf").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("plane.bin: refusing to overwrite the input file"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(dir.join("plane.bin")).unwrap(), before);
+    assert!(!dir.join("plane.gltf").exists(), "nothing written");
+
+    // A symbolic link planted at the target, pointing at the input: refused.
+    #[cfg(unix)]
+    {
+        let link = dir.join("out.glb");
+        std::os::unix::fs::symlink(&scene, &link).unwrap();
+        let o = zweibein(&[
+            "compute",
+            scene.to_str().unwrap(),
+            "--glb",
+            link.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("refusing to overwrite"));
+        // A link elsewhere: not a regular file, not replaced.
+        let other = dir.join("other.txt");
+        std::fs::write(&other, "keep").unwrap();
+        let link2 = dir.join("elsewhere.glb");
+        std::os::unix::fs::symlink(&other, &link2).unwrap();
+        let o = zweibein(&[
+            "compute",
+            "--builtin",
+            "plane",
+            "--glb",
+            link2.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("not a regular file"));
+        assert_eq!(std::fs::read_to_string(&other).unwrap(), "keep");
+        assert!(std::fs::symlink_metadata(&link2)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+    }
+    // A character device is not replaced by a file (every export goes through this write).
+    let e = zweibein::mesh::write_atomic(Path::new("/dev/null"), b"x").unwrap_err();
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+    assert!(std::fs::metadata("/dev/null")
+        .unwrap()
+        .file_type()
+        .is_char_device_like());
+
+    // A 250-byte file name (the temporary file's name does not grow with it).
+    let long = dir.join(format!("{}.csv", "n".repeat(246)));
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "plane",
+        "--csv",
+        long.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(long.exists());
+    // And nothing temporary is left behind.
+    let stray: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(stray.is_empty());
+}
+
+/// `is_char_device` is unix-only; elsewhere there is no /dev/null to check.
+trait CharDevice {
+    fn is_char_device_like(&self) -> bool;
+}
+impl CharDevice for std::fs::FileType {
+    fn is_char_device_like(&self) -> bool {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            self.is_char_device()
+        }
+        #[cfg(not(unix))]
+        {
+            true
+        }
+    }
+}

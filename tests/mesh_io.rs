@@ -575,24 +575,41 @@ fn gltf_buffers_stay_inside_their_folder() {
     };
     // Read: a plain relative name, and a percent-encoded one.
     assert_eq!(run("ok.bin", 36).0, Some(0));
-    assert_eq!(run("my%20buffer.bin", 36).0, Some(0), "{}", run("my%20buffer.bin", 36).1);
+    assert_eq!(
+        run("my%20buffer.bin", 36).0,
+        Some(0),
+        "{}",
+        run("my%20buffer.bin", 36).1
+    );
     // Refused, each with its reason and the buffer named.
     for (uri, want) in [
-        ("/etc/passwd", "not a relative path inside the glTF's folder"),
+        (
+            "/etc/passwd",
+            "not a relative path inside the glTF's folder",
+        ),
         ("/dev/zero", "not a relative path inside the glTF's folder"),
-        ("file:///etc/passwd", "not a relative path inside the glTF's folder"),
+        (
+            "file:///etc/passwd",
+            "not a relative path inside the glTF's folder",
+        ),
         ("../outside.bin", "points outside the glTF's folder"),
         ("%FF.bin", "is not valid"),
         ("%2e%2e/outside.bin", "points outside the glTF's folder"),
     ] {
         let (code, stderr) = run(uri, 36);
         assert_eq!(code, Some(1), "{uri}: {stderr}");
-        assert!(stderr.contains("buffer 0") && stderr.contains(want), "{uri}: {stderr}");
+        assert!(
+            stderr.contains("buffer 0") && stderr.contains(want),
+            "{uri}: {stderr}"
+        );
     }
     // A byteLength the file cannot hold, checked before reading.
     let (code, stderr) = run("ok.bin", 1000);
     assert_eq!(code, Some(1));
-    assert!(stderr.contains("holds 36 bytes, expected byteLength 1000"), "{stderr}");
+    assert!(
+        stderr.contains("holds 36 bytes, expected byteLength 1000"),
+        "{stderr}"
+    );
     // Over the limit: refused before anything is read.
     let (code, stderr) = run("ok.bin", 1 << 40);
     assert_eq!(code, Some(1));
@@ -610,7 +627,10 @@ fn gltf_buffers_stay_inside_their_folder() {
         assert!(stderr.contains("points outside"), "{stderr}");
         // A named pipe inside the folder: not a regular file, refused without waiting.
         let fifo = inside.join("pipe.bin");
-        let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
         assert!(made.success());
         let (code, stderr) = run("pipe.bin", 36);
         assert_eq!(code, Some(1));

@@ -697,7 +697,8 @@ impl App {
             ),
             input_faces: None,
         };
-        e.write(path, input).map_err(|e| e.to_string())
+        e.write(path, &crate::export::input_files(input))
+            .map_err(|e| e.to_string())
     }
 
     /// Re-runs the labelling onward with the current options, on the worker.

@@ -1,7 +1,9 @@
 //! Exports of a computed surface: coloured glTF 2.0 / GLB, binary PLY and CSV.
 //!
-//! Every export is written atomically (a temporary file beside the target, then renamed)
-//! and refuses to overwrite the file the mesh was read from.
+//! Every export is written atomically ([`crate::mesh::write_atomic`]: an exclusively
+//! created temporary file beside the target, then renamed; only a regular file is
+//! replaced) and refuses to overwrite any file the mesh was read from, a glTF's side
+//! buffers included ([`input_files`]).
 
 pub mod gltf;
 pub mod ply;
@@ -150,8 +152,8 @@ impl Export<'_> {
 
     /// Writes the export chosen by `path`'s extension (.glb, .gltf with a side .bin,
     /// .ply, .csv), never over `input`.
-    pub fn write(&self, path: &Path, input: Option<&Path>) -> Result<(), ExportError> {
-        refuse_input(path, input)?;
+    pub fn write(&self, path: &Path, inputs: &[PathBuf]) -> Result<(), ExportError> {
+        refuse_input(path, inputs)?;
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -168,7 +170,7 @@ impl Export<'_> {
             }
             "gltf" => {
                 let bin = path.with_extension("bin");
-                refuse_input(&bin, input)?;
+                refuse_input(&bin, inputs)?;
                 let name = bin
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
@@ -203,20 +205,32 @@ impl Export<'_> {
 }
 
 /// Refuses an output path that is the input file (or a link to it).
-pub fn refuse_input(output: &Path, input: Option<&Path>) -> Result<(), ExportError> {
-    let Some(input) = input else {
+pub fn refuse_input(output: &Path, inputs: &[PathBuf]) -> Result<(), ExportError> {
+    let Ok(out) = output.canonicalize() else {
+        // Nothing there yet (and no link): it cannot be an input.
         return Ok(());
     };
-    let same = match (input.canonicalize(), output.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    };
-    if same {
+    if inputs
+        .iter()
+        .filter_map(|i| i.canonicalize().ok())
+        .any(|i| i == out)
+    {
         return Err(ExportError::SameAsInput {
             path: output.to_path_buf(),
         });
     }
     Ok(())
+}
+
+/// Every file a surface was read from: the file itself and, for a `.gltf`, the side files
+/// it names (an export must overwrite none of them).
+pub fn input_files(path: Option<&Path>) -> Vec<PathBuf> {
+    match path {
+        None => Vec::new(),
+        Some(p) => std::iter::once(p.to_path_buf())
+            .chain(crate::mesh::gltf::side_files(p))
+            .collect(),
+    }
 }
 
 /// One row per input face: `input_face,corners,R,K`, the values carried back from the quads

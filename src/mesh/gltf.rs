@@ -52,6 +52,32 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     Ok(soup)
 }
 
+/// The side files a `.gltf` at `path` refers to (buffers and images by relative URI), for
+/// exports to stay off them; empty for anything else or a file that does not parse.
+pub fn side_files(path: &Path) -> Vec<std::path::PathBuf> {
+    let is_gltf = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
+    let Some(json) = is_gltf
+        .then(|| std::fs::read(path).ok())
+        .flatten()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+    else {
+        return Vec::new();
+    };
+    let folder = path.parent().unwrap_or(Path::new("."));
+    ["buffers", "images"]
+        .iter()
+        .filter_map(|key| json.get(key).and_then(|v| v.as_array()))
+        .flatten()
+        .filter_map(|item| item.get("uri").and_then(|u| u.as_str()))
+        .filter(|uri| !uri.starts_with("data:"))
+        .filter_map(percent_decode)
+        .map(|name| folder.join(name))
+        .collect()
+}
+
 /// The largest buffer a glTF may declare (4 GiB): checked before anything is read.
 pub const MAX_BUFFER_BYTES: usize = 1 << 32;
 

@@ -363,30 +363,39 @@ pub fn weld_identical(soup: &mut PolygonSoup) -> usize {
     removed
 }
 
-/// Writes `contents` to `path` atomically: into a temporary file beside it, then renamed
-/// over it, so a reader never sees half a file and a failed write leaves the old one.
+/// Writes `contents` to `path` atomically: into a temporary file created exclusively
+/// (`O_EXCL`, a random short name, so neither a planted symbolic link nor a long target name
+/// gets in the way) in the target's folder, then renamed over the target, so a reader never
+/// sees half a file, a failed or killed write leaves the old target whole (at worst a
+/// stray `.zw*.tmp` beside it), and only a regular file is ever replaced.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(contents)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    if path.file_name().is_none() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "no file name",
+        ));
     }
-    result
+    if let Ok(meta) = std::fs::symlink_metadata(path) {
+        if !meta.file_type().is_file() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "refusing to replace something that is not a regular file (a link, a device, \
+                 a folder)",
+            ));
+        }
+    }
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".zw")
+        .suffix(".tmp")
+        .rand_bytes(8)
+        .tempfile_in(&dir)?;
+    tmp.write_all(contents)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
 }
