@@ -66,6 +66,21 @@ fn computed(app: &App) -> bool {
     app.results().is_some()
 }
 
+/// Runs `command` (a load) and steps until the mesh whose name contains `name` is loaded
+/// and computed.
+fn open_and_settle(h: &mut Harness<'_, App>, command: Command, name: &str) {
+    h.state_mut().commands.push(command);
+    settle_on(h, name);
+}
+
+/// Steps until the mesh whose name contains `name` is loaded and computed.
+fn settle_on(h: &mut Harness<'_, App>, name: &str) {
+    h.step();
+    settle(h, |a| {
+        a.doc.as_ref().is_some_and(|d| d.loaded.name.contains(name)) && computed(a)
+    });
+}
+
 #[test]
 fn load_pick_seed_orientation_colormap_range() {
     let mut h = harness(Source::Builtin(BuiltIn::Sphere, 12), false).unwrap();
@@ -928,11 +943,7 @@ fn ply_stl_and_off_files_open_in_the_viewer() {
     for (name, text) in [("s.off", off), ("s.ply", ply), ("s.stl", stl)] {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
-        h.state_mut().commands.push(Command::Open(path));
-        h.step();
-        settle(&mut h, |a| {
-            a.doc.as_ref().is_some_and(|d| d.loaded.name.contains(name)) && computed(a)
-        });
+        open_and_settle(&mut h, Command::Open(path), name);
         let doc = h.state().doc.as_ref().unwrap();
         // Quads as they are; the STL's 108 triangles paired back into the 54 quads.
         assert_eq!(doc.loaded.mesh.faces.len(), 54, "{name}");
@@ -954,14 +965,7 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     .unwrap();
     let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
     settle(&mut h, computed);
-    h.state_mut().commands.push(Command::Open(path.clone()));
-    h.step();
-    settle(&mut h, |a| {
-        a.doc
-            .as_ref()
-            .is_some_and(|d| d.loaded.name.contains("book"))
-            && computed(a)
-    });
+    open_and_settle(&mut h, Command::Open(path.clone()), "book");
     {
         let doc = h.state().doc.as_ref().unwrap();
         let r = doc.loaded.repairs.as_ref().unwrap();
@@ -1116,16 +1120,7 @@ fn restored_orientation_solver_and_method_are_what_the_engine_runs() {
             );
         };
         check(h.state(), "first mesh");
-        h.state_mut()
-            .commands
-            .push(Command::OpenExample(BuiltIn::Torus, 8));
-        h.step();
-        settle(&mut h, |a| {
-            a.doc
-                .as_ref()
-                .is_some_and(|d| d.loaded.name.contains("torus"))
-                && computed(a)
-        });
+        open_and_settle(&mut h, Command::OpenExample(BuiltIn::Torus, 8), "torus");
         check(h.state(), "a mesh from Examples");
         let clashes = h.state().results().unwrap().labelling.clashes.len();
         // Switching the solver only changes the solver: same labelling, same clashes.
@@ -1298,13 +1293,7 @@ fn the_in_app_file_browser_opens_where_no_portal_runs() {
     h.get_by_label("cube-sphere.obj").click();
     h.step();
     h.get_by_label("Open").click();
-    h.step();
-    settle(&mut h, |a| {
-        a.doc
-            .as_ref()
-            .is_some_and(|d| d.loaded.name.contains("cube-sphere"))
-            && computed(a)
-    });
+    settle_on(&mut h, "cube-sphere");
     assert!(h.state().browser.purpose.is_none(), "closed once chosen");
     // Export through the browser: the message names the absolute path.
     h.state_mut().commands.push(Command::Export(None));
@@ -1392,16 +1381,7 @@ fn ranges_belong_to_their_quantity_and_lessons_restore_the_view() {
     h.state_mut().settings.quantity = Quantity::R;
     h.step();
     // A new mesh: the manual range was for the sphere.
-    h.state_mut()
-        .commands
-        .push(Command::OpenExample(BuiltIn::Torus, 8));
-    h.step();
-    settle(&mut h, |a| {
-        a.doc
-            .as_ref()
-            .is_some_and(|d| d.loaded.name.contains("torus"))
-            && computed(a)
-    });
+    open_and_settle(&mut h, Command::OpenExample(BuiltIn::Torus, 8), "torus");
     assert_eq!(h.state().settings.range, RangeChoice::Percentile);
     assert_ne!(h.state().range, (-3.0, 5.0));
     // A lesson changes the view; closing the walkthrough puts it back.

@@ -58,14 +58,7 @@ impl Camera {
         if points.is_empty() {
             return;
         }
-        let f = self.forward();
-        let up = if f.cross(DVec3::Z).length() < 1e-9 {
-            DVec3::Y
-        } else {
-            DVec3::Z
-        };
-        let s = f.cross(up).normalize();
-        let u = s.cross(f);
+        let (s, u, f) = self.basis();
         // Centre the points' extent in the view's right/up plane (and in depth).
         let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
         for p in points {
@@ -97,6 +90,18 @@ impl Camera {
         self.distance = (d * 1.05).max(self.scene_radius * 0.05);
     }
 
+    /// The view's right, up and forward directions (+z up, or +y when looking along z).
+    fn basis(&self) -> (DVec3, DVec3, DVec3) {
+        let f = self.forward();
+        let up = if f.cross(DVec3::Z).length() < 1e-9 {
+            DVec3::Y
+        } else {
+            DVec3::Z
+        };
+        let s = f.cross(up).normalize();
+        (s, s.cross(f), f)
+    }
+
     pub fn forward(&self) -> DVec3 {
         -DVec3::new(
             self.pitch.cos() * self.yaw.cos(),
@@ -111,14 +116,7 @@ impl Camera {
 
     /// World-to-view, looking from the eye at the target with +z up.
     pub fn view(&self) -> DMat4 {
-        let f = self.forward();
-        let up = if f.cross(DVec3::Z).length() < 1e-9 {
-            DVec3::Y
-        } else {
-            DVec3::Z
-        };
-        let s = f.cross(up).normalize();
-        let u = s.cross(f);
+        let (s, u, f) = self.basis();
         let e = self.eye();
         DMat4::from_cols(
             DVec4::new(s.x, u.x, -f.x, 0.0),
