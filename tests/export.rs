@@ -41,6 +41,12 @@ fn attributes(path: &Path) -> (gltf::Document, HashMap<String, Vec<Vec<f32>>>) {
     (doc, out)
 }
 
+/// The first mesh's `extras`, parsed.
+fn mesh_extras(doc: &gltf::Document) -> serde_json::Value {
+    let raw = doc.meshes().next().unwrap().extras().clone().unwrap();
+    serde_json::from_str(raw.get()).unwrap()
+}
+
 fn read_csv(path: &Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(path)
         .unwrap()
@@ -150,8 +156,7 @@ fn glb_and_gltf_round_trip_through_the_gltf_crate() {
             assert!((len - 1.0).abs() < 1e-5);
         }
         assert!(defined > 0 && defined < faces * 4);
-        let extras = doc.meshes().next().unwrap().extras().clone().unwrap();
-        let e: serde_json::Value = serde_json::from_str(extras.get()).unwrap();
+        let e = mesh_extras(&doc);
         assert_eq!(e["method"], "paper");
         assert_eq!(e["solver"], "closed");
         assert_eq!(e["seed"], 0);
@@ -408,8 +413,7 @@ fn glb_is_y_up_shows_the_sphere_s_variation_and_names_no_folder() {
     colours.sort_unstable();
     colours.dedup();
     assert!(colours.len() >= 20, "{} distinct colours", colours.len());
-    let e: serde_json::Value =
-        serde_json::from_str(doc.meshes().next().unwrap().extras().clone().unwrap().get()).unwrap();
+    let e = mesh_extras(&doc);
     let range = e["colour_range"].as_array().unwrap();
     assert!(range[0].as_f64().unwrap() > 1.9, "{range:?}");
 
@@ -425,8 +429,7 @@ fn glb_is_y_up_shows_the_sphere_s_variation_and_names_no_folder() {
     ]);
     assert!(o.status.success());
     let (doc, a) = attributes(&out);
-    let e: serde_json::Value =
-        serde_json::from_str(doc.meshes().next().unwrap().extras().clone().unwrap().get()).unwrap();
+    let e = mesh_extras(&doc);
     assert_eq!(e["source"], "cube-sphere.obj");
     assert_eq!(e["source_up"], "as input");
     let text = std::fs::read(&out).unwrap();
@@ -482,8 +485,7 @@ fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
             assert!((c[k] - want[k]).abs() < 1e-6, "face {f}");
         }
     }
-    let e: serde_json::Value =
-        serde_json::from_str(doc.meshes().next().unwrap().extras().clone().unwrap().get()).unwrap();
+    let e = mesh_extras(&doc);
     assert!(e["colour_scale"]
         .as_str()
         .unwrap()
