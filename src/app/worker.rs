@@ -287,10 +287,12 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
                 None => Reply::Failed("no mesh is loaded".into()),
             },
         };
-        set_status(&shared, false, "");
+        // The reply goes out before the status says idle, so whoever sees the worker idle
+        // finds its reply waiting.
         if replies.send(reply).is_err() {
             return;
         }
+        set_status(&shared, false, "");
         (shared.repaint)();
     }
 }
