@@ -333,7 +333,7 @@ impl Input {
 
     pub fn load(&self) -> Result<Loaded> {
         if let Some(kind) = self.builtin {
-            let surface = kind.generate(self.resolution.unwrap_or(kind.default_resolution()));
+            let surface = kind.generate(builtin_resolution(kind, self.resolution)?);
             return Ok(Loaded {
                 name: surface.name.clone(),
                 path: None,
@@ -377,14 +377,35 @@ impl Loaded {
     }
 }
 
-/// Runs the command line; returns the process exit code (0 success, 1 bad input; clap
-/// exits with 2 on bad usage).
+/// Bad usage found after parsing (exit 2, like clap's own).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Usage(String);
+
+/// The built-in surface at `resolution`, refused (bad usage) when it would have more than
+/// [`crate::generate::MAX_BUILTIN_FACES`] faces.
+fn builtin_resolution(kind: BuiltIn, resolution: Option<usize>) -> Result<usize> {
+    let n = resolution.unwrap_or(kind.default_resolution());
+    if kind.checked_faces(n).is_none() {
+        return Err(Usage(format!(
+            "--resolution {n}: the {kind:?} surface would have more than {} faces (the limit \
+             for built-in surfaces)",
+            crate::generate::MAX_BUILTIN_FACES
+        ))
+        .into());
+    }
+    Ok(n)
+}
+
+/// Runs the command line; returns the process exit code (0 success, 1 bad input, 2 bad
+/// usage — from clap, or found after parsing).
 pub fn run(cli: Cli) -> std::process::ExitCode {
     match dispatch(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::from(1)
+            let usage = e.downcast_ref::<Usage>().is_some();
+            std::process::ExitCode::from(if usage { 2 } else { 1 })
         }
     }
 }
@@ -404,7 +425,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                 (Some(f), _) => Some(ViewSource::File(f)),
                 (None, Some(kind)) => Some(ViewSource::Builtin(
                     kind,
-                    resolution.unwrap_or(kind.default_resolution()),
+                    builtin_resolution(kind, resolution)?,
                 )),
                 (None, None) => None,
             };
@@ -415,7 +436,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             resolution,
             output,
         }) => {
-            let s = surface.generate(resolution.unwrap_or(surface.default_resolution()));
+            let s = surface.generate(builtin_resolution(surface, resolution)?);
             mesh::obj::write(&s.mesh.to_soup(), &output)
                 .with_context(|| format!("{}: cannot write", output.display()))?;
             println!(
@@ -454,6 +475,9 @@ fn dispatch(cli: Cli) -> Result<()> {
             view,
             convert,
         }) => {
+            for &k in view.iter().chain([&resolution]) {
+                builtin_resolution(BuiltIn::Sphere, Some(k))?;
+            }
             if view.is_empty() {
                 bench(resolution, runs, &method, convert)
             } else {

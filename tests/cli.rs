@@ -466,3 +466,48 @@ fn compute_reports_where_the_method_is_not_consistent() {
     assert_eq!(v["reliability"]["unreliable_faces"], 0);
     assert!(v["reliability"]["message"].is_null());
 }
+
+/// Built-in surfaces too large to generate are bad usage (exit 2), named, before any
+/// allocation — also for resolutions near the integer limits.
+#[test]
+fn huge_builtin_resolutions_are_refused_as_bad_usage() {
+    let bin = env!("CARGO_BIN_EXE_zweibein");
+    for args in [
+        vec!["info", "--builtin", "sphere", "--resolution", "100000"],
+        vec![
+            "compute",
+            "--builtin",
+            "torus",
+            "--resolution",
+            "4294967296",
+        ],
+        vec![
+            "compute",
+            "--builtin",
+            "delaunay-sphere",
+            "--resolution",
+            "18446744073709551615",
+        ],
+        vec![
+            "generate",
+            "quad-remesh",
+            "-r",
+            "100000",
+            "-o",
+            "/nonexistent/x.obj",
+        ],
+        vec!["bench", "--resolution", "100000"],
+    ] {
+        let o = std::process::Command::new(bin)
+            .args(&args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("faces (the limit for built-in surfaces)"),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"));
+    }
+}

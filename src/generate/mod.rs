@@ -72,6 +72,10 @@ pub const IRREGULAR_SEED: u64 = 1;
 /// Semi-axes of [`BuiltIn::DelaunayEllipsoid`].
 pub const ELLIPSOID_AXES: DVec3 = DVec3::new(1.0, 0.75, 0.5);
 
+/// The most faces a built-in surface may be generated with (2 × 10⁷: about 2 GB with the
+/// pipeline's buffers).
+pub const MAX_BUILTIN_FACES: usize = 20_000_000;
+
 impl BuiltIn {
     pub const ALL: [BuiltIn; 15] = [
         BuiltIn::Sphere,
@@ -132,6 +136,25 @@ impl BuiltIn {
     }
 
     /// The number of faces [`BuiltIn::generate`] makes at `resolution`.
+    /// The faces at `resolution`, or `None` when that is more than [`MAX_BUILTIN_FACES`]
+    /// (computed without overflow for any `usize`).
+    pub fn checked_faces(self, resolution: usize) -> Option<usize> {
+        let n = resolution.max(self.min_resolution()) as u128;
+        let rough = match self {
+            BuiltIn::Sphere | BuiltIn::JitteredSphere => 6 * n * n,
+            BuiltIn::Torus | BuiltIn::Cylinder | BuiltIn::JitteredTorus => 2 * n * n,
+            BuiltIn::QuadRemesh => 60 * n * n,
+            // The random families: about 6 n (a few times that for the cap and peaks).
+            BuiltIn::DelaunaySphere
+            | BuiltIn::DelaunayEllipsoid
+            | BuiltIn::DelaunayCap
+            | BuiltIn::BumpyTorus
+            | BuiltIn::DelaunayPeaks => 16 * n,
+            _ => n * n,
+        };
+        (rough <= MAX_BUILTIN_FACES as u128).then(|| self.faces(resolution))
+    }
+
     pub fn faces(self, resolution: usize) -> usize {
         let n = resolution.max(self.min_resolution());
         match self {
