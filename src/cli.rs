@@ -172,6 +172,9 @@ pub struct Input {
     /// Height of the brightest pixel of a PNG heightmap.
     #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
     pub z_scale: f64,
+    /// The most pixels a PNG heightmap may have (checked before decoding).
+    #[arg(long, value_name = "N", default_value_t = mesh::grid::MAX_PIXELS)]
+    pub max_pixels: usize,
     /// Refuse what would be repaired (degenerate faces, non-manifold vertices), naming it,
     /// instead of repairing it.
     #[arg(long)]
@@ -321,6 +324,7 @@ impl Input {
             dx: self.spacing.map(|s| s.0),
             dy: self.spacing.and_then(|s| s.1),
             z_scale: self.z_scale,
+            max_pixels: self.max_pixels,
         }
     }
 

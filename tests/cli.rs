@@ -511,3 +511,37 @@ fn huge_builtin_resolutions_are_refused_as_bad_usage() {
         assert!(!stderr.contains("panicked"));
     }
 }
+
+/// A heightmap's declared size is checked against `--max-pixels` before it is decoded.
+#[test]
+fn heightmaps_over_the_pixel_limit_fail_before_decoding() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli_pixels");
+    std::fs::create_dir_all(&dir).unwrap();
+    let big = dir.join("big.png");
+    image::GrayImage::new(8000, 8000).save(&big).unwrap();
+    let small = dir.join("small.png");
+    image::GrayImage::from_fn(8, 6, |i, j| image::Luma([(i * j) as u8]))
+        .save(&small)
+        .unwrap();
+    let bin = env!("CARGO_BIN_EXE_zweibein");
+    let run =
+        |args: &[&std::ffi::OsStr]| std::process::Command::new(bin).args(args).output().unwrap();
+    let o = run(&["info".as_ref(), big.as_os_str()]);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("declares 8000 × 8000 = 64000000 pixels, over the limit of 16777216"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("--max-pixels"));
+    let o = run(&[
+        "info".as_ref(),
+        small.as_os_str(),
+        "--max-pixels".as_ref(),
+        "40".as_ref(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("8 × 6 = 48 pixels, over the limit of 40"));
+    let o = run(&["info".as_ref(), small.as_os_str()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

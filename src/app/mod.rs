@@ -192,6 +192,7 @@ impl Settings {
                 dx: (dx > 0.0).then_some(dx),
                 dy: (dy > 0.0).then_some(dy),
                 z_scale: self.z_scale,
+                max_pixels: crate::mesh::grid::MAX_PIXELS,
             },
             repair: crate::mesh::repair::Options {
                 strict: self.strict_input,

@@ -30,7 +30,17 @@ pub struct GridOptions {
     pub dy: Option<f64>,
     /// Height of the brightest pixel of a heightmap.
     pub z_scale: f64,
+    /// The most pixels a heightmap may have (each becomes a vertex and a face: about
+    /// [`BYTES_PER_PIXEL`] bytes of memory in all), checked from the header before decoding.
+    pub max_pixels: usize,
 }
+
+/// The default [`GridOptions::max_pixels`]: 4096 × 4096.
+pub const MAX_PIXELS: usize = 1 << 24;
+
+/// Memory a heightmap's pixel costs on its way through the pipeline (grid vertex and face,
+/// topology, labelling, curvature), for the limit's message.
+pub const BYTES_PER_PIXEL: usize = 400;
 
 impl Default for GridOptions {
     fn default() -> Self {
@@ -38,6 +48,7 @@ impl Default for GridOptions {
             dx: None,
             dy: None,
             z_scale: 0.25,
+            max_pixels: MAX_PIXELS,
         }
     }
 }
@@ -218,9 +229,24 @@ pub fn read_png(
         path: path.to_path_buf(),
         message,
     };
+    // The header's size first: a small file may declare a huge image.
+    let mut header = image::ImageReader::new(std::io::Cursor::new(bytes));
+    header.set_format(image::ImageFormat::Png);
+    if let Ok((w, h)) = header.into_dimensions() {
+        let pixels = w as u128 * h as u128;
+        if pixels > options.max_pixels as u128 {
+            return Err(image_error(format!(
+                "the image declares {w} × {h} = {pixels} pixels, over the limit of {} \
+                 (about {} MB to compute on); raise it with --max-pixels",
+                options.max_pixels,
+                pixels * BYTES_PER_PIXEL as u128 / 1_000_000
+            )));
+        }
+    }
     let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
     reader.set_format(image::ImageFormat::Png);
     let mut limits = image::Limits::default();
+    limits.max_alloc = Some((options.max_pixels as u64).saturating_mul(16).max(1 << 20));
     limits.max_image_width = Some(MAX_IMAGE_SIDE);
     limits.max_image_height = Some(MAX_IMAGE_SIDE);
     reader.limits(limits);
