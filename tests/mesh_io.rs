@@ -637,3 +637,59 @@ fn gltf_buffers_stay_inside_their_folder() {
         assert!(stderr.contains("is not a regular file"), "{stderr}");
     }
 }
+
+/// A node graph that lists each child twice (a DAG of 40 nodes: 2⁴⁰ paths) is measured
+/// before it is expanded, and refused at once.
+#[test]
+fn gltf_node_dags_are_bounded_before_expanding() {
+    let (_, bin) = triangle_gltf("x", 36);
+    let b64 = {
+        const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let mut s = String::new();
+        for c in bin.chunks(3) {
+            let n = (c[0] as u32) << 16
+                | (*c.get(1).unwrap_or(&0) as u32) << 8
+                | *c.get(2).unwrap_or(&0) as u32;
+            for k in 0..4 {
+                if k <= c.len() {
+                    s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+                } else {
+                    s.push('=');
+                }
+            }
+        }
+        s
+    };
+    let nodes: Vec<String> = (0..40)
+        .map(|i| {
+            if i < 39 {
+                format!(r#"{{"children":[{},{}]}}"#, i + 1, i + 1)
+            } else {
+                r#"{"mesh":0}"#.to_string()
+            }
+        })
+        .collect();
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+"buffers":[{{"uri":"data:application/octet-stream;base64,{b64}","byteLength":36}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}}]}}"#,
+        nodes.join(",")
+    );
+    let t = std::time::Instant::now();
+    let e = zweibein::mesh::gltf::read_bytes(Path::new("dag.gltf"), json.as_bytes()).unwrap_err();
+    assert!(t.elapsed().as_secs_f64() < 5.0);
+    let m = e.to_string();
+    assert!(
+        m.contains("instances its nodes") && m.contains("over the limits"),
+        "{m}"
+    );
+    // The same chain with each child listed once reads its one triangle.
+    let mut chain = json.clone();
+    for i in 1..40 {
+        chain = chain.replace(&format!("[{i},{i}]"), &format!("[{i}]"));
+    }
+    let soup = zweibein::mesh::gltf::read_bytes(Path::new("chain.gltf"), chain.as_bytes()).unwrap();
+    assert_eq!(soup.num_faces(), 1);
+}

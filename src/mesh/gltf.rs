@@ -237,6 +237,66 @@ fn decode_base64(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// The most node instances a scene may expand to.
+pub const MAX_INSTANCES: u128 = 1_000_000;
+
+/// What expanding `roots` would instance — (node visits, vertices), each node counted once
+/// per path from a root, in saturating u128 — computed once per node (memoised), so a node
+/// graph that lists its children many times (a DAG: 2⁴⁰ paths from 40 nodes) is measured
+/// before anything is expanded. `Err(node)` names a node that is its own ancestor.
+fn instances(
+    document: &gltf::Document,
+    roots: impl Iterator<Item = usize>,
+) -> Result<(u128, u128), usize> {
+    let nodes: Vec<gltf::Node> = document.nodes().collect();
+    let own_vertices = |n: &gltf::Node| -> u128 {
+        n.mesh().map_or(0, |m| {
+            m.primitives()
+                .filter_map(|p| p.get(&gltf::Semantic::Positions).map(|a| a.count() as u128))
+                .sum()
+        })
+    };
+    // 0 unvisited, 1 on the path, 2 done.
+    let mut state = vec![0u8; nodes.len()];
+    let mut memo = vec![(0u128, 0u128); nodes.len()];
+    let mut total = (0u128, 0u128);
+    for root in roots {
+        let mut stack: Vec<(usize, bool)> = vec![(root, false)];
+        while let Some((n, children_done)) = stack.pop() {
+            if n >= nodes.len() {
+                continue;
+            }
+            if children_done {
+                let mut m = (1u128, own_vertices(&nodes[n]));
+                for c in nodes[n].children() {
+                    let (v, w) = memo[c.index()];
+                    m = (m.0.saturating_add(v), m.1.saturating_add(w));
+                }
+                memo[n] = m;
+                state[n] = 2;
+                continue;
+            }
+            match state[n] {
+                2 => continue,
+                1 => return Err(n),
+                _ => {}
+            }
+            state[n] = 1;
+            stack.push((n, true));
+            for c in nodes[n].children() {
+                match state[c.index()] {
+                    1 => return Err(c.index()),
+                    0 => stack.push((c.index(), false)),
+                    _ => {}
+                }
+            }
+        }
+        let (v, w) = memo[root.min(nodes.len().saturating_sub(1))];
+        total = (total.0.saturating_add(v), total.1.saturating_add(w));
+    }
+    Ok(total)
+}
+
 fn collect(
     path: &Path,
     document: &gltf::Document,
@@ -249,6 +309,28 @@ fn collect(
         .or_else(|| document.scenes().next());
     match scene {
         Some(scene) => {
+            let invalid = |message: String| MeshError::Gltf {
+                path: path.to_path_buf(),
+                message,
+            };
+            match instances(document, scene.nodes().map(|n| n.index())) {
+                Err(n) => {
+                    return Err(invalid(format!(
+                    "node {n} is its own ancestor: the node hierarchy has a cycle, expected a tree"
+                )))
+                }
+                Ok((visits, vertices)) => {
+                    // (Within one instance per node, each accessor's own check says more.)
+                    let repeated = visits > document.nodes().count() as u128;
+                    if visits > MAX_INSTANCES || (repeated && vertices > MAX_ELEMENTS as u128) {
+                        return Err(invalid(format!(
+                            "the scene instances its nodes {visits} times with {vertices} \
+                             vertices in all, over the limits of {MAX_INSTANCES} instances and \
+                             {MAX_ELEMENTS} vertices"
+                        )));
+                    }
+                }
+            }
             let mut stack: Vec<(gltf::Node, DMat4, usize)> =
                 scene.nodes().map(|n| (n, DMat4::IDENTITY, 0)).collect();
             let nodes = document.nodes().count();
