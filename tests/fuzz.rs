@@ -2,6 +2,8 @@
 //! random mutations of valid files never panic, and whatever a reader accepts goes through
 //! preparation and topology without a panic either. `PROPTEST_CASES=N` runs longer.
 
+mod common;
+
 use std::path::Path;
 
 use proptest::prelude::*;
@@ -82,7 +84,7 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
 "accessors":[{{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},{{"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}}],
 "bufferViews":[{{"buffer":0,"byteLength":48}},{{"buffer":0,"byteOffset":48,"byteLength":12}}],
 "buffers":[{{"byteLength":60,"uri":"data:application/octet-stream;base64,{}"}}]}}"#,
-        base64(&{
+        common::base64(&{
             let mut b = Vec::new();
             for c in [0f32, 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.] {
                 b.extend_from_slice(&c.to_le_bytes());
@@ -150,24 +152,6 @@ fn seeds() -> Vec<(&'static str, Vec<u8>)> {
         ("png", png),
         ("gltf", gltf.into_bytes()),
     ]
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
 }
 
 /// One edit of a file: overwrite, insert or delete a byte run, or truncate.

@@ -643,23 +643,7 @@ fn gltf_buffers_stay_inside_their_folder() {
 #[test]
 fn gltf_node_dags_are_bounded_before_expanding() {
     let (_, bin) = triangle_gltf("x", 36);
-    let b64 = {
-        const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        let mut s = String::new();
-        for c in bin.chunks(3) {
-            let n = (c[0] as u32) << 16
-                | (*c.get(1).unwrap_or(&0) as u32) << 8
-                | *c.get(2).unwrap_or(&0) as u32;
-            for k in 0..4 {
-                if k <= c.len() {
-                    s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-                } else {
-                    s.push('=');
-                }
-            }
-        }
-        s
-    };
+    let b64 = common::base64(&bin);
     let nodes: Vec<String> = (0..40)
         .map(|i| {
             if i < 39 {

@@ -8,6 +8,7 @@ mod disjoint;
 pub mod fit;
 pub mod gltf;
 pub mod grid;
+mod heightmap;
 pub mod obj;
 pub mod off;
 pub mod ply;

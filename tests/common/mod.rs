@@ -142,3 +142,23 @@ pub fn cube_corner(i: u32, lo: f64, hi: f64) -> [f64; 3] {
     let pick = |bit: u32| if i >> bit & 1 == 0 { lo } else { hi };
     [pick(0), pick(1), pick(2)]
 }
+
+/// Standard base64 with padding, written here from RFC 4648 (independent of the library's
+/// encoder), for data URIs in test files.
+pub fn base64(bytes: &[u8]) -> String {
+    const T: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in bytes.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}

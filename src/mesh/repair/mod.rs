@@ -7,7 +7,7 @@
 //!    within the tolerance (relative to the bounding-box diagonal) of an earlier one is
 //!    merged into it — the seams of scans split for their UV maps. Readers of triangle soups
 //!    (STL, glTF) weld exact duplicates themselves; OBJ, PLY and OFF keep their indexing.
-//! 2. **Degenerate faces** ([`faces`]): a corner repeated consecutively is merged; a
+//! 2. **Degenerate faces** (`faces.rs`): a corner repeated consecutively is merged; a
 //!    *needle* (a sliver whose shortest edge is under 1 % of its longest) has its short
 //!    edges collapsed, their ends merged at their mean — the surface stays closed and no
 //!    point moves by more than half a short edge; a *cap* (a sliver with three comparable
@@ -16,7 +16,7 @@
 //!    boundary. Faces left with fewer than 3 distinct corners, a corner repeated apart or
 //!    zero area are dropped.
 //! 3. **Duplicate faces** (same corners in any order) are dropped, also with `--strict`.
-//! 4. **Non-manifold edges and vertices** ([`manifold`]): of the faces on an edge used by
+//! 4. **Non-manifold edges and vertices** (`manifold.rs`): of the faces on an edge used by
 //!    three or more, the two that form the most consistent sheet are kept joined and the
 //!    others detached (their copy of the edge becomes boundary); then every vertex whose
 //!    faces form several fans is split into one vertex per fan.
