@@ -57,6 +57,12 @@ pub enum Command {
         /// Start with smooth (vertex-interpolated) colours.
         #[arg(long)]
         smooth: bool,
+        /// Start with this colour scale (instead of the one last used).
+        #[arg(long, value_enum)]
+        scale: Option<ScaleArg>,
+        /// The window's inner size in points, e.g. 1000x700 (default 1600x1000).
+        #[arg(long, value_name = "WxH", value_parser = parse_window_size)]
+        window_size: Option<[f32; 2]>,
     },
     /// Write a built-in surface as an OBJ quad mesh.
     Generate {
@@ -235,8 +241,9 @@ pub struct Exports {
     /// Colormap of the exported colours.
     #[arg(long, value_enum, default_value_t = Colormap::CoolWarm)]
     pub colormap: Colormap,
-    /// Colour scale of the exported colours: linear, or symmetric log (linear within ± the
-    /// median |R|, logarithmic beyond; the viewer's default).
+    /// Colour scale of the exported colours: linear; symmetric log (linear within ± the
+    /// median |R|, logarithmic beyond; the viewer's default); or histogram-equalised (each
+    /// colour on about as many faces, between 32 quantiles of R).
     #[arg(long, value_enum, default_value_t = ScaleArg::Linear)]
     pub scale: ScaleArg,
     /// Colour range MIN,MAX of R (default: the 1st–99th percentile, made symmetric about 0
@@ -250,6 +257,8 @@ pub struct Exports {
 pub enum ScaleArg {
     Linear,
     Symlog,
+    /// Histogram-equalised.
+    Equalised,
 }
 
 /// `MIN,MAX` with MIN < MAX, both finite.
@@ -416,7 +425,7 @@ pub fn run(cli: Cli) -> std::process::ExitCode {
 
 fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
-        None => view(None, None, None, false),
+        None => view(None, ViewOptions::default()),
         Some(Command::View {
             file,
             builtin,
@@ -424,6 +433,8 @@ fn dispatch(cli: Cli) -> Result<()> {
             screenshot,
             method,
             smooth,
+            scale,
+            window_size,
         }) => {
             let source = match (file, builtin) {
                 (Some(f), _) => Some(ViewSource::File(f)),
@@ -433,7 +444,14 @@ fn dispatch(cli: Cli) -> Result<()> {
                 )),
                 (None, None) => None,
             };
-            view(source, screenshot, method, smooth)
+            let options = ViewOptions {
+                screenshot,
+                method,
+                smooth,
+                scale,
+                window_size,
+            };
+            view(source, options)
         }
         Some(Command::Generate {
             surface,
@@ -497,28 +515,53 @@ pub enum ViewSource {
     Builtin(BuiltIn, usize),
 }
 
+/// How `view` starts the viewer.
+#[derive(Default)]
+pub struct ViewOptions {
+    pub screenshot: Option<PathBuf>,
+    pub method: Option<Method>,
+    pub smooth: bool,
+    pub scale: Option<ScaleArg>,
+    pub window_size: Option<[f32; 2]>,
+}
+
+/// `WxH` in points, each between 200 and 16384.
+fn parse_window_size(s: &str) -> std::result::Result<[f32; 2], String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("{s:?}: expected WIDTHxHEIGHT, e.g. 1000x700"))?;
+    let side = |x: &str| match x.trim().parse::<u32>() {
+        Ok(v) if (200..=16384).contains(&v) => Ok(v as f32),
+        _ => Err(format!(
+            "{s:?}: each side must be a whole number of points from 200 to 16384"
+        )),
+    };
+    Ok([side(w)?, side(h)?])
+}
+
 #[cfg(feature = "gui")]
-fn view(
-    source: Option<ViewSource>,
-    screenshot: Option<PathBuf>,
-    method: Option<Method>,
-    smooth: bool,
-) -> Result<()> {
-    use crate::app::worker::Source;
+fn view(source: Option<ViewSource>, options: ViewOptions) -> Result<()> {
+    use crate::app::{worker::Source, Launch, ScaleChoice};
     let source = source.map(|s| match s {
         ViewSource::File(f) => Source::File(f),
         ViewSource::Builtin(k, r) => Source::Builtin(k, r),
     });
-    crate::app::run(source, screenshot, method, smooth)
+    let launch = Launch {
+        screenshot: options.screenshot,
+        method: options.method,
+        smooth: options.smooth,
+        scale: options.scale.map(|s| match s {
+            ScaleArg::Linear => ScaleChoice::Linear,
+            ScaleArg::Symlog => ScaleChoice::SymLog,
+            ScaleArg::Equalised => ScaleChoice::Equalised,
+        }),
+        window_size: options.window_size,
+    };
+    crate::app::run(source, launch)
 }
 
 #[cfg(not(feature = "gui"))]
-fn view(
-    source: Option<ViewSource>,
-    _screenshot: Option<PathBuf>,
-    _method: Option<Method>,
-    _smooth: bool,
-) -> Result<()> {
+fn view(source: Option<ViewSource>, _options: ViewOptions) -> Result<()> {
     let file = match source {
         Some(ViewSource::File(f)) => Some(f),
         _ => None,
@@ -769,6 +812,7 @@ fn export_of<'a>(
     let mode = match exports.scale {
         ScaleArg::Linear => colour::ScaleMode::Linear,
         ScaleArg::Symlog => colour::ScaleMode::symlog_for(&out.curvature.faces.r),
+        ScaleArg::Equalised => colour::ScaleMode::equalised_for(&out.curvature.faces.r),
     };
     let scale = colour::ColourScale::new(exports.colormap, lo, hi).with_mode(mode);
     // Topology may have re-wound faces, never re-ordered them: face f is face f.

@@ -216,7 +216,9 @@ pub fn level_plot(
             if (l < 0 && scale.below.is_some()) || (l >= levels as i64 && scale.above.is_some()) {
                 scale.colour(value[k])
             } else {
-                scale.colour(scale.min + t * (scale.max - scale.min))
+                // The level's middle position on the scale (not its middle value: on a
+                // symmetric-log or equalised scale those differ).
+                scale.colour_at(t)
             }
         };
         let (i, j) = (k % width, k / width);
@@ -307,5 +309,40 @@ mod tests {
         // Face (i, j) = (3, 7) covers x ∈ [-0.4, -0.2], y ∈ [0.4, 0.6].
         assert_eq!(r.face_at(-0.3, 0.5), Some(7 * 10 + 3));
         assert_eq!(r.face_at(5.0, 0.0), None);
+    }
+
+    #[test]
+    fn levels_are_even_steps_of_the_scale_not_of_the_value() {
+        // A heavy tail: most faces near 0, a few up to 100. On the equalised scale each of
+        // the 10 levels is a tenth of the faces, so every level's colour shows; on a linear
+        // reading of the range nine tenths would share the lowest level.
+        let s = BuiltIn::Plane.generate(21);
+        let values: Vec<f64> = (0..400).map(|f| 100.0 * (f as f64 / 399.0).powi(9)).collect();
+        let scale = ColourScale::new(Colormap::Viridis, 0.0, 100.0)
+            .with_mode(crate::colour::ScaleMode::equalised_for(&values));
+        let r = level_plot(
+            &s.mesh,
+            &s.mesh.faces,
+            None,
+            &values,
+            &scale,
+            Plane::XY,
+            10,
+            200,
+        );
+        let levels: Vec<[u8; 3]> = (0..10)
+            .map(|l| scale.colour_at((l as f64 + 0.5) / 10.0))
+            .collect();
+        let mut count = [0usize; 10];
+        for px in r.rgba.chunks(4) {
+            if let Some(l) = levels.iter().position(|c| c[..] == px[..3]) {
+                count[l] += 1;
+            }
+        }
+        // Each level covers a few per cent of the picture at least (isolines aside).
+        let total: usize = count.iter().sum();
+        for c in count {
+            assert!(c * 40 > total, "{count:?}");
+        }
     }
 }

@@ -510,6 +510,81 @@ fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
     );
 }
 
+#[test]
+fn equalised_exports_spread_the_faces_evenly_over_the_map() {
+    let dir = common::scratch("export_equalised");
+    let (glb, csv) = (dir.join("p.glb"), dir.join("p.csv"));
+    let o = zweibein(&[
+        "compute",
+        "--builtin",
+        "peaks",
+        "--resolution",
+        "40",
+        "--scale",
+        "equalised",
+        "--colormap",
+        "viridis",
+        "--glb",
+        glb.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: Vec<f64> = read_csv(&csv)
+        .iter()
+        .map(|row| row[6].parse().unwrap())
+        .collect();
+    let (doc, a) = attributes(&glb);
+    let e = mesh_extras(&doc);
+    assert!(e["colour_scale"]
+        .as_str()
+        .unwrap()
+        .starts_with("histogram-equalised"));
+    // Independent truth: a face's colour is viridis at its rank among the faces (within the
+    // exported range), to a few table bins. Each face's 4 vertices carry its colour.
+    let range = e["colour_range"].as_array().unwrap();
+    let (lo, hi) = (range[0].as_f64().unwrap(), range[1].as_f64().unwrap());
+    // Boundary faces have no value (and the undefined colour).
+    let mut sorted: Vec<f64> = r.iter().copied().filter(|x| x.is_finite()).collect();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let rank = |x: f64| sorted.partition_point(|y| *y < x) as f64 / (sorted.len() - 1) as f64;
+    let (t_lo, t_hi) = (rank(lo), rank(hi));
+    let table = Colormap::Viridis.table(zweibein::colour::TABLE_SIZE);
+    let mut off = 0usize;
+    let mut quarters = [0usize; 4];
+    for (v, c) in a["COLOR_0"].iter().enumerate().step_by(4) {
+        let f = a["_FACE"][v][0] as usize;
+        if !r[f].is_finite() {
+            continue;
+        }
+        let t = ((rank(r[f]) - t_lo) / (t_hi - t_lo)).clamp(0.0, 1.0);
+        // The table entry nearest the exported colour.
+        let bin = (0..table.len())
+            .min_by(|&i, &j| {
+                let d = |k: usize| -> f32 {
+                    (0..3)
+                        .map(|q| (srgb_to_linear(table[k][q]) - c[q]).powi(2))
+                        .sum()
+                };
+                d(i).total_cmp(&d(j))
+            })
+            .unwrap();
+        let got = (bin as f64 + 0.5) / table.len() as f64;
+        off = off.max(((got - t) * table.len() as f64).abs() as usize);
+        quarters[((got * 4.0) as usize).min(3)] += 1;
+    }
+    assert!(off <= 8, "{off} bins from the rank");
+    // So each quarter of the map holds about a quarter of the faces with a value.
+    let quarter = sorted.len() / 4;
+    for q in quarters {
+        assert!(
+            q.abs_diff(quarter) * 10 <= quarter,
+            "{quarters:?} of {}",
+            sorted.len()
+        );
+    }
+}
+
 /// Exports never overwrite an input (the glTF's side buffer included), never replace what is
 /// not a regular file, and work with names up to the file system's limit.
 #[test]

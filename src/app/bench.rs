@@ -64,6 +64,7 @@ pub fn frame_times(
             nan: [0.05, 0.05, 0.05, 1.0],
             edge_colour: [0.0, 0.0, 0.0, 0.6],
             misc: [0.0; 4],
+            knots: [[0.0; 4]; crate::colour::EQUALISE_KNOTS / 4],
         },
         mesh: Some((1, upload.clone())),
         values: Some((2, Arc::new(values))),

@@ -114,6 +114,8 @@ pub enum ScaleChoice {
     Linear,
     /// Symmetric log with the median magnitude as threshold ([`colour::ScaleMode`]).
     SymLog,
+    /// Histogram-equalised: each colour covers about as many faces.
+    Equalised,
 }
 
 /// What persists between runs (eframe storage).
@@ -206,7 +208,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             colormap: Colormap::CoolWarm,
-            scale: ScaleChoice::SymLog,
+            scale: ScaleChoice::Equalised,
             quantity: Quantity::R,
             method: Method::Holonomy2,
             compare_with: Method::Exact,
@@ -344,6 +346,8 @@ struct Derived {
     corners_f32: Option<Arc<Vec<f32>>>,
     /// The symmetric-log scale for these values (its threshold their median magnitude).
     symlog: colour::ScaleMode,
+    /// The histogram-equalised scale for these values.
+    equalised: colour::ScaleMode,
     generation: u64,
 }
 
@@ -400,6 +404,8 @@ pub struct App {
     level: ui::LevelPlotCache,
     /// Where the 3D view was drawn last frame (points).
     pub viewport_rect: Option<egui::Rect>,
+    /// The 3D view with its colour bar: what a screenshot of the view holds.
+    pub capture_rect: Option<egui::Rect>,
     screenshot: ScreenshotSlot,
     /// The file, and whether to save the whole window rather than the 3D view.
     pending_screenshot: Option<(PathBuf, bool)>,
@@ -490,6 +496,7 @@ impl App {
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
             level: ui::LevelPlotCache::default(),
             viewport_rect: None,
+            capture_rect: None,
             screenshot: Arc::new(Mutex::new(None)),
             pending_screenshot: None,
             messages: Vec::new(),
@@ -920,6 +927,7 @@ impl App {
         }
         self.derived.values_f32 = Arc::new(values.iter().map(|&v| v as f32).collect());
         self.derived.symlog = colour::ScaleMode::symlog_for(&values);
+        self.derived.equalised = colour::ScaleMode::equalised_for(&values);
         self.derived.values = Arc::new(values);
         self.derived.key = Some(key);
         self.derived.generation = self.generation();
@@ -956,6 +964,7 @@ impl App {
 
     /// Moves the camera (keeping its direction) so that the surface fills the 3D view.
     pub fn fit_view(&mut self) {
+        self.level.refit = true;
         let Some(doc) = &self.doc else {
             return;
         };
@@ -989,8 +998,12 @@ impl App {
     /// The colour scale in use (the shader mirrors it).
     pub fn scale(&self) -> ColourScale {
         let mut s = ColourScale::new(self.settings.colormap, self.range.0, self.range.1);
-        if self.settings.scale == ScaleChoice::SymLog && self.settings.quantity.signed() {
-            s.mode = self.derived.symlog;
+        if self.settings.quantity.signed() {
+            s.mode = match self.settings.scale {
+                ScaleChoice::Linear => colour::ScaleMode::Linear,
+                ScaleChoice::SymLog => self.derived.symlog,
+                ScaleChoice::Equalised => self.derived.equalised,
+            };
         }
         if self.settings.out_of_range_colours {
             s.below = Some([0, 0, 0]);
@@ -1159,16 +1172,26 @@ impl App {
             nan: lin(scale.nan, true),
             edge_colour: [0.02, 0.02, 0.02, 0.6],
             // y: 1 when `values` holds four corner values per face (smooth colours).
-            // z: 1 for the symmetric-log scale, w: its threshold.
+            // z: the scale (0 linear, 1 symmetric log, 2 equalised), w: the threshold.
             misc: [
                 0.0,
                 self.derived.corners_f32.is_some() as u8 as f32,
-                matches!(scale.mode, colour::ScaleMode::SymLog { .. }) as u8 as f32,
+                match scale.mode {
+                    colour::ScaleMode::Linear => 0.0,
+                    colour::ScaleMode::SymLog { .. } => 1.0,
+                    colour::ScaleMode::Equalised { .. } => 2.0,
+                },
                 match scale.mode {
                     colour::ScaleMode::SymLog { threshold } => threshold as f32,
-                    colour::ScaleMode::Linear => 1.0,
+                    _ => 1.0,
                 },
             ],
+            knots: match scale.mode {
+                colour::ScaleMode::Equalised { knots } => {
+                    std::array::from_fn(|i| std::array::from_fn(|k| knots[4 * i + k] as f32))
+                }
+                _ => [[0.0; 4]; colour::EQUALISE_KNOTS / 4],
+            },
         };
         let values = match &self.derived.corners_f32 {
             Some(c) => c.clone(),
@@ -1229,7 +1252,7 @@ impl App {
         let done = self.screenshot.lock().ok().and_then(|mut s| s.take());
         if let Some((path, whole, image)) = done {
             let ppp = ctx.pixels_per_point();
-            let crop = self.viewport_rect.filter(|_| !whole).map(|r| {
+            let crop = self.capture_rect.filter(|_| !whole).map(|r| {
                 [
                     (r.min.x * ppp) as usize,
                     (r.min.y * ppp) as usize,
@@ -1347,16 +1370,24 @@ impl eframe::App for App {
 
 /// Opens the viewer window on `source` (or the default surface) and runs until it closes;
 /// with `screenshot`, saves the 3D view once the curvature is computed and quits.
-pub fn run(
-    source: Option<Source>,
-    screenshot: Option<PathBuf>,
-    method: Option<Method>,
-    smooth: bool,
-) -> anyhow::Result<()> {
+/// What the command line asks of the viewer at start.
+#[derive(Default)]
+pub struct Launch {
+    /// Save the 3D view with its colour bar here once computed, then quit.
+    pub screenshot: Option<PathBuf>,
+    pub method: Option<Method>,
+    pub smooth: bool,
+    pub scale: Option<ScaleChoice>,
+    /// Inner size in points (default 1600 × 1000).
+    pub window_size: Option<[f32; 2]>,
+}
+
+/// Opens the viewer's window on `source` (or the default surface).
+pub fn run(source: Option<Source>, launch: Launch) -> anyhow::Result<()> {
     let started = Instant::now();
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1600.0, 1000.0])
+            .with_inner_size(launch.window_size.unwrap_or([1600.0, 1000.0]))
             .with_title("zweibein")
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
@@ -1368,11 +1399,14 @@ pub fn run(
         Box::new(move |cc| {
             let mut app = App::new(cc, source);
             app.started = started;
-            app.screenshot_and_quit = screenshot.map(|p| (p, false));
-            if let Some(m) = method {
+            app.screenshot_and_quit = launch.screenshot.map(|p| (p, false));
+            if let Some(m) = launch.method {
                 app.settings.method = m;
             }
-            app.settings.smooth_colours |= smooth;
+            if let Some(s) = launch.scale {
+                app.settings.scale = s;
+            }
+            app.settings.smooth_colours |= launch.smooth;
             Ok(Box::new(app))
         }),
     )

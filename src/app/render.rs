@@ -25,6 +25,8 @@ pub struct Uniforms {
     pub nan: [f32; 4],
     pub edge_colour: [f32; 4],
     pub misc: [f32; 4],
+    /// The equalised scale's quantiles, four to a vector.
+    pub knots: [[f32; 4]; crate::colour::EQUALISE_KNOTS / 4],
 }
 
 #[repr(C)]

@@ -15,9 +15,11 @@ struct Uniforms {
     nan: vec4<f32>,
     edge_colour: vec4<f32>,
     // x: 1 when the blit target wants sRGB encoding done by the shader; y: 1 when `values`
-    // holds four corner values per face (smooth colours), else one per face; z: 1 for the
-    // symmetric-log scale, w: its threshold.
+    // holds four corner values per face (smooth colours), else one per face; z: the scale
+    // (0 linear, 1 symmetric log, 2 histogram-equalised), w: the symmetric log's threshold.
     misc: vec4<f32>,
+    // The equalised scale's 32 quantiles (`colour::EQUALISE_KNOTS`), four to a vector.
+    knots: array<vec4<f32>, 8>,
 };
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
@@ -58,9 +60,46 @@ fn is_nan(v: f32) -> bool {
     return (bitcast<u32>(v) & 0x7fffffffu) > 0x7f800000u;
 }
 
-// The scale's measure of a value: itself, or sign(v) ln(1 + |v| / threshold) (mirrors
-// `colour::ScaleMode::apply`).
+fn knot(i: u32) -> f32 {
+    return u.knots[i / 4u][i % 4u];
+}
+
+// Mirrors `colour::equalise`: the position of v among the 32 quantiles.
+fn equalise(v: f32) -> f32 {
+    let n = 31.0;
+    let first = knot(0u);
+    let last = knot(31u);
+    if (!(last > first)) {
+        if (v == first) {
+            return 0.5;
+        }
+        return select(0.0, 1.0, v > first);
+    }
+    var below = 0u;
+    var above = 0u;
+    for (var i = 0u; i < 32u; i++) {
+        below += u32(knot(i) <= v);
+        above += u32(knot(i) < v);
+    }
+    if (below == 0u) {
+        return 0.0;
+    }
+    if (above == 32u) {
+        return 1.0;
+    }
+    if (below > above) {
+        return f32(above + below - 1u) / 2.0 / n;
+    }
+    let i = below - 1u;
+    return (f32(i) + (v - knot(i)) / (knot(above) - knot(i))) / n;
+}
+
+// The scale's measure of a value: itself, sign(v) ln(1 + |v| / threshold), or its place
+// among the quantiles (mirrors `colour::ScaleMode::apply`).
 fn measure(v: f32) -> f32 {
+    if (u.misc.z > 1.5) {
+        return equalise(v);
+    }
     if (u.misc.z > 0.5) {
         return sign(v) * log(1.0 + abs(v) / u.misc.w);
     }

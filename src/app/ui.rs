@@ -141,6 +141,10 @@ pub struct LevelPlotCache {
     key: Option<(u64, u64, Plane, usize, u64, Colormap)>,
     texture: Option<egui::TextureHandle>,
     raster: Option<Raster>,
+    /// The bounds the plot was last fitted to (a new raster extent refits it).
+    fitted: Option<[f64; 4]>,
+    /// Fit the plot to the data on the next frame (F, R, a new mesh).
+    pub refit: bool,
 }
 
 pub fn show(app: &mut App, ui: &mut egui::Ui) {
@@ -194,7 +198,12 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
             .default_size(320.0f32.min(most))
             .min_size(100.0f32.min(most))
             .max_size(most)
-            .show(ui, |ui| level_plot(app, ui));
+            .show(ui, |ui| {
+                level_plot(app, ui);
+                // A panel is as tall as its contents: fill it, or a frame without a plot
+                // (no mesh yet) would shrink it for good.
+                ui.allocate_space(ui.available_size());
+            });
     }
     egui::CentralPanel::default().show(ui, |ui| viewport(app, ui));
 }
@@ -597,6 +606,15 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
             "Symmetric log: linear within ± the median |value|, logarithmic beyond — \
                  heavy-tailed curvature shows its structure near zero and its extremes",
         );
+        ui.selectable_value(
+            &mut app.settings.scale,
+            super::ScaleChoice::Equalised,
+            "equalised",
+        )
+        .on_hover_text(
+            "Histogram-equalised: each colour covers about as many faces (the colour bar's \
+                 ticks are the values at even steps of the data's distribution)",
+        );
         ui.label("scale");
     });
     match app.settings.range {
@@ -787,6 +805,7 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
         .rect_filled(bar_strip, 0.0, Color32::from_rgb(30, 31, 35));
     let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
     app.viewport_rect = Some(rect);
+    app.capture_rect = Some(rect.union(bar_strip));
     let ppp = ui.ctx().pixels_per_point();
     let size = [
         (rect.width() * ppp).round().max(1.0) as u32,
@@ -1087,6 +1106,11 @@ pub(super) fn format_tick(t: f64) -> String {
     }
 }
 
+/// Room the level plot's axes take (tick labels and axis names), in points: below the
+/// plot and left of it.
+const LEVEL_PLOT_X_AXIS: f32 = 38.0;
+const LEVEL_PLOT_Y_AXIS: f32 = 56.0;
+
 fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.label("Level plot:");
@@ -1138,49 +1162,72 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     let (xa, ya) = app.settings.plane.axes();
     let picked = app.picked;
     let d = &doc.loaded;
-    let response = Plot::new("level plot")
+    // Equal aspect, and a plot the shape of the data so that the data fills it: the width
+    // follows from the height (less the axes' room) where the panel is wider than that.
+    let height = ui.available_height().max(120.0);
+    let aspect = ((u1 - u0) / (v1 - v0).max(1e-300)).clamp(0.05, 20.0) as f32;
+    let (axis_x, axis_y) = (LEVEL_PLOT_X_AXIS, LEVEL_PLOT_Y_AXIS);
+    let full = ui.available_width();
+    let width = ((height - axis_x) * aspect + axis_y).clamp(160.0_f32.min(full), full);
+    let refit = app.level.refit || app.level.fitted != Some(raster.bounds);
+    app.level.refit = false;
+    app.level.fitted = Some(raster.bounds);
+    let mut plot = Plot::new("level plot")
         .data_aspect(1.0)
-        .height(ui.available_height().max(120.0))
+        .width(width)
+        .height(height)
         .x_axis_label(xa)
         .y_axis_label(ya)
-        .show(ui, |p| {
-            p.image(PlotImage::new(
-                "values",
-                texture.id(),
-                PlotPoint::new((u0 + u1) * 0.5, (v0 + v1) * 0.5),
-                egui::vec2((u1 - u0) as f32, (v1 - v0) as f32),
-            ));
-            if let Some(f) = picked {
-                let c = match app.settings.plane {
-                    Plane::XY => {
-                        let c = d.face_centre(f);
-                        [c.x, c.y]
-                    }
-                    Plane::YZ => {
-                        let c = d.face_centre(f);
-                        [c.y, c.z]
-                    }
-                    Plane::XZ => {
-                        let c = d.face_centre(f);
-                        [c.x, c.z]
-                    }
-                    Plane::Labels => doc
-                        .results
-                        .as_ref()
-                        .map(|r| {
-                            let l = r.labelling.cells[f];
-                            [l.n1 as f64, l.n2 as f64]
-                        })
-                        .unwrap_or([0.0, 0.0]),
-                };
-                p.points(
-                    Points::new("picked", vec![c])
-                        .radius(5.0)
-                        .color(Color32::YELLOW),
-                );
-            }
-            p.pointer_coordinate()
-        });
+        .include_x(u0)
+        .include_x(u1)
+        .include_y(v0)
+        .include_y(v1);
+    if refit {
+        plot = plot.reset();
+    }
+    let response = ui
+        .horizontal(|ui| {
+            ui.add_space(((full - width) * 0.5).max(0.0));
+            plot.show(ui, |p| {
+                p.image(PlotImage::new(
+                    "values",
+                    texture.id(),
+                    PlotPoint::new((u0 + u1) * 0.5, (v0 + v1) * 0.5),
+                    egui::vec2((u1 - u0) as f32, (v1 - v0) as f32),
+                ));
+                if let Some(f) = picked {
+                    let c = match app.settings.plane {
+                        Plane::XY => {
+                            let c = d.face_centre(f);
+                            [c.x, c.y]
+                        }
+                        Plane::YZ => {
+                            let c = d.face_centre(f);
+                            [c.y, c.z]
+                        }
+                        Plane::XZ => {
+                            let c = d.face_centre(f);
+                            [c.x, c.z]
+                        }
+                        Plane::Labels => doc
+                            .results
+                            .as_ref()
+                            .map(|r| {
+                                let l = r.labelling.cells[f];
+                                [l.n1 as f64, l.n2 as f64]
+                            })
+                            .unwrap_or([0.0, 0.0]),
+                    };
+                    p.points(
+                        Points::new("picked", vec![c])
+                            .radius(5.0)
+                            .color(Color32::YELLOW),
+                    );
+                }
+                p.pointer_coordinate()
+            })
+        })
+        .inner;
     if let Some(coord) = response.inner {
         if let Some(f) = raster.face_at(coord.x, coord.y) {
             let value = app.values().get(f).copied().unwrap_or(f64::NAN);

@@ -123,6 +123,9 @@ impl Colormap {
 pub const NAN_COLOUR: [u8; 3] = [128, 128, 0];
 
 /// How a value's position in the range is measured.
+// The equalised scale's 32 knots make it 264 bytes: a `Copy` value a few of which exist at a
+// time, cheaper than boxing it and giving up `Copy` on every `ColourScale`.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ScaleMode {
     /// Proportional to the value.
@@ -132,7 +135,15 @@ pub enum ScaleMode {
     /// ln(1 + |v| / threshold) — linear within about ±threshold, logarithmic beyond, so a
     /// heavy-tailed field shows its structure near zero and its extremes at once.
     SymLog { threshold: f64 },
+    /// Histogram equalisation: the value's share of the data below it (its empirical
+    /// distribution function, piecewise linear between [`EQUALISE_KNOTS`] quantiles), so
+    /// every colour of the map covers about as many faces as every other.
+    Equalised { knots: [f64; EQUALISE_KNOTS] },
 }
+
+/// Quantiles (at i / (N − 1), i = 0 … N − 1) an equalised scale interpolates between; the
+/// shader holds as many.
+pub const EQUALISE_KNOTS: usize = 32;
 
 impl ScaleMode {
     /// The symmetric-log scale with the median magnitude of the finite values as its
@@ -150,10 +161,29 @@ impl ScaleMode {
         ScaleMode::SymLog { threshold }
     }
 
+    /// The equalised scale of the finite values (linear when there are none).
+    pub fn equalised_for(values: &[f64]) -> ScaleMode {
+        let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return ScaleMode::Linear;
+        }
+        v.sort_by(|a, b| a.total_cmp(b));
+        let last = (v.len() - 1) as f64;
+        let knots = std::array::from_fn(|i| {
+            let x = i as f64 / (EQUALISE_KNOTS - 1) as f64 * last;
+            let (j, f) = (x.floor() as usize, x.fract());
+            let k = (j + 1).min(v.len() - 1);
+            v[j] + (v[k] - v[j]) * f
+        });
+        ScaleMode::Equalised { knots }
+    }
+
+    /// The scale's measure of `v` (monotone; the shader's `measure` mirrors it).
     fn apply(self, v: f64) -> f64 {
         match self {
             ScaleMode::Linear => v,
             ScaleMode::SymLog { threshold } => v.signum() * (v.abs() / threshold).ln_1p(),
+            ScaleMode::Equalised { knots } => equalise(&knots, v),
         }
     }
 
@@ -162,8 +192,44 @@ impl ScaleMode {
         match self {
             ScaleMode::Linear => "linear".into(),
             ScaleMode::SymLog { threshold } => format!("symmetric log, threshold {threshold:.4e}"),
+            ScaleMode::Equalised { knots } => format!(
+                "histogram-equalised between {} quantiles of the data ({:.4e} … {:.4e})",
+                knots.len(),
+                knots[0],
+                knots[knots.len() - 1]
+            ),
         }
     }
+}
+
+/// The position of `v` among increasing `knots`, in [0, 1]: (i + f) / (N − 1) where v lies
+/// the fraction f of the way from knot i to knot i + 1; 0 below the first knot and 1 above
+/// the last (the knots span the data, so a range wider than the data adds no empty stretch
+/// of colours); repeated knots (a value many faces share) take the middle of their run.
+fn equalise(knots: &[f64; EQUALISE_KNOTS], v: f64) -> f64 {
+    if v.is_nan() {
+        return v;
+    }
+    let n = (EQUALISE_KNOTS - 1) as f64;
+    let (first, last) = (knots[0], knots[EQUALISE_KNOTS - 1]);
+    if !(last > first) {
+        return 0.5 + (v - first).signum() * 0.5 * (v != first) as u8 as f64;
+    }
+    // The knots each side of v: the last at or below it, the first at or above it.
+    let below = knots.partition_point(|k| *k <= v);
+    let above = knots.partition_point(|k| *k < v);
+    if below == 0 {
+        return 0.0;
+    }
+    if above == EQUALISE_KNOTS {
+        return 1.0;
+    }
+    if below > above {
+        // v equals knots above..below − 1.
+        return (above + below - 1) as f64 / 2.0 / n;
+    }
+    let (i, j) = (below - 1, above);
+    (i as f64 + (v - knots[i]) / (knots[j] - knots[i])) / n
 }
 
 /// How values map to colours: a colormap on [min, max] (linearly or on a symmetric-log
@@ -251,7 +317,65 @@ impl ColourScale {
                 }
                 kept
             }
+            ScaleMode::Equalised { .. } => self.equalised_ticks(count),
         }
+    }
+
+    /// Ticks of an equalised scale: the values at `count` + 1 even steps of the bar (its
+    /// ends included), each rounded to the coarsest multiple of 1, 2, 5 × 10^k that stays in
+    /// the range within a fifth of a step of its place, and kept where at least half a step
+    /// from the ticks already kept.
+    fn equalised_ticks(&self, count: usize) -> Vec<f64> {
+        let count = count.max(1);
+        let step = 1.0 / count as f64;
+        let mut kept: Vec<f64> = Vec::new();
+        for i in 0..=count {
+            let t = i as f64 * step;
+            let exact = self.value_at(t);
+            if !exact.is_finite() {
+                continue;
+            }
+            let rounded = (-300..300)
+                .rev()
+                .flat_map(|k| [5.0, 2.0, 1.0].map(|m| m * 10f64.powi(k)))
+                .map(|q| (exact / q).round() * q)
+                .find(|r| {
+                    (self.min..=self.max).contains(r)
+                        && (self.normalise(*r) - t).abs() <= step / 5.0
+                })
+                .unwrap_or(exact);
+            let r = if rounded == 0.0 { 0.0 } else { rounded };
+            let tr = self.normalise(r);
+            if (-1e-9..=1.0 + 1e-9).contains(&tr)
+                && kept
+                    .iter()
+                    .all(|k| (self.normalise(*k) - tr).abs() >= step / 2.0)
+            {
+                kept.push(r);
+            }
+        }
+        kept
+    }
+
+    /// The value at position `t` of the range (the inverse of [`normalise`](Self::normalise),
+    /// by bisection down to adjacent floating-point values).
+    pub fn value_at(&self, t: f64) -> f64 {
+        let (mut a, mut b) = (self.min, self.max);
+        if !(b > a) {
+            return a;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if self.normalise(m) < t {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        0.5 * (a + b)
     }
 
     /// Position of `v` in the range, 0 at min and 1 at max (unclamped; NaN stays NaN), on
@@ -462,6 +586,69 @@ mod tests {
             ScaleMode::symlog_for(&v),
             ScaleMode::SymLog { threshold: 2.0 }
         );
+    }
+
+    #[test]
+    fn the_equalised_scale_gives_each_colour_as_many_values() {
+        // A heavy tail: 1000 values, x³ for x evenly in [−1, 1], and two outliers.
+        let mut v: Vec<f64> = (0..1000)
+            .map(|i| (i as f64 / 999.0 * 2.0 - 1.0).powi(3))
+            .collect();
+        v.extend([-40.0, 90.0]);
+        let mode = ScaleMode::equalised_for(&v);
+        let s = ColourScale::new(Colormap::Viridis, -40.0, 90.0).with_mode(mode);
+        assert_eq!(s.normalise(-40.0), 0.0);
+        assert_eq!(s.normalise(90.0), 1.0);
+        // Each tenth of the bar holds a tenth of the values (to one value per 32-quantile
+        // interval of interpolation), where the linear scale puts nearly all in one tenth.
+        let mut bins = [0usize; 10];
+        for &x in &v {
+            bins[((s.normalise(x) * 10.0) as usize).min(9)] += 1;
+        }
+        for b in bins {
+            assert!((95..=106).contains(&b), "{bins:?}");
+        }
+        // Monotone, continuous between knots, mirrored by value_at.
+        let mut last = f64::NEG_INFINITY;
+        for i in 0..=2000 {
+            let x = -45.0 + 140.0 * i as f64 / 2000.0;
+            let t = s.normalise(x);
+            assert!(t >= last, "{x}");
+            last = t;
+        }
+        for t in [0.1, 0.37, 0.5, 0.93] {
+            assert!((s.normalise(s.value_at(t)) - t).abs() < 1e-9);
+        }
+        // Ticks are increasing, inside the range, and at least half a step apart on the bar.
+        let ticks = s.ticks(6);
+        assert!(ticks.len() >= 5, "{ticks:?}");
+        for w in ticks.windows(2) {
+            assert!(
+                s.normalise(w[1]) - s.normalise(w[0]) >= 1.0 / 12.0 - 1e-12,
+                "{ticks:?}"
+            );
+        }
+        assert!(ticks.contains(&0.0), "{ticks:?}");
+        // A value many faces share sits in the middle of its run of knots; a constant field
+        // is mid-bar.
+        let flat: Vec<f64> = (0..100)
+            .map(|i| if i < 50 { 0.0 } else { i as f64 })
+            .collect();
+        let f = ColourScale::new(Colormap::Viridis, -1.0, 99.0)
+            .with_mode(ScaleMode::equalised_for(&flat));
+        assert!(
+            (f.normalise(0.0) - 0.25).abs() < 0.03,
+            "{}",
+            f.normalise(0.0)
+        );
+        let c = ScaleMode::equalised_for(&[2.0; 7]);
+        assert_eq!(
+            ColourScale::new(Colormap::Viridis, 1.0, 3.0)
+                .with_mode(c)
+                .normalise(2.0),
+            0.5
+        );
+        assert_eq!(ScaleMode::equalised_for(&[f64::NAN]), ScaleMode::Linear);
     }
 
     #[test]
