@@ -317,7 +317,9 @@ mod tests {
         // the 10 levels is a tenth of the faces, so every level's colour shows; on a linear
         // reading of the range nine tenths would share the lowest level.
         let s = BuiltIn::Plane.generate(21);
-        let values: Vec<f64> = (0..400).map(|f| 100.0 * (f as f64 / 399.0).powi(9)).collect();
+        let values: Vec<f64> = (0..400)
+            .map(|f| 100.0 * (f as f64 / 399.0).powi(9))
+            .collect();
         let scale = ColourScale::new(Colormap::Viridis, 0.0, 100.0)
             .with_mode(crate::colour::ScaleMode::equalised_for(&values));
         let r = level_plot(

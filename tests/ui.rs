@@ -1473,3 +1473,29 @@ fn zoom_keeps_the_point_under_the_cursor() {
         "{q:?}"
     );
 }
+
+/// Controls explain themselves: hovering one shows its tooltip.
+#[test]
+fn hovering_a_control_shows_its_tooltip() {
+    let Some(mut h) = harness(Source::Builtin(BuiltIn::Peaks, 20), false) else {
+        return;
+    };
+    settle(&mut h, computed);
+    for (control, tip) in [
+        ("equalised", "Histogram-equalised: each colour covers"),
+        ("clockwise", "+n2 is +n1 turned clockwise"),
+        ("lock range", "Keep this range for other methods"),
+        ("Newton", "Solve it by Newton's method"),
+    ] {
+        h.get_by_label(control).hover();
+        // Tooltips appear after a short delay.
+        for _ in 0..40 {
+            h.step();
+            if h.query_by_label_contains(tip).is_some() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        h.get_by_label_contains(tip);
+    }
+}

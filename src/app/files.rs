@@ -265,7 +265,13 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
                         } else {
                             name.clone()
                         };
-                        let r = ui.selectable_label(!*is_dir && *name == b.name, label);
+                        let r = ui
+                            .selectable_label(!*is_dir && *name == b.name, label)
+                            .on_hover_text(if *is_dir {
+                                "Click to enter the folder"
+                            } else {
+                                "Click to choose, double-click to open"
+                            });
                         if r.clicked() {
                             go = Some((name.clone(), *is_dir, false));
                         }
@@ -291,10 +297,16 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
                 let label = ui.label(if purpose.saves() { "save as" } else { "file" });
                 let field = ui
                     .add(egui::TextEdit::singleline(&mut b.name).desired_width(320.0))
-                    .labelled_by(label.id);
+                    .labelled_by(label.id)
+                    .on_hover_text("A name in this folder, or a path (Enter to confirm)");
                 let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
                 let verb = if purpose.saves() { "Save" } else { "Open" };
-                if ui.button(verb).clicked() || enter {
+                if ui
+                    .button(verb)
+                    .on_hover_text("Confirm the name in the field")
+                    .clicked()
+                    || enter
+                {
                     match b.chosen() {
                         Some(p) if p.is_dir() => b.enter(p),
                         Some(p) if !purpose.saves() && !p.is_file() => {

@@ -9,8 +9,8 @@ use std::time::Instant;
 use eframe::egui::{self, Color32, RichText};
 use glam::DVec3;
 
+use super::overlay::face_normal as normal;
 use super::render::LineVertex;
-use super::ui::face_normal as normal;
 use super::worker::{Loaded, Results, Source};
 use super::{App, Command, Quantity};
 use crate::generate::BuiltIn;
@@ -385,13 +385,18 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     let step = app.learn.step;
     ui.horizontal(|ui| {
         ui.heading("Walkthrough");
-        if ui.small_button("close").clicked() {
+        if ui
+            .small_button("close")
+            .on_hover_text("Close the walkthrough and restore the view")
+            .clicked()
+        {
             app.commands.push(Command::Walkthrough(None));
         }
     });
     ui.horizontal(|ui| {
         if ui
             .add_enabled(step.previous().is_some(), egui::Button::new("◀ Previous"))
+            .on_hover_text("The previous step")
             .clicked()
         {
             if let Some(s) = step.previous() {
@@ -401,6 +406,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         ui.label(format!("step {} of {}", step.index() + 1, Step::ALL.len()));
         if ui
             .add_enabled(step.next().is_some(), egui::Button::new("Next ▶"))
+            .on_hover_text("The next step")
             .clicked()
         {
             if let Some(s) = step.next() {
@@ -410,7 +416,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     });
     egui::ComboBox::from_id_salt("walkthrough step")
         .selected_text(step.title())
-        .width(320.0)
+        .width((ui.available_width() - 12.0).max(120.0))
         .show_ui(ui, |ui| {
             for s in Step::ALL {
                 if ui
@@ -420,7 +426,9 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
                     app.commands.push(Command::Walkthrough(Some(s)));
                 }
             }
-        });
+        })
+        .response
+        .on_hover_text("Jump to any step");
     ui.separator();
     ui.label(RichText::new(step.title()).strong().size(17.0));
     ui.label(step.explanation());
@@ -435,11 +443,19 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
             None => ui.label("no cell"),
         };
         if let Some(p) = app.picked.filter(|p| Some(*p) != app.learn.cell) {
-            if ui.button(format!("use picked face {p}")).clicked() {
+            if ui
+                .button(format!("use picked face {p}"))
+                .on_hover_text("Walk through the method on the picked face")
+                .clicked()
+            {
                 app.commands.push(Command::WalkthroughCell(Some(p)));
             }
         }
-        if ui.small_button("auto").clicked() {
+        if ui
+            .small_button("auto")
+            .on_hover_text("Let the walkthrough choose a regular interior cell")
+            .clicked()
+        {
             app.commands.push(Command::WalkthroughCell(None));
         }
     });
@@ -448,7 +464,8 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
             egui::Slider::new(&mut app.learn.magnify, 1.0..=50.0)
                 .logarithmic(true)
                 .text("draw angles ×"),
-        );
+        )
+        .on_hover_text("Magnify the frame rotations so that the small angles show");
     }
     ui.separator();
     // Wrapped, so that long lines never widen the panel (and move its buttons).
@@ -456,7 +473,11 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         ui.add(egui::Label::new(RichText::new(l).monospace()).wrap());
     }
     ui.separator();
-    if ui.button("Save slide (whole window)…").clicked() {
+    if ui
+        .button("Save slide (whole window)…")
+        .on_hover_text("Save the whole window as PNG, for a lecture")
+        .clicked()
+    {
         app.commands.push(Command::SaveWindowScreenshot(None));
     }
 }

@@ -11,6 +11,7 @@ pub mod camera;
 pub mod files;
 pub mod help;
 pub mod learn;
+mod overlay;
 pub mod paper;
 pub mod render;
 mod repairs;
@@ -992,7 +993,8 @@ impl App {
                 ticks = vec![scale.min.round(), scale.max.round()];
             }
         }
-        ticks.into_iter().map(|t| (t, ui::format_tick(t))).collect()
+        let labels = ui::format_ticks(&ticks);
+        ticks.into_iter().zip(labels).collect()
     }
 
     /// The colour scale in use (the shader mirrors it).
@@ -1115,7 +1117,7 @@ impl App {
         );
         if self.lines_key != Some(lkey) {
             let mut lines = match &labelling {
-                Some(l) => ui::overlay_lines(&doc.loaded, l, self.settings.show_clashes),
+                Some(l) => overlay::overlay_lines(&doc.loaded, l, self.settings.show_clashes),
                 None => Vec::new(),
             };
             self.glyph_labels.clear();
@@ -1414,7 +1416,9 @@ pub fn run(source: Option<Source>, launch: Launch) -> anyhow::Result<()> {
 }
 
 /// egui's default fonts, with DejaVu Sans (assets/fonts, Bitstream Vera licence) as the
-/// fallback for the mathematics they lack: arrows, operators, sub- and superscripts.
+/// fallback for the mathematics they lack: arrows, operators, sub- and superscripts; and its
+/// Greek block (a subset, `DejaVuSans-Greek.ttf`) ahead of the default font, whose χ is
+/// drawn like an x.
 fn install_fonts(ctx: &egui::Context) {
     let mut fonts = egui::FontDefinitions::default();
     fonts.font_data.insert(
@@ -1423,12 +1427,16 @@ fn install_fonts(ctx: &egui::Context) {
             "../../assets/fonts/DejaVuSans.ttf"
         ))),
     );
+    fonts.font_data.insert(
+        "DejaVuSansGreek".to_owned(),
+        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../assets/fonts/DejaVuSans-Greek.ttf"
+        ))),
+    );
     for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
-        fonts
-            .families
-            .entry(family)
-            .or_default()
-            .push("DejaVuSans".to_owned());
+        let list = fonts.families.entry(family).or_default();
+        list.insert(0, "DejaVuSansGreek".to_owned());
+        list.push("DejaVuSans".to_owned());
     }
     ctx.set_fonts(fonts);
 }

@@ -207,12 +207,17 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
             ui.horizontal(|ui| {
                 let label = ui.label("largest mesh (faces)");
                 ui.add(egui::DragValue::new(&mut app.paper.max_faces).range(100..=2_000_000).speed(1000))
-                    .labelled_by(label.id);
+                    .labelled_by(label.id)
+                    .on_hover_text("Skip the runs on meshes larger than this");
                 if app.paper.running() {
-                    if ui.button("Cancel").clicked() {
+                    if ui.button("Cancel").on_hover_text("Stop after the current run").clicked() {
                         app.paper.cancel();
                     }
-                } else if ui.button("Run the experiments").clicked() {
+                } else if ui
+                    .button("Run the experiments")
+                    .on_hover_text("Compute every figure's runs in the background")
+                    .clicked()
+                {
                     app.paper.start(ctx);
                 }
             });

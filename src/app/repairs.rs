@@ -107,17 +107,20 @@ fn body(app: &mut App, ui: &mut egui::Ui) {
     ui.checkbox(
         &mut app.settings.show_repaired,
         "Highlight the repaired places (cyan)",
-    );
+    )
+    .on_hover_text("Tint every face a repair touched");
     ui.checkbox(
         &mut app.settings.show_from_non_quad,
         format!("Dot the {from_non_quad} quads made from unpaired triangles and n-gons"),
-    );
+    )
+    .on_hover_text("Where the quad conversion had to split faces through their centroid");
     ui.separator();
     ui.label("When opening files:");
     ui.checkbox(
         &mut app.settings.strict_input,
         "Strict: refuse what would be repaired, naming it",
-    );
+    )
+    .on_hover_text("The CLI's --strict: a defective file is an error, not repaired");
     ui.horizontal(|ui| {
         let label = ui.label("Weld vertices closer than");
         ui.add(
@@ -126,7 +129,8 @@ fn body(app: &mut App, ui: &mut egui::Ui) {
                 .speed(1e-6)
                 .max_decimals(8),
         )
-        .labelled_by(label.id);
+        .labelled_by(label.id)
+        .on_hover_text("The CLI's --weld-tolerance: merge near-duplicate vertices");
         ui.label("× the bounding-box diagonal (0 = off)");
     });
     let is_file = matches!(doc.loaded.source, super::worker::Source::File(_));
@@ -135,6 +139,7 @@ fn body(app: &mut App, ui: &mut egui::Ui) {
             is_file,
             egui::Button::new("Reload the file with these options"),
         )
+        .on_hover_text("Open the file again with the options above")
         .clicked()
     {
         app.commands.push(Command::Reload);

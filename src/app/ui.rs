@@ -8,7 +8,7 @@ use eframe::egui_wgpu;
 use egui_plot::{Bar, BarChart, Line, Plot, PlotImage, PlotPoint, PlotPoints, Points};
 use glam::DVec3;
 
-use super::render::LineVertex;
+use super::overlay;
 use super::worker::Loaded;
 use super::{App, Command, Extreme, Quantity, RangeChoice};
 use crate::colour::Colormap;
@@ -39,74 +39,6 @@ pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
         l.neighbour(topo, f, Direction::Left).map(|x| x.0),
         l.neighbour(topo, f, Direction::Bottom).map(|x| x.0),
     ]
-}
-
-/// The unit normal of face `f` (cross product of its diagonals).
-pub(super) fn face_normal(d: &Loaded, f: usize) -> DVec3 {
-    let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
-    (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
-}
-
-/// Overlay lines: the seed's +n1 (red) and +n2 (green) arrows, and, when asked, the
-/// labelling clashes (orange, along the shared edges) and the irregular vertices (yellow
-/// crosses).
-pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex> {
-    let mut out = Vec::new();
-    let lift = d.radius * 3e-3;
-    let rel = |p: DVec3| (p - d.centre).as_vec3().to_array();
-    let mut push = |a: DVec3, b: DVec3, colour: [f32; 4]| {
-        out.push(LineVertex {
-            pos: rel(a),
-            colour,
-        });
-        out.push(LineVertex {
-            pos: rel(b),
-            colour,
-        });
-    };
-    if let Some(&seed) = l.seeds.first() {
-        let f = seed as usize;
-        let c = d.face_centre(f);
-        let n = face_normal(d, f) * lift;
-        let q = d.topology.faces[f];
-        let s = l.cells[f].start_edge as usize;
-        for (dir, colour) in [
-            (Direction::Right, [1.0, 0.15, 0.1, 1.0]),
-            (Direction::Top, [0.1, 1.0, 0.2, 1.0]),
-        ] {
-            let k = l.orientation.edge(s, dir);
-            let m =
-                (d.mesh.positions[q[k] as usize] + d.mesh.positions[q[(k + 1) & 3] as usize]) * 0.5;
-            let tip = c + (m - c) * 0.9;
-            push(c + n, tip + n, colour);
-            // Arrow head.
-            let back = (c - tip) * 0.3;
-            let side = (m - c).cross(face_normal(d, f)) * 0.25;
-            push(tip + n, tip + back + side + n, colour);
-            push(tip + n, tip + back - side + n, colour);
-        }
-    }
-    if clashes {
-        for &h in &l.clashes {
-            let a = d.mesh.positions[d.topology.tail(h) as usize];
-            let b = d.mesh.positions[d.topology.head(h) as usize];
-            let n = face_normal(d, crate::topology::face_of(h)) * lift;
-            push(a + n, b + n, [1.0, 0.55, 0.0, 1.0]);
-        }
-        let size = d.radius * 0.02;
-        for v in d.topology.irregular_interior_vertices() {
-            let p = d.mesh.positions[v as usize];
-            let h = d.topology.vertex_ring(v).next().unwrap_or(0);
-            let n = face_normal(d, crate::topology::face_of(h));
-            let t = (d.mesh.positions[d.topology.head(h) as usize] - p).normalize_or_zero();
-            let b = n.cross(t);
-            let p = p + n * lift;
-            for axis in [t, b, n] {
-                push(p - axis * size, p + axis * size, [1.0, 1.0, 0.0, 1.0]);
-            }
-        }
-    }
-    out
 }
 
 /// Saves (a crop of) an image as PNG, atomically.
@@ -246,13 +178,15 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                                     .range(0.0..=f64::MAX)
                                     .speed(0.001),
                             )
-                            .labelled_by(label.id);
+                            .labelled_by(label.id)
+                            .on_hover_text("Sample spacing of the next height field opened");
                         });
                     }
                     ui.horizontal(|ui| {
                         let label = ui.label("height of white (PNG)");
                         ui.add(egui::DragValue::new(&mut app.settings.z_scale).speed(0.01))
-                            .labelled_by(label.id);
+                            .labelled_by(label.id)
+                            .on_hover_text("The height a PNG's brightest pixel stands for");
                     });
                 });
                 if ui
@@ -267,7 +201,11 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                         ui.label("(none)");
                     }
                     for p in app.settings.recent.clone() {
-                        if ui.button(p.display().to_string()).clicked() {
+                        if ui
+                            .button(p.display().to_string())
+                            .on_hover_text("Open this file again")
+                            .clicked()
+                        {
                             app.commands.push(Command::Open(p));
                         }
                     }
@@ -275,70 +213,120 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                 ui.separator();
                 if ui
                     .add(egui::Button::new("Quit").shortcut_text("Ctrl+Q"))
+                    .on_hover_text("Close the viewer (settings are saved)")
                     .clicked()
                 {
                     app.commands.push(Command::Quit);
                 }
             });
             ui.menu_button("Learn", |ui| {
-                if ui.button("Walkthrough").clicked() {
+                if ui
+                    .button("Walkthrough")
+                    .on_hover_text("The method step by step on the picked face")
+                    .clicked()
+                {
                     app.commands
                         .push(Command::Walkthrough(Some(app.learn.step)));
                 }
                 ui.menu_button("Lessons", |ui| {
                     for lesson in super::learn::Lesson::ALL {
-                        if ui.button(lesson.title()).clicked() {
+                        if ui
+                            .button(lesson.title())
+                            .on_hover_text("Set up the view for this lesson; closing restores it")
+                            .clicked()
+                        {
                             app.commands.push(Command::Lesson(lesson));
                         }
                     }
                 });
             });
             ui.menu_button("View", |ui| {
-                ui.checkbox(&mut app.settings.show_edges, "Edges");
+                ui.checkbox(&mut app.settings.show_edges, "Edges")
+                    .on_hover_text("Draw the mesh's edges");
                 ui.checkbox(
                     &mut app.settings.smooth_colours,
                     "Smooth colours (vertex values, interpolated)",
-                );
+                )
+                .on_hover_text("Colour by the method's vertex values, interpolated across faces");
                 ui.checkbox(
                     &mut app.settings.show_reliability,
                     "Reliability (hatch where the method is not consistent)",
-                );
+                )
+                .on_hover_text("Hatch the faces where the method's estimate is not consistent");
                 ui.checkbox(
                     &mut app.settings.show_clashes,
                     "Clashes and irregular vertices",
+                )
+                .on_hover_text(
+                    "Orange: edges where the labelling clashes; yellow crosses: valence ≠ 4",
                 );
                 ui.checkbox(
                     &mut app.settings.show_label_text,
                     "Labels on faces when zoomed in",
-                );
-                ui.checkbox(&mut app.settings.show_controls, "Controls panel");
-                ui.checkbox(&mut app.settings.show_level_plot, "Level plot");
-                ui.checkbox(&mut app.repairs_open, "Repairs");
-                ui.checkbox(&mut app.settings.show_inspector, "Inspector");
-                ui.checkbox(&mut app.settings.show_histogram, "Histogram");
-                ui.checkbox(&mut app.camera.orthographic, "Orthographic");
+                )
+                .on_hover_text("(n1, n2) on every face big enough on screen");
+                ui.checkbox(&mut app.settings.show_controls, "Controls panel")
+                    .on_hover_text("The left panel (hide it to give the view the room)");
+                ui.checkbox(&mut app.settings.show_level_plot, "Level plot")
+                    .on_hover_text("The level plot below the view");
+                ui.checkbox(&mut app.repairs_open, "Repairs")
+                    .on_hover_text("What was repaired on opening, and the repair options");
+                ui.checkbox(&mut app.settings.show_inspector, "Inspector")
+                    .on_hover_text("The right panel: the picked face's values");
+                ui.checkbox(&mut app.settings.show_histogram, "Histogram")
+                    .on_hover_text("The histogram of the values under the colour controls");
+                ui.checkbox(&mut app.camera.orthographic, "Orthographic")
+                    .on_hover_text("Orthographic instead of perspective projection");
                 ui.separator();
-                if ui.button("Fit to view (F)").clicked() {
+                if ui
+                    .button("Fit to view (F)")
+                    .on_hover_text("Frame the surface in the view (F)")
+                    .clicked()
+                {
                     app.commands.push(Command::FitView);
                 }
-                if ui.button("Reset view (R)").clicked() {
+                if ui
+                    .button("Reset view (R)")
+                    .on_hover_text("Back to the initial direction, framed (R)")
+                    .clicked()
+                {
                     app.commands.push(Command::ResetView);
                 }
-                if ui.button("Save screenshot…").clicked() {
+                if ui
+                    .button("Save screenshot…")
+                    .on_hover_text("Save the 3D view with its colour bar as PNG")
+                    .clicked()
+                {
                     app.commands.push(Command::SaveScreenshot(None));
                 }
-                if ui.button("Save screenshot of the whole window…").clicked() {
+                if ui
+                    .button("Save screenshot of the whole window…")
+                    .on_hover_text("Save the whole window as PNG")
+                    .clicked()
+                {
                     app.commands.push(Command::SaveWindowScreenshot(None));
                 }
             });
             ui.menu_button("Help", |ui| {
-                if ui.button("Controls").clicked() {
+                if ui
+                    .button("Controls")
+                    .on_hover_text("Every mouse and key binding")
+                    .clicked()
+                {
                     app.help.controls = true;
                 }
-                if ui.button("Reproduce the paper").clicked() {
+                if ui
+                    .button("Reproduce the paper")
+                    .on_hover_text("Run the paper's experiments and compare with its figures")
+                    .clicked()
+                {
                     app.paper.open = true;
                 }
-                if ui.button("About").clicked() {
+                if ui
+                    .button("About")
+                    .on_hover_text("Version, licence, method")
+                    .clicked()
+                {
                     app.help.about = true;
                 }
             });
@@ -466,12 +454,17 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
             if ui
                 .add(egui::DragValue::new(&mut seed).range(0..=n.saturating_sub(1)))
                 .labelled_by(label.id)
+                .on_hover_text("The face labelled (0, 0), where the labelling's BFS starts")
                 .changed()
             {
                 app.commands.push(Command::SetSeed(seed));
             }
             if let Some(p) = app.picked {
-                if ui.button("use picked").clicked() {
+                if ui
+                    .button("use picked")
+                    .on_hover_text("Make the picked face the seed")
+                    .clicked()
+                {
                     app.commands.push(Command::SetSeed(p));
                 }
             }
@@ -480,7 +473,13 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.label("start edge");
             for k in 0..4 {
-                if ui.selectable_value(&mut start, k, k.to_string()).clicked() {
+                if ui
+                    .selectable_value(&mut start, k, k.to_string())
+                    .on_hover_text(format!(
+                        "The seed's edge {k} (in the file's corner order) is its +n1 side"
+                    ))
+                    .clicked()
+                {
                     app.commands.push(Command::SetStartEdge(k));
                 }
             }
@@ -490,26 +489,34 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         if ui
             .radio_value(&mut o, Orientation::Anticlockwise, "anticlockwise")
+            .on_hover_text("+n2 is +n1 turned anticlockwise about the outward normal")
             .clicked()
             || ui
                 .radio_value(&mut o, Orientation::Clockwise, "clockwise")
+                .on_hover_text("+n2 is +n1 turned clockwise about the outward normal")
                 .clicked()
         {
             app.commands.push(Command::SetOrientation(o));
         }
     });
-    ui.checkbox(&mut app.settings.click_sets_seed, "a click sets the seed");
+    ui.checkbox(&mut app.settings.click_sets_seed, "a click sets the seed")
+        .on_hover_text("Clicking a face in the 3D view makes it the seed (else it only picks it)");
     ui.horizontal(|ui| {
         let n = app.doc.as_ref().map_or(0, |d| d.loaded.mesh.faces.len());
         let mut step = app.bfs_step.unwrap_or(n);
         if ui
             .add(egui::Slider::new(&mut step, 0..=n).text("BFS wave"))
+            .on_hover_text("Show only the first faces the labelling's BFS reached")
             .changed()
         {
             app.bfs_step = (step < n).then_some(step);
         }
         let label = if app.playing { "pause" } else { "play" };
-        if ui.button(label).clicked() {
+        if ui
+            .button(label)
+            .on_hover_text("Animate the BFS wave from the seed")
+            .clicked()
+        {
             app.playing = !app.playing;
             if app.playing && app.bfs_step.is_none() {
                 app.bfs_step = Some(0);
@@ -523,8 +530,14 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         if ui
             .radio_value(&mut s, Solver::Closed, "closed form")
+            .on_hover_text("Solve each cell's torsion condition in closed form (METHOD §3)")
             .clicked()
-            || ui.radio_value(&mut s, Solver::Newton, "Newton").clicked()
+            || ui
+                .radio_value(&mut s, Solver::Newton, "Newton")
+                .on_hover_text(
+                    "Solve it by Newton's method, as the paper does, and plot the residuals",
+                )
+                .clicked()
         {
             app.commands.push(Command::SetSolver(s));
         }
@@ -539,7 +552,9 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
             for q in Quantity::ALL {
                 ui.selectable_value(&mut app.settings.quantity, q, q.name());
             }
-        });
+        })
+        .response
+        .on_hover_text("What colours the faces");
     let methods: Vec<Method> = app
         .results()
         .map(|r| r.curvature.keys().copied().collect())
@@ -556,17 +571,23 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
         .selected_text(app.settings.method.name())
         .show_ui(ui, |ui| {
             for m in &methods {
-                ui.selectable_value(&mut app.settings.method, *m, m.name());
+                ui.selectable_value(&mut app.settings.method, *m, m.name())
+                    .on_hover_text(m.describe());
             }
-        });
+        })
+        .response
+        .on_hover_text("The curvature estimator shown (the CLI's --method)");
     if app.settings.quantity == Quantity::Difference {
         egui::ComboBox::from_label("minus")
             .selected_text(app.settings.compare_with.name())
             .show_ui(ui, |ui| {
                 for m in &methods {
-                    ui.selectable_value(&mut app.settings.compare_with, *m, m.name());
+                    ui.selectable_value(&mut app.settings.compare_with, *m, m.name())
+                        .on_hover_text(m.describe());
                 }
-            });
+            })
+            .response
+            .on_hover_text("The estimator subtracted in the difference view");
     }
     egui::ComboBox::from_label("colormap")
         .selected_text(app.settings.colormap.name())
@@ -574,7 +595,9 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
             for c in Colormap::ALL {
                 ui.selectable_value(&mut app.settings.colormap, c, c.name());
             }
-        });
+        })
+        .response
+        .on_hover_text("The colour table (published turbo, viridis, RdBu tables)");
     let before = (
         app.settings.range,
         app.settings.percentile,
@@ -586,9 +609,12 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
             &mut app.settings.range,
             RangeChoice::Percentile,
             "percentile",
-        );
-        ui.selectable_value(&mut app.settings.range, RangeChoice::MinMax, "min–max");
-        ui.selectable_value(&mut app.settings.range, RangeChoice::Manual, "manual");
+        )
+        .on_hover_text("The range between two percentiles of the values (outliers clipped)");
+        ui.selectable_value(&mut app.settings.range, RangeChoice::MinMax, "min–max")
+            .on_hover_text("The range of all finite values");
+        ui.selectable_value(&mut app.settings.range, RangeChoice::Manual, "manual")
+            .on_hover_text("A range you type (kept for this mesh and quantity)");
     });
     ui.horizontal(|ui| {
         ui.selectable_value(
@@ -619,8 +645,10 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     });
     match app.settings.range {
         RangeChoice::Percentile => {
-            ui.add(egui::Slider::new(&mut app.settings.percentile[0], 0.0..=50.0).text("low %"));
-            ui.add(egui::Slider::new(&mut app.settings.percentile[1], 50.0..=100.0).text("high %"));
+            ui.add(egui::Slider::new(&mut app.settings.percentile[0], 0.0..=50.0).text("low %"))
+                .on_hover_text("The percentile at the bottom of the colour bar");
+            ui.add(egui::Slider::new(&mut app.settings.percentile[1], 50.0..=100.0).text("high %"))
+                .on_hover_text("The percentile at the top of the colour bar");
         }
         RangeChoice::Manual => {
             ui.horizontal(|ui| {
@@ -628,12 +656,14 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
                     egui::DragValue::new(&mut app.settings.manual[0])
                         .speed(0.01)
                         .prefix("min "),
-                );
+                )
+                .on_hover_text("Bottom of the colour bar (drag or type)");
                 ui.add(
                     egui::DragValue::new(&mut app.settings.manual[1])
                         .speed(0.01)
                         .prefix("max "),
-                );
+                )
+                .on_hover_text("Top of the colour bar (drag or type)");
             });
         }
         RangeChoice::MinMax => {}
@@ -641,12 +671,15 @@ fn controls(app: &mut App, ui: &mut egui::Ui) {
     ui.checkbox(
         &mut app.settings.symmetric,
         "symmetric about zero (when ≥ 5 % of faces lie each side)",
-    );
-    ui.checkbox(&mut app.settings.lock_range, "lock range");
+    )
+    .on_hover_text("Widen the range to ±max so that zero is the diverging map's centre");
+    ui.checkbox(&mut app.settings.lock_range, "lock range")
+        .on_hover_text("Keep this range for other methods, quantities and meshes (to compare)");
     ui.checkbox(
         &mut app.settings.out_of_range_colours,
         "own colours below (black) and above (magenta) the range",
-    );
+    )
+    .on_hover_text("Show values outside the range in their own colours instead of the ends");
     let after = (
         app.settings.range,
         app.settings.percentile,
@@ -673,7 +706,11 @@ fn progress(app: &mut App, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.spinner();
             ui.label(format!("{}…", status.task));
-            if ui.button("Cancel").clicked() {
+            if ui
+                .button("Cancel")
+                .on_hover_text("Stop at the next chunk of faces; the previous results stay")
+                .clicked()
+            {
                 app.commands.push(Command::Cancel);
             }
         });
@@ -791,7 +828,11 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
     if let Some(e) = app.error.clone() {
         ui.horizontal(|ui| {
             ui.colored_label(Color32::from_rgb(255, 110, 100), format!("Error: {e}"));
-            if ui.small_button("dismiss").clicked() {
+            if ui
+                .small_button("dismiss")
+                .on_hover_text("Hide this message")
+                .clicked()
+            {
                 app.error = None;
             }
         });
@@ -883,122 +924,14 @@ fn viewport(app: &mut App, ui: &mut egui::Ui) {
             Color32::GRAY,
         );
     }
-    face_labels(app, ui, rect, aspect);
-    glyph_labels(app, ui, rect, aspect);
+    overlay::face_labels(app, ui, rect, aspect);
+    overlay::selection_marks(app, ui, rect, aspect);
+    overlay::glyph_labels(app, ui, rect, aspect);
     colour_bar(app, ui, bar_strip);
 }
 
 /// Width of the strip beside the 3D view that holds the colour bar.
 const COLOUR_BAR_STRIP: f32 = 110.0;
-
-/// The walkthrough's glyph names, painted where their 3D points land.
-fn glyph_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
-    if !app.learn.open {
-        return;
-    }
-    for (p, text, colour) in &app.glyph_labels {
-        let Some(n) = app.camera.project(*p, aspect) else {
-            continue;
-        };
-        let pos = egui::pos2(
-            rect.min.x + ((n[0] + 1.0) * 0.5) as f32 * rect.width(),
-            rect.min.y + ((1.0 - n[1]) * 0.5) as f32 * rect.height(),
-        );
-        if !rect.contains(pos) {
-            continue;
-        }
-        let font = egui::FontId::proportional(15.0);
-        // A dark halo keeps the label legible on any colour.
-        for d in [egui::vec2(1.0, 1.0), egui::vec2(-1.0, -1.0)] {
-            ui.painter().text(
-                pos + d,
-                egui::Align2::CENTER_CENTER,
-                text,
-                font.clone(),
-                Color32::BLACK,
-            );
-        }
-        ui.painter()
-            .text(pos, egui::Align2::CENTER_CENTER, text, font, *colour);
-    }
-}
-
-/// Integer labels drawn on faces that are big enough on screen.
-fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
-    if !app.settings.show_label_text {
-        return;
-    }
-    let (Some(doc), Some(r)) = (&app.doc, app.results()) else {
-        return;
-    };
-    let d = &doc.loaded;
-    if d.mesh.faces.len() > 300_000 {
-        return;
-    }
-    let eye = app.camera.eye();
-    let to_screen = |p: DVec3| {
-        app.camera.project(p, aspect).map(|n| {
-            egui::pos2(
-                rect.min.x + ((n[0] + 1.0) * 0.5) as f32 * rect.width(),
-                rect.min.y + ((1.0 - n[1]) * 0.5) as f32 * rect.height(),
-            )
-        })
-    };
-    let mut drawn: Vec<egui::Rect> = Vec::new();
-    for f in 0..d.mesh.faces.len() {
-        let c = d.face_centre(f);
-        if face_normal(d, f).dot(eye - c) <= 0.0 {
-            continue;
-        }
-        let Some(sc) = to_screen(c) else {
-            continue;
-        };
-        if !rect.contains(sc) {
-            continue;
-        }
-        // Only where the face is big enough on screen in both directions (steep, thin faces
-        // get none), and where no label is already.
-        let corners: Vec<egui::Pos2> = d.topology.faces[f]
-            .iter()
-            .filter_map(|&v| to_screen(d.mesh.positions[v as usize]))
-            .collect();
-        if corners.len() < 4 {
-            continue;
-        }
-        let short = corners[0]
-            .distance(corners[2])
-            .min(corners[1].distance(corners[3]));
-        let l = r.labelling.cells[f];
-        let text = format!("{},{}", l.n1, l.n2);
-        let size = egui::vec2(6.5 * text.len() as f32 + 4.0, 13.0);
-        if short < size.x.max(30.0) {
-            continue;
-        }
-        let area = egui::Rect::from_center_size(sc, size);
-        if drawn.iter().any(|r| r.intersects(area)) {
-            continue;
-        }
-        // Hidden behind a nearer face: no label.
-        let ndc = [
-            ((sc.x - rect.min.x) / rect.width() * 2.0 - 1.0) as f64,
-            (1.0 - (sc.y - rect.min.y) / rect.height() * 2.0) as f64,
-        ];
-        if app.pick_at(ndc, aspect).is_some_and(|g| g != f) {
-            continue;
-        }
-        ui.painter().text(
-            sc,
-            egui::Align2::CENTER_CENTER,
-            text,
-            egui::FontId::monospace(10.0),
-            Color32::BLACK,
-        );
-        drawn.push(area);
-        if drawn.len() >= 400 {
-            break;
-        }
-    }
-}
 
 /// The colour bar in its strip (`rect`) beside the 3D view.
 fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
@@ -1095,15 +1028,49 @@ fn short_quantity(q: Quantity) -> &'static str {
     }
 }
 
-pub(super) fn format_tick(t: f64) -> String {
-    if t == 0.0 {
-        "0".into()
-    } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
-        format!("{t:.1e}")
+/// Labels for the colour bar's ticks: as few digits as keep every label distinct and within
+/// a thousandth of the ticks' spacing of its tick (a narrow range such as the sphere's
+/// 2.0008 … 2.0010 needs five decimals, a wide one none); exponent notation for magnitudes
+/// from 10⁴ or under 10⁻³.
+pub(super) fn format_ticks(ticks: &[f64]) -> Vec<String> {
+    let one = |t: f64, digits: usize| -> String {
+        if t == 0.0 {
+            "0".into()
+        } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
+            format!("{t:.digits$e}", digits = digits.min(6))
+        } else {
+            let s = format!("{t:.digits$}");
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_string()
+            } else {
+                s
+            }
+        }
+    };
+    let gap = ticks
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = if gap.is_finite() {
+        1e-3 * gap
     } else {
-        let s = format!("{t:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
+        1e-6 * ticks.first().map_or(1.0, |t| t.abs())
+    };
+    let mut labels = Vec::new();
+    for digits in 0..=12 {
+        labels = ticks.iter().map(|&t| one(t, digits)).collect();
+        let mut sorted = labels.clone();
+        sorted.sort();
+        sorted.dedup();
+        let close = labels
+            .iter()
+            .zip(ticks)
+            .all(|(l, t)| l.parse::<f64>().is_ok_and(|x| (x - t).abs() <= tolerance));
+        if sorted.len() == labels.len() && close {
+            break;
+        }
     }
+    labels
 }
 
 /// Room the level plot's axes take (tick labels and axis names), in points: below the
@@ -1115,9 +1082,14 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
         ui.label("Level plot:");
         for p in Plane::ALL {
-            ui.selectable_value(&mut app.settings.plane, p, p.name());
+            ui.selectable_value(&mut app.settings.plane, p, p.name())
+                .on_hover_text(match p {
+                    Plane::Labels => "Each face at its label (n1, n2)",
+                    _ => "The surface seen along the third axis (the nearest face shows)",
+                });
         }
-        ui.add(egui::Slider::new(&mut app.settings.levels, 2..=40).text("levels"));
+        ui.add(egui::Slider::new(&mut app.settings.levels, 2..=40).text("levels"))
+            .on_hover_text("Number of filled levels, even steps of the colour scale");
     });
     let Some(doc) = &app.doc else {
         return;
@@ -1167,8 +1139,8 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     let height = ui.available_height().max(120.0);
     let aspect = ((u1 - u0) / (v1 - v0).max(1e-300)).clamp(0.05, 20.0) as f32;
     let (axis_x, axis_y) = (LEVEL_PLOT_X_AXIS, LEVEL_PLOT_Y_AXIS);
-    let full = ui.available_width();
-    let width = ((height - axis_x) * aspect + axis_y).clamp(160.0_f32.min(full), full);
+    let full = ui.available_width().max(1.0);
+    let width = ((height - axis_x) * aspect + axis_y).max(160.0).min(full);
     let refit = app.level.refit || app.level.fitted != Some(raster.bounds);
     app.level.refit = false;
     app.level.fitted = Some(raster.bounds);
@@ -1251,10 +1223,18 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
     ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
     ui.heading("Inspector");
     ui.horizontal(|ui| {
-        if ui.button("jump to min").clicked() {
+        if ui
+            .button("jump to min")
+            .on_hover_text("Pick the face with the smallest value and look at it")
+            .clicked()
+        {
             app.commands.push(Command::JumpTo(Extreme::Min));
         }
-        if ui.button("jump to max").clicked() {
+        if ui
+            .button("jump to max")
+            .on_hover_text("Pick the face with the largest value and look at it")
+            .clicked()
+        {
             app.commands.push(Command::JumpTo(Extreme::Max));
         }
     });
@@ -1348,5 +1328,25 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
         let q = d.topology.faces[f];
         let k: f64 = q.iter().map(|&v| e[v as usize]).sum::<f64>() * 0.25;
         ui.label(format!("exact K̄ = {k:.6} (mean of the corners)"));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_ticks;
+
+    #[test]
+    fn tick_labels_are_distinct_and_short() {
+        assert_eq!(
+            format_ticks(&[2.0008, 2.00085, 2.0009, 2.001]),
+            ["2.0008", "2.00085", "2.0009", "2.001"]
+        );
+        assert_eq!(
+            format_ticks(&[-20.0, 0.0, 0.5, 20.0]),
+            ["-20", "0", "0.5", "20"]
+        );
+        assert_eq!(format_ticks(&[1e-4, 2e-4]), ["1e-4", "2e-4"]);
+        assert_eq!(format_ticks(&[1.5e5, 1.55e5]), ["1.50e5", "1.55e5"]);
+        assert_eq!(format_ticks(&[-100.0, 0.0, 100.0]), ["-100", "0", "100"]);
     }
 }

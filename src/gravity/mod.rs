@@ -73,6 +73,36 @@ impl Method {
             Method::Exact => "exact",
         }
     }
+
+    /// One line on what the method computes (the viewer's tooltips; the CLI's help says the
+    /// same from the variants' doc comments).
+    pub fn describe(self) -> &'static str {
+        match self {
+            Method::Paper => {
+                "The paper's method: one torsion solve per cell, R = 4 sin(Φ/2)/A (first order)"
+            }
+            Method::Holonomy => {
+                "Vertex holonomy from four symmetric torsion solves per face (second order)"
+            }
+            Method::Holonomy2 => {
+                "Holonomy divided by the region it measures: consistent at any valence and on \
+                 skewed cells"
+            }
+            Method::AngleDefect => {
+                "The classical angle defect on the quads split along their shorter diagonal, \
+                 with Meyer's mixed-Voronoi areas (as libigl computes it)"
+            }
+            Method::Quadric => {
+                "Least-squares quadric over the 2-ring in the tangent plane (as libigl's \
+                 principal_curvature)"
+            }
+            Method::QuadAngleDefect => {
+                "The angle defect from the quads' own corner angles over the centroid dual \
+                 cells (does not converge on curved quad meshes; for comparison)"
+            }
+            Method::Exact => "The exact curvature of a built-in surface (mean of its corners)",
+        }
+    }
 }
 
 /// Why a face has no curvature value (its R and K are NaN).

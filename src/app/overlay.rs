@@ -1,0 +1,323 @@
+//! What the 3D view draws over the surface: GPU overlay lines (clashes, irregular
+//! vertices), and in screen space the face labels, the selected face's outline, the seed's
+//! arrows and the walkthrough's glyph names.
+
+use eframe::egui::{self, Color32};
+use glam::DVec3;
+
+use super::render::LineVertex;
+use super::worker::Loaded;
+use super::App;
+use crate::gravity::labelling::{Direction, Labelling};
+
+/// The unit normal of face `f` (cross product of its diagonals).
+pub fn face_normal(d: &Loaded, f: usize) -> DVec3 {
+    let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
+    (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
+}
+
+/// Overlay lines drawn by the GPU (depth-tested): when asked, the labelling clashes (orange,
+/// along the shared edges) and the irregular vertices (yellow crosses). The seed's arrows
+/// are drawn in screen space ([`selection_marks`]) so that they keep a legible size.
+pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex> {
+    let mut out = Vec::new();
+    let lift = d.radius * 3e-3;
+    let rel = |p: DVec3| (p - d.centre).as_vec3().to_array();
+    let mut push = |a: DVec3, b: DVec3, colour: [f32; 4]| {
+        out.push(LineVertex {
+            pos: rel(a),
+            colour,
+        });
+        out.push(LineVertex {
+            pos: rel(b),
+            colour,
+        });
+    };
+    if clashes {
+        for &h in &l.clashes {
+            let a = d.mesh.positions[d.topology.tail(h) as usize];
+            let b = d.mesh.positions[d.topology.head(h) as usize];
+            let n = face_normal(d, crate::topology::face_of(h)) * lift;
+            push(a + n, b + n, [1.0, 0.55, 0.0, 1.0]);
+        }
+        let size = d.radius * 0.02;
+        for v in d.topology.irregular_interior_vertices() {
+            let p = d.mesh.positions[v as usize];
+            let h = d.topology.vertex_ring(v).next().unwrap_or(0);
+            let n = face_normal(d, crate::topology::face_of(h));
+            let t = (d.mesh.positions[d.topology.head(h) as usize] - p).normalize_or_zero();
+            let b = n.cross(t);
+            let p = p + n * lift;
+            for axis in [t, b, n] {
+                push(p - axis * size, p + axis * size, [1.0, 1.0, 0.0, 1.0]);
+            }
+        }
+    }
+    out
+}
+
+/// Points of the 3D view in screen coordinates.
+struct Screen<'a> {
+    app: &'a App,
+    rect: egui::Rect,
+    aspect: f64,
+}
+
+impl Screen<'_> {
+    /// Where `p` (world) appears, if in front of the camera.
+    fn pos(&self, p: DVec3) -> Option<egui::Pos2> {
+        self.app.camera.project(p, self.aspect).map(|n| {
+            egui::pos2(
+                self.rect.min.x + ((n[0] + 1.0) * 0.5) as f32 * self.rect.width(),
+                self.rect.min.y + ((1.0 - n[1]) * 0.5) as f32 * self.rect.height(),
+            )
+        })
+    }
+
+    /// Whether face `f`, seen at `at`, is behind another face there.
+    fn hidden(&self, f: usize, at: egui::Pos2) -> bool {
+        let ndc = [
+            ((at.x - self.rect.min.x) / self.rect.width() * 2.0 - 1.0) as f64,
+            (1.0 - (at.y - self.rect.min.y) / self.rect.height() * 2.0) as f64,
+        ];
+        self.app.pick_at(ndc, self.aspect).is_some_and(|g| g != f)
+    }
+
+    /// Whether face `f` of `d` is in view: facing the camera and not behind another face.
+    fn visible(&self, d: &Loaded, f: usize, at: egui::Pos2) -> bool {
+        let c = d.face_centre(f);
+        face_normal(d, f).dot(self.app.camera.eye() - c) > 0.0 && !self.hidden(f, at)
+    }
+}
+
+/// Smallest on-screen size of the selection marks, in points: a face smaller than this gets
+/// a ring around it, arrows shorter than this are lengthened to it.
+const MARK_MIN: f32 = 36.0;
+
+/// The selected face's outline (with a ring when the face is small on screen) and the
+/// seed's +n1 (red) and +n2 (green) arrows, drawn at a size that stays legible however far
+/// the camera is; dimmed where the face is behind the surface.
+pub fn selection_marks(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
+    let Some(doc) = &app.doc else {
+        return;
+    };
+    let d = &doc.loaded;
+    let screen = Screen { app, rect, aspect };
+    let painter = ui.painter().with_clip_rect(rect);
+    let halo = |w: f32| egui::Stroke::new(w + 2.5, Color32::from_black_alpha(200));
+    if let Some(f) = app.picked.filter(|&f| f < d.topology.faces.len()) {
+        let corners: Option<Vec<egui::Pos2>> = d.topology.faces[f]
+            .iter()
+            .map(|&v| screen.pos(d.mesh.positions[v as usize]))
+            .collect();
+        let centre = screen.pos(d.face_centre(f));
+        if let (Some(corners), Some(centre)) = (corners, centre) {
+            let alpha = if screen.visible(d, f, centre) {
+                1.0
+            } else {
+                0.45
+            };
+            let yellow = Color32::from_rgb(255, 235, 0).gamma_multiply(alpha);
+            let mut closed = corners.clone();
+            closed.push(corners[0]);
+            painter.add(egui::Shape::line(closed.clone(), halo(2.0)));
+            painter.add(egui::Shape::line(closed, egui::Stroke::new(2.0, yellow)));
+            let extent = egui::Rect::from_points(&corners).size().max_elem();
+            if extent < MARK_MIN * 0.5 {
+                let r = MARK_MIN * 0.4;
+                painter.circle_stroke(centre, r, halo(2.0));
+                painter.circle_stroke(centre, r, egui::Stroke::new(2.0, yellow));
+            }
+        }
+    }
+    let Some(l) = app.results().map(|r| r.labelling.as_ref()) else {
+        return;
+    };
+    let Some(f) = l.seeds.first().map(|&s| s as usize) else {
+        return;
+    };
+    let Some(centre) = screen.pos(d.face_centre(f)) else {
+        return;
+    };
+    let alpha = if screen.visible(d, f, centre) {
+        1.0
+    } else {
+        0.45
+    };
+    let q = d.topology.faces[f];
+    let start = l.cells[f].start_edge as usize;
+    for (dir, colour, name) in [
+        (Direction::Right, Color32::from_rgb(255, 60, 40), "n₁"),
+        (Direction::Top, Color32::from_rgb(40, 235, 70), "n₂"),
+    ] {
+        let k = l.orientation.edge(start, dir);
+        let m = (d.mesh.positions[q[k] as usize] + d.mesh.positions[q[(k + 1) & 3] as usize]) * 0.5;
+        let Some(tip) = screen.pos(m) else {
+            continue;
+        };
+        let v = tip - centre;
+        if v.length() < 1e-3 {
+            continue;
+        }
+        // The face's own length on screen, at least MARK_MIN, at most a quarter of the view.
+        let len = (v.length() * 0.9)
+            .min(rect.size().min_elem() * 0.25)
+            .max(MARK_MIN);
+        let u = v.normalized();
+        let tip = centre + u * len;
+        let side = egui::vec2(-u.y, u.x) * 5.0;
+        let colour = colour.gamma_multiply(alpha);
+        let head = vec![tip, tip - u * 11.0 + side, tip - u * 11.0 - side];
+        painter.line_segment([centre, tip - u * 6.0], halo(3.0));
+        painter.add(egui::Shape::convex_polygon(
+            head.clone(),
+            Color32::TRANSPARENT,
+            halo(0.0),
+        ));
+        painter.line_segment([centre, tip - u * 6.0], egui::Stroke::new(3.0, colour));
+        painter.add(egui::Shape::convex_polygon(
+            head,
+            colour,
+            egui::Stroke::NONE,
+        ));
+        halo_text(
+            ui,
+            tip + u * 10.0,
+            name,
+            &egui::FontId::proportional(14.0),
+            colour,
+        );
+    }
+}
+
+/// The walkthrough's glyph names, each with a dark halo, moved off one another: a label
+/// that would overlap one already placed tries the places above, below, left and right of
+/// its point, then further out, and is drawn at the first free one.
+pub fn glyph_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
+    if !app.learn.open {
+        return;
+    }
+    let screen = Screen { app, rect, aspect };
+    let font = egui::FontId::proportional(15.0);
+    let mut placed: Vec<egui::Rect> = Vec::new();
+    for (p, text, colour) in &app.glyph_labels {
+        let Some(pos) = screen.pos(*p) else {
+            continue;
+        };
+        if !rect.contains(pos) {
+            continue;
+        }
+        let galley = ui
+            .painter()
+            .layout_no_wrap(text.clone(), font.clone(), *colour);
+        let size = galley.size() + egui::vec2(4.0, 2.0);
+        let place = |o: egui::Vec2| egui::Rect::from_center_size(pos + o, size);
+        let (dx, dy) = (size.x * 0.5 + 4.0, size.y);
+        let offsets = (1..=3).flat_map(|k| {
+            let k = k as f32;
+            [
+                egui::vec2(0.0, -dy * k),
+                egui::vec2(0.0, dy * k),
+                egui::vec2(-dx * k, 0.0),
+                egui::vec2(dx * k, 0.0),
+            ]
+        });
+        let area = std::iter::once(egui::Vec2::ZERO)
+            .chain(offsets)
+            .map(place)
+            .find(|r| placed.iter().all(|q| !q.intersects(*r)))
+            .unwrap_or_else(|| place(egui::Vec2::ZERO));
+        if area.center() != pos {
+            // A leader from the point to its moved label.
+            ui.painter().line_segment(
+                [pos, area.center()],
+                egui::Stroke::new(1.0, colour.gamma_multiply(0.6)),
+            );
+        }
+        halo_text(ui, area.center(), text, &font, *colour);
+        placed.push(area);
+    }
+}
+
+/// Text centred at `pos` with a one-point dark halo all round, legible on any colour.
+fn halo_text(ui: &egui::Ui, pos: egui::Pos2, text: &str, font: &egui::FontId, colour: Color32) {
+    for k in 0..8 {
+        let a = k as f32 * std::f32::consts::FRAC_PI_4;
+        ui.painter().text(
+            pos + egui::vec2(a.cos(), a.sin()) * 1.3,
+            egui::Align2::CENTER_CENTER,
+            text,
+            font.clone(),
+            Color32::from_black_alpha(220),
+        );
+    }
+    ui.painter()
+        .text(pos, egui::Align2::CENTER_CENTER, text, font.clone(), colour);
+}
+
+/// Integer labels drawn on faces that are big enough on screen.
+pub fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
+    if !app.settings.show_label_text {
+        return;
+    }
+    let (Some(doc), Some(r)) = (&app.doc, app.results()) else {
+        return;
+    };
+    let d = &doc.loaded;
+    if d.mesh.faces.len() > 300_000 {
+        return;
+    }
+    let eye = app.camera.eye();
+    let screen = Screen { app, rect, aspect };
+    let to_screen = |p: DVec3| screen.pos(p);
+    let mut drawn: Vec<egui::Rect> = Vec::new();
+    for f in 0..d.mesh.faces.len() {
+        let c = d.face_centre(f);
+        if face_normal(d, f).dot(eye - c) <= 0.0 {
+            continue;
+        }
+        let Some(sc) = to_screen(c) else {
+            continue;
+        };
+        if !rect.contains(sc) {
+            continue;
+        }
+        // Only where the face is big enough on screen in both directions (steep, thin faces
+        // get none), and where no label is already.
+        let corners: Vec<egui::Pos2> = d.topology.faces[f]
+            .iter()
+            .filter_map(|&v| to_screen(d.mesh.positions[v as usize]))
+            .collect();
+        if corners.len() < 4 {
+            continue;
+        }
+        let short = corners[0]
+            .distance(corners[2])
+            .min(corners[1].distance(corners[3]));
+        let l = r.labelling.cells[f];
+        let text = format!("{},{}", l.n1, l.n2);
+        let size = egui::vec2(6.5 * text.len() as f32 + 4.0, 13.0);
+        if short < size.x.max(30.0) {
+            continue;
+        }
+        let area = egui::Rect::from_center_size(sc, size);
+        if drawn.iter().any(|r| r.intersects(area)) {
+            continue;
+        }
+        // Hidden behind a nearer face: no label.
+        if screen.hidden(f, sc) {
+            continue;
+        }
+        ui.painter().text(
+            sc,
+            egui::Align2::CENTER_CENTER,
+            text,
+            egui::FontId::monospace(10.0),
+            Color32::BLACK,
+        );
+        drawn.push(area);
+        if drawn.len() >= 400 {
+            break;
+        }
+    }
+}
