@@ -53,6 +53,43 @@ fn obj_reads_corner_forms_negative_indices_groups_comments() {
     assert_eq!(stats.components, 1);
 }
 
+/// What valid OBJ allows is read, and what is not a face is ignored with a note: a BOM,
+/// `v x y z w`, vertex colours, inline comments, a bare `usemtl`, `l` and `p` records.
+#[test]
+fn obj_reads_boms_vertex_colours_and_ignores_lines_and_points() {
+    let dir = common::scratch("obj_valid_extras");
+    let plain = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n\
+                 f 1 2 3 4\nf 2 5 6 3\n";
+    let want = face_positions(&mesh::read(&write(&dir, "plain.obj", plain)).unwrap());
+    let variants = [
+        ("bom.obj", format!("\u{feff}{plain}")),
+        (
+            "extras.obj",
+            "v 0 0 0 1.0 # w\nv 1 0 0 0.5 0.5 0.5\nv 1 1 0 0.1 0.2 0.3 1.0\n\
+             v 0 1 0\nv 2 0 0\nv 2 1 0\nusemtl\nf 1 2 3 4 # the first face\n\
+             l 1 2 5\np 6\nf 2 5 6 3\n"
+                .to_string(),
+        ),
+    ];
+    for (name, text) in variants {
+        let soup = mesh::read(&write(&dir, name, &text)).unwrap();
+        assert_eq!(face_positions(&soup), want, "{name}");
+    }
+    let soup = mesh::read(&dir.join("extras.obj")).unwrap();
+    assert!(
+        soup.notes
+            .iter()
+            .any(|n| n.contains("2 line and point records (l, p) ignored, the first at line 9")),
+        "{:?}",
+        soup.notes
+    );
+    // A CSV height matrix with a BOM reads as without.
+    let csv = "0,1\n2,3\n";
+    let a = mesh::read(&write(&dir, "h.csv", csv)).unwrap();
+    let b = mesh::read(&write(&dir, "h_bom.csv", &format!("\u{feff}{csv}"))).unwrap();
+    assert_eq!(face_positions(&a), face_positions(&b));
+}
+
 #[test]
 fn obj_round_trip_of_every_builtin_is_exact() {
     let dir = common::scratch("obj_round_trip");

@@ -279,6 +279,8 @@ pub enum MeshError {
 
 /// `bytes` as UTF-8 text, or a parse error naming the line of the first bad byte.
 pub(crate) fn utf8_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str, MeshError> {
+    // A UTF-8 byte-order mark (as Windows editors write) is not part of the first line.
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     std::str::from_utf8(bytes).map_err(|e| MeshError::Parse {
         path: path.to_path_buf(),
         line: 1 + bytes[..e.valid_up_to()]

@@ -32,14 +32,18 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let mut reader = std::io::Cursor::new(bytes);
+    // tobj reads what the scan validated, line for line: `v x y z`, `f` with vertex indices
+    // only, `o`/`g`; every other line (comments, `w` and vertex colours, `vt`/`vn`,
+    // materials, `l`/`p`) left blank, so it cannot trip over what valid OBJ allows and it
+    // does not. Its line numbers are the file's.
+    let mut reader = std::io::Cursor::new(records.plain.as_bytes());
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
         Err(tobj::LoadError::GenericFailure)
     })
     .map_err(|e| MeshError::Parse {
         path: path.to_path_buf(),
-        line: 0,
-        message: format!("OBJ reader: {e}"),
+        line: 1,
+        message: format!("internal error: the OBJ reader refused validated records: {e}"),
     })?;
 
     // tobj numbers each object's vertices anew; the scan knows the file's number of every
@@ -47,11 +51,22 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     // file's numbering back, with tobj's positions.
     let mut soup = PolygonSoup::new();
     soup.positions = records.positions;
+    if records.ignored.count > 0 {
+        soup.notes.push(format!(
+            "{}: {} line and point records (l, p) ignored, the first at line {}: only faces \
+             make the surface",
+            path.display(),
+            records.ignored.count,
+            records.ignored.first
+        ));
+    }
     let mut corner = 0usize;
     let disagree = || MeshError::Parse {
         path: path.to_path_buf(),
-        line: 0,
-        message: "the OBJ reader and the record scan disagree on the faces".into(),
+        line: records.corners.len().min(1),
+        message: "internal error: the OBJ reader and the record scan disagree on the faces \
+                  (please report this file)"
+            .into(),
     };
     let mut loop_: Vec<u32> = Vec::new();
     for model in &models {
@@ -89,10 +104,20 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
 }
 
 /// What the validating scan found: every vertex position and the file's (0-based) vertex
-/// number of every face corner, in order.
+/// number of every face corner, in order; the records as plain `v`/`f`/`o`/`g` lines for
+/// tobj (the same line count); the `l` and `p` records ignored.
 struct Records {
     positions: Vec<DVec3>,
     corners: Vec<u32>,
+    plain: String,
+    ignored: Ignored,
+}
+
+/// How many `l`/`p` records were ignored, and the line of the first.
+#[derive(Default)]
+struct Ignored {
+    count: usize,
+    first: usize,
 }
 
 /// Validates the records the soup is made of, so every error can name its line.
@@ -106,6 +131,8 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
     let mut faces = 0usize;
     let mut positions: Vec<DVec3> = Vec::new();
     let mut corners: Vec<u32> = Vec::new();
+    let mut plain = String::with_capacity(text.len());
+    let mut ignored = Ignored::default();
     // Positive indices may in principle refer forward; check them once all `v` are known.
     let mut max_positive: Option<(usize, usize, i64)> = None; // (line, face, index)
     for (i, raw) in text.lines().enumerate() {
@@ -138,6 +165,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                     }
                     *slot = value;
                 }
+                let _ = write!(plain, "v {} {} {}", coords[0], coords[1], coords[2]);
                 positions.push(DVec3::from_array(xyz));
                 vertices += 1;
                 if vertices > MAX_ELEMENTS {
@@ -151,6 +179,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
             }
             Some("f") => {
                 let mut arity = 0usize;
+                plain.push('f');
                 for corner in tokens {
                     arity += 1;
                     let v = corner.split('/').next().unwrap_or("");
@@ -175,6 +204,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                     }
                     // Relative indices count back from the vertices read so far; a positive
                     // one beyond them is caught after the scan.
+                    let _ = write!(plain, " {index}");
                     corners.push(if index > 0 {
                         (index - 1).min(u32::MAX as i64) as u32
                     } else {
@@ -199,8 +229,16 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                     });
                 }
             }
+            Some("l" | "p") => {
+                ignored.count += 1;
+                if ignored.first == 0 {
+                    ignored.first = line;
+                }
+            }
+            Some("o" | "g") => plain.push_str(content.trim()),
             _ => {}
         }
+        plain.push('\n');
     }
     if let Some((line, face, index)) = max_positive {
         if index as usize > vertices {
@@ -218,7 +256,12 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
             path: path.to_path_buf(),
         });
     }
-    Ok(Records { positions, corners })
+    Ok(Records {
+        positions,
+        corners,
+        plain,
+        ignored,
+    })
 }
 
 /// The soup as OBJ text. Coordinates are written in Rust's shortest round-trip form, so
