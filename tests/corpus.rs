@@ -71,3 +71,42 @@ fn every_corpus_file_gets_its_expected_message() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The corpus through the binary, as a user meets it: `zweibein compute FILE` exits 1 with
+/// the expected error on stderr for what is refused, 0 for what is handled, and never
+/// prints a panic (a caught panic still prints "panicked" before the error line).
+#[test]
+fn the_binary_reads_the_corpus_without_panicking() {
+    let expected = std::fs::read_to_string(corpus().join("EXPECTED")).unwrap();
+    let mut failures = Vec::new();
+    for line in expected.lines() {
+        if line.trim().is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut parts = line.splitn(3, " | ");
+        let (name, kind, text) = (
+            parts.next().unwrap().trim(),
+            parts.next().unwrap().trim(),
+            parts.next().unwrap().trim(),
+        );
+        let path = corpus().join(name);
+        let mut args = vec!["compute", path.to_str().unwrap()];
+        if kind == "strict" {
+            args.push("--strict");
+        }
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_zweibein"))
+            .args(&args)
+            .output()
+            .expect("run zweibein");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let code = out.status.code();
+        let ok = match kind {
+            "error" | "strict" => code == Some(1) && stderr.contains(text) && stderr.contains(name),
+            _ => code == Some(0),
+        };
+        if !ok || stderr.contains("panicked") {
+            failures.push(format!("{name} ({kind}): exit {code:?}, stderr {stderr}"));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

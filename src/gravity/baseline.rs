@@ -73,28 +73,61 @@ pub fn angle_defect(
     Ok(from_vertex_values(Method::AngleDefect, topo, &per_vertex))
 }
 
+/// The most vertices a 2-ring may hold for a quadric fit: far beyond any real vertex (24 at
+/// a regular quad vertex, about 60 at valence 12), it stops the hub of a fan of thousands of
+/// faces — whose "fit" would mean nothing — from costing every vertex near it thousands of
+/// points.
+pub const MAX_RING: usize = 1024;
+
 /// The vertices sharing a face with `v` (its face 1-ring; 8 at a regular quad vertex),
-/// appended to `out` without duplicates and without `v`.
-fn face_ring(topo: &Topology, v: u32, out: &mut Vec<u32>) {
+/// appended to `out` without duplicates and without `v`, in the order first met; false when
+/// `out` would grow past [`MAX_RING`]. `seen` takes over from a linear search once the ring
+/// is large (the order, hence every result, is the same either way).
+fn face_ring(
+    topo: &Topology,
+    v: u32,
+    out: &mut Vec<u32>,
+    seen: &mut Option<std::collections::HashSet<u32>>,
+) -> bool {
     for h in topo.vertex_ring(v) {
         for &w in &topo.faces[face_of(h)] {
-            if w != v && !out.contains(&w) {
+            if w == v {
+                continue;
+            }
+            let new = match seen {
+                Some(s) => s.insert(w),
+                None => !out.contains(&w),
+            };
+            if new {
                 out.push(w);
+                if out.len() > MAX_RING {
+                    return false;
+                }
+                if seen.is_none() && out.len() > 64 {
+                    *seen = Some(out.iter().copied().collect());
+                }
             }
         }
     }
+    true
 }
 
-/// The vertices within two face rings of `v` (24 at a regular quad vertex), without `v`.
-pub fn two_ring(topo: &Topology, v: u32) -> Vec<u32> {
+/// The vertices within two face rings of `v` (24 at a regular quad vertex), without `v`;
+/// None past [`MAX_RING`] vertices.
+pub fn two_ring(topo: &Topology, v: u32) -> Option<Vec<u32>> {
     let mut ring = Vec::with_capacity(32);
-    face_ring(topo, v, &mut ring);
+    let mut seen = None;
+    if !face_ring(topo, v, &mut ring, &mut seen) {
+        return None;
+    }
     let first = ring.len();
     for i in 0..first {
-        face_ring(topo, ring[i], &mut ring);
+        if !face_ring(topo, ring[i], &mut ring, &mut seen) {
+            return None;
+        }
     }
     ring.retain(|&w| w != v);
-    ring
+    Some(ring)
 }
 
 /// Area-weighted normal at `v`: the sum of its faces' diagonal cross products.
@@ -111,9 +144,10 @@ pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: u32) -> DVec3 {
 
 /// Least-squares quadric through the two face rings of `v` in the tangent plane of its
 /// area-weighted normal (libigl's `principal_curvature` does the same on the triangles'
-/// 2-ring). `None` with fewer than 5 neighbours or a singular system.
+/// 2-ring). `None` with fewer than 5 neighbours, more than [`MAX_RING`], or a singular
+/// system.
 pub fn quadric_fit(topo: &Topology, positions: &[DVec3], v: u32) -> Option<QuadricFit> {
-    let ring = two_ring(topo, v);
+    let ring = two_ring(topo, v)?;
     QuadricFit::new(
         positions[v as usize],
         vertex_normal(topo, positions, v),

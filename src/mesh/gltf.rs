@@ -26,11 +26,25 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
         path: path.to_path_buf(),
         message,
     };
-    // The glTF crate's validation can index out of bounds on hostile files (an accessor
-    // index past the end of `accessors`): a panic there is an invalid file, not a crash.
-    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes))
-        .map_err(|_| invalid("an index points past the end of its array".to_string()))?;
-    let gltf = parsed.map_err(|e| invalid(e.to_string()))?;
+    // The glTF crate's validation indexes `accessors` with each POSITION attribute's index
+    // unchecked: those indices are checked here first, then the file is validated. (The
+    // catch stays as a last line of defence.)
+    let parsed = std::panic::catch_unwind(|| {
+        let raw = gltf::Gltf::from_slice_without_validation(bytes)?;
+        let json = raw.document.into_json();
+        Ok::<_, gltf::Error>((check_position_indices(&json), json, raw.blob))
+    })
+    .map_err(|_| invalid("an index points past the end of its array".to_string()))?;
+    let strip = |e: gltf::Error| {
+        let m = e.to_string();
+        invalid(m.strip_prefix("invalid glTF: ").unwrap_or(&m).to_string())
+    };
+    let (positions_ok, json, blob) = parsed.map_err(strip)?;
+    positions_ok.map_err(invalid)?;
+    let document = std::panic::catch_unwind(|| gltf::Document::from_json(json))
+        .map_err(|_| invalid("an index points past the end of its array".to_string()))?
+        .map_err(strip)?;
+    let gltf = gltf::Gltf { document, blob };
     let gltf::Gltf { document, blob } = gltf;
     let buffers = load_buffers(path, &document, blob)?;
 
@@ -375,23 +389,102 @@ fn collect(
     Ok(soup)
 }
 
-/// An accessor's elements must lie inside its buffer view, and the view inside its buffer:
-/// a file claiming 10⁹ vertices in a 36-byte buffer fails here, before anything is read.
+/// Every primitive's POSITION accessor exists (the glTF crate's validation assumes so).
+fn check_position_indices(json: &gltf::json::Root) -> Result<(), String> {
+    let count = json.accessors.len();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive
+                .attributes
+                .get(&gltf::json::validation::Checked::Valid(
+                    gltf::json::mesh::Semantic::Positions,
+                ));
+            if let Some(i) = position.map(|i| i.value()).filter(|&i| i >= count) {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION is accessor {i}, but the file has \
+                     {count} accessors (expected 0..{count})"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// What a primitive reads an accessor as.
+#[derive(Clone, Copy, PartialEq)]
+enum Role {
+    Positions,
+    Indices,
+}
+
+/// An accessor must have the type its role needs (POSITION: VEC3 of float; indices: SCALAR
+/// of unsigned byte, short or int, in a view without a byte stride), a stride no shorter
+/// than its element, and its elements must lie inside its buffer view, and the view inside
+/// its buffer: a file claiming 10⁹ vertices in a 36-byte buffer fails here, before anything
+/// is read.
 fn check_accessor(
     path: &Path,
     accessor: &gltf::Accessor,
     buffers: &[gltf::buffer::Data],
+    role: Role,
 ) -> Result<(), MeshError> {
+    use gltf::accessor::{DataType, Dimensions};
     let invalid = |message: String| MeshError::Gltf {
         path: path.to_path_buf(),
         message: format!("accessor {}: {message}", accessor.index()),
     };
+    let (dims, kind) = (accessor.dimensions(), accessor.data_type());
+    match role {
+        Role::Positions if dims != Dimensions::Vec3 || kind != DataType::F32 => {
+            return Err(invalid(format!(
+                "POSITION is {dims:?} of {kind:?}, expected VEC3 of FLOAT"
+            )));
+        }
+        Role::Indices
+            if dims != Dimensions::Scalar
+                || !matches!(kind, DataType::U8 | DataType::U16 | DataType::U32) =>
+        {
+            return Err(invalid(format!(
+                "indices are {dims:?} of {kind:?}, expected SCALAR of UNSIGNED_BYTE, \
+                 UNSIGNED_SHORT or UNSIGNED_INT"
+            )));
+        }
+        _ => {}
+    }
+    if accessor.normalized() {
+        return Err(invalid(format!(
+            "is normalized, expected plain {} values",
+            if role == Role::Positions {
+                "float"
+            } else {
+                "index"
+            }
+        )));
+    }
     let Some(view) = accessor.view() else {
         return Err(invalid(
             "has no buffer view (sparse-only accessors are not read)".into(),
         ));
     };
+    if accessor.sparse().is_some() {
+        return Err(invalid("is sparse, which is not read".into()));
+    }
     let element = accessor.size() as u64;
+    if let Some(s) = view.stride() {
+        if role == Role::Indices {
+            return Err(invalid(format!(
+                "buffer view {} has a byte stride ({s}), which index data must not have",
+                view.index()
+            )));
+        }
+        if (s as u64) < element {
+            return Err(invalid(format!(
+                "buffer view {} has a byte stride of {s}, shorter than the {element}-byte \
+                 element, expected at least {element}",
+                view.index()
+            )));
+        }
+    }
     let stride = view.stride().map_or(element, |s| s as u64);
     let count = accessor.count() as u64;
     let needed = accessor.offset() as u64
@@ -436,12 +529,11 @@ fn add_mesh(
             *skipped += 1;
             continue;
         }
-        let accessors = primitive
-            .get(&gltf::Semantic::Positions)
-            .into_iter()
-            .chain(primitive.indices());
-        for accessor in accessors {
-            check_accessor(path, &accessor, buffers)?;
+        if let Some(accessor) = primitive.get(&gltf::Semantic::Positions) {
+            check_accessor(path, &accessor, buffers, Role::Positions)?;
+        }
+        if let Some(accessor) = primitive.indices() {
+            check_accessor(path, &accessor, buffers, Role::Indices)?;
         }
         let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
         let Some(positions) = reader.read_positions() else {
