@@ -175,8 +175,8 @@ pub struct Input {
     /// 1/(largest side − 1) for images; DY defaults to DX).
     #[arg(long, value_name = "DX[,DY]", value_parser = parse_spacing)]
     pub spacing: Option<(f64, Option<f64>)>,
-    /// Height of the brightest pixel of a PNG heightmap.
-    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true)]
+    /// Height of the brightest pixel of a PNG heightmap (finite, not zero).
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = parse_z_scale)]
     pub z_scale: f64,
     /// The most pixels a PNG heightmap may have (checked before decoding).
     #[arg(long, value_name = "N", default_value_t = mesh::grid::MAX_PIXELS)]
@@ -189,6 +189,47 @@ pub struct Input {
     /// OBJ, PLY and OFF vertices otherwise stay as the file indexes them.
     #[arg(long, value_name = "EPS", value_parser = parse_tolerance)]
     pub weld_tolerance: Option<f64>,
+}
+
+/// A height scale: finite and not zero.
+fn parse_z_scale(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v != 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a finite number other than 0")),
+    }
+}
+
+/// An output path whose name ends in `.ext` (any case): each export flag writes its own
+/// format, so `--glb out.csv` is refused rather than written as CSV.
+fn output_with(ext: &str, s: &str) -> std::result::Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    match p.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case(ext) => Ok(p),
+        _ => Err(format!("{s:?}: expected a file name ending in .{ext}")),
+    }
+}
+
+fn output_csv(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("csv", s)
+}
+fn output_glb(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("glb", s)
+}
+fn output_gltf(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("gltf", s)
+}
+fn output_ply(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("ply", s)
+}
+
+/// A local edge of a quad: 0, 1, 2 or 3.
+fn parse_start_edge(s: &str) -> std::result::Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(v) if v < 4 => Ok(v),
+        _ => Err(format!(
+            "{s:?} is not a local edge of a quad, expected 0, 1, 2 or 3"
+        )),
+    }
 }
 
 /// A tolerance: finite and not negative.
@@ -215,24 +256,24 @@ fn parse_spacing(s: &str) -> std::result::Result<(f64, Option<f64>), String> {
 #[derive(Args, Debug, Clone)]
 pub struct Exports {
     /// Write one row per face: face,n1,n2,theta1,theta2,residual,R,K.
-    #[arg(long, value_name = "OUT.csv")]
+    #[arg(long, value_name = "OUT.csv", value_parser = output_csv)]
     pub csv: Option<PathBuf>,
     /// Write one row per vertex: vertex,K,R,A_v,Phi_v,fitted (vertex-based methods: K_v,
     /// R = 2K_v, the area and integrated value Φ_v; fitted = 1 where holonomy-2 used the
     /// quadric fit).
-    #[arg(long, value_name = "OUT.csv")]
+    #[arg(long, value_name = "OUT.csv", value_parser = output_csv)]
     pub vertex_csv: Option<PathBuf>,
     /// Write the surface coloured by R as binary glTF.
-    #[arg(long, value_name = "OUT.glb")]
+    #[arg(long, value_name = "OUT.glb", value_parser = output_glb)]
     pub glb: Option<PathBuf>,
     /// Write the surface coloured by R as glTF with a side buffer (OUT.bin).
-    #[arg(long, value_name = "OUT.gltf")]
+    #[arg(long, value_name = "OUT.gltf", value_parser = output_gltf)]
     pub gltf: Option<PathBuf>,
     /// Embed the .gltf's buffer as a data URI instead of writing OUT.bin.
     #[arg(long, requires = "gltf")]
     pub embed: bool,
     /// Write the quad mesh with per-face curvature and colour as binary PLY.
-    #[arg(long, value_name = "OUT.ply")]
+    #[arg(long, value_name = "OUT.ply", value_parser = output_ply)]
     pub ply: Option<PathBuf>,
     /// Write the CSV and PLY on the input faces (triangles, polygons), with R and K carried
     /// back from the quads as area-weighted means (glTF stays on the quads).
@@ -298,7 +339,7 @@ pub struct ComputeOptions {
     #[arg(long, value_enum, default_value_t = Orientation::Anticlockwise)]
     pub orientation: Orientation,
     /// The seed face's local edge (0–3) on its bottom (−n2) side.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = parse_start_edge)]
     pub start_edge: usize,
     /// Torsion solver.
     #[arg(long, value_enum, default_value_t = Solver::Closed)]
@@ -356,6 +397,12 @@ impl Input {
             });
         }
         let path = self.file.clone().context("no input file")?;
+        if let Some(r) = self.resolution {
+            return Err(Usage(format!(
+                "--resolution {r} is for built-in surfaces (--builtin), not for a file"
+            ))
+            .into());
+        }
         let soup = mesh::read_with(&path, &self.grid_options())?;
         Ok(Loaded {
             name: path.display().to_string(),

@@ -190,8 +190,9 @@ fn exit_codes_bad_usage_two_bad_input_one() {
 #[test]
 fn csv_never_overwrites_the_input() {
     let dir = common::scratch("cli_overwrite");
-    let file = dir.join("plane.obj");
-    zweibein(&["generate", "plane", "-o", file.to_str().unwrap()]);
+    // A height matrix, so that the input's own name is a valid --csv output name.
+    let file = dir.join("heights.csv");
+    std::fs::write(&file, "0,1,0\n1,2,1\n0,1,0\n").unwrap();
     let before = std::fs::read(&file).unwrap();
     let o = zweibein(&[
         "compute",
@@ -544,4 +545,53 @@ fn heightmaps_over_the_pixel_limit_fail_before_decoding() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("8 × 6 = 48 pixels, over the limit of 40"));
     let o = run(&["info".as_ref(), small.as_os_str()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Bad usage is exit 2 and found before any work: nothing is written, not even the outputs
+/// named before the bad one.
+#[test]
+fn bad_usage_is_refused_before_anything_is_written() {
+    let dir = common::scratch("cli_bad_usage");
+    let obj = dir.join("p.obj");
+    let o = zweibein(&[
+        "generate",
+        "peaks",
+        "--resolution",
+        "10",
+        "-o",
+        obj.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let csv = dir.join("first.csv");
+    let csv_arg = csv.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--start-edge", "7"], "expected 0, 1, 2 or 3"),
+        (
+            vec!["--glb", "out.csv"],
+            "expected a file name ending in .glb",
+        ),
+        (
+            vec!["--gltf", "out.glb"],
+            "expected a file name ending in .gltf",
+        ),
+        (vec!["--ply", "out"], "expected a file name ending in .ply"),
+        (
+            vec!["--vertex-csv", "out.xyz"],
+            "expected a file name ending in .csv",
+        ),
+        (
+            vec!["--z-scale", "nan"],
+            "is not a finite number other than 0",
+        ),
+        (vec!["--resolution", "10"], "is for built-in surfaces"),
+    ];
+    for (extra, message) in cases {
+        let mut args = vec!["compute", obj.to_str().unwrap(), "--csv", &csv_arg];
+        args.extend(extra.iter().copied());
+        let o = zweibein(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(message), "{extra:?}: {stderr}");
+        assert!(!csv.exists(), "{extra:?} wrote {}", csv.display());
+    }
 }
