@@ -350,6 +350,30 @@ fn grid_linking_names_the_points_that_are_not_grid_like() {
         .map(|p| DVec3::new(c * p.x - s * 1.5 * p.y, s * p.x + c * 1.5 * p.y, p.x * p.y))
         .collect();
     assert_eq!(points_to_grid(&rotated).unwrap().num_faces(), 81);
+    // One cell, 2 × N, and spacings 30 : 1 (the nearest neighbours all along one axis) are
+    // grids too, in any point order.
+    let lattice = |w: usize, h: usize, dx: f64, dy: f64| -> Vec<DVec3> {
+        let mut p: Vec<DVec3> = (0..w * h)
+            .map(|i| DVec3::new((i % w) as f64 * dx, (i / w) as f64 * dy, (i % 3) as f64))
+            .collect();
+        p.reverse();
+        p
+    };
+    for (w, h, dx, dy, faces) in [
+        (2, 2, 1.0, 1.0, 1),
+        (2, 7, 1.0, 1.0, 6),
+        (9, 2, 0.5, 2.0, 8),
+        (6, 5, 0.1, 3.0, 20),
+        (5, 6, 3.0, 0.1, 20),
+    ] {
+        let g = lattice(w, h, dx, dy);
+        let soup = points_to_grid(&g).unwrap_or_else(|e| panic!("{w}×{h}: {e}"));
+        assert_eq!(soup.num_faces(), faces, "{w}×{h}");
+    }
+    // Points on one line are not.
+    let line: Vec<DVec3> = (0..6).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+    let e = points_to_grid(&line).unwrap_err();
+    assert!(e.contains("all points lie on one line"), "{e}");
 }
 
 #[test]

@@ -360,56 +360,56 @@ pub fn points_to_grid(points: &[DVec3]) -> Result<PolygonSoup, String> {
         ));
     }
 
-    // Grid directions from the first point (nearest the middle) whose four nearest
-    // neighbours form a cross: two opposite pairs.
+    // Grid directions from a point near the middle: its nearest neighbour is one step (along
+    // the shorter spacing), and its nearest point off that line the other step (however
+    // anisotropic the spacing; at a corner or on a 2 × N grid too). The search widens until
+    // such a point is found.
     let (lo, hi) = xy
         .iter()
         .fold((xy[0], xy[0]), |(a, b), p| (a.min(*p), b.max(*p)));
     let centre = (lo + hi) * 0.5;
-    let candidates = tree.nearest(centre, 64.min(n));
+    let candidates = tree.nearest(centre, 16.min(n));
     let mut basis = None;
-    for &(_, c) in &candidates {
-        let ring: Vec<DVec2> = tree
-            .nearest(xy[c as usize], 5)
-            .iter()
-            .filter(|e| e.1 != c)
-            .map(|e| xy[e.1 as usize] - xy[c as usize])
-            .collect();
-        if ring.len() < 4 {
-            continue;
+    'search: for &(_, c) in &candidates {
+        let o = xy[c as usize];
+        let mut k = 9usize;
+        loop {
+            let near = tree.nearest(o, k.min(n));
+            let steps: Vec<DVec2> = near
+                .iter()
+                .filter(|e| e.1 != c)
+                .map(|e| xy[e.1 as usize] - o)
+                .collect();
+            if let Some(&a) = steps.first() {
+                let off_line = steps
+                    .iter()
+                    .find(|d| a.perp_dot(**d).abs() > 0.5 * a.length() * d.length());
+                if let Some(&b) = off_line {
+                    // u: the direction closer to +x; v anticlockwise from it.
+                    let (mut u, mut v) = if a.x.abs() >= b.x.abs() {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    };
+                    if u.x < 0.0 {
+                        u = -u;
+                    }
+                    if u.perp_dot(v) < 0.0 {
+                        v = -v;
+                    }
+                    basis = Some((c, u, v));
+                    break 'search;
+                }
+            }
+            if k >= n {
+                break;
+            }
+            k = (k * 4).min(n);
         }
-        let opposite = |a: DVec2| (1..4).find(|&i| (a + ring[i]).length() < 0.2 * a.length());
-        let Some(j0) = opposite(ring[0]) else {
-            continue;
-        };
-        let rest: Vec<usize> = (1..4).filter(|&i| i != j0).collect();
-        let (i1, j1) = (rest[0], rest[1]);
-        if !((ring[i1] + ring[j1]).length() < 0.2 * ring[i1].length()) {
-            continue;
-        }
-        let a = (ring[0] - ring[j0]) * 0.5;
-        let b = (ring[i1] - ring[j1]) * 0.5;
-        if a.perp_dot(b).abs() < 0.5 * a.length() * b.length() {
-            continue;
-        }
-        // u: the direction closer to +x; v anticlockwise from it.
-        let (mut u, mut v) = if a.x.abs() >= b.x.abs() {
-            (a, b)
-        } else {
-            (b, a)
-        };
-        if u.x < 0.0 {
-            u = -u;
-        }
-        if u.perp_dot(v) < 0.0 {
-            v = -v;
-        }
-        basis = Some((c, u, v));
-        break;
     }
     let Some((start, u, v)) = basis else {
         return Err(format!(
-            "no point near the middle of the cloud has its four nearest neighbours in a cross (two opposite pairs), e.g. {}: the points are not a grid",
+            "all points lie on one line through {}, expected a grid of rows and columns",
             at(candidates[0].1)
         ));
     };
@@ -424,7 +424,12 @@ pub fn points_to_grid(points: &[DVec3]) -> Result<PolygonSoup, String> {
     let mut queue = std::collections::VecDeque::from([start]);
     while let Some(p) = queue.pop_front() {
         let (a, b) = node[p as usize].unwrap_or((0, 0));
-        for &(_, q) in &tree.nearest(xy[p as usize], 9) {
+        // The point nearest each of the four grid steps from p (however unequal the two
+        // spacings are).
+        for step in [u, -u, v, -v] {
+            let Some(&(_, q)) = tree.nearest(xy[p as usize] + step, 1).first() else {
+                continue;
+            };
             if q == p {
                 continue;
             }
