@@ -7,9 +7,10 @@
 //!   holes): pixel (i, j) from the top left is (i·dx, (H − 1 − j)·dy, z_scale · value / max),
 //!   so the image reads upright seen from +z.
 //! - A point list (`.xyz`): one `x y z` per line (spaces, tabs or commas), in any order. Each
-//!   point is linked to its nearest neighbours one grid step away along the two grid
-//!   directions (found with a k-d tree), which recovers the grid; points that are not
-//!   grid-like are named in the error.
+//!   point is linked to the points one grid step away along the two grid directions (a
+//!   point's nearest neighbour and its nearest point off that line, found with a k-d tree,
+//!   so one cell, 2 × N and unequal spacings work), which recovers the grid; points that
+//!   are not grid-like are named in the error.
 //!
 //! Every reader produces quads in grid order: vertices row by row (y, then x), faces
 //! `[(i, j), (i+1, j), (i+1, j+1), (i, j+1)]`, anticlockwise seen from +z.
