@@ -73,6 +73,10 @@ pub struct Output {
 /// A mesh and the cached results of its stages.
 pub struct Pipeline {
     mesh: Arc<QuadMesh>,
+    /// Where the coordinates are of extreme magnitude: the power of two s they are computed
+    /// at, and the positions × s ([`crate::mesh::unit_scale`]); results are given back in the
+    /// mesh's units.
+    unit: Option<(f64, Arc<Vec<glam::DVec3>>)>,
     exact_gaussian: Option<Arc<Vec<f64>>>,
     topology: Option<Arc<Topology>>,
     labelling: Option<(Options, Arc<Labelling>)>,
@@ -81,7 +85,11 @@ pub struct Pipeline {
 
 impl Pipeline {
     pub fn new(mesh: QuadMesh) -> Pipeline {
+        let s = crate::mesh::unit_scale(&mesh.positions);
+        let unit =
+            (s != 1.0).then(|| (s, Arc::new(mesh.positions.iter().map(|p| *p * s).collect())));
         Pipeline {
+            unit,
             mesh: Arc::new(mesh),
             exact_gaussian: None,
             topology: None,
@@ -161,7 +169,11 @@ impl Pipeline {
             return Err(PipelineError::Cancelled);
         }
 
-        let positions = &self.mesh.positions;
+        let unit = self.unit.clone();
+        let positions = match &unit {
+            Some((_, p)) => &p[..],
+            None => &self.mesh.positions[..],
+        };
         let timed = |stage: Stage, seconds: &mut BTreeMap<Stage, f64>, t0: Instant| {
             seconds.insert(stage, t0.elapsed().as_secs_f64());
         };
@@ -250,6 +262,10 @@ impl Pipeline {
                 reference::exact(&topo, exact)
             }
         };
+        let mut curvature = curvature;
+        if let (Some((s, _)), false) = (&unit, options.method == Method::Exact) {
+            curvature.to_units(*s);
+        }
         Ok(Output {
             options,
             topology: topo,

@@ -407,6 +407,10 @@ fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
 /// A quad is degenerate when both of its triangulations have (relative) zero area.
 fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
     let p = f.map(|v| mesh.positions[v as usize]);
+    // Measured at a unit scale, so that coordinates of extreme magnitude neither overflow
+    // nor underflow (exact: a power of two).
+    let s = crate::mesh::unit_scale(&p);
+    let p = p.map(|x| x * s);
     let scale = (0..4)
         .map(|i| (p[(i + 1) % 4] - p[i]).length_squared())
         .fold(0.0f64, f64::max);

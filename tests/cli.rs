@@ -595,3 +595,51 @@ fn bad_usage_is_refused_before_anything_is_written() {
         assert!(!csv.exists(), "{extra:?} wrote {}", csv.display());
     }
 }
+
+/// Magnitudes at the edge of f64: a spacing whose grid extent overflows says so; a height
+/// scale of 1e308 overflows nothing (heights are value/max × scale) and the needle faces it
+/// makes are named as such; a mesh at 1e160 computes (curvature ~1e-320, in its units).
+#[test]
+fn extreme_magnitudes_say_what_they_do() {
+    let dir = common::scratch("cli_magnitudes");
+    let csv = dir.join("h.csv");
+    std::fs::write(&csv, "0,1,0\n1,2,1\n0,1,0\n").unwrap();
+    let o = zweibein(&["info", csv.to_str().unwrap(), "--spacing", "1e308"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("x extent (2 steps × spacing 1e308) overflows"),
+        "{}",
+        stderr(&o)
+    );
+    let o = zweibein(&["compute", csv.to_str().unwrap(), "--z-scale", "1e308"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let obj = dir.join("big.obj");
+    let mut text = String::new();
+    for j in 0..9 {
+        for i in 0..9 {
+            let (x, y) = (i as f64 / 4.0 - 1.0, j as f64 / 4.0 - 1.0);
+            text += &format!(
+                "v {:e} {:e} {:e}\n",
+                x * 1e160,
+                y * 1e160,
+                (x * x + y * y) * 5e159
+            );
+        }
+    }
+    for j in 0..8 {
+        for i in 0..8 {
+            let a = j * 9 + i + 1;
+            text += &format!("f {} {} {} {}\n", a, a + 1, a + 10, a + 9);
+        }
+    }
+    std::fs::write(&obj, text).unwrap();
+    let o = zweibein(&["compute", obj.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mean = json["mean_R"].as_f64().unwrap();
+    // The paraboloid z = (x² + y²)/2 in units of 1e160: R about 2 × 1e-320 at its middle.
+    assert!(mean > 0.0 && mean < 1e-319, "{mean}");
+    let o = zweibein(&["compute", obj.to_str().unwrap()]);
+    let text = format!("{}{}", stdout(&o), stderr(&o));
+    assert!(text.contains("computed on them × 2^-532"), "{text}");
+}

@@ -736,3 +736,38 @@ fn the_walkthrough_story_reproduces_the_engine_cell_by_cell() {
     }
     assert!(checked > 300, "{checked}");
 }
+
+/// Coordinates of extreme magnitude are a valid mesh: scaled by 2^±500 (beyond 2^±100, where
+/// squares would overflow or underflow), every method gives the unit mesh's curvature
+/// × 2^∓1000 exactly — curvature scales as 1/s² — and the same holonomy total; the way in
+/// (prepare: repairs, conversion) keeps every face.
+#[test]
+fn extreme_coordinates_are_computed_at_a_unit_scale_and_given_back_exactly() {
+    let unit = BuiltIn::DelaunayCap.generate(200).mesh;
+    for k in [500, -500] {
+        let s = 2f64.powi(k);
+        let mut scaled = unit.clone();
+        scaled.positions.iter_mut().for_each(|p| *p *= s);
+        // Through prepare, as a file would come: nothing dropped, positions as given.
+        let prepared =
+            zweibein::mesh::prepare::prepare(scaled.to_soup(), std::path::Path::new("x.obj"))
+                .unwrap();
+        assert_eq!(prepared.mesh.faces, scaled.faces, "2^{k}");
+        assert_eq!(prepared.mesh.positions, scaled.positions, "2^{k}");
+        for m in ALL_METHODS {
+            let a = run(&unit, method(m));
+            let b = run(&scaled, method(m));
+            for (f, (&x, &y)) in a.faces.r.iter().zip(&b.faces.r).enumerate() {
+                assert!(
+                    (x.is_nan() && y.is_nan()) || y == x / (s * s),
+                    "{m:?} 2^{k} face {f}: {x} vs {y}"
+                );
+            }
+            assert_eq!(
+                a.summary().total_over_2pi,
+                b.summary().total_over_2pi,
+                "{m:?}"
+            );
+        }
+    }
+}

@@ -191,6 +191,19 @@ pub struct Summary {
 }
 
 impl Curvature {
+    /// Computed on positions × s, given back in the positions' own units: curvature × s²,
+    /// areas / s², torsion residuals (lengths) / s; angles and holonomies as they are.
+    pub fn to_units(&mut self, s: f64) {
+        let s2 = s * s;
+        self.faces.r.iter_mut().for_each(|x| *x *= s2);
+        self.faces.k.iter_mut().for_each(|x| *x *= s2);
+        self.faces.residual.iter_mut().for_each(|x| *x /= s);
+        if let Some(v) = &mut self.vertices {
+            v.k.iter_mut().for_each(|x| *x *= s2);
+            v.area.iter_mut().for_each(|x| *x /= s2);
+        }
+    }
+
     pub fn summary(&self) -> Summary {
         let mut undefined = std::collections::BTreeMap::new();
         for reason in Undefined::ALL {

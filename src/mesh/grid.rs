@@ -180,8 +180,35 @@ pub fn read_matrix(
     }
     let dx = spacing(path, options.dx, 1.0)?;
     let dy = spacing(path, options.dy, dx)?;
+    check_extent(path, width, height, dx, dy)?;
     let soup = grid_soup(width, height, &z, dx, dy);
     finish(path, soup, width, height)
+}
+
+/// The grid's extent, (width − 1)·dx by (height − 1)·dy, must be a finite number.
+pub(super) fn check_extent(
+    path: &Path,
+    width: usize,
+    height: usize,
+    dx: f64,
+    dy: f64,
+) -> Result<(), MeshError> {
+    for (axis, n, d) in [("x", width, dx), ("y", height, dy)] {
+        let extent = (n.saturating_sub(1)) as f64 * d;
+        if !extent.is_finite() {
+            return Err(not_grid(
+                path,
+                format!(
+                    "the grid's {axis} extent ({} steps × spacing {d:e}) overflows the largest \
+                     number ({:e}): expected a spacing up to {:e}",
+                    n - 1,
+                    f64::MAX,
+                    f64::MAX / (n - 1).max(1) as f64
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 pub(super) fn spacing(path: &Path, given: Option<f64>, default: f64) -> Result<f64, MeshError> {

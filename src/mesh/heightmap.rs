@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use super::grid::{finish, grid_soup, not_grid, spacing, GridOptions};
+use super::grid::{check_extent, finish, grid_soup, not_grid, spacing, GridOptions};
 use super::{MeshError, PolygonSoup};
 
 /// The default [`GridOptions::max_pixels`]: 4096 × 4096.
@@ -85,6 +85,7 @@ pub fn read_png(
     }
     let dx = spacing(path, options.dx, 1.0 / (w.max(h) - 1) as f64)?;
     let dy = spacing(path, options.dy, dx)?;
+    check_extent(path, w, h, dx, dy)?;
     if !(options.z_scale.is_finite()) {
         return Err(not_grid(path, "the height scale is not finite".into()));
     }
@@ -92,7 +93,8 @@ pub fn read_png(
     let mut z = vec![0.0; w * h];
     for j in 0..h {
         for i in 0..w {
-            z[(h - 1 - j) * w + i] = options.z_scale * values[j * w + i] / max;
+            // value / max ≤ 1 first: any finite scale gives finite heights.
+            z[(h - 1 - j) * w + i] = options.z_scale * (values[j * w + i] / max);
         }
     }
     finish(path, grid_soup(w, h, &z, dx, dy), w, h)

@@ -291,6 +291,22 @@ pub(crate) fn utf8_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str, Mes
     })
 }
 
+/// The power of two that brings coordinates of extreme magnitude (beyond 2^±100) to about
+/// 1, so that their squares and cross products stay finite and normal; 1 for every other
+/// mesh. Multiplying by a power of two is exact, and every quantity the method computes
+/// scales with it exactly (lengths by s, areas by s², curvature by 1/s²).
+pub fn unit_scale(positions: &[DVec3]) -> f64 {
+    let m = positions
+        .iter()
+        .flat_map(|p| p.to_array())
+        .filter(|x| x.is_finite())
+        .fold(0.0f64, |a, x| a.max(x.abs()));
+    if m == 0.0 || (m > 2f64.powi(-100) && m < 2f64.powi(100)) {
+        return 1.0;
+    }
+    2f64.powi(-(m.log2().ceil() as i32))
+}
+
 /// The file extensions [`read`] knows: meshes, height matrices, heightmaps, point lists.
 pub const EXTENSIONS: [&str; 10] = [
     "obj", "gltf", "glb", "ply", "stl", "off", "csv", "tsv", "png", "xyz",

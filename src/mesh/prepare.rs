@@ -60,9 +60,33 @@ pub fn prepare_with(
     options: &Options,
 ) -> Result<Prepared, MeshError> {
     let mut notes = std::mem::take(&mut soup.notes);
+    // Extreme magnitudes are brought to about 1 for the repairs and the conversion (whose
+    // areas would overflow or underflow), and back afterwards: exactly, powers of two.
+    let scale = super::unit_scale(&soup.positions);
+    if scale != 1.0 {
+        soup.positions.iter_mut().for_each(|p| *p *= scale);
+        notes.push(format!(
+            "coordinates of magnitude {:.3e}: computed on them × 2^{} (exact), results in the \
+             file's units",
+            1.0 / scale,
+            scale.log2()
+        ));
+    }
+    let input_faces = soup.num_faces();
     let repairs = repair(&mut soup, options);
     notes.extend(repairs.notes());
     if soup.num_faces() == 0 {
+        if input_faces > 0 {
+            // The repairs removed everything: say why rather than "no faces".
+            return Err(bad(
+                path,
+                format!(
+                    "all {input_faces} faces are degenerate (zero area for their size: \
+                     needles, caps) or repeat one another, nothing is left to compute on: {}",
+                    repairs.notes().join("; ")
+                ),
+            ));
+        }
         return Err(MeshError::Empty {
             path: path.to_path_buf(),
         });
@@ -75,7 +99,7 @@ pub fn prepare_with(
     if unused > 0 {
         notes.push(format!("dropped {unused} vertices that no face uses"));
     }
-    let (mesh, quadified) = match soup.to_quad_mesh() {
+    let (mut mesh, mut quadified) = match soup.to_quad_mesh() {
         Ok(mesh) => (mesh, None),
         Err(_) => {
             let q = quadify(&soup);
@@ -83,6 +107,14 @@ pub fn prepare_with(
             (q.mesh.clone(), Some(q))
         }
     };
+    if scale != 1.0 {
+        let back = 1.0 / scale;
+        soup.positions.iter_mut().for_each(|p| *p *= back);
+        mesh.positions.iter_mut().for_each(|p| *p *= back);
+        if let Some(q) = &mut quadified {
+            q.mesh.positions.iter_mut().for_each(|p| *p *= back);
+        }
+    }
     Ok(Prepared {
         soup,
         mesh,
