@@ -167,12 +167,17 @@ fn exit_codes_bad_usage_two_bad_input_one() {
     std::fs::write(&degenerate, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2\n").unwrap();
     let o = zweibein(&["compute", degenerate.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("no faces"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("all 1 faces are degenerate"),
+        "{}",
+        stderr(&o)
+    );
     let o = zweibein(&["compute", degenerate.to_str().unwrap(), "--strict"]);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
+    // The file's own numbers: its first face, its second vertex.
     assert!(
-        e.contains("degenerate.obj") && e.contains("face 0") && e.contains("appears twice"),
+        e.contains("degenerate.obj") && e.contains("face 1: vertex 2 appears twice"),
         "{e}"
     );
 

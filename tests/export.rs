@@ -308,14 +308,31 @@ fn exports_never_overwrite_the_input_and_report_unwritable_paths() {
             .status
             .success()
     );
-    let before = std::fs::read(&obj).unwrap();
-    // An export named like the input, through another spelling of the same path.
-    let alias = dir.join(".").join("plane.obj");
-    for flag in ["--glb", "--ply", "--csv", "--gltf"] {
+    // Inputs of every format an export writes (each flag takes only its own extension):
+    // the plane exported once, and a height matrix for CSV.
+    let input = |ext: &str| dir.join(format!("input.{ext}"));
+    for ext in ["glb", "ply", "gltf"] {
+        let flag = format!("--{ext}");
+        let out = input(ext);
         let o = zweibein(&[
             "compute",
             obj.to_str().unwrap(),
-            flag,
+            &flag,
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    std::fs::write(input("csv"), "0,1,0\n1,2,1\n0,1,0\n").unwrap();
+    // An export named like its input, through another spelling of the same path.
+    for ext in ["glb", "ply", "csv", "gltf"] {
+        let file = input(ext);
+        let before = std::fs::read(&file).unwrap();
+        let alias = dir.join(".").join(format!("input.{ext}"));
+        let flag = format!("--{ext}");
+        let o = zweibein(&[
+            "compute",
+            file.to_str().unwrap(),
+            &flag,
             alias.to_str().unwrap(),
         ]);
         assert_eq!(o.status.code(), Some(1), "{flag}");
@@ -323,7 +340,17 @@ fn exports_never_overwrite_the_input_and_report_unwritable_paths() {
             String::from_utf8_lossy(&o.stderr).contains("refusing"),
             "{flag}"
         );
+        assert_eq!(std::fs::read(&file).unwrap(), before, "{flag}");
     }
+    // Naming the OBJ input as an export is bad usage before anything runs.
+    let before = std::fs::read(&obj).unwrap();
+    let o = zweibein(&[
+        "compute",
+        obj.to_str().unwrap(),
+        "--glb",
+        obj.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read(&obj).unwrap(), before);
     let o = zweibein(&[
         "compute",
@@ -338,7 +365,8 @@ fn exports_never_overwrite_the_input_and_report_unwritable_paths() {
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
-    assert_eq!(names.len(), 1, "no temporary files left: {names:?}");
+    // The inputs made above and the OBJ: no temporary files left.
+    assert_eq!(names.len(), 6, "no temporary files left: {names:?}");
 }
 
 /// Issue 14's export checks: Y-up for Z-up sources, a default range that shows the data,

@@ -266,3 +266,231 @@ proptest! {
         }
     }
 }
+
+/// One of a few values, the edge cases first: what a structure-aware fuzzer should try.
+fn pick<T: Clone + std::fmt::Debug + 'static>(values: Vec<T>) -> impl Strategy<Value = T> + Clone {
+    prop::sample::select(values)
+}
+
+/// A glTF document built from random parts: accessors, buffer views, buffers (data URIs,
+/// relative, absolute and percent-encoded names), nodes whose children may repeat, cycle
+/// or point past the end, meshes whose primitives name any accessor. The reader must give
+/// a mesh or an error, and never read outside the folder (the URIs that try are refused).
+fn gltf_document() -> impl Strategy<Value = String> {
+    let index = pick(vec![0i64, 1, 2, 3, 7, -1, 4_000_000_000]);
+    let accessor = (
+        index.clone(),
+        pick(vec![5120i64, 5121, 5122, 5123, 5125, 5126, 0, 9999]),
+        pick(vec!["SCALAR", "VEC2", "VEC3", "VEC4", "MAT4", "BOGUS"]),
+        pick(vec![0i64, 1, 3, 4, 6, 1_000_000_000, -5]),
+        pick(vec![0i64, 4, 12, 1 << 40]),
+        any::<bool>(),
+    )
+        .prop_map(|(view, component, kind, count, offset, normalized)| {
+            serde_json::json!({
+                "bufferView": view, "componentType": component, "type": kind,
+                "count": count, "byteOffset": offset, "normalized": normalized,
+                "min": [0, 0, 0], "max": [1, 1, 0]
+            })
+        });
+    let view = (
+        index.clone(),
+        pick(vec![0i64, 12, 48, 1 << 40]),
+        pick(vec![0i64, 4, 12, 48, 200]),
+        pick(vec![
+            None,
+            Some(0i64),
+            Some(4),
+            Some(12),
+            Some(13),
+            Some(256),
+        ]),
+    )
+        .prop_map(|(buffer, offset, length, stride)| {
+            let mut v =
+                serde_json::json!({"buffer": buffer, "byteOffset": offset, "byteLength": length});
+            if let Some(s) = stride {
+                v["byteStride"] = s.into();
+            }
+            v
+        });
+    let data: Vec<u8> = (0..60u8).collect();
+    let embedded = format!(
+        "data:application/octet-stream;base64,{}",
+        common::base64(&data)
+    );
+    let buffer = (
+        pick(vec![
+            embedded,
+            "data:application/octet-stream;base64,@@@".to_string(),
+            "%FF.bin".to_string(),
+            "my%20buffer.bin".to_string(),
+            "../outside.bin".to_string(),
+            "/etc/passwd".to_string(),
+            "/dev/zero".to_string(),
+            "missing.bin".to_string(),
+        ]),
+        pick(vec![0i64, 60, 61, 1 << 33]),
+    )
+        .prop_map(|(uri, length)| serde_json::json!({"uri": uri, "byteLength": length}));
+    let node = (
+        proptest::collection::vec(index.clone(), 0..4),
+        pick(vec![None, Some(0i64), Some(1), Some(9)]),
+        pick(vec![
+            None,
+            Some(vec![
+                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+            ]),
+            Some(vec![0.0; 16]),
+        ]),
+    )
+        .prop_map(|(children, mesh, matrix)| {
+            let mut n = serde_json::json!({"children": children});
+            if let Some(m) = mesh {
+                n["mesh"] = m.into();
+            }
+            if let Some(m) = matrix {
+                n["matrix"] = m.into();
+            }
+            n
+        });
+    let primitive = (
+        index.clone(),
+        pick(vec![None, Some(0i64), Some(1), Some(5)]),
+        pick(vec![4i64, 5, 6, 0, 1, 9]),
+    )
+        .prop_map(|(position, indices, mode)| {
+            let mut p = serde_json::json!({"attributes": {"POSITION": position}, "mode": mode});
+            if let Some(i) = indices {
+                p["indices"] = i.into();
+            }
+            p
+        });
+    (
+        proptest::collection::vec(accessor, 0..4),
+        proptest::collection::vec(view, 0..3),
+        proptest::collection::vec(buffer, 0..3),
+        proptest::collection::vec(node, 0..5),
+        proptest::collection::vec(proptest::collection::vec(primitive, 1..3), 0..3),
+        proptest::collection::vec(index, 0..3),
+    )
+        .prop_map(|(accessors, views, buffers, nodes, meshes, roots)| {
+            let meshes: Vec<serde_json::Value> = meshes
+                .into_iter()
+                .map(|p| serde_json::json!({ "primitives": p }))
+                .collect();
+            serde_json::json!({
+                "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": roots}],
+                "nodes": nodes, "meshes": meshes, "accessors": accessors,
+                "bufferViews": views, "buffers": buffers
+            })
+            .to_string()
+        })
+}
+
+/// CRC-32 (PNG's, polynomial 0xEDB88320) and Adler-32 (zlib's), for well-formed chunks
+/// around random contents.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+fn adler32(bytes: &[u8]) -> u32 {
+    let (mut a, mut b) = (1u32, 0u32);
+    for &x in bytes {
+        a = (a + x as u32) % 65521;
+        b = (b + a) % 65521;
+    }
+    (b << 16) | a
+}
+
+fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
+    out.extend((data.len() as u32).to_be_bytes());
+    let start = out.len();
+    out.extend(kind);
+    out.extend(data);
+    let crc = crc32(&out[start..]);
+    out.extend(crc.to_be_bytes());
+}
+
+/// A PNG with a random header (sizes at the limits and beyond, every bit depth and colour
+/// type, valid or not, interlacing) and random pixel data in a valid zlib stream (stored
+/// blocks), optionally truncated.
+fn png_file() -> impl Strategy<Value = Vec<u8>> {
+    (
+        pick(vec![
+            0u32,
+            1,
+            2,
+            3,
+            17,
+            4096,
+            16384,
+            16385,
+            1 << 31,
+            u32::MAX,
+        ]),
+        pick(vec![
+            0u32,
+            1,
+            2,
+            3,
+            17,
+            4096,
+            16384,
+            16385,
+            1 << 31,
+            u32::MAX,
+        ]),
+        pick(vec![1u8, 2, 4, 8, 16, 3, 32]),
+        pick(vec![0u8, 2, 3, 4, 6, 5]),
+        pick(vec![0u8, 1, 2]),
+        proptest::collection::vec(any::<u8>(), 0..600),
+        any::<bool>(),
+        any::<u16>(),
+    )
+        .prop_map(|(w, h, depth, colour, interlace, pixels, truncate, cut)| {
+            let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+            let mut ihdr = Vec::new();
+            ihdr.extend(w.to_be_bytes());
+            ihdr.extend(h.to_be_bytes());
+            ihdr.extend([depth, colour, 0, 0, interlace]);
+            chunk(&mut out, b"IHDR", &ihdr);
+            if colour == 3 {
+                chunk(&mut out, b"PLTE", &[0, 0, 0, 255, 255, 255]);
+            }
+            let mut z = vec![0x78, 0x01, 0x01];
+            z.extend((pixels.len() as u16).to_le_bytes());
+            z.extend((!(pixels.len() as u16)).to_le_bytes());
+            z.extend(&pixels);
+            z.extend(adler32(&pixels).to_be_bytes());
+            chunk(&mut out, b"IDAT", &z);
+            chunk(&mut out, b"IEND", &[]);
+            if truncate {
+                out.truncate(cut as usize % out.len());
+            }
+            out
+        })
+}
+
+proptest! {
+    #[test]
+    fn gltf_structures_never_panic(text in gltf_document()) {
+        read_any("gltf", text.as_bytes());
+    }
+
+    #[test]
+    fn png_headers_never_panic(bytes in png_file()) {
+        read_any("png", &bytes);
+    }
+}

@@ -224,9 +224,10 @@ fn every_reader_error_names_file_element_and_expectation() {
         MeshError::Parse { line: 6, .. } => {}
         other => panic!("{other:?}"),
     }
+    // Faces and vertices as the OBJ numbers them: from 1.
     match read_err(&dir, "range.obj", &format!("{quad}f 1 2 3 4\nf 1 2 9\n")) {
         e @ MeshError::IndexOutOfRange {
-            face: 1,
+            face: 2,
             line: Some(6),
             index: 9,
             count: 4,
@@ -244,7 +245,7 @@ fn every_reader_error_names_file_element_and_expectation() {
     }
     match read_err(&dir, "small.obj", &format!("{quad}f 1 2 3\nf 1 2\n")) {
         e @ MeshError::FaceTooSmall {
-            face: 1,
+            face: 2,
             line: Some(6),
             arity: 2,
             ..
@@ -253,14 +254,14 @@ fn every_reader_error_names_file_element_and_expectation() {
     }
     match read_err(&dir, "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n") {
         e @ MeshError::NonFinite {
-            vertex: 1,
+            vertex: 2,
             line: Some(2),
             ..
         } => assert!(e.to_string().contains("finite"), "{e}"),
         other => panic!("{other:?}"),
     }
     match read_err(&dir, "inf.obj", "v 0 0 inf\nv 1 0 0\nv 0 1 0\nf 1 2 3\n") {
-        MeshError::NonFinite { vertex: 0, .. } => {}
+        MeshError::NonFinite { vertex: 1, .. } => {}
         other => panic!("{other:?}"),
     }
     match read_err(&dir, "empty.obj", "# nothing here\n\n") {

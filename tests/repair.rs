@@ -140,7 +140,8 @@ fn compute_reports_repairs_and_strict_refuses() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["repairs"]["split_vertices"]["count"], 1);
-    assert_eq!(v["repairs"]["split_vertices"]["first"][0], 2);
+    // As the OBJ numbers its vertices: from 1.
+    assert_eq!(v["repairs"]["split_vertices"]["first"][0], 3);
     let o = run(&["--strict"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("vertex 2 is non-manifold"));
@@ -409,12 +410,12 @@ fn info_and_compute_report_the_repaired_surface_and_weld_on_request() {
     let edge = corpus.join("obj_non_manifold_edge.obj");
     let v = json(&["info".as_ref(), edge.as_os_str(), "--json".as_ref()]);
     assert_eq!(v["non_manifold_edges"], 1, "the file as it is");
-    assert_eq!(v["repairs"]["non_manifold_edges"]["first"][0][0], 0);
+    assert_eq!(v["repairs"]["non_manifold_edges"]["first"][0][0], 1);
     assert_eq!(v["repaired"]["non_manifold_edges"], 0);
     assert_eq!(v["repaired"]["components"], 2);
     assert_eq!(v["repaired"]["euler_characteristic"], 2);
     let v = json(&["compute".as_ref(), edge.as_os_str(), "--json".as_ref()]);
-    assert_eq!(v["repairs"]["detached_faces"]["first"][0], 2);
+    assert_eq!(v["repairs"]["detached_faces"]["first"][0], 3);
     assert_eq!(v["components"], 2);
     assert_eq!(v["boundary_loops"], 2);
     // The seamed torus through the binary: open, then closed with --weld-tolerance.

@@ -986,7 +986,7 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     }
     assert!(h.state().repairs_open);
     h.get_by_label("non-manifold edges (vertex pairs)");
-    h.get_by_label("(0, 1)");
+    h.get_by_label("(1, 2)"); // the OBJ's own vertex numbers
     let flagged = |app: &App, bit: u32| {
         let frame = app.frame_data([800, 600]).unwrap();
         frame
@@ -1013,7 +1013,7 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
     settle(&mut h, |a| a.error.is_some());
     let e = h.state().error.clone().unwrap();
     assert!(
-        e.contains("book.obj") && e.contains("edge (0, 1) is used by 3 faces"),
+        e.contains("book.obj") && e.contains("edge (1, 2) is used by 3 faces"),
         "{e}"
     );
     assert!(h.state().doc.as_ref().unwrap().loaded.name.contains("book"));

@@ -39,6 +39,9 @@ pub struct PolygonSoup {
     pub face_indices: Vec<u32>,
     /// What the reader did to the data on the way in (welded vertices, flipped windings…).
     pub notes: Vec<String>,
+    /// The number the file gives its first vertex and face (1 for OBJ, 0 for PLY, OFF and
+    /// the rest): messages and reports name elements as the file numbers them.
+    pub first_number: u32,
 }
 
 impl PolygonSoup {

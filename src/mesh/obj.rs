@@ -51,6 +51,7 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     // file's numbering back, with tobj's positions.
     let mut soup = PolygonSoup::new();
     soup.positions = records.positions;
+    soup.first_number = 1;
     if records.ignored.count > 0 {
         soup.notes.push(format!(
             "{}: {} line and point records (l, p) ignored, the first at line {}: only faces \
@@ -159,7 +160,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                     if !value.is_finite() {
                         return Err(MeshError::NonFinite {
                             path: path.to_path_buf(),
-                            vertex: vertices,
+                            vertex: vertices + 1,
                             line: Some(line),
                         });
                     }
@@ -191,7 +192,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                     })?;
                     let out_of_range = || MeshError::IndexOutOfRange {
                         path: path.to_path_buf(),
-                        face: faces,
+                        face: faces + 1,
                         line: Some(line),
                         index,
                         count: vertices,
@@ -200,7 +201,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                         return Err(out_of_range());
                     }
                     if index > 0 && max_positive.is_none_or(|(_, _, m)| index > m) {
-                        max_positive = Some((line, faces, index));
+                        max_positive = Some((line, faces + 1, index));
                     }
                     // Relative indices count back from the vertices read so far; a positive
                     // one beyond them is caught after the scan.
@@ -214,7 +215,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                 if arity < 3 {
                     return Err(MeshError::FaceTooSmall {
                         path: path.to_path_buf(),
-                        face: faces,
+                        face: faces + 1,
                         line: Some(line),
                         arity,
                     });

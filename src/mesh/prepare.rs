@@ -126,6 +126,7 @@ pub fn prepare_with(
 
 /// Every face: distinct corners and a non-zero area.
 fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
+    let base = soup.first_number as usize;
     for f in 0..soup.num_faces() {
         let c = soup.face(f);
         for i in 0..c.len() {
@@ -133,8 +134,9 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
                 return Err(bad(
                     path,
                     format!(
-                        "face {f}: vertex {} appears twice, expected {} distinct corners",
-                        c[i],
+                        "face {}: vertex {} appears twice, expected {} distinct corners",
+                        f + base,
+                        c[i] as usize + base,
                         c.len()
                     ),
                 ));
@@ -145,7 +147,10 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
         if super::repair::zero_area(&p) {
             return Err(bad(
                 path,
-                format!("face {f}: zero area, expected a non-degenerate polygon"),
+                format!(
+                    "face {}: zero area, expected a non-degenerate polygon",
+                    f + base
+                ),
             ));
         }
     }
@@ -154,6 +159,7 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
 
 /// Every edge used by at most two faces.
 fn check_edges(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
+    let base = soup.first_number;
     let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(soup.face_indices.len());
     for f in 0..soup.num_faces() {
         let c = soup.face(f);
@@ -170,13 +176,13 @@ fn check_edges(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
             j += 1;
         }
         if j - i > 2 {
-            let faces: Vec<u32> = edges[i..j].iter().map(|e| e.2).collect();
+            let faces: Vec<u32> = edges[i..j].iter().map(|e| e.2 + base).collect();
             return Err(bad(
                 path,
                 format!(
                     "edge ({}, {}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)",
-                    edges[i].0,
-                    edges[i].1,
+                    edges[i].0 + base,
+                    edges[i].1 + base,
                     j - i
                 ),
             ));

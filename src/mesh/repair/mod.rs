@@ -135,6 +135,31 @@ fn list<T: std::fmt::Debug>(k: &Kind<T>) -> String {
 }
 
 impl Repairs {
+    /// Shifts every listed element to the file's numbering (its first element `base`).
+    fn number_from(&mut self, base: usize) {
+        if base == 0 {
+            return;
+        }
+        for k in [
+            &mut self.welded_vertices,
+            &mut self.merged_corners,
+            &mut self.collapsed_needles,
+            &mut self.dropped_degenerate_faces,
+            &mut self.dropped_duplicate_faces,
+            &mut self.detached_faces,
+            &mut self.dropped_non_manifold_faces,
+            &mut self.split_vertices,
+        ] {
+            k.first.iter_mut().for_each(|x| *x += base);
+        }
+        for e in &mut self.non_manifold_edges.first {
+            e.iter_mut().for_each(|x| *x += base);
+        }
+        for c in &mut self.small_components.first {
+            c.first_face += base;
+        }
+    }
+
     /// Whether anything was changed (small components are only listed).
     pub fn is_empty(&self) -> bool {
         self.welded_vertices.count == 0
@@ -350,6 +375,7 @@ impl Work<'_> {
 /// for `prepare` to drop), copies made by splits come after them.
 pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
     let mut report = Repairs::default();
+    let base = soup.first_number;
     let mut work = Work {
         origin: (0..soup.num_faces() as u32).collect(),
         soup,
@@ -366,6 +392,8 @@ pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
     if !options.strict {
         manifold::mend(&mut work, &mut report);
     }
+    // The passes rebuild the soup; it keeps the file's numbering.
+    work.soup.first_number = base;
     let n = work.soup.positions.len();
     let mut vertex_touched = vec![false; n];
     for &v in &work.touched_vertices {
@@ -386,5 +414,6 @@ pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
         touched[f as usize] = true;
     }
     report.touched = touched;
+    report.number_from(base as usize);
     report
 }
