@@ -28,21 +28,25 @@ fn corpus() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus")
 }
 
+/// The entries of tests/corpus/EXPECTED: (file, kind, text).
+fn expected() -> Vec<(String, String, String)> {
+    let text = std::fs::read_to_string(corpus().join("EXPECTED")).unwrap();
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|line| {
+            let mut parts = line.splitn(3, " | ").map(|p| p.trim().to_string());
+            let mut next = || parts.next().unwrap();
+            (next(), next(), next())
+        })
+        .collect()
+}
+
 #[test]
 fn every_corpus_file_gets_its_expected_message() {
-    let expected = std::fs::read_to_string(corpus().join("EXPECTED")).unwrap();
     let mut listed = Vec::new();
     let mut failures = Vec::new();
-    for line in expected.lines() {
-        if line.trim().is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let mut parts = line.splitn(3, " | ");
-        let (name, kind, text) = (
-            parts.next().unwrap().trim(),
-            parts.next().unwrap().trim(),
-            parts.next().unwrap().trim(),
-        );
+    for (name, kind, text) in &expected() {
+        let (name, kind, text) = (name.as_str(), kind.as_str(), text.as_str());
         listed.push(name.to_string());
         let path = corpus().join(name);
         let t0 = Instant::now();
@@ -77,18 +81,9 @@ fn every_corpus_file_gets_its_expected_message() {
 /// prints a panic (a caught panic still prints "panicked" before the error line).
 #[test]
 fn the_binary_reads_the_corpus_without_panicking() {
-    let expected = std::fs::read_to_string(corpus().join("EXPECTED")).unwrap();
     let mut failures = Vec::new();
-    for line in expected.lines() {
-        if line.trim().is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let mut parts = line.splitn(3, " | ");
-        let (name, kind, text) = (
-            parts.next().unwrap().trim(),
-            parts.next().unwrap().trim(),
-            parts.next().unwrap().trim(),
-        );
+    for (name, kind, text) in &expected() {
+        let (name, kind, text) = (name.as_str(), kind.as_str(), text.as_str());
         let path = corpus().join(name);
         let mut args = vec!["compute", path.to_str().unwrap()];
         if kind == "strict" {

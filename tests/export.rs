@@ -479,30 +479,35 @@ fn glb_is_y_up_shows_the_sphere_s_variation_and_names_no_folder() {
     );
 }
 
-#[test]
-fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
-    let dir = common::scratch("export_symlog");
+/// Peaks at `resolution` exported as GLB with `colour` options, and its faces' R (from the
+/// CSV written beside it).
+fn peaks_glb(name: &str, resolution: &str, colour: &[&str]) -> (std::path::PathBuf, Vec<f64>) {
+    let dir = common::scratch(name);
     let (glb, csv) = (dir.join("p.glb"), dir.join("p.csv"));
-    let o = zweibein(&[
-        "compute",
-        "--builtin",
-        "peaks",
-        "--resolution",
-        "30",
-        "--scale",
-        "symlog",
-        "--range",
-        "-20,20",
+    let mut args = vec!["compute", "--builtin", "peaks", "--resolution", resolution];
+    args.extend(colour);
+    args.extend([
         "--glb",
         glb.to_str().unwrap(),
         "--csv",
         csv.to_str().unwrap(),
     ]);
+    let o = zweibein(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: Vec<f64> = read_csv(&csv)
+    let r = read_csv(&csv)
         .iter()
         .map(|row| row[6].parse().unwrap())
         .collect();
+    (glb, r)
+}
+
+#[test]
+fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
+    let (glb, r) = peaks_glb(
+        "export_symlog",
+        "30",
+        &["--scale", "symlog", "--range", "-20,20"],
+    );
     let mode = zweibein::colour::ScaleMode::symlog_for(&r);
     let scale = ColourScale::new(Colormap::CoolWarm, -20.0, 20.0).with_mode(mode);
     let (doc, a) = attributes(&glb);
@@ -540,28 +545,11 @@ fn symlog_exports_colour_by_the_symmetric_log_scale_and_say_so() {
 
 #[test]
 fn equalised_exports_spread_the_faces_evenly_over_the_map() {
-    let dir = common::scratch("export_equalised");
-    let (glb, csv) = (dir.join("p.glb"), dir.join("p.csv"));
-    let o = zweibein(&[
-        "compute",
-        "--builtin",
-        "peaks",
-        "--resolution",
+    let (glb, r) = peaks_glb(
+        "export_equalised",
         "40",
-        "--scale",
-        "equalised",
-        "--colormap",
-        "viridis",
-        "--glb",
-        glb.to_str().unwrap(),
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: Vec<f64> = read_csv(&csv)
-        .iter()
-        .map(|row| row[6].parse().unwrap())
-        .collect();
+        &["--scale", "equalised", "--colormap", "viridis"],
+    );
     let (doc, a) = attributes(&glb);
     let e = mesh_extras(&doc);
     assert!(e["colour_scale"]
