@@ -168,13 +168,8 @@ impl ScaleMode {
             return ScaleMode::Linear;
         }
         v.sort_by(|a, b| a.total_cmp(b));
-        let last = (v.len() - 1) as f64;
-        let knots = std::array::from_fn(|i| {
-            let x = i as f64 / (EQUALISE_KNOTS - 1) as f64 * last;
-            let (j, f) = (x.floor() as usize, x.fract());
-            let k = (j + 1).min(v.len() - 1);
-            v[j] + (v[k] - v[j]) * f
-        });
+        let knots =
+            std::array::from_fn(|i| quantile_sorted(&v, i as f64 / (EQUALISE_KNOTS - 1) as f64));
         ScaleMode::Equalised { knots }
     }
 
@@ -431,7 +426,13 @@ pub fn percentile(values: &[f64], p: f64) -> f64 {
         return f64::NAN;
     }
     v.sort_by(|a, b| a.total_cmp(b));
-    let x = (p / 100.0).clamp(0.0, 1.0) * (v.len() - 1) as f64;
+    quantile_sorted(&v, (p / 100.0).clamp(0.0, 1.0))
+}
+
+/// The `q`-quantile (0–1) of sorted, non-empty values, interpolating linearly between
+/// order statistics.
+fn quantile_sorted(v: &[f64], q: f64) -> f64 {
+    let x = q * (v.len() - 1) as f64;
     let i = x.floor() as usize;
     let j = (i + 1).min(v.len() - 1);
     v[i] + (v[j] - v[i]) * (x - i as f64)
