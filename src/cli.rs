@@ -423,15 +423,18 @@ impl Loaded {
         (repairs, mesh::stats::stats(&soup))
     }
 
+    /// The file's path, or the built-in's name, for messages.
+    fn path_or_name(&self) -> PathBuf {
+        self.path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&self.name))
+    }
+
     /// The quad mesh the method runs on (converted when the input is not all quads).
     pub fn prepare(&self) -> Result<Prepared> {
-        let path = self
-            .path
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(&self.name));
         Ok(mesh::prepare::prepare_with(
             self.soup.clone(),
-            &path,
+            &self.path_or_name(),
             &self.repair,
         )?)
     }
@@ -773,8 +776,12 @@ impl Progress for Bar {
 }
 
 fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Result<()> {
+    let t0 = Instant::now();
     let loaded = input.load()?;
+    let load = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
     let prepared = loaded.prepare()?;
+    let prepare = t0.elapsed().as_secs_f64();
     let inputs = export::input_files(loaded.path.as_deref());
     for out in exports.paths().chain(&exports.vertex_csv) {
         export::refuse_input(out, &inputs)?;
@@ -786,7 +793,7 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
             export::refuse_input(&out.with_extension("bin"), &inputs)?;
         }
     }
-    let mut pipeline = Pipeline::new(prepared.mesh.clone());
+    let mut pipeline = Pipeline::for_prepared(&prepared, &loaded.path_or_name())?;
     if let Some(s) = &loaded.surface {
         pipeline = pipeline.with_exact(s.exact_gaussian.clone());
     }
@@ -822,7 +829,7 @@ fn compute(input: &Input, options: Options, exports: &Exports, json: bool) -> Re
         mesh::write_atomic(path, text.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let report = Report::new(&loaded, &prepared, &out, total);
+    let report = Report::new(&loaded, &prepared, &out, [load, prepare, total]);
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -941,11 +948,16 @@ struct ReliabilityReport {
 }
 
 impl Report {
-    fn new(loaded: &Loaded, prepared: &Prepared, out: &Output, total: f64) -> Report {
+    /// `[load, prepare, total]`: seconds reading the file, preparing it (repairs and the
+    /// conversion to quads) and running the pipeline (topology onward).
+    fn new(loaded: &Loaded, prepared: &Prepared, out: &Output, times: [f64; 3]) -> Report {
         let vertices = prepared.mesh.positions.len();
         let s = out.curvature.summary();
         let mut seconds: BTreeMap<&'static str, f64> =
             out.seconds.iter().map(|(k, v)| (k.name(), *v)).collect();
+        let [load, prepare, total] = times;
+        seconds.insert("load", load);
+        seconds.insert("prepare", prepare);
         seconds.insert("total", total);
         let rms_error_vs_exact = loaded.surface.as_ref().map(|surface| {
             let exact = crate::gravity::reference::exact(&out.topology, &surface.exact_gaussian);

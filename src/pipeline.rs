@@ -3,6 +3,7 @@
 //! the holonomy method's solves do not depend on the labelling and are kept).
 
 use std::collections::BTreeMap;
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -13,7 +14,8 @@ use crate::gravity::labelling::{Labelling, LabellingError, Orientation};
 use crate::gravity::torsion::Solver;
 use crate::gravity::zweibein::{paper_frames, quad_frames};
 use crate::gravity::{baseline, holonomy2, paper, reference, Curvature, Method};
-use crate::mesh::QuadMesh;
+use crate::mesh::prepare::Prepared;
+use crate::mesh::{MeshError, QuadMesh};
 use crate::progress::{Cancelled, Progress, Stage};
 use crate::topology::{Topology, TopologyError};
 
@@ -49,6 +51,9 @@ pub enum PipelineError {
     Labelling(#[from] LabellingError),
     #[error("the exact curvature is known only for built-in surfaces")]
     NoExact,
+    /// A fault of the input, named as its file numbers its elements.
+    #[error(transparent)]
+    Input(#[from] MeshError),
     #[error("cancelled")]
     Cancelled,
 }
@@ -79,6 +84,9 @@ pub struct Pipeline {
     unit: Option<(f64, Arc<Vec<glam::DVec3>>)>,
     exact_gaussian: Option<Arc<Vec<f64>>>,
     topology: Option<Arc<Topology>>,
+    /// Stages run before the first [`Pipeline::run`] (the topology of a prepared file),
+    /// reported with it.
+    pending_seconds: BTreeMap<Stage, f64>,
     labelling: Option<(Options, Arc<Labelling>)>,
     holonomy: Option<(Solver, Arc<Links>)>,
 }
@@ -93,9 +101,27 @@ impl Pipeline {
             mesh: Arc::new(mesh),
             exact_gaussian: None,
             topology: None,
+            pending_seconds: BTreeMap::new(),
             labelling: None,
             holonomy: None,
         }
+    }
+
+    /// The pipeline of a file's prepared mesh, its topology built now: a fault (a
+    /// non-manifold vertex, a non-orientable surface) is named as the file at `path`
+    /// numbers its vertices and faces, through the repairs and the conversion to quads.
+    pub fn for_prepared(prepared: &Prepared, path: &Path) -> Result<Pipeline, PipelineError> {
+        let mut pipeline = Pipeline::new(prepared.mesh.clone());
+        let t0 = Instant::now();
+        let topology = Topology::build(&prepared.mesh).map_err(|e| MeshError::Unsupported {
+            path: path.to_path_buf(),
+            message: e.in_file_numbers(&prepared.numbering()),
+        })?;
+        pipeline
+            .pending_seconds
+            .insert(Stage::Topology, t0.elapsed().as_secs_f64());
+        pipeline.topology = Some(Arc::new(topology));
+        Ok(pipeline)
     }
 
     /// Attaches the exact Gaussian curvature per vertex (built-in surfaces), which enables
@@ -107,6 +133,11 @@ impl Pipeline {
 
     pub fn mesh(&self) -> &QuadMesh {
         &self.mesh
+    }
+
+    /// The mesh, shared.
+    pub fn shared_mesh(&self) -> Arc<QuadMesh> {
+        self.mesh.clone()
     }
 
     pub fn exact_gaussian(&self) -> Option<&[f64]> {
@@ -137,7 +168,7 @@ impl Pipeline {
         options: Options,
         progress: &dyn Progress,
     ) -> Result<Output, PipelineError> {
-        let mut seconds = BTreeMap::new();
+        let mut seconds = std::mem::take(&mut self.pending_seconds);
         let topo = self.topology(progress, &mut seconds)?;
         if progress.cancelled() {
             return Err(PipelineError::Cancelled);

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use zweibein::mesh::{self, prepare::prepare_with, repair};
-use zweibein::topology::Topology;
+use zweibein::pipeline::Pipeline;
+use zweibein::progress::Silent;
 
 /// The whole way in, as `zweibein compute` goes (with `--strict` when `strict`): read,
 /// prepare, topology. Returns the notes.
@@ -17,10 +18,12 @@ fn load(path: &Path, strict: bool) -> Result<Vec<String>, String> {
         weld_tolerance: None,
     };
     let prepared = prepare_with(soup, path, &options).map_err(|e| e.to_string())?;
-    let topology =
-        Topology::build(&prepared.mesh).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut pipeline = Pipeline::for_prepared(&prepared, path).map_err(|e| e.to_string())?;
+    let topology = pipeline
+        .topology(&Silent, &mut Default::default())
+        .map_err(|e| e.to_string())?;
     let mut notes = prepared.notes;
-    notes.extend(topology.notes);
+    notes.extend(topology.notes.iter().cloned());
     Ok(notes)
 }
 

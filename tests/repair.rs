@@ -144,7 +144,157 @@ fn compute_reports_repairs_and_strict_refuses() {
     assert_eq!(v["repairs"]["split_vertices"]["first"][0], 3);
     let o = run(&["--strict"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("vertex 2 is non-manifold"));
+    // The third `v` line, as the repair report above names it.
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("input vertex 3 is non-manifold"),
+        "{stderr}"
+    );
+}
+
+/// The numbers following each `word` in `text` ("input vertex 3" → 3).
+fn numbers_after(text: &str, word: &str) -> Vec<usize> {
+    text.match_indices(word)
+        .filter_map(|(i, _)| {
+            let rest = &text[i + word.len()..];
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            digits.parse().ok()
+        })
+        .collect()
+}
+
+/// `compute FILE` (with `extra`) on an OBJ written from `text`: its exit code and stderr.
+fn compute_obj(name: &str, text: &str, extra: &[&str]) -> (Option<i32>, String) {
+    let path = common::scratch("numbering").join(name);
+    std::fs::write(&path, text).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_zweibein"))
+        .arg("compute")
+        .arg(&path)
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// A Möbius band of `n` × 1 quads (each split into two triangles when `triangles`) as
+/// OBJ text, after `prefix` (lines that shift the numbering: unused vertices, a face
+/// repeated). Returns the text and its faces as the file numbers them (from 1).
+fn moebius_obj(n: usize, triangles: bool, prefix: &str) -> (String, Vec<Vec<usize>>) {
+    let shift = prefix.lines().filter(|l| l.starts_with("v ")).count();
+    let mut text = prefix.to_string();
+    for i in 0..n {
+        let t = std::f64::consts::TAU * i as f64 / n as f64;
+        for s in [-0.3, 0.3] {
+            let r = 1.0 + s * (t / 2.0).cos();
+            text += &format!(
+                "v {} {} {}\n",
+                r * t.cos(),
+                r * t.sin(),
+                s * (t / 2.0).sin()
+            );
+        }
+    }
+    let mut faces = prefix
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .map(|l| l[2..].split(' ').map(|x| x.parse().unwrap()).collect())
+        .collect::<Vec<Vec<usize>>>();
+    for i in 0..n {
+        let v = |k: usize| shift + k + 1;
+        let (a, b) = (v(2 * i), v(2 * i + 1));
+        // The last quad closes the band with a half twist: its far side is reversed.
+        let (c, d) = if i + 1 < n {
+            (v(2 * i + 2), v(2 * i + 3))
+        } else {
+            (v(1), v(0))
+        };
+        if triangles {
+            faces.push(vec![a, c, b]);
+            faces.push(vec![b, c, d]);
+        } else {
+            faces.push(vec![a, c, d, b]);
+        }
+    }
+    let listed = prefix.lines().filter(|l| l.starts_with("f ")).count();
+    for f in &faces[listed..] {
+        let corners: Vec<String> = f.iter().map(|c| c.to_string()).collect();
+        text += &format!("f {}\n", corners.join(" "));
+    }
+    (text, faces)
+}
+
+/// Issue 15, item 11: a fault the topology finds after the unused vertices are dropped,
+/// faces repaired away and triangles paired into quads is named as the file numbers its
+/// elements — checked against the file itself: the faces named hold the edge named.
+#[test]
+fn topology_faults_name_the_files_vertices_and_faces() {
+    // Two unused vertices and a face repeated (dropped by the repairs) come first.
+    let prefix = "v 9 9 9\nv 8 8 8\n";
+    for (triangles, name) in [(false, "band_quads.obj"), (true, "band_triangles.obj")] {
+        let (mut text, mut faces) = moebius_obj(12, triangles, prefix);
+        // Repeat the first band face at the end: the repair drops it, not renumbering.
+        let first = faces[0].clone();
+        text += &format!(
+            "f {}\n",
+            first
+                .iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        faces.push(first);
+        let (code, stderr) = compute_obj(name, &text, &[]);
+        assert_eq!(code, Some(1), "{stderr}");
+        assert!(stderr.contains("not orientable"), "{stderr}");
+        let ends = numbers_after(&stderr, "input vertex ");
+        assert_eq!(ends.len(), 2, "{stderr}");
+        assert!(
+            ends.iter().all(|&v| v > 2),
+            "unused vertices named: {stderr}"
+        );
+        // Each face named (a quad of the file, or the pair of triangles joined into one)
+        // has both ends of the edge among its corners.
+        let named: Vec<Vec<usize>> = if triangles {
+            let pairs = numbers_after(&stderr, "input triangles ");
+            let seconds = numbers_after(&stderr, " and ");
+            assert_eq!(pairs.len(), 2, "{stderr}");
+            pairs
+                .iter()
+                .map(|&a| {
+                    let b = *seconds.iter().find(|&&b| b == a + 1 || b + 1 == a).unwrap();
+                    [a, b].iter().flat_map(|&f| faces[f - 1].clone()).collect()
+                })
+                .collect()
+        } else {
+            let quads = numbers_after(&stderr, "input quad ");
+            assert_eq!(quads.len(), 2, "{stderr}");
+            quads.iter().map(|&f| faces[f - 1].clone()).collect()
+        };
+        for corners in &named {
+            assert!(
+                ends.iter().all(|v| corners.contains(v)),
+                "{corners:?} does not hold the edge {ends:?}: {stderr}"
+            );
+        }
+    }
+    // Strict: two triangles of the file touching at one vertex, after an unused vertex.
+    let text = "v 9 9 9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nf 2 3 4\nf 2 5 6\n";
+    let (code, stderr) = compute_obj("touching.obj", text, &["--strict"]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("input vertex 2 is non-manifold"),
+        "{stderr}"
+    );
+    // Strict refuses the fourth face (7 and 6 coincide), after a repeated face that is
+    // dropped even then.
+    let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\nv 2 1 0\n\
+                f 1 2 3 4\nf 1 2 3 4\nf 2 5 6 3\nf 5 6 7\n";
+    let (code, stderr) = compute_obj("sliver.obj", text, &["--strict"]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("face 4: zero area"), "{stderr}");
 }
 
 /// The repaired soup's χ, boundary loops and components (by the soup statistics, an

@@ -223,7 +223,7 @@ fn a_triangle_mesh_is_converted_and_the_status_bar_says_how() {
     let path = dir.join("triangles.obj");
     // A cube-sphere (k = 4) with every quad split along its first diagonal.
     let text = common::triangulated_sphere_obj(4);
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, &text).unwrap();
     let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
     settle(&mut h, computed);
     h.state_mut().commands.push(Command::Open(path));
@@ -239,6 +239,32 @@ fn a_triangle_mesh_is_converted_and_the_status_bar_says_how() {
     assert_eq!(doc.loaded.mesh.faces.len(), 96);
     assert_eq!(doc.loaded.conversion.as_ref().unwrap().paired, 96);
     h.get_by_label_contains("from 192 input faces: 96 triangle pairs joined");
+    // A picked quad is named as the file numbers its faces: the two triangles (OBJ lines,
+    // from 1) whose corners are the quad's.
+    let triangles: Vec<Vec<u32>> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("f "))
+        .map(|l| l.split(' ').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    let face = 37;
+    let corners = doc.loaded.mesh.faces[face];
+    let numbers = doc.loaded.input_faces.as_ref().unwrap().of(face);
+    assert_eq!(numbers.len(), 2, "{numbers:?}");
+    for v in corners {
+        assert!(
+            numbers
+                .iter()
+                .any(|&t| triangles[t as usize - 1].contains(&(v + 1))),
+            "{numbers:?}: corner {v} in neither triangle"
+        );
+    }
+    h.state_mut().commands.push(Command::Pick(Some(face)));
+    h.step();
+    h.step();
+    h.get_by_label(&format!(
+        "input faces {} and {} of the file",
+        numbers[0], numbers[1]
+    ));
 }
 
 #[test]

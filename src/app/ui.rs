@@ -1203,10 +1203,17 @@ fn level_plot(app: &mut App, ui: &mut egui::Ui) {
     if let Some(coord) = response.inner {
         if let Some(f) = raster.face_at(coord.x, coord.y) {
             let value = app.values().get(f).copied().unwrap_or(f64::NAN);
+            let origin = app
+                .doc
+                .as_ref()
+                .and_then(|d| d.loaded.input_faces.as_ref())
+                .map_or(String::new(), |o| {
+                    format!(" ({} of the file)", o.describe(f))
+                });
             response
                 .response
                 .clone()
-                .on_hover_text(format!("face {f}: {value:.6}"));
+                .on_hover_text(format!("face {f}{origin}: {value:.6}"));
             if response.response.clicked() {
                 app.commands.push(Command::Pick(Some(f)));
             }
@@ -1243,7 +1250,15 @@ fn inspector(app: &mut App, ui: &mut egui::Ui) {
         return;
     };
     let d = &doc.loaded;
-    ui.label(RichText::new(format!("face {f}")).strong());
+    ui.label(RichText::new(format!("face {f}")).strong())
+        .on_hover_text("The quad's number in the mesh the method runs on (from 0)");
+    if let Some(origins) = &d.input_faces {
+        ui.label(format!("{} of the file", origins.describe(f)))
+            .on_hover_text(
+                "The face (or the two triangles joined into this quad) as the file numbers \
+                 them: from 1 in an OBJ, from 0 in PLY, OFF and the rest",
+            );
+    }
     let Some(r) = &doc.results else {
         return;
     };

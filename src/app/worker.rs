@@ -15,6 +15,7 @@ use crate::gravity::labelling::Labelling;
 use crate::gravity::torsion::{cell_system, Solver};
 use crate::gravity::zweibein::paper_frames;
 use crate::gravity::{Curvature, Method};
+use crate::mesh::numbering::QuadOrigins;
 use crate::mesh::{self, QuadMesh};
 use crate::pick::Bvh;
 use crate::pipeline::{Options, Pipeline};
@@ -49,6 +50,8 @@ pub struct Loaded {
     /// Per quad: [`MARK_REPAIRED`] where a repair touched its input face,
     /// [`MARK_FROM_NON_QUAD`] where it comes from an unpaired triangle or an n-gon.
     pub marks: Arc<Vec<u8>>,
+    /// Per quad, the file's faces it comes from (files only).
+    pub input_faces: Option<Arc<QuadOrigins>>,
     pub seconds: f64,
 }
 
@@ -297,6 +300,18 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
     }
 }
 
+/// What a load found, before the picking structure and the upload are built.
+struct Parts {
+    name: String,
+    pipeline: Pipeline,
+    exact: Option<Arc<Vec<f64>>>,
+    notes: Vec<String>,
+    conversion: Option<crate::mesh::quadify::Conversion>,
+    repairs: Option<crate::mesh::repair::Repairs>,
+    marks: Vec<u8>,
+    input_faces: Option<Arc<QuadOrigins>>,
+}
+
 fn load(
     source: &Source,
     progress: &dyn Progress,
@@ -312,19 +327,23 @@ fn load(
             Ok(())
         }
     };
-    let (name, mesh, exact, notes, conversion, repairs, marks) = match source {
+    // The pipeline owns the topology (built once, here); for a file a topology fault names
+    // the file's own vertex and face numbers.
+    let parts = match source {
         Source::Builtin(kind, res) => {
             let s = kind.generate(*res);
             let n = s.mesh.faces.len();
-            (
-                s.name.clone(),
-                s.mesh,
-                Some(Arc::new(s.exact_gaussian)),
-                Vec::new(),
-                None,
-                None,
-                vec![0; n],
-            )
+            let exact = Arc::new(s.exact_gaussian);
+            Parts {
+                name: s.name.clone(),
+                pipeline: Pipeline::new(s.mesh).with_exact(exact.to_vec()),
+                exact: Some(exact),
+                notes: Vec::new(),
+                conversion: None,
+                repairs: None,
+                marks: vec![0; n],
+                input_faces: None,
+            }
         }
         Source::File(path) => {
             let soup = mesh::read_with(path, &input.grid).map_err(|e| Some(e.to_string()))?;
@@ -332,24 +351,38 @@ fn load(
             let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
                 .map_err(|e| Some(e.to_string()))?;
             check()?;
-            let marks = marks(&prepared);
-            let conversion = prepared.quadified.map(|q| q.conversion);
-            (
-                path.display().to_string(),
-                prepared.mesh,
-                None,
-                prepared.notes,
-                conversion,
-                Some(prepared.repairs),
-                marks,
-            )
+            let pipeline =
+                Pipeline::for_prepared(&prepared, path).map_err(|e| Some(e.to_string()))?;
+            let input_faces = QuadOrigins::new(&prepared.numbering(), prepared.mesh.faces.len());
+            Parts {
+                name: path.display().to_string(),
+                pipeline,
+                exact: None,
+                marks: marks(&prepared),
+                conversion: prepared.quadified.map(|q| q.conversion),
+                notes: prepared.notes,
+                repairs: Some(prepared.repairs),
+                input_faces: Some(Arc::new(input_faces)),
+            }
         }
     };
+    let Parts {
+        name,
+        mut pipeline,
+        exact,
+        notes,
+        conversion,
+        repairs,
+        marks,
+        input_faces,
+    } = parts;
     check()?;
-    progress.report(Stage::Topology, 0.0);
-    let topology = Topology::build(&mesh).map_err(|e| Some(format!("{name}: {e}")))?;
-    progress.report(Stage::Topology, 1.0);
+    // Built above for a file; a built-in's is built here.
+    let topology = pipeline
+        .topology(progress, &mut BTreeMap::new())
+        .map_err(|e| Some(format!("{name}: {e}")))?;
     check()?;
+    let mesh = pipeline.shared_mesh();
     let mut notes = notes;
     notes.extend(topology.notes.iter().cloned());
     let (lo, hi) = mesh
@@ -372,16 +405,11 @@ fn load(
     let upload = Arc::new(MeshUpload::new(&rel, &topology.faces));
     let bvh = Arc::new(Bvh::build(&mesh));
     check()?;
-    let topology = Arc::new(topology);
-    let mut pipeline = Pipeline::new(mesh.clone());
-    if let Some(e) = &exact {
-        pipeline = pipeline.with_exact(e.to_vec());
-    }
     Ok((
         Loaded {
             name,
             source: source.clone(),
-            mesh: Arc::new(mesh),
+            mesh,
             exact,
             topology,
             bvh,
@@ -392,6 +420,7 @@ fn load(
             conversion,
             repairs,
             marks: Arc::new(marks),
+            input_faces,
             seconds: t0.elapsed().as_secs_f64(),
         },
         pipeline,

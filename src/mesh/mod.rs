@@ -9,6 +9,7 @@ pub mod fit;
 pub mod gltf;
 pub mod grid;
 mod heightmap;
+pub mod numbering;
 pub mod obj;
 pub mod off;
 pub mod ply;
@@ -67,27 +68,37 @@ impl PolygonSoup {
 
     /// Removes the vertices that no face uses (re-indexing the faces); returns how many.
     pub fn drop_unused_vertices(&mut self) -> usize {
+        let before = self.positions.len();
+        self.drop_unused_vertices_kept()
+            .map_or(0, |kept| before - kept.len())
+    }
+
+    /// As [`Self::drop_unused_vertices`], returning the former number of each vertex kept
+    /// (`None` when every vertex is used and nothing changed).
+    pub fn drop_unused_vertices_kept(&mut self) -> Option<Vec<u32>> {
         let mut used = vec![false; self.positions.len()];
         for &i in &self.face_indices {
             used[i as usize] = true;
         }
         let unused = used.iter().filter(|u| !**u).count();
         if unused == 0 {
-            return 0;
+            return None;
         }
         let mut remap = vec![u32::MAX; used.len()];
         let mut kept = Vec::with_capacity(used.len() - unused);
+        let mut former = Vec::with_capacity(used.len() - unused);
         for (v, &u) in used.iter().enumerate() {
             if u {
                 remap[v] = kept.len() as u32;
                 kept.push(self.positions[v]);
+                former.push(v as u32);
             }
         }
         for i in &mut self.face_indices {
             *i = remap[*i as usize];
         }
         self.positions = kept;
-        unused
+        Some(former)
     }
 
     /// Number of faces of each arity, as (arity, count) pairs sorted by arity.

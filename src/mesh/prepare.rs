@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
+use super::numbering::Numbering;
 use super::quadify::{quadify, Quadified};
 use super::repair::{repair, Options, Repairs};
 use super::{MeshError, PolygonSoup, QuadMesh};
@@ -24,9 +25,25 @@ pub struct Prepared {
     pub notes: Vec<String>,
     /// What was repaired (empty with `strict`).
     pub repairs: Repairs,
+    /// The input face (0-based) of each of `soup`'s faces; `None` when they are the
+    /// file's, in order.
+    pub input_face: Option<Vec<u32>>,
+    /// The input vertex (0-based) of each of `soup`'s vertices; `None` when they are the
+    /// file's.
+    pub input_vertex: Option<Vec<u32>>,
 }
 
 impl Prepared {
+    /// How to name the quad mesh's elements as the file numbers them.
+    pub fn numbering(&self) -> Numbering<'_> {
+        Numbering {
+            soup: &self.soup,
+            input_face: self.input_face.as_deref(),
+            input_vertex: self.input_vertex.as_deref(),
+            quadified: self.quadified.as_ref(),
+        }
+    }
+
     /// Values on the quads carried back to the input faces (area-weighted means); the
     /// values themselves when no conversion was needed.
     pub fn to_input_faces(&self, values: &[f64]) -> Vec<f64> {
@@ -73,7 +90,8 @@ pub fn prepare_with(
         ));
     }
     let input_faces = soup.num_faces();
-    let repairs = repair(&mut soup, options);
+    let input_vertices = soup.positions.len();
+    let mut repairs = repair(&mut soup, options);
     notes.extend(repairs.notes());
     if soup.num_faces() == 0 {
         if input_faces > 0 {
@@ -92,13 +110,33 @@ pub fn prepare_with(
         });
     }
     if options.strict {
-        check_faces(&soup, path)?;
-        check_edges(&soup, path)?;
+        check_faces(&soup, &repairs.face_origin, path)?;
+        check_edges(&soup, &repairs.face_origin, path)?;
     }
-    let unused = soup.drop_unused_vertices();
-    if unused > 0 {
-        notes.push(format!("dropped {unused} vertices that no face uses"));
-    }
+    // Where each element comes from, kept only where it is not the file's own order.
+    let face_origin = std::mem::take(&mut repairs.face_origin);
+    let input_face = (!face_origin
+        .iter()
+        .enumerate()
+        .all(|(f, &o)| o as usize == f))
+    .then_some(face_origin);
+    let copied_from = std::mem::take(&mut repairs.copied_from);
+    let repaired_vertices = soup.positions.len();
+    let input_vertex = match soup.drop_unused_vertices_kept() {
+        Some(kept) => {
+            notes.push(format!(
+                "dropped {} vertices that no face uses",
+                repaired_vertices - kept.len()
+            ));
+            let of = |v: u32| match (v as usize).checked_sub(input_vertices) {
+                Some(i) => copied_from[i],
+                None => v,
+            };
+            Some(kept.into_iter().map(of).collect())
+        }
+        None if copied_from.is_empty() => None,
+        None => Some((0..input_vertices as u32).chain(copied_from).collect()),
+    };
     let (mut mesh, mut quadified) = match soup.to_quad_mesh() {
         Ok(mesh) => (mesh, None),
         Err(_) => {
@@ -121,12 +159,16 @@ pub fn prepare_with(
         quadified,
         notes,
         repairs,
+        input_face,
+        input_vertex,
     })
 }
 
-/// Every face: distinct corners and a non-zero area.
-fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
+/// Every face: distinct corners and a non-zero area. `origin`: the input face of each of
+/// the soup's faces (duplicates are dropped even in strict mode), for the messages.
+fn check_faces(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), MeshError> {
     let base = soup.first_number as usize;
+    let number = |f: usize| origin.get(f).map_or(f, |&o| o as usize) + base;
     for f in 0..soup.num_faces() {
         let c = soup.face(f);
         for i in 0..c.len() {
@@ -135,7 +177,7 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
                     path,
                     format!(
                         "face {}: vertex {} appears twice, expected {} distinct corners",
-                        f + base,
+                        number(f),
                         c[i] as usize + base,
                         c.len()
                     ),
@@ -149,7 +191,7 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
                 path,
                 format!(
                     "face {}: zero area, expected a non-degenerate polygon",
-                    f + base
+                    number(f)
                 ),
             ));
         }
@@ -157,8 +199,8 @@ fn check_faces(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
     Ok(())
 }
 
-/// Every edge used by at most two faces.
-fn check_edges(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
+/// Every edge used by at most two faces (`origin` as for [`check_faces`]).
+fn check_edges(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), MeshError> {
     let base = soup.first_number;
     let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(soup.face_indices.len());
     for f in 0..soup.num_faces() {
@@ -176,7 +218,10 @@ fn check_edges(soup: &PolygonSoup, path: &Path) -> Result<(), MeshError> {
             j += 1;
         }
         if j - i > 2 {
-            let faces: Vec<u32> = edges[i..j].iter().map(|e| e.2 + base).collect();
+            let faces: Vec<u32> = edges[i..j]
+                .iter()
+                .map(|e| origin.get(e.2 as usize).map_or(e.2, |&o| o) + base)
+                .collect();
             return Err(bad(
                 path,
                 format!(

@@ -351,12 +351,19 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
         .flatten()
         .collect();
     for (v, fans) in split_at {
-        report.split_vertices.add(v as usize);
+        let first_copy = work.soup.positions.len() as u32;
+        // A copy of a copy (a later pass) copies the same input vertex.
+        let input_vertices = first_copy as usize - report.copied_from.len();
+        let source = match (v as usize).checked_sub(input_vertices) {
+            Some(i) => report.copied_from[i],
+            None => v,
+        };
+        report.split_vertices.add(source as usize);
         work.touched_vertices.push(v);
         let count = fans.iter().map(|f| f.1).max().unwrap_or(0);
-        let first_copy = work.soup.positions.len() as u32;
         for _ in 0..count {
             work.soup.positions.push(work.soup.positions[v as usize]);
+            report.copied_from.push(source);
             report.vertices_added += 1;
         }
         work.touched_vertices

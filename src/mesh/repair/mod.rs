@@ -121,6 +121,13 @@ pub struct Repairs {
     /// Per face of the repaired soup: whether a repair touched it or one of its corners.
     #[serde(skip)]
     pub touched: Vec<bool>,
+    /// Per face of the repaired soup: the input face it is (0-based).
+    #[serde(skip)]
+    pub face_origin: Vec<u32>,
+    /// Per vertex added by the splits (they follow the input's vertices): the input vertex
+    /// it copies (0-based).
+    #[serde(skip)]
+    pub copied_from: Vec<u32>,
 }
 
 /// "1, 2, 3, …" for a kind's first elements.
@@ -414,6 +421,7 @@ pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
         touched[f as usize] = true;
     }
     report.touched = touched;
+    report.face_origin = work.origin;
     report.number_from(base as usize);
     report
 }

@@ -1,0 +1,153 @@
+//! The file's numbers for the quad mesh's elements, so that a topology error names the
+//! vertices and faces as the user can find them in the file (from 1 in an OBJ), through the
+//! repairs (faces dropped, vertices split), the unused vertices dropped and the
+//! conversion to quads (triangles paired, polygons split, points added).
+
+use super::quadify::Quadified;
+use super::PolygonSoup;
+
+/// Where the quad mesh's elements come from.
+pub struct Numbering<'a> {
+    /// The input faces, after the repairs (the soup the quads were made from).
+    pub soup: &'a PolygonSoup,
+    /// The input face of each of the soup's faces; `None` when they are the file's, in order.
+    pub input_face: Option<&'a [u32]>,
+    /// The input vertex of each of the soup's vertices; `None` when they are the file's.
+    pub input_vertex: Option<&'a [u32]>,
+    /// How the quads were made; `None` when the soup's faces are the quads.
+    pub quadified: Option<&'a Quadified>,
+}
+
+/// "triangle", "quad", "pentagon", … for a face of `n` corners.
+fn polygon_name(n: usize) -> String {
+    match n {
+        3 => "triangle".into(),
+        4 => "quad".into(),
+        5 => "pentagon".into(),
+        6 => "hexagon".into(),
+        n => format!("{n}-gon"),
+    }
+}
+
+impl Numbering<'_> {
+    fn base(&self) -> usize {
+        self.soup.first_number as usize
+    }
+
+    /// The file's number of the soup's face `f`.
+    fn input_face_number(&self, f: u32) -> usize {
+        let input = self.input_face.map_or(f, |m| m[f as usize]);
+        input as usize + self.base()
+    }
+
+    /// "input triangle 13" for the soup's face `f`.
+    fn soup_face(&self, f: u32) -> String {
+        format!(
+            "input {} {}",
+            polygon_name(self.soup.face(f as usize).len()),
+            self.input_face_number(f)
+        )
+    }
+
+    /// The quad mesh's face `q` as the file knows it: "input face 7" (a quad of the file),
+    /// "the quad made of input triangles 13 and 14", "a quad cut from input pentagon 5".
+    pub fn face(&self, q: usize) -> String {
+        let Some(quadified) = self.quadified else {
+            return self.soup_face(q as u32);
+        };
+        let Some(&[(a, _), (b, wb)]) = quadified.origin.get(q) else {
+            return format!("quad {q}");
+        };
+        if wb > 0.0 && a != b {
+            let (sa, sb) = (self.soup.face(a as usize), self.soup.face(b as usize));
+            let kind = if sa.len() == sb.len() {
+                format!("{}s", polygon_name(sa.len()))
+            } else {
+                "faces".into()
+            };
+            return format!(
+                "the quad made of input {kind} {} and {}",
+                self.input_face_number(a),
+                self.input_face_number(b)
+            );
+        }
+        let whole = {
+            let mut corners = self.soup.face(a as usize).to_vec();
+            let mut quad = quadified.mesh.faces[q].to_vec();
+            corners.sort_unstable();
+            quad.sort_unstable();
+            corners == quad
+        };
+        if whole {
+            self.soup_face(a)
+        } else {
+            format!("a quad cut from {}", self.soup_face(a))
+        }
+    }
+
+    /// The quad mesh's vertex `v` as the file knows it: "input vertex 3", or for a point
+    /// the conversion added "a point added in input triangle 13 by the conversion to quads".
+    pub fn vertex(&self, v: u32) -> String {
+        let soup_vertices = self.soup.positions.len();
+        if (v as usize) < soup_vertices {
+            let input = self.input_vertex.map_or(v, |m| m[v as usize]);
+            return format!("input vertex {}", input as usize + self.base());
+        }
+        let Some(quadified) = self.quadified else {
+            return format!("vertex {v}");
+        };
+        match quadified.mesh.faces.iter().position(|f| f.contains(&v)) {
+            Some(q) => {
+                let [(a, _), _] = quadified.origin[q];
+                format!(
+                    "a point added in {} by the conversion to quads",
+                    self.soup_face(a)
+                )
+            }
+            None => format!("a point added by the conversion to quads (vertex {v})"),
+        }
+    }
+}
+
+/// For each quad, the input faces it comes from as the file numbers them: one, or two for
+/// a pair of triangles joined into one quad. Kept with a loaded file so that what the user
+/// picks is named as the file knows it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct QuadOrigins {
+    /// The file's numbers; the second is `u32::MAX` when the quad lies in one input face.
+    faces: Vec<[u32; 2]>,
+}
+
+impl QuadOrigins {
+    /// The origins of the quads of `numbering`'s mesh (`quads` of them).
+    pub fn new(numbering: &Numbering, quads: usize) -> QuadOrigins {
+        let number = |f: u32| numbering.input_face_number(f) as u32;
+        let faces = (0..quads)
+            .map(|q| match numbering.quadified {
+                None => [number(q as u32), u32::MAX],
+                Some(quadified) => match quadified.origin.get(q) {
+                    Some(&[(a, _), (b, wb)]) if wb > 0.0 && a != b => [number(a), number(b)],
+                    Some(&[(a, _), _]) => [number(a), u32::MAX],
+                    None => [u32::MAX; 2],
+                },
+            })
+            .collect();
+        QuadOrigins { faces }
+    }
+
+    /// The file's numbers of quad `q`'s input faces.
+    pub fn of(&self, q: usize) -> Vec<u32> {
+        self.faces.get(q).map_or(Vec::new(), |f| {
+            f.iter().copied().filter(|&x| x != u32::MAX).collect()
+        })
+    }
+
+    /// "input face 13" or "input faces 13 and 14" for quad `q`.
+    pub fn describe(&self, q: usize) -> String {
+        match self.of(q)[..] {
+            [a] => format!("input face {a}"),
+            [a, b] => format!("input faces {a} and {b}"),
+            _ => String::new(),
+        }
+    }
+}
