@@ -58,26 +58,33 @@ impl Numbering<'_> {
         let Some(&[(a, _), (b, wb)]) = quadified.origin.get(q) else {
             return format!("quad {q}");
         };
-        if wb > 0.0 && a != b {
+        let pair = wb > 0.0 && a != b;
+        // Whole: the quad's corners are its input faces' (a pair's shared edge counted once).
+        let whole = {
+            let mut corners = self.soup.face(a as usize).to_vec();
+            if pair {
+                corners.extend_from_slice(self.soup.face(b as usize));
+            }
+            corners.sort_unstable();
+            corners.dedup();
+            let mut quad = quadified.mesh.faces[q].to_vec();
+            quad.sort_unstable();
+            corners == quad
+        };
+        if pair {
             let (sa, sb) = (self.soup.face(a as usize), self.soup.face(b as usize));
             let kind = if sa.len() == sb.len() {
                 format!("{}s", polygon_name(sa.len()))
             } else {
                 "faces".into()
             };
-            return format!(
-                "the quad made of input {kind} {} and {}",
-                self.input_face_number(a),
-                self.input_face_number(b)
-            );
+            let (na, nb) = (self.input_face_number(a), self.input_face_number(b));
+            return if whole {
+                format!("the quad made of input {kind} {na} and {nb}")
+            } else {
+                format!("a quad cut from the pair of input {kind} {na} and {nb}")
+            };
         }
-        let whole = {
-            let mut corners = self.soup.face(a as usize).to_vec();
-            let mut quad = quadified.mesh.faces[q].to_vec();
-            corners.sort_unstable();
-            quad.sort_unstable();
-            corners == quad
-        };
         if whole {
             self.soup_face(a)
         } else {
