@@ -21,20 +21,26 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn info_on_spot_reports_its_triangles() {
-    let Some(p) = common::shared_mesh("spot_triangulated_quads.obj") else {
-        return;
-    };
+    let spot = common::spot_or_stand_in("cli_spot");
+    let p = &spot.path;
     let o = zweibein(&["info", p.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("vertices: 2930"), "{out}");
-    assert!(out.contains("faces: 5856 (5856 triangles)"), "{out}");
+    let triangles = 2 * spot.quads;
+    assert!(
+        out.contains(&format!("vertices: {}", spot.vertices)),
+        "{out}"
+    );
+    assert!(
+        out.contains(&format!("faces: {triangles} ({triangles} triangles)")),
+        "{out}"
+    );
     assert!(out.contains("closed"), "{out}");
     assert!(out.contains("Euler characteristic: 2"), "{out}");
 
     let o = zweibein(&["info", "--json", p.to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["vertices"], 2930);
+    assert_eq!(v["vertices"], spot.vertices);
     assert_eq!(v["euler_characteristic"], 2);
     assert_eq!(v["closed"], true);
 }

@@ -38,16 +38,16 @@ fn total_over_2pi(c: &Curvature) -> f64 {
 
 #[test]
 fn spot_pairs_back_into_its_quads() {
-    let Some(path) = common::shared_mesh("spot_triangulated_quads.obj") else {
-        return;
-    };
+    let spot = common::spot_or_stand_in("convert_spot");
+    let path = spot.path;
     let soup = mesh::read(&path).unwrap();
     let prepared = prepare(soup.clone(), &path).unwrap();
     let q = prepared.quadified.as_ref().unwrap();
-    assert_eq!(q.conversion.paired, 2928);
+    let quads = spot.quads;
+    assert_eq!(q.conversion.paired, quads);
     assert!(!q.conversion.split);
-    assert_eq!(prepared.mesh.faces.len(), 2928);
-    assert_eq!(prepared.mesh.positions.len(), 2930);
+    assert_eq!(prepared.mesh.faces.len(), quads);
+    assert_eq!(prepared.mesh.positions.len(), spot.vertices);
 
     // The file lists each quad's two triangles one after the other (faces 2k, 2k + 1): an
     // independent record of the original quads, which the pairing never looks at.
@@ -57,8 +57,8 @@ fn spot_pairs_back_into_its_quads() {
         .filter(|o| o[0].0 / 2 == o[1].0 / 2 && o[0].0 != o[1].0)
         .count();
     assert!(
-        original as f64 >= 0.99 * 2928.0,
-        "{original} of 2928 quads are the original ones"
+        original as f64 >= 0.99 * quads as f64,
+        "{original} of {quads} quads are the original ones"
     );
 
     let mut p = Pipeline::new(prepared.mesh.clone());
@@ -516,5 +516,96 @@ fn split_points_stay_flat_at_features() {
         let r = (p.x * p.x + p.y * p.y).sqrt();
         // Side-face points lie on the flat sides (inside the circumscribed circle).
         assert!(on_cap || r <= 1.0 + 1e-12, "{p}");
+    }
+}
+
+/// The pairing's size against an independent maximum matching of the same candidate graph
+/// (Edmonds' blossom algorithm, petgraph), on random Delaunay spheres with triangles cut
+/// out (boundaries, odd components, triangles with one candidate or none); and the pairs
+/// are a matching of candidates.
+#[test]
+fn the_pairing_is_a_maximum_matching_of_its_candidates() {
+    use petgraph::graph::UnGraph;
+    use zweibein::mesh::quadify::candidate_pairs;
+    let mut checked = 0;
+    for seed in 1..=30u64 {
+        let n = 12 + (seed as usize * 37) % 150;
+        let sphere = delaunay_sphere_soup(1.0, n, seed);
+        // Cut out about one triangle in `cut` (none for the first seeds: closed spheres).
+        let cut = [0, 0, 0, 3, 5, 7, 11][seed as usize % 7];
+        let mut soup = PolygonSoup::new();
+        soup.positions = sphere.positions.clone();
+        for f in 0..sphere.num_faces() {
+            let h = (f as u64 ^ seed).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58;
+            if cut == 0 || h % cut != 0 {
+                soup.push_face(sphere.face(f));
+            }
+        }
+        let candidates = candidate_pairs(&soup);
+        let graph = UnGraph::<(), ()>::from_edges(candidates.iter().copied());
+        let maximum = petgraph::algo::maximum_matching(&graph).len();
+        let q = quadify(&soup);
+        assert_eq!(
+            q.conversion.paired,
+            maximum,
+            "seed {seed}: {} triangles, {} candidates",
+            soup.num_faces(),
+            candidates.len()
+        );
+        // The pairs the quads were made of (a pair on a split strip makes two quads):
+        // candidates, as many as counted, each triangle in one at most.
+        let mut pairs: Vec<(u32, u32)> = q
+            .origin
+            .iter()
+            .filter(|o| o[1].1 > 0.0 && o[0].0 != o[1].0)
+            .map(|o| (o[0].0.min(o[1].0), o[0].0.max(o[1].0)))
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        assert_eq!(pairs.len(), q.conversion.paired, "seed {seed}");
+        let mut used = vec![false; soup.num_faces()];
+        for &(a, b) in &pairs {
+            assert!(candidates.binary_search(&(a, b)).is_ok(), "({a}, {b})");
+            assert!(!used[a as usize] && !used[b as usize], "({a}, {b}) reused");
+            used[a as usize] = true;
+            used[b as usize] = true;
+        }
+        checked += candidates.len();
+    }
+    assert!(checked > 2000, "only {checked} candidate pairs checked");
+}
+
+proptest::proptest! {
+    /// The k-d tree's k nearest points against brute force: the same (distance², index)
+    /// list, nearest first, ties by index — on random points with repeats and on lattices
+    /// (many equal distances), any query and k.
+    #[test]
+    fn the_kd_tree_finds_what_brute_force_finds(
+        raw in proptest::collection::vec((-4i32..4, -4i32..4, 0.0f64..1.0), 1..120),
+        lattice in proptest::bool::ANY,
+        query in (-5.0f64..5.0, -5.0f64..5.0),
+        k in 1usize..12,
+    ) {
+        use glam::DVec2;
+        use zweibein::mesh::grid::KdTree;
+        let points: Vec<DVec2> = raw
+            .iter()
+            .map(|&(i, j, t)| {
+                let p = DVec2::new(i as f64, j as f64);
+                if lattice { p } else { p + DVec2::splat(t) }
+            })
+            .collect();
+        // On the lattice, queries at half steps: many points at equal distances.
+        let q = DVec2::new(query.0, query.1);
+        let q = if lattice { (q * 2.0).round() / 2.0 } else { q };
+        let tree = KdTree::new(&points);
+        let mut all: Vec<(f64, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.distance_squared(q), i as u32))
+            .collect();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        all.truncate(k);
+        proptest::prop_assert_eq!(tree.nearest(q, k), all);
     }
 }

@@ -12,7 +12,7 @@ use zweibein::mesh::QuadMesh;
 use zweibein::pipeline::{Options, Pipeline};
 use zweibein::progress::Silent;
 use zweibein::topology::Topology;
-use zweibein::validate::{accuracy, order};
+use zweibein::validate::accuracy;
 
 fn run(mesh: &QuadMesh, options: Options) -> Curvature {
     let mut p = Pipeline::new(mesh.clone());
@@ -694,7 +694,6 @@ fn pipeline_caches_stages_and_can_be_cancelled() {
     assert!(p
         .run(method(Method::Exact), &zweibein::progress::Silent)
         .is_err());
-    let _ = order(2.0, 1.0, 2.0);
 }
 
 #[test]

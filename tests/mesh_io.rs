@@ -175,13 +175,11 @@ fn glb_mirroring_transform_keeps_outward_winding() {
 
 #[test]
 fn spot_reads_as_its_triangles() {
-    let Some(p) = common::shared_mesh("spot_triangulated_quads.obj") else {
-        return;
-    };
-    let soup = mesh::read(&p).unwrap();
+    let spot = common::spot_or_stand_in("mesh_io_spot");
+    let soup = mesh::read(&spot.path).unwrap();
     let s = mesh::stats::stats(&soup);
-    assert_eq!(s.vertices, 2930);
-    assert_eq!(s.faces_by_arity, vec![(3, 5856)]);
+    assert_eq!(s.vertices, spot.vertices);
+    assert_eq!(s.faces_by_arity, vec![(3, 2 * spot.quads)]);
     assert!(s.closed());
     assert_eq!(s.euler_characteristic, 2);
     assert_eq!(s.components, 1);

@@ -286,5 +286,9 @@ fn components_and_isolated_vertices_are_counted() {
     assert_eq!(t.face_component[0], 0);
     assert_eq!(t.face_component[a.faces.len()], 1);
     assert_eq!(t.across(0, 0).map(|(g, _)| t.face_component[g]), Some(0));
-    let _ = halfedge(0, 0);
+    // Half-edge 4 f + k is face f's local edge k.
+    assert_eq!(
+        (halfedge(0, 0), halfedge(3, 2), halfedge(3, 6)),
+        (0, 14, 14)
+    );
 }

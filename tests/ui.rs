@@ -283,8 +283,13 @@ fn newton_solver_reports_its_residual_history() {
     assert!(trace.max[0] > *trace.max.last().unwrap());
 }
 
+/// Renders the window, saves it (to `screenshots/` with `UPDATE_SCREENSHOTS`) and checks
+/// that it shows something: a blank or broken frame has a handful of colours.
 fn save(h: &mut Harness<'_, App>, name: &str) -> image::RgbaImage {
     let img = h.render().expect("render");
+    let (w, ht) = img.dimensions();
+    let n = colours_in(&img, 0..w, 0..ht);
+    assert!(n > 50, "{name}: only {n} colours in the whole window");
     if std::env::var_os("UPDATE_SCREENSHOTS").is_some() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("screenshots");
         std::fs::create_dir_all(&dir).unwrap();
@@ -611,7 +616,14 @@ fn teaching_screenshots() {
     });
     h.step();
     h.step();
-    save(&mut h, "teaching-gauss-bonnet");
+    // The torus's lesson is at its Gauss–Bonnet step.
+    assert!(h.query_all_by_label_contains("Gauss–Bonnet").count() > 0);
+    let img = save(&mut h, "teaching-gauss-bonnet");
+    let n = colours_in(&img, 400..1000, 150..700);
+    assert!(
+        n > 20,
+        "teaching-gauss-bonnet: only {n} colours in the 3D view"
+    );
 }
 
 #[test]
@@ -733,6 +745,21 @@ fn reproduce_window_screenshot() {
     }
     h.step();
     h.step();
+    // Every run of the plan within the limit came back and is listed.
+    let results = h.state().paper.results.clone().expect("the runs' results");
+    let planned = zweibein::reproduce::plan(zweibein::reproduce::Limits { max_faces: 60_000 });
+    let mut meshes: Vec<(&str, BuiltIn, usize)> = results
+        .runs
+        .iter()
+        .map(|r| (r.experiment, r.surface.0, r.surface.1))
+        .collect();
+    meshes.dedup();
+    assert_eq!(meshes, planned);
+    h.get_by_label(&format!(
+        "{} runs in {:.1} s",
+        results.runs.len(),
+        results.seconds
+    ));
     save(&mut h, "reproduce-window");
 }
 
@@ -771,10 +798,8 @@ fn a_height_matrix_opens_with_the_import_spacing() {
 
 #[test]
 fn spot_from_triangles_screenshot() {
-    let Some(path) = common::shared_mesh("spot_triangulated_quads.obj") else {
-        return;
-    };
-    let Some(mut h) = harness(Source::File(path), true) else {
+    let spot = common::spot_or_stand_in("ui_spot");
+    let Some(mut h) = harness(Source::File(spot.path), true) else {
         return;
     };
     settle(&mut h, computed);
@@ -787,7 +812,7 @@ fn spot_from_triangles_screenshot() {
         .conversion
         .clone()
         .unwrap();
-    assert_eq!((c.paired, c.output_faces), (2928, 2928));
+    assert_eq!((c.paired, c.output_faces), (spot.quads, spot.quads));
     let s = &mut h.state_mut().settings;
     s.show_level_plot = false;
     s.show_edges = true;
@@ -1244,7 +1269,7 @@ fn cancel_inside_torsion_keeps_the_previous_result_and_consistent_options() {
             .count(),
         1
     );
-    let _ = last;
+    assert!(last.is_none_or(|f| f < 1.0), "torsion ran to {last:?}");
     h.get_by_label_contains("Recompute").click();
     h.step();
     settle(&mut h, |a| {

@@ -95,6 +95,35 @@ pub fn write_glb(
     std::fs::write(path, out).unwrap();
 }
 
+/// The triangulated quad mesh the tests read as users' files: Spot from `../shared` when
+/// present, else (with a notice, never a silent skip) a stand-in of the same kind — a
+/// closed genus-0 surface whose file lists each quad's two triangles one after the other.
+pub struct TriangulatedQuads {
+    pub path: PathBuf,
+    pub vertices: usize,
+    /// Its quads (half its triangles).
+    pub quads: usize,
+}
+
+pub fn spot_or_stand_in(test: &str) -> TriangulatedQuads {
+    if let Some(path) = shared_mesh("spot_triangulated_quads.obj") {
+        return TriangulatedQuads {
+            path,
+            vertices: 2930,
+            quads: 2928,
+        };
+    }
+    let k = 22;
+    let path = scratch(test).join("stand_in_triangulated_quads.obj");
+    std::fs::write(&path, triangulated_sphere_obj(k)).unwrap();
+    eprintln!("notice: using a triangulated cube-sphere (k = {k}) instead of Spot");
+    TriangulatedQuads {
+        path,
+        vertices: 6 * k * k + 2,
+        quads: 6 * k * k,
+    }
+}
+
 /// A cube-sphere with `k` × `k` quads per cube face, every quad split along its first
 /// diagonal, as OBJ text (what a triangles-only exporter writes).
 pub fn triangulated_sphere_obj(k: usize) -> String {

@@ -8,6 +8,7 @@
 //! faces ([`Quadified::to_input_faces`]).
 
 mod pair;
+pub use pair::candidate_pairs;
 mod split;
 
 use glam::DVec3;

@@ -33,9 +33,22 @@ fn pair_score(soup: &PolygonSoup, t1: u32, t2: u32) -> Option<f64> {
     score.is_finite().then_some(score)
 }
 
-/// Pairs of triangles (lower face index first), a maximum matching of the candidate
-/// pairs as far as the search budget allows, starting from the greedy matching by score.
-pub(super) fn pair_triangles(soup: &PolygonSoup) -> Vec<(u32, u32)> {
+/// The pairs of triangles that may become a quad (lower face index first, sorted): the
+/// two triangles on a manifold edge whose quad is convex and folds by less than 60°. The
+/// pairing is a matching of this graph.
+pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
+    let mut pairs: Vec<(u32, u32)> = candidates(soup)
+        .0
+        .iter()
+        .map(|c| (c.a.min(c.b), c.a.max(c.b)))
+        .collect();
+    pairs.sort_unstable();
+    pairs
+}
+
+/// The candidate pairs sorted by score (best first), and each vertex's edge count (`None`
+/// on the boundary or a non-manifold edge).
+fn candidates(soup: &PolygonSoup) -> (Vec<Candidate>, Vec<Option<i32>>) {
     let nf = soup.num_faces();
     // Edges of all faces, keyed by their vertices, sorted so that shared edges are adjacent.
     let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(soup.face_indices.len());
@@ -83,16 +96,24 @@ pub(super) fn pair_triangles(soup: &PolygonSoup) -> Vec<(u32, u32)> {
             c.score = pair_score(soup, c.a, c.b).unwrap_or(f64::NAN);
         });
         candidates.retain(|c| !c.score.is_nan());
-        if candidates.is_empty() {
-            return Vec::new();
-        }
         candidates.par_sort_unstable_by(|x, y| {
             x.score
                 .total_cmp(&y.score)
                 .then((x.a, x.b).cmp(&(y.a, y.b)))
         });
     }
+    (candidates, valence)
+}
 
+/// Pairs of triangles (lower face index first), a maximum matching of the candidate
+/// pairs ([`candidate_pairs`]) as far as the search budget allows, starting from the
+/// greedy matching by score.
+pub(super) fn pair_triangles(soup: &PolygonSoup) -> Vec<(u32, u32)> {
+    let nf = soup.num_faces();
+    let (candidates, mut valence) = candidates(soup);
+    if candidates.is_empty() {
+        return Vec::new();
+    }
     let mut mate = vec![NONE; nf];
     for c in &candidates {
         if mate[c.a as usize] == NONE && mate[c.b as usize] == NONE {
