@@ -537,7 +537,7 @@ fn the_pairing_is_a_maximum_matching_of_its_candidates() {
         soup.positions = sphere.positions.clone();
         for f in 0..sphere.num_faces() {
             let h = (f as u64 ^ seed).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58;
-            if cut == 0 || h % cut != 0 {
+            if cut == 0 || !h.is_multiple_of(cut) {
                 soup.push_face(sphere.face(f));
             }
         }
