@@ -59,6 +59,8 @@ impl Colormap {
         matches!(self, Colormap::CoolWarm | Colormap::RdBu)
     }
 
+    /// The maps no maintained crate has as published: coolwarm (Moreland's, at 9 stops of
+    /// matplotlib's table) and grey, interpolated linearly in sRGB.
     fn stops(self) -> &'static [[u8; 3]] {
         match self {
             Colormap::CoolWarm => &[
@@ -72,35 +74,26 @@ impl Colormap {
                 [222, 96, 77],
                 [180, 4, 38],
             ],
-            Colormap::RdBu => &[
-                [5, 48, 97],
-                [33, 102, 172],
-                [67, 147, 195],
-                [146, 197, 222],
-                [209, 229, 240],
-                [247, 247, 247],
-                [253, 219, 199],
-                [244, 165, 130],
-                [214, 96, 77],
-                [178, 24, 43],
-                [103, 0, 31],
-            ],
-            Colormap::Viridis => &tables::VIRIDIS,
-            Colormap::Turbo => &tables::TURBO,
-            Colormap::Grey => &[[0, 0, 0], [255, 255, 255]],
+            _ => &[[0, 0, 0], [255, 255, 255]],
         }
     }
 
-    /// The colour at `t` ∈ [0, 1] (clamped): for the published 256-entry tables (turbo,
-    /// viridis) the nearest entry, so that the 256 bins of [`Colormap::table`] are the
-    /// table itself; for the maps defined by a few stops (coolwarm, RdBu's 11 ColorBrewer
-    /// colours, grey) linear interpolation in sRGB, as matplotlib defines them.
+    /// The colour at `t` ∈ [0, 1] (clamped; NaN as 0). Viridis and RdBu come from the
+    /// `colorous` crate (the published viridis table and ColorBrewer's 11-class RdBu, as
+    /// d3 interpolates them; RdBu reversed so that positive is red); turbo is the published
+    /// 256-entry table (the nearest entry, so that [`Colormap::table`]'s 256 bins are the
+    /// table itself; the crate has only a polynomial fit, see [`tables`]); coolwarm and
+    /// grey interpolate their stops.
     pub fn sample(self, t: f64) -> [u8; 3] {
-        let stops = self.stops();
         let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-        if stops.len() == 256 {
-            return stops[(t * 255.0).round() as usize];
+        let rgb = |c: colorous::Color| [c.r, c.g, c.b];
+        match self {
+            Colormap::Viridis => return rgb(colorous::VIRIDIS.eval_continuous(t)),
+            Colormap::RdBu => return rgb(colorous::RED_BLUE.eval_continuous(1.0 - t)),
+            Colormap::Turbo => return tables::TURBO[(t * 255.0).round() as usize],
+            Colormap::CoolWarm | Colormap::Grey => {}
         }
+        let stops = self.stops();
         let x = t * (stops.len() - 1) as f64;
         let i = (x.floor() as usize).min(stops.len() - 2);
         let f = x - i as f64;
@@ -519,10 +512,23 @@ mod tests {
 
     #[test]
     fn maps_hit_their_end_stops_and_diverging_maps_are_neutral_at_zero() {
-        for m in Colormap::ALL {
-            assert_eq!(m.sample(0.0), m.stops()[0]);
-            assert_eq!(m.sample(1.0), *m.stops().last().unwrap());
+        // The published end colours (RdBu: ColorBrewer's #053061 and #67001f).
+        let ends = [
+            (Colormap::CoolWarm, [59, 76, 192], [180, 4, 38]),
+            (Colormap::RdBu, [5, 48, 97], [103, 0, 31]),
+            (Colormap::Viridis, [68, 1, 84], [253, 231, 37]),
+            (Colormap::Turbo, [48, 18, 59], [122, 4, 3]),
+            (Colormap::Grey, [0, 0, 0], [255, 255, 255]),
+        ];
+        // Within 1/255: the crate evaluates in f32 and truncates.
+        let miss = |a: [u8; 3], b: [u8; 3]| (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap();
+        for (m, lo, hi) in ends {
+            let (a, b) = (m.sample(0.0), m.sample(1.0));
+            assert!(miss(a, lo) <= 1 && miss(b, hi) <= 1, "{m:?}: {a:?} … {b:?}");
         }
+        // RdBu's middle is near ColorBrewer's #f7f7f7 (d3 smooths through its neighbours).
+        let mid = Colormap::RdBu.sample(0.5);
+        assert!(mid.iter().all(|&x| (235..=248).contains(&x)), "{mid:?}");
         let s = ColourScale::new(Colormap::CoolWarm, -2.0, 2.0);
         let c = s.colour(0.0);
         assert!(c.iter().all(|&x| (210..=235).contains(&x)), "{c:?}");
@@ -543,11 +549,20 @@ mod tests {
                 [122, 4, 3]
             ]
         );
+        // Matplotlib's viridis entries 0, 64, 128, 192, 255; the crate's spline through
+        // the same table (sampled at the bins' centres) is within 2/255 of each.
         let v = Colormap::Viridis.table(TABLE_SIZE);
-        assert_eq!(
-            [v[0], v[128], v[255]],
-            [[68, 1, 84], [33, 145, 140], [253, 231, 37]]
-        );
+        let published = [
+            (0, [68, 1, 84]),
+            (64, [59, 82, 139]),
+            (128, [33, 145, 140]),
+            (192, [94, 201, 98]),
+            (255, [253, 231, 37]),
+        ];
+        for (i, c) in published {
+            let miss = (0..3).map(|k| (v[i][k] as i32 - c[k]).abs()).max().unwrap();
+            assert!(miss <= 2, "viridis[{i}] = {:?}, published {c:?}", v[i]);
+        }
         // The undefined colour is far from every map's every entry.
         for m in Colormap::ALL {
             for c in m.table(TABLE_SIZE) {
