@@ -6,11 +6,12 @@
 //!
 //! ```text
 //! mesh (read) → topology → gravity::labelling → gravity::zweibein → gravity::torsion
-//!             → gravity::{paper, holonomy, reference} (curvature) → validate / cli
+//!             → gravity::{paper, holonomy, reference} (curvature) → validate
 //! ```
 //!
 //! [`pipeline`] composes them with progress and caching. Geometry is f64 throughout;
-//! undefined values are NaN on purpose. Nothing here needs the `gui` feature.
+//! undefined values are NaN on purpose. Nothing here needs the `gui` feature, and nothing
+//! here parses a command line: that is the binary's (`src/cli/`).
 
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN must take the
 // failure branch, which `x <= 0.0` would not.
@@ -18,10 +19,10 @@
 
 #[cfg(feature = "gui")]
 pub mod app;
-pub mod cli;
 pub mod colour;
 pub mod export;
 pub mod generate;
+pub mod geometry;
 pub mod gravity;
 pub mod levelplot;
 pub mod mesh;

@@ -1,5 +1,10 @@
+//! The `zweibein` binary: the command line ([`cli`]), which opens the viewer when no
+//! subcommand is given.
+
 use clap::Parser;
 
+mod cli;
+
 fn main() -> std::process::ExitCode {
-    zweibein::cli::run(zweibein::cli::Cli::parse())
+    cli::run(cli::Cli::parse())
 }

@@ -1370,8 +1370,6 @@ impl eframe::App for App {
     }
 }
 
-/// Opens the viewer window on `source` (or the default surface) and runs until it closes;
-/// with `screenshot`, saves the 3D view once the curvature is computed and quits.
 /// What the command line asks of the viewer at start.
 #[derive(Default)]
 pub struct Launch {
@@ -1384,7 +1382,9 @@ pub struct Launch {
     pub window_size: Option<[f32; 2]>,
 }
 
-/// Opens the viewer's window on `source` (or the default surface).
+/// Opens the viewer's window on `source` (or the default surface) and runs until it
+/// closes; with `launch.screenshot`, saves the 3D view once the curvature is computed and
+/// quits.
 pub fn run(source: Option<Source>, launch: Launch) -> anyhow::Result<()> {
     let started = Instant::now();
     let options = eframe::NativeOptions {

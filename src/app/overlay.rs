@@ -13,7 +13,7 @@ use crate::gravity::labelling::{Direction, Labelling};
 /// The unit normal of face `f` (cross product of its diagonals).
 pub fn face_normal(d: &Loaded, f: usize) -> DVec3 {
     let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
-    (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
+    crate::geometry::quad_normal(&p).normalize_or_zero()
 }
 
 /// Overlay lines drawn by the GPU (depth-tested): when asked, the labelling clashes (orange,

@@ -818,8 +818,7 @@ fn face_areas(d: &Loaded) -> Vec<f64> {
         .faces
         .iter()
         .map(|q| {
-            let p = q.map(|v| d.mesh.positions[v as usize]);
-            0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
+            0.5 * crate::geometry::quad_normal(&q.map(|v| d.mesh.positions[v as usize])).length()
         })
         .collect()
 }

@@ -8,24 +8,13 @@ mod tables;
 
 /// The colormaps on offer.
 #[derive(
-    Clone,
-    Copy,
-    Debug,
-    PartialEq,
-    Eq,
-    Hash,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
+    Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
 )]
 pub enum Colormap {
     /// Diverging blue–white–red (Moreland), for signed values centred on zero.
     #[default]
-    #[value(name = "coolwarm")]
     CoolWarm,
     /// Diverging red–blue (ColorBrewer RdBu, reversed so that positive is red).
-    #[value(name = "rdbu")]
     RdBu,
     /// Perceptually uniform, for unsigned values.
     Viridis,

@@ -56,8 +56,7 @@ fn attributes(e: &Export) -> Attributes {
     let c = &e.curvature.faces;
     for (f, q) in faces.iter().enumerate() {
         let p = q.map(|v| turn(e.positions[v as usize]));
-        let normal = (p[2] - p[0])
-            .cross(p[3] - p[1])
+        let normal = crate::geometry::quad_normal(&p)
             .try_normalize()
             .unwrap_or(DVec3::Y);
         let colour = colours[f].map(srgb_to_linear);

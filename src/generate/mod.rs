@@ -26,9 +26,7 @@ pub struct Surface {
 }
 
 /// The built-in surfaces by name, for the command line and the viewer's examples.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize, PartialOrd, Ord,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, PartialOrd, Ord)]
 #[serde(rename_all = "kebab-case")]
 pub enum BuiltIn {
     /// Unit cube-sphere; resolution k gives 6 k² faces.

@@ -135,8 +135,7 @@ pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: u32) -> DVec3 {
     topo.vertex_ring(v)
         .map(|h| {
             let f = &topo.faces[face_of(h)];
-            let p = |i: usize| positions[f[i] as usize];
-            (p(2) - p(0)).cross(p(3) - p(1))
+            crate::geometry::quad_normal(&f.map(|v| positions[v as usize]))
         })
         .sum::<DVec3>()
         .normalize_or(DVec3::NAN)

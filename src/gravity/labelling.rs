@@ -26,7 +26,6 @@ use crate::topology::{halfedge, Topology};
     Eq,
     Hash,
     Default,
-    clap::ValueEnum,
     serde::Serialize,
     serde::Deserialize,
     PartialOrd,
@@ -34,10 +33,8 @@ use crate::topology::{halfedge, Topology};
 )]
 pub enum Orientation {
     #[default]
-    #[value(name = "ccw", alias = "anticlockwise")]
     #[serde(rename = "ccw")]
     Anticlockwise,
-    #[value(name = "cw", alias = "clockwise")]
     #[serde(rename = "cw")]
     Clockwise,
 }

@@ -30,7 +30,6 @@ pub use torsion::Solver;
     Eq,
     Hash,
     Default,
-    clap::ValueEnum,
     serde::Serialize,
     serde::Deserialize,
     PartialOrd,
@@ -45,7 +44,6 @@ pub enum Method {
     Holonomy,
     /// Holonomy divided by the region it measures (the polygon of the faces' normal
     /// points): consistent at any valence and on skewed cells (issue 12).
-    #[value(name = "holonomy-2")]
     #[serde(rename = "holonomy-2")]
     Holonomy2,
     /// The classical angle defect on the quads split along their shorter diagonal, with

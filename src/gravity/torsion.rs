@@ -22,7 +22,6 @@ use crate::topology::Topology;
     Eq,
     Hash,
     Default,
-    clap::ValueEnum,
     serde::Serialize,
     serde::Deserialize,
     PartialOrd,

@@ -51,7 +51,7 @@ impl Frame {
     /// unit of the cross product of the diagonals, `t1` = local edge 0 projected onto the
     /// plane, `t2 = N × t1`.
     pub fn of_quad(p: [DVec3; 4]) -> Option<Frame> {
-        let n = (p[2] - p[0]).cross(p[3] - p[1]).try_normalize()?;
+        let n = crate::geometry::quad_normal(&p).try_normalize()?;
         let e0 = p[1] - p[0];
         let t1 = (e0 - e0.dot(n) * n).try_normalize()?;
         Some(Frame {

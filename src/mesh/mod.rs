@@ -101,6 +101,25 @@ impl PolygonSoup {
         Some(former)
     }
 
+    /// Every face edge as (low vertex, high vertex, face), sorted: the faces on one edge are
+    /// adjacent ([`crate::geometry::edge_runs`]). What the strict check, the pairing and the
+    /// statistics scan.
+    pub fn sorted_edges(&self) -> Vec<(u32, u32, u32)> {
+        let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(self.face_indices.len());
+        for f in 0..self.num_faces() {
+            let c = self.face(f);
+            for k in 0..c.len() {
+                let (a, b) = (c[k], c[(k + 1) % c.len()]);
+                edges.push((a.min(b), a.max(b), f as u32));
+            }
+        }
+        {
+            use rayon::slice::ParallelSliceMut;
+            edges.par_sort_unstable();
+        }
+        edges
+    }
+
     /// Number of faces of each arity, as (arity, count) pairs sorted by arity.
     pub fn faces_by_arity(&self) -> Vec<(usize, usize)> {
         let mut counts = std::collections::BTreeMap::new();

@@ -11,6 +11,7 @@ use super::numbering::Numbering;
 use super::quadify::{quadify, Quadified};
 use super::repair::{repair, Options, Repairs};
 use super::{MeshError, PolygonSoup, QuadMesh};
+use crate::geometry::edge_runs;
 
 /// A surface ready for the engine.
 #[derive(Clone, Debug)]
@@ -202,23 +203,10 @@ fn check_faces(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), Me
 /// Every edge used by at most two faces (`origin` as for [`check_faces`]).
 fn check_edges(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), MeshError> {
     let base = soup.first_number;
-    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(soup.face_indices.len());
-    for f in 0..soup.num_faces() {
-        let c = soup.face(f);
-        for k in 0..c.len() {
-            let (a, b) = (c[k], c[(k + 1) % c.len()]);
-            edges.push((a.min(b), a.max(b), f as u32));
-        }
-    }
-    edges.sort_unstable();
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
-            j += 1;
-        }
-        if j - i > 2 {
-            let faces: Vec<u32> = edges[i..j]
+    let edges = soup.sorted_edges();
+    for run in edge_runs(&edges, |e| (e.0, e.1)) {
+        if run.len() > 2 {
+            let faces: Vec<u32> = run
                 .iter()
                 .map(|e| origin.get(e.2 as usize).map_or(e.2, |&o| o) + base)
                 .collect();
@@ -226,13 +214,12 @@ fn check_edges(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), Me
                 path,
                 format!(
                     "edge ({}, {}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)",
-                    edges[i].0 + base,
-                    edges[i].1 + base,
-                    j - i
+                    run[0].0 + base,
+                    run[0].1 + base,
+                    run.len()
                 ),
             ));
         }
-        i = j;
     }
     Ok(())
 }

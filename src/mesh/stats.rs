@@ -58,16 +58,11 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
     let mut on_boundary = vec![false; nv];
     let (mut n_edges, mut n_boundary, mut n_nm, mut n_incons) = (0, 0, 0, 0);
     let mut boundary_vertex_edges = vec![0u32; nv];
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
-            j += 1;
-        }
-        let (a, b) = (edges[i].0, edges[i].1);
+    for run in crate::geometry::edge_runs(&edges, |e| (e.0, e.1)) {
+        let (a, b) = (run[0].0, run[0].1);
         n_edges += 1;
         parent_v.union(a, b);
-        match j - i {
+        match run.len() {
             1 => {
                 n_boundary += 1;
                 on_boundary[a as usize] = true;
@@ -77,13 +72,12 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
                 boundary_parent.union(a, b);
             }
             2 => {
-                if edges[i].2 == edges[i + 1].2 {
+                if run[0].2 == run[1].2 {
                     n_incons += 1;
                 }
             }
             _ => n_nm += 1,
         }
-        i = j;
     }
     let used: Vec<bool> = faces_at.iter().map(|&n| n > 0).collect();
     let n_used = used.iter().filter(|&&u| u).count();

@@ -2,6 +2,7 @@
 //! planar, near-rectangular quads and valence 4.
 
 use super::join_corners;
+use crate::geometry::edge_runs;
 use crate::mesh::PolygonSoup;
 
 /// How badly two triangles make a quad: 0 for a planar rectangle; `None` when they make no
@@ -49,38 +50,24 @@ pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
 /// The candidate pairs sorted by score (best first), and each vertex's edge count (`None`
 /// on the boundary or a non-manifold edge).
 fn candidates(soup: &PolygonSoup) -> (Vec<Candidate>, Vec<Option<i32>>) {
-    let nf = soup.num_faces();
-    // Edges of all faces, keyed by their vertices, sorted so that shared edges are adjacent.
-    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(soup.face_indices.len());
-    for f in 0..nf {
-        let c = soup.face(f);
-        for k in 0..c.len() {
-            let (a, b) = (c[k], c[(k + 1) % c.len()]);
-            edges.push((a.min(b), a.max(b), f as u32));
-        }
-    }
-    {
-        use rayon::slice::ParallelSliceMut;
-        edges.par_sort_unstable();
-    }
+    let edges = soup.sorted_edges();
     // Candidate pairs: edges shared by exactly two triangles (non-manifold edges are not
     // split edges). Each vertex's edge count and whether it is on the boundary.
     let mut candidates: Vec<Candidate> = Vec::new();
     let mut valence: Vec<Option<i32>> = vec![Some(0); soup.positions.len()];
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
-            j += 1;
-        }
-        let (va, vb) = (edges[i].0, edges[i].1);
+    for run in edge_runs(&edges, |e| (e.0, e.1)) {
+        let (va, vb) = (run[0].0, run[0].1);
         for v in [va, vb] {
             let n = &mut valence[v as usize];
-            *n = if j - i == 2 { n.map(|n| n + 1) } else { None };
+            *n = if run.len() == 2 {
+                n.map(|n| n + 1)
+            } else {
+                None
+            };
         }
-        let (t1, t2) = (edges[i].2, edges[(i + 1).min(j - 1)].2);
+        let (t1, t2) = (run[0].2, run[run.len().min(2) - 1].2);
         let triangles = soup.face(t1 as usize).len() == 3 && soup.face(t2 as usize).len() == 3;
-        if j - i == 2 && t1 != t2 && triangles {
+        if run.len() == 2 && t1 != t2 && triangles {
             candidates.push(Candidate {
                 score: 0.0,
                 a: t1,
@@ -88,7 +75,6 @@ fn candidates(soup: &PolygonSoup) -> (Vec<Candidate>, Vec<Option<i32>>) {
                 edge: (va, vb),
             });
         }
-        i = j;
     }
     {
         use rayon::prelude::*;

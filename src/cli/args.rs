@@ -1,0 +1,211 @@
+//! The arguments shared by subcommands and their value parsers (bad values are bad usage,
+//! exit 2, before any work).
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::choices::{ColormapArg, MethodArg, OrientationArg, SolverArg, SurfaceArg};
+use zweibein::mesh::{self};
+use zweibein::pipeline::Options;
+
+/// A mesh file or a built-in surface.
+#[derive(Args, Debug)]
+pub struct Input {
+    /// A mesh (.obj, .gltf, .glb, .ply, .stl, .off; triangles and polygons are converted to
+    /// quads), a height matrix (.csv, .tsv), a grayscale PNG heightmap (.png) or an x y z
+    /// point grid (.xyz).
+    #[arg(required_unless_present = "builtin", conflicts_with = "builtin")]
+    pub file: Option<PathBuf>,
+    /// Use a built-in surface instead of a file.
+    #[arg(long, value_enum)]
+    pub builtin: Option<SurfaceArg>,
+    /// Resolution of the built-in surface.
+    #[arg(long, requires = "builtin")]
+    pub resolution: Option<usize>,
+    /// Grid spacing DX[,DY] of a height matrix or heightmap (default 1 for matrices,
+    /// 1/(largest side − 1) for images; DY defaults to DX).
+    #[arg(long, value_name = "DX[,DY]", value_parser = parse_spacing)]
+    pub spacing: Option<(f64, Option<f64>)>,
+    /// Height of the brightest pixel of a PNG heightmap (finite, not zero).
+    #[arg(long, default_value_t = 0.25, allow_hyphen_values = true, value_parser = parse_z_scale)]
+    pub z_scale: f64,
+    /// The most pixels a PNG heightmap may have (checked before decoding).
+    #[arg(long, value_name = "N", default_value_t = mesh::grid::MAX_PIXELS)]
+    pub max_pixels: usize,
+    /// Refuse what would be repaired (degenerate faces, non-manifold vertices), naming it,
+    /// instead of repairing it.
+    #[arg(long)]
+    pub strict: bool,
+    /// Weld vertices closer than EPS × the bounding-box diagonal (scans split at UV seams);
+    /// OBJ, PLY and OFF vertices otherwise stay as the file indexes them.
+    #[arg(long, value_name = "EPS", value_parser = parse_tolerance)]
+    pub weld_tolerance: Option<f64>,
+}
+
+/// A height scale: finite and not zero.
+pub(crate) fn parse_z_scale(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v != 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a finite number other than 0")),
+    }
+}
+
+/// An output path whose name ends in `.ext` (any case): each export flag writes its own
+/// format, so `--glb out.csv` is refused rather than written as CSV.
+pub(crate) fn output_with(ext: &str, s: &str) -> std::result::Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    match p.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case(ext) => Ok(p),
+        _ => Err(format!("{s:?}: expected a file name ending in .{ext}")),
+    }
+}
+
+pub(crate) fn output_csv(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("csv", s)
+}
+pub(crate) fn output_glb(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("glb", s)
+}
+pub(crate) fn output_gltf(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("gltf", s)
+}
+pub(crate) fn output_ply(s: &str) -> std::result::Result<PathBuf, String> {
+    output_with("ply", s)
+}
+
+/// A local edge of a quad: 0, 1, 2 or 3.
+pub(crate) fn parse_start_edge(s: &str) -> std::result::Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(v) if v < 4 => Ok(v),
+        _ => Err(format!(
+            "{s:?} is not a local edge of a quad, expected 0, 1, 2 or 3"
+        )),
+    }
+}
+
+/// A tolerance: finite and not negative.
+pub(crate) fn parse_tolerance(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number ≥ 0")),
+    }
+}
+
+/// `DX` or `DX,DY`, positive and finite.
+pub(crate) fn parse_spacing(s: &str) -> std::result::Result<(f64, Option<f64>), String> {
+    let parse = |x: &str| match x.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{x:?} is not a positive number")),
+    };
+    match s.split_once(',') {
+        Some((a, b)) => Ok((parse(a)?, Some(parse(b)?))),
+        None => Ok((parse(s)?, None)),
+    }
+}
+
+/// Files `compute` writes.
+#[derive(Args, Debug, Clone)]
+pub struct Exports {
+    /// Write one row per face: face,n1,n2,theta1,theta2,residual,R,K.
+    #[arg(long, value_name = "OUT.csv", value_parser = output_csv)]
+    pub csv: Option<PathBuf>,
+    /// Write one row per vertex: vertex,K,R,A_v,Phi_v,fitted (vertex-based methods: K_v,
+    /// R = 2K_v, the area and integrated value Φ_v; fitted = 1 where holonomy-2 used the
+    /// quadric fit).
+    #[arg(long, value_name = "OUT.csv", value_parser = output_csv)]
+    pub vertex_csv: Option<PathBuf>,
+    /// Write the surface coloured by R as binary glTF.
+    #[arg(long, value_name = "OUT.glb", value_parser = output_glb)]
+    pub glb: Option<PathBuf>,
+    /// Write the surface coloured by R as glTF with a side buffer (OUT.bin).
+    #[arg(long, value_name = "OUT.gltf", value_parser = output_gltf)]
+    pub gltf: Option<PathBuf>,
+    /// Embed the .gltf's buffer as a data URI instead of writing OUT.bin.
+    #[arg(long, requires = "gltf")]
+    pub embed: bool,
+    /// Write the quad mesh with per-face curvature and colour as binary PLY.
+    #[arg(long, value_name = "OUT.ply", value_parser = output_ply)]
+    pub ply: Option<PathBuf>,
+    /// Write the CSV and PLY on the input faces (triangles, polygons), with R and K carried
+    /// back from the quads as area-weighted means (glTF stays on the quads).
+    #[arg(long)]
+    pub input_faces: bool,
+    /// Colormap of the exported colours.
+    #[arg(long, value_enum, default_value_t = ColormapArg::CoolWarm)]
+    pub colormap: ColormapArg,
+    /// Colour scale of the exported colours: linear; symmetric log (linear within ± the
+    /// median |R|, logarithmic beyond; the viewer's default); or histogram-equalised (each
+    /// colour on about as many faces, between 32 quantiles of R).
+    #[arg(long, value_enum, default_value_t = ScaleArg::Linear)]
+    pub scale: ScaleArg,
+    /// Colour range MIN,MAX of R (default: the 1st–99th percentile, made symmetric about 0
+    /// when at least 5 % of the faces lie each side of it).
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = parse_range)]
+    pub range: Option<(f64, f64)>,
+}
+
+/// `--scale`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScaleArg {
+    Linear,
+    Symlog,
+    /// Histogram-equalised.
+    Equalised,
+}
+
+/// `MIN,MAX` with MIN < MAX, both finite.
+pub(crate) fn parse_range(s: &str) -> std::result::Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s:?}: expected MIN,MAX"))?;
+    let parse = |x: &str| {
+        x.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("{x:?} is not a number"))
+    };
+    let (lo, hi) = (parse(a)?, parse(b)?);
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(format!("{s:?}: expected finite MIN < MAX"));
+    }
+    Ok((lo, hi))
+}
+
+impl Exports {
+    pub(crate) fn paths(&self) -> impl Iterator<Item = &PathBuf> {
+        [&self.csv, &self.glb, &self.gltf, &self.ply]
+            .into_iter()
+            .flatten()
+    }
+}
+
+#[derive(Args, Debug, Clone, Copy)]
+pub struct ComputeOptions {
+    /// Curvature method.
+    #[arg(long, value_enum, default_value_t = MethodArg::Holonomy2)]
+    pub method: MethodArg,
+    /// Seed face index.
+    #[arg(long, default_value_t = 0)]
+    pub seed: usize,
+    /// Orientation of the labelling.
+    #[arg(long, value_enum, default_value_t = OrientationArg::Anticlockwise)]
+    pub orientation: OrientationArg,
+    /// The seed face's local edge (0–3) on its bottom (−n2) side.
+    #[arg(long, default_value_t = 0, value_parser = parse_start_edge)]
+    pub start_edge: usize,
+    /// Torsion solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Closed)]
+    pub solver: SolverArg,
+}
+
+impl ComputeOptions {
+    pub(crate) fn options(&self) -> Options {
+        Options {
+            method: self.method.into(),
+            solver: self.solver.into(),
+            seed: self.seed,
+            orientation: self.orientation.into(),
+            start_edge: self.start_edge,
+        }
+    }
+}

@@ -1,0 +1,234 @@
+//! `zweibein bench`: stage timings (medians), memory per face, the view's frames, the
+//! quad conversion.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use zweibein::gravity::Method;
+use zweibein::mesh::{PolygonSoup, QuadMesh};
+use zweibein::pipeline::{Options, Pipeline};
+use zweibein::progress::{Silent, Stage};
+
+/// Peak resident memory of this process (VmHWM), in bytes; 0 where unknown.
+pub(crate) fn peak_rss() -> u64 {
+    read_status_kb("VmHWM:") * 1024
+}
+
+pub(crate) fn current_rss() -> u64 {
+    read_status_kb("VmRSS:") * 1024
+}
+
+pub(crate) fn read_status_kb(key: &str) -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with(key))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|n| n.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// Resets the peak-RSS counter (Linux), so the next peak is the pipeline's own.
+pub(crate) fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+pub(crate) fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_by(|a, b| a.total_cmp(b));
+    let n = xs.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+#[cfg(feature = "gui")]
+pub(crate) fn bench_view(resolutions: &[usize], runs: usize) -> Result<()> {
+    for &k in resolutions {
+        let frames = 20 * runs.max(1);
+        let mut b = zweibein::app::bench::frame_times(k, frames, [1280, 800])?;
+        let n = b.frame_ms.len();
+        println!(
+            "cube-sphere k={k}: {} faces, {} frames at 1280×800 on {}: median {:.1} ms/frame (min {:.1}, max {:.1}); GPU buffers {:.0} bytes/face",
+            b.faces,
+            n,
+            b.adapter,
+            median(&mut b.frame_ms),
+            b.frame_ms[0],
+            b.frame_ms[n - 1],
+            b.gpu_bytes_per_face
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+pub(crate) fn bench_view(_: &[usize], _: usize) -> Result<()> {
+    anyhow::bail!("this build has no viewer (built without the `gui` feature)")
+}
+
+pub(crate) fn bench(
+    resolution: usize,
+    runs: usize,
+    methods: &[Method],
+    convert: bool,
+) -> Result<()> {
+    let runs = runs.max(1);
+    let t0 = Instant::now();
+    let surface = zweibein::generate::cube_sphere(resolution);
+    let faces = surface.mesh.faces.len();
+    println!(
+        "{}: {} faces, {} vertices (generated in {:.2} s); {} threads; {} runs each",
+        surface.name,
+        faces,
+        surface.mesh.positions.len(),
+        t0.elapsed().as_secs_f64(),
+        rayon::current_num_threads(),
+        runs
+    );
+    for &method in methods {
+        let mut per_stage: BTreeMap<Stage, Vec<f64>> = BTreeMap::new();
+        let mut totals = Vec::new();
+        let mut peak_extra = 0u64;
+        let mut peak_total = 0u64;
+        for _ in 0..runs {
+            let before = current_rss();
+            let resettable = reset_peak_rss();
+            let mut pipeline = Pipeline::new(surface.mesh.clone());
+            let t = Instant::now();
+            let out = pipeline.run(
+                Options {
+                    method,
+                    ..Options::default()
+                },
+                &Silent,
+            )?;
+            totals.push(t.elapsed().as_secs_f64());
+            for (stage, s) in &out.seconds {
+                per_stage.entry(*stage).or_default().push(*s);
+            }
+            if resettable {
+                let peak = peak_rss();
+                peak_total = peak_total.max(peak);
+                peak_extra = peak_extra.max(peak.saturating_sub(before));
+            }
+            drop(out);
+        }
+        let stages: Vec<String> = per_stage
+            .iter_mut()
+            .map(|(stage, v)| format!("{} {:.3}", stage.name(), median(v)))
+            .collect();
+        println!(
+            "{:>12}: median {:.3} s  ({})",
+            method.name(),
+            median(&mut totals),
+            stages.join(", ")
+        );
+        if peak_total > 0 {
+            println!(
+                "{:>12}  peak RSS {:.0} MB = {:.0} bytes/face (mesh included); the pipeline's own {:.0} bytes/face",
+                "",
+                peak_total as f64 / 1e6,
+                peak_total as f64 / faces as f64,
+                peak_extra as f64 / faces as f64
+            );
+        }
+    }
+    if convert {
+        bench_convert(&surface.mesh, runs)?;
+    }
+    Ok(())
+}
+
+/// Times the quad conversion on the cube-sphere with every quad split along a diagonal
+/// chosen by a hash (pairing recovers every quad), and with one triangle removed (an odd
+/// count: its partner stays unpaired, and the strips from it are split); then the whole
+/// preparation, strict on that mesh and repairing it with defects added.
+pub(crate) fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
+    let mut soup = PolygonSoup::new();
+    soup.positions = mesh.positions.clone();
+    for (f, q) in mesh.faces.iter().enumerate() {
+        if (f as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 63 == 0 {
+            soup.push_face(&[q[0], q[1], q[2]]);
+            soup.push_face(&[q[0], q[2], q[3]]);
+        } else {
+            soup.push_face(&[q[1], q[2], q[3]]);
+            soup.push_face(&[q[1], q[3], q[0]]);
+        }
+    }
+    let mut holed = PolygonSoup::new();
+    holed.positions = soup.positions.clone();
+    for f in 1..soup.num_faces() {
+        holed.push_face(soup.face(f));
+    }
+    for (name, soup) in [("pairing", &soup), ("pairing + split", &holed)] {
+        let mut times = Vec::new();
+        let mut summary = String::new();
+        for _ in 0..runs {
+            let t = Instant::now();
+            let q = zweibein::mesh::quadify::quadify(soup);
+            times.push(t.elapsed().as_secs_f64());
+            summary = q.conversion.summary();
+        }
+        println!(
+            "{name:>15}: median {:.3} s for {} triangles ({summary})",
+            median(&mut times),
+            soup.num_faces()
+        );
+    }
+    // The whole way in (repairs, checks, conversion) on the holed soup with 20 of each
+    // defect added (holes, fins on edges, bow-ties, needle pairs, duplicate faces).
+    let (defective, _) = zweibein::mesh::repair::inject::add_defects(
+        &holed,
+        20,
+        &zweibein::mesh::repair::inject::Defect::ALL,
+    );
+    let options = |strict| zweibein::mesh::repair::Options {
+        strict,
+        weld_tolerance: None,
+    };
+    for (name, soup, strict) in [
+        ("prepare, strict", &holed, true),
+        ("prepare, repairing", &holed, false),
+        ("prepare, repairing defects", &defective, false),
+    ] {
+        let mut times = Vec::new();
+        let mut repair_times = Vec::new();
+        let mut repairs = String::new();
+        for _ in 0..runs {
+            let t = Instant::now();
+            let prepared = zweibein::mesh::prepare::prepare_with(
+                soup.clone(),
+                std::path::Path::new("bench"),
+                &options(strict),
+            )?;
+            times.push(t.elapsed().as_secs_f64());
+            repairs = prepared.repairs.notes().join("; ");
+            // The repair step alone, on a copy.
+            let mut copy = soup.clone();
+            let t = Instant::now();
+            zweibein::mesh::repair::repair(&mut copy, &options(strict));
+            repair_times.push(t.elapsed().as_secs_f64());
+        }
+        println!(
+            "{name:>26}: median {:.3} s for {} faces (clone included; the repair step alone \
+             {:.3} s){}",
+            median(&mut times),
+            soup.num_faces(),
+            median(&mut repair_times),
+            if repairs.is_empty() {
+                String::new()
+            } else {
+                format!(" — {repairs}")
+            }
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,93 @@
+//! From the input arguments to a loaded and prepared surface.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use super::args::Input;
+use super::{builtin_resolution, Usage};
+use zweibein::generate::Surface;
+use zweibein::mesh::prepare::Prepared;
+use zweibein::mesh::{self, PolygonSoup};
+
+/// What an [`Input`] resolved to.
+pub struct Loaded {
+    pub name: String,
+    pub path: Option<PathBuf>,
+    pub soup: PolygonSoup,
+    pub surface: Option<Surface>,
+    /// `--strict` and `--weld-tolerance`.
+    pub repair: mesh::repair::Options,
+}
+
+impl Input {
+    pub fn grid_options(&self) -> mesh::grid::GridOptions {
+        mesh::grid::GridOptions {
+            dx: self.spacing.map(|s| s.0),
+            dy: self.spacing.and_then(|s| s.1),
+            z_scale: self.z_scale,
+            max_pixels: self.max_pixels,
+        }
+    }
+
+    pub fn repair_options(&self) -> mesh::repair::Options {
+        mesh::repair::Options {
+            strict: self.strict,
+            weld_tolerance: self.weld_tolerance,
+        }
+    }
+
+    pub fn load(&self) -> Result<Loaded> {
+        if let Some(kind) = self.builtin.map(zweibein::generate::BuiltIn::from) {
+            let surface = kind.generate(builtin_resolution(kind, self.resolution)?);
+            return Ok(Loaded {
+                name: surface.name.clone(),
+                path: None,
+                soup: surface.mesh.to_soup(),
+                surface: Some(surface),
+                repair: self.repair_options(),
+            });
+        }
+        let path = self.file.clone().context("no input file")?;
+        if let Some(r) = self.resolution {
+            return Err(Usage(format!(
+                "--resolution {r} is for built-in surfaces (--builtin), not for a file"
+            ))
+            .into());
+        }
+        let soup = mesh::read_with(&path, &self.grid_options())?;
+        Ok(Loaded {
+            name: path.display().to_string(),
+            path: Some(path),
+            soup,
+            surface: None,
+            repair: self.repair_options(),
+        })
+    }
+}
+
+impl Loaded {
+    /// What preparing would repair — its first step, run alone on a copy, without the
+    /// conversion behind it — and the counts of the repaired surface.
+    pub fn repaired(&self) -> (mesh::repair::Repairs, mesh::stats::SoupStats) {
+        let mut soup = self.soup.clone();
+        let repairs = mesh::repair::repair(&mut soup, &self.repair);
+        (repairs, mesh::stats::stats(&soup))
+    }
+
+    /// The file's path, or the built-in's name, for messages.
+    pub(crate) fn path_or_name(&self) -> PathBuf {
+        self.path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&self.name))
+    }
+
+    /// The quad mesh the method runs on (converted when the input is not all quads).
+    pub fn prepare(&self) -> Result<Prepared> {
+        Ok(mesh::prepare::prepare_with(
+            self.soup.clone(),
+            &self.path_or_name(),
+            &self.repair,
+        )?)
+    }
+}
