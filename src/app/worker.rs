@@ -492,7 +492,12 @@ fn newton_trace(topo: &Topology, positions: &[DVec3], labelling: &Labelling) -> 
     let mut histories = Vec::new();
     for f in (0..n).step_by(step) {
         let s = labelling.cells[f].start_edge as usize;
-        if let Some(system) = cell_system(topo, positions, &frames, f, labelling.orientation, s) {
+        let at = crate::gravity::torsion::CellAt {
+            face: f,
+            orientation: labelling.orientation,
+            start_edge: s,
+        };
+        if let Some(system) = cell_system(topo, positions, &frames, at) {
             let mut h = Vec::new();
             system.problem.solve_newton(Some(&mut h));
             histories.push(h);

@@ -6,7 +6,7 @@ use std::f64::consts::TAU;
 
 use glam::DVec3;
 
-use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex};
+use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, VertexValue};
 use super::{Curvature, Method};
 pub use crate::mesh::fit::QuadricFit;
 use crate::progress::{Cancelled, Progress};
@@ -47,13 +47,14 @@ pub fn mixed_voronoi(a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
 /// Angle defect on the triangulated quads (shorter diagonal, [`quad_triangles`]):
 /// `K_v = (2π − Σ triangle angles at v) / A_v` with Meyer's mixed-Voronoi `A_v`
 /// (libigl's `gaussian_curvature` divided by its `massmatrix(MASSMATRIX_TYPE_VORONOI)`).
-/// Per vertex `[defect, K, A]`; NaN at boundary and isolated vertices.
+/// Per vertex the defect, K and the mixed-Voronoi area; NaN at boundary and isolated
+/// vertices.
 pub fn angle_defect(
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = per_interior_vertex(topo, progress, [f64::NAN; 3], |v| {
+    let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
         let (mut angles, mut area) = (0.0, 0.0);
         for h in topo.vertex_ring(v) {
             let face = &topo.faces[face_of(h)];
@@ -67,8 +68,7 @@ pub fn angle_defect(
                 area += mixed_voronoi(q(0), q(1), q(2))[0];
             }
         }
-        let defect = TAU - angles;
-        [defect, defect / area, area]
+        VertexValue::of_angle(TAU - angles, area)
     })?;
     Ok(from_vertex_values(Method::AngleDefect, topo, &per_vertex))
 }
@@ -162,10 +162,14 @@ pub fn quadric(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = per_interior_vertex(topo, progress, [f64::NAN; 3], |v| {
+    let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
         let k = quadric_fit(topo, positions, v).map_or(f64::NAN, |q| q.gaussian());
         let area = dual_area(topo, positions, v);
-        [k * area, k, area]
+        VertexValue {
+            angle: k * area,
+            k,
+            area,
+        }
     })?;
     Ok(from_vertex_values(Method::Quadric, topo, &per_vertex))
 }

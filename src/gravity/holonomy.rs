@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use super::labelling::{Direction, Labelling, Orientation};
-use super::torsion::{cell_system_with, link_reference, wrap, Solver};
+use super::torsion::{cell_system_with, link_reference, wrap, CellAt, Solver};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
 use crate::progress::{par_map, Cancelled, Progress, Stage};
@@ -68,19 +68,16 @@ pub fn torsion(
             // Corner c's right edge is local edge c + 1, its top edge c + 2.
             let r = references[f];
             let reference = Some([r[(c + 1) & 3], r[(c + 2) & 3]]);
-            let Some(system) = cell_system_with(
-                topo,
-                positions,
-                frames,
-                f,
-                Orientation::Anticlockwise,
-                c,
-                reference,
-            ) else {
+            let at = CellAt {
+                face: f,
+                orientation: Orientation::Anticlockwise,
+                start_edge: c,
+            };
+            let Some(system) = cell_system_with(topo, positions, frames, at, reference) else {
                 continue;
             };
             let s = system.problem.solve(solver);
-            let usable = solver == Solver::Closed || s.converged;
+            let usable = s.usable(solver);
             out.residual = out.residual.max(s.residual);
             out.iterations = out.iterations.max(s.iterations);
             out.converged &= s.converged;
@@ -182,6 +179,34 @@ pub(crate) fn per_link(
     })
 }
 
+/// One vertex's result: its integrated curvature (the holonomy or defect angle Φ_v), its
+/// curvature K_v and the area A_v that K_v = Φ_v / A_v divides by (for the quadric fit, K_v
+/// and Φ_v = K_v A_v).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct VertexValue {
+    pub angle: f64,
+    pub k: f64,
+    pub area: f64,
+}
+
+impl VertexValue {
+    /// At boundary and isolated vertices.
+    pub const UNDEFINED: VertexValue = VertexValue {
+        angle: f64::NAN,
+        k: f64::NAN,
+        area: f64::NAN,
+    };
+
+    /// K_v = angle / area.
+    pub fn of_angle(angle: f64, area: f64) -> VertexValue {
+        VertexValue {
+            angle,
+            k: angle / area,
+            area,
+        }
+    }
+}
+
 /// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`
 /// with the centroid dual areas ([`dual_area`]); see [`from_vertex_values`].
 pub(crate) fn vertex_curvature(
@@ -191,21 +216,19 @@ pub(crate) fn vertex_curvature(
     progress: &dyn Progress,
     angle: impl Fn(u32) -> f64 + Sync,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = per_interior_vertex(topo, progress, [f64::NAN; 3], |v| {
-        let phi = angle(v);
-        let area = dual_area(topo, positions, v);
-        [phi, phi / area, area]
+    let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
+        VertexValue::of_angle(angle(v), dual_area(topo, positions, v))
     })?;
     Ok(from_vertex_values(method, topo, &per_vertex))
 }
 
-/// A vertex-based method's result from its per-vertex `[Φ_v, K_v, A_v]` (integrated value,
-/// curvature, area; NaN at boundary and isolated vertices): per face `K_f` = mean of its
-/// corners, `R = 2K`; faces touching the boundary are undefined.
+/// A vertex-based method's result from its per-vertex values (NaN at boundary and isolated
+/// vertices): per face `K_f` = mean of its corners, `R = 2K`; faces touching the boundary
+/// are undefined.
 pub(crate) fn from_vertex_values(
     method: Method,
     topo: &Topology,
-    per_vertex: &[[f64; 3]],
+    per_vertex: &[VertexValue],
 ) -> Curvature {
     let n = topo.num_faces();
     let mut faces = FaceValues {
@@ -219,7 +242,7 @@ pub(crate) fn from_vertex_values(
         undefined: Vec::with_capacity(n),
     };
     for face in &topo.faces {
-        let kf = face.iter().map(|&v| per_vertex[v as usize][1]).sum::<f64>() * 0.25;
+        let kf = face.iter().map(|&v| per_vertex[v as usize].k).sum::<f64>() * 0.25;
         let undefined = if face.iter().any(|&v| topo.is_boundary_vertex(v)) {
             Some(Undefined::Boundary)
         } else if !kf.is_finite() {
@@ -236,9 +259,9 @@ pub(crate) fn from_vertex_values(
         method,
         faces,
         vertices: Some(VertexValues {
-            phi: per_vertex.iter().map(|x| x[0]).collect(),
-            k: per_vertex.iter().map(|x| x[1]).collect(),
-            area: per_vertex.iter().map(|x| x[2]).collect(),
+            phi: per_vertex.iter().map(|x| x.angle).collect(),
+            k: per_vertex.iter().map(|x| x.k).collect(),
+            area: per_vertex.iter().map(|x| x.area).collect(),
             fitted: Vec::new(),
         }),
     }

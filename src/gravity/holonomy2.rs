@@ -31,7 +31,7 @@
 use glam::{DMat2, DVec2, DVec3};
 
 use super::baseline::{quadric_fit, vertex_normal, QuadricFit};
-use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, per_link};
+use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, per_link, VertexValue};
 use super::torsion::{polar, wrap};
 use super::zweibein::Frame;
 use super::{Curvature, Method};
@@ -205,20 +205,27 @@ pub fn curvature(
     let at = |h: u32| links[face_of(h)][(h & 3) as usize];
     let fits = vertex_fits(topo, positions, progress)?;
     let points = normal_points(topo, positions, frames, &fits, progress)?;
-    let per_vertex = per_interior_vertex(topo, progress, ([f64::NAN; 3], false), |v| {
+    let per_vertex = per_interior_vertex(topo, progress, (VertexValue::UNDEFINED, false), |v| {
         let phi = wrap(topo.vertex_ring(v).map(|h| at(prev(h))).sum::<f64>());
         let normal = fits[v as usize].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
         let area = region_area(topo, positions, &points, v, normal);
         let dual = dual_area(topo, positions, v);
         let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
         if conditioned {
-            ([phi, phi / area, area], false)
+            (VertexValue::of_angle(phi, area), false)
         } else {
             let k = fits[v as usize].map_or(f64::NAN, |f| f.gaussian());
-            ([phi, k, area], true)
+            (
+                VertexValue {
+                    angle: phi,
+                    k,
+                    area,
+                },
+                true,
+            )
         }
     })?;
-    let values: Vec<[f64; 3]> = per_vertex.iter().map(|x| x.0).collect();
+    let values: Vec<VertexValue> = per_vertex.iter().map(|x| x.0).collect();
     let mut result = from_vertex_values(Method::Holonomy2, topo, &values);
     if let Some(v) = &mut result.vertices {
         v.fitted = per_vertex.iter().map(|x| x.1).collect();

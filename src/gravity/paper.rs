@@ -6,40 +6,56 @@
 use glam::DVec3;
 
 use super::labelling::{Direction, Labelling};
-use super::torsion::{cell_system, wrap, CellSystem, Solver, TorsionSolution};
+use super::torsion::{cell_system, wrap, CellAt, CellSystem, Solver, TorsionSolution};
 use super::zweibein::{Cell, Frame};
 use super::{Curvature, FaceValues, Method, Undefined};
 use crate::progress::{par_map, Cancelled, Progress, Stage};
-use crate::topology::{Topology, NONE};
+use crate::topology::Topology;
+
+/// A neighbouring face and the local index there of the edge it shares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Across {
+    pub face: u32,
+    pub edge: u8,
+}
+
+impl Across {
+    fn of((face, edge): (usize, usize)) -> Across {
+        Across {
+            face: face as u32,
+            edge: edge as u8,
+        }
+    }
+}
 
 /// One cell's own torsion solve, with the faces it links to.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CellSolve {
     pub solution: TorsionSolution,
-    /// The face across the right edge (n+1) and its local edge index there; `NONE` on the
-    /// boundary.
-    pub right: (u32, u8),
-    /// The face across the top edge (n+2) and its local edge index there.
-    pub top: (u32, u8),
+    /// The face across the right edge (n+1); `None` for a cell with no solve (on the
+    /// boundary).
+    pub right: Option<Across>,
+    /// The face across the top edge (n+2).
+    pub top: Option<Across>,
 }
 
 impl CellSolve {
     const MISSING: CellSolve = CellSolve {
         solution: TorsionSolution::FAILED,
-        right: (NONE, 0),
-        top: (NONE, 0),
+        right: None,
+        top: None,
     };
 
     fn from_system(system: &CellSystem, solver: Solver) -> CellSolve {
         CellSolve {
             solution: system.problem.solve(solver),
-            right: (system.right.0 as u32, system.right.1 as u8),
-            top: (system.top.0 as u32, system.top.1 as u8),
+            right: Some(Across::of(system.right)),
+            top: Some(Across::of(system.top)),
         }
     }
 
     fn exists(&self) -> bool {
-        self.right.0 != NONE
+        self.right.is_some() && self.top.is_some()
     }
 }
 
@@ -59,7 +75,12 @@ pub fn torsion(
         progress,
         |f| {
             let s = labelling.cells[f].start_edge as usize;
-            match cell_system(topo, positions, frames, f, labelling.orientation, s) {
+            let at = CellAt {
+                face: f,
+                orientation: labelling.orientation,
+                start_edge: s,
+            };
+            match cell_system(topo, positions, frames, at) {
                 Some(system) => CellSolve::from_system(&system, solver),
                 None => CellSolve::MISSING,
             }
@@ -86,31 +107,37 @@ pub fn curvature(
     let orientation = labelling.orientation;
     // The solve at a neighbour under the labelling propagated from n: its own solve when
     // the labellings agree (everywhere but across a labelling clash), else a fresh one.
-    let neighbour_solve = |(g, k): (u32, u8), from: Direction| -> Option<CellSolve> {
-        let g = g as usize;
-        let s = orientation.start_edge_across(k as usize, from);
+    let neighbour_solve = |across: Option<Across>, from: Direction| -> Option<CellSolve> {
+        let Across { face, edge } = across?;
+        let g = face as usize;
+        let s = orientation.start_edge_across(edge as usize, from);
         if s == labelling.cells[g].start_edge as usize {
             Some(solves[g]).filter(CellSolve::exists)
         } else {
-            cell_system(topo, positions, frames, g, orientation, s)
+            let at = CellAt {
+                face: g,
+                orientation,
+                start_edge: s,
+            };
+            cell_system(topo, positions, frames, at)
                 .map(|system| CellSolve::from_system(&system, solver))
         }
     };
-    let usable = |s: &CellSolve| {
-        let t = s.solution.theta;
-        t[0].is_finite() && t[1].is_finite() && (solver == Solver::Closed || s.solution.converged)
-    };
+    let usable = |s: &CellSolve| s.solution.usable(solver);
     // A vertex where the lattice assumption holds: interior of valence 4 (the boundary is
     // the Boundary reason's business).
     let lattice_vertex: Vec<bool> = (0..topo.num_vertices as u32)
         .map(|v| topo.is_boundary_vertex(v) || topo.valence(v) == 4)
         .collect();
-    let lattice_face = |g: u32| {
-        g == NONE
-            || topo.faces[g as usize]
+    // No face (the boundary) passes: that is the Boundary reason's business.
+    let lattice_face = |g: Option<Across>| {
+        g.is_none_or(|g| {
+            topo.faces[g.face as usize]
                 .iter()
                 .all(|&v| lattice_vertex[v as usize])
+        })
     };
+    let face_of = |a: Option<Across>| a.map(|a| a.face);
     let out = par_map(
         topo.num_faces(),
         Out {
@@ -137,21 +164,14 @@ pub fn curvature(
                 return undefined(Undefined::Boundary);
             };
             // The plaquette closes when n+1's top neighbour is n+2's right neighbour.
-            if right.top.0 != top.right.0 {
+            if face_of(right.top) != face_of(top.right) {
                 return undefined(Undefined::IrregularPlaquette);
             }
             // Issue 12: the three torsion cells (n, n+1, n+2) and the cells they reach must
             // all be lattice cells; a stencil touching an irregular vertex closes its
             // plaquette yet is off by O(1) (168× on the split cap).
-            let stencil = [
-                f as u32,
-                own.right.0,
-                own.top.0,
-                right.right.0,
-                right.top.0,
-                top.top.0,
-            ];
-            if !stencil.into_iter().all(lattice_face) {
+            let stencil = [own.right, own.top, right.right, right.top, top.top];
+            if !lattice_face(Some(Across::of((f, 0)))) || !stencil.into_iter().all(lattice_face) {
                 return undefined(Undefined::IrregularPlaquette);
             }
             if !(usable(&own) && usable(&right) && usable(&top)) {

@@ -7,7 +7,7 @@
 use glam::{DVec2, DVec3};
 
 use super::labelling::{CellLabel, Direction, Labelling};
-use super::torsion::{cell_system, rot, wrap, Solver, TorsionProblem, TorsionSolution};
+use super::torsion::{cell_system, rot, wrap, CellAt, Solver, TorsionProblem, TorsionSolution};
 use super::zweibein::{Cell, Frame, Zweibein};
 use crate::topology::Topology;
 
@@ -113,7 +113,12 @@ fn system(
     for h in [g, right, top] {
         frames[h] = own_frame(topo, positions, labelling, h, labelling.cells[h])?;
     }
-    cell_system(topo, positions, &frames, g, o, s).map(|c| c.problem)
+    let at = CellAt {
+        face: g,
+        orientation: o,
+        start_edge: s,
+    };
+    cell_system(topo, positions, &frames, at).map(|c| c.problem)
 }
 
 impl CellStory {

@@ -140,6 +140,12 @@ pub struct TorsionSolution {
 }
 
 impl TorsionSolution {
+    /// Whether the angles may be used: finite and, for Newton, converged (the closed
+    /// form's least-squares answer where no exact root exists is used, as METHOD says).
+    pub fn usable(&self, solver: Solver) -> bool {
+        self.theta.iter().all(|t| t.is_finite()) && (solver == Solver::Closed || self.converged)
+    }
+
     pub const FAILED: TorsionSolution = TorsionSolution {
         theta: [f64::NAN, f64::NAN],
         residual: f64::NAN,
@@ -181,13 +187,17 @@ impl TorsionProblem {
             DVec2::new(c, s)
         });
         match self.solve_closed_offsets(units) {
-            Some((d, residual, converged)) => TorsionSolution {
+            Some(ClosedOffsets {
+                offsets: d,
+                residual,
+                exact,
+            }) => TorsionSolution {
                 theta: [
                     wrap(self.reference[0] + d[0]),
                     wrap(self.reference[1] + d[1]),
                 ],
                 residual,
-                converged,
+                converged: exact,
                 iterations: 0,
             },
             None => TorsionSolution::FAILED,
@@ -195,10 +205,8 @@ impl TorsionProblem {
     }
 
     /// The closed form relative to references given as unit complex numbers `e^{i ref}`
-    /// (the `reference` angles are not read): the chosen pair's offsets
-    /// `wrap(θ − ref)`, its residual, and whether the root is exact. `None` when `u`, `v`
-    /// or `w` vanishes.
-    pub fn solve_closed_offsets(&self, reference: [DVec2; 2]) -> Option<([f64; 2], f64, bool)> {
+    /// (the `reference` angles are not read). `None` when `u`, `v` or `w` vanishes.
+    pub fn solve_closed_offsets(&self, reference: [DVec2; 2]) -> Option<ClosedOffsets> {
         let (lu, lv, lw) = (self.u.length(), self.v.length(), self.w.length());
         if !(lv > 0.0 && lw > 0.0 && lu > 0.0 && (lu + lv + lw).is_finite()) {
             return None;
@@ -239,7 +247,11 @@ impl TorsionProblem {
         let d = offsets((e1, e2), polar);
         let e1 = e1.normalize_or_zero();
         let defect = cmul(self.u, conj(e1)) - cmul(self.v, conj(e2)) - self.w;
-        Some((d, defect.length(), exact))
+        Some(ClosedOffsets {
+            offsets: d,
+            residual: defect.length(),
+            exact,
+        })
     }
 
     /// Newton's method on the 2 × 2 system from the reference angles. `history`, when
@@ -298,6 +310,26 @@ impl TorsionProblem {
     }
 }
 
+/// The closed form's answer relative to the reference angles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosedOffsets {
+    /// The chosen pair's `wrap(θ − ref)`.
+    pub offsets: [f64; 2],
+    /// `|Rot(θ1) u − Rot(θ2) v − w|`.
+    pub residual: f64,
+    /// Whether the root is exact (else the least-squares pair).
+    pub exact: bool,
+}
+
+/// A cell of the lattice: a face, the orientation of `+n1 → +n2` and the face's local edge
+/// on the cell's bottom (−n2) side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellAt {
+    pub face: usize,
+    pub orientation: Orientation,
+    pub start_edge: usize,
+}
+
 /// A cell's torsion system under a labelling, with the faces across its right and top
 /// edges.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -309,18 +341,16 @@ pub struct CellSystem {
     pub top: (usize, usize),
 }
 
-/// Assembles the torsion system of face `f` with start edge `s`: `u` is the right edge
-/// D − B in the right neighbour's frame, `v` the top edge D − C in the top neighbour's
-/// frame, `w = C − B` in `f`'s frame. `None` when either neighbour is missing (boundary).
+/// Assembles the torsion system of the cell `at`: `u` is the right edge D − B in the right
+/// neighbour's frame, `v` the top edge D − C in the top neighbour's frame, `w = C − B` in
+/// the face's own frame. `None` when either neighbour is missing (boundary).
 pub fn cell_system(
     topo: &Topology,
     positions: &[DVec3],
     frames: &[Frame],
-    f: usize,
-    orientation: Orientation,
-    s: usize,
+    at: CellAt,
 ) -> Option<CellSystem> {
-    cell_system_with(topo, positions, frames, f, orientation, s, None)
+    cell_system_with(topo, positions, frames, at, None)
 }
 
 /// The Levi-Civita reference angle of the link f ← g for a vector `edge` along their
@@ -343,11 +373,14 @@ pub fn cell_system_with(
     topo: &Topology,
     positions: &[DVec3],
     frames: &[Frame],
-    f: usize,
-    orientation: Orientation,
-    s: usize,
+    at: CellAt,
     reference: Option<[f64; 2]>,
 ) -> Option<CellSystem> {
+    let CellAt {
+        face: f,
+        orientation,
+        start_edge: s,
+    } = at;
     let right = topo.across(f, orientation.edge(s, Direction::Right))?;
     let top = topo.across(f, orientation.edge(s, Direction::Top))?;
     let cell = Cell::new(positions, &topo.faces[f], orientation, s);
