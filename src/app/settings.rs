@@ -1,0 +1,223 @@
+//! What the viewer remembers between sessions (the persisted [`Settings`]) and the
+//! choices they hold: the quantity shown, its range and scale.
+
+use std::path::PathBuf;
+
+use crate::colour::Colormap;
+use crate::gravity::labelling::Orientation;
+use crate::gravity::torsion::Solver;
+use crate::gravity::Method;
+use crate::levelplot::Plane;
+use crate::pipeline::Options;
+
+use super::worker;
+
+/// What the faces are coloured by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum Quantity {
+    /// Scalar curvature R = 2K of the chosen method.
+    R,
+    /// Gaussian curvature K of the chosen method.
+    K,
+    /// K of the chosen method minus K of the comparison method.
+    Difference,
+    N1,
+    N2,
+    /// (n1 + n2) mod 2.
+    Checker,
+    /// Position in the labelling's breadth-first order.
+    BfsOrder,
+    /// log10 of the torsion residual.
+    LogResidual,
+}
+
+impl Quantity {
+    pub const ALL: [Quantity; 8] = [
+        Quantity::R,
+        Quantity::K,
+        Quantity::Difference,
+        Quantity::N1,
+        Quantity::N2,
+        Quantity::Checker,
+        Quantity::BfsOrder,
+        Quantity::LogResidual,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::R => "R (scalar curvature)",
+            Quantity::K => "K (Gaussian curvature)",
+            Quantity::Difference => "K difference",
+            Quantity::N1 => "label n1",
+            Quantity::N2 => "label n2",
+            Quantity::Checker => "labels (checkerboard)",
+            Quantity::BfsOrder => "BFS order",
+            Quantity::LogResidual => "log10 torsion residual",
+        }
+    }
+    /// Integer-valued quantities (labels, the checkerboard, BFS order): a discrete legend
+    /// and their whole extent as the range.
+    pub fn discrete(self) -> bool {
+        matches!(
+            self,
+            Quantity::N1 | Quantity::N2 | Quantity::Checker | Quantity::BfsOrder
+        )
+    }
+
+    /// Signed quantities get a diverging map centred on zero.
+    pub fn signed(self) -> bool {
+        matches!(self, Quantity::R | Quantity::K | Quantity::Difference)
+    }
+    pub fn unit(self) -> &'static str {
+        if self.signed() {
+            "1/L²"
+        } else {
+            ""
+        }
+    }
+}
+
+/// How the colour range is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum RangeChoice {
+    Percentile,
+    MinMax,
+    Manual,
+}
+
+/// How positions in the colour range are measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ScaleChoice {
+    Linear,
+    /// Symmetric log with the median magnitude as threshold ([`colour::ScaleMode`]).
+    SymLog,
+    /// Histogram-equalised: each colour covers about as many faces.
+    Equalised,
+}
+
+/// What persists between runs (eframe storage).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub colormap: Colormap,
+    /// Linear or symmetric-log colour scale for R, K and differences (labels and orders
+    /// are always linear).
+    pub scale: ScaleChoice,
+    pub quantity: Quantity,
+    pub method: Method,
+    pub compare_with: Method,
+    pub range: RangeChoice,
+    pub percentile: [f64; 2],
+    pub symmetric: bool,
+    pub manual: [f64; 2],
+    pub lock_range: bool,
+    pub out_of_range_colours: bool,
+    pub show_edges: bool,
+    pub show_clashes: bool,
+    pub show_label_text: bool,
+    pub show_level_plot: bool,
+    /// The left panel (labelling, solver, colour controls).
+    pub show_controls: bool,
+    pub show_inspector: bool,
+    pub show_histogram: bool,
+    /// Colour R and K by the vertex values, interpolated across faces (vertex-based
+    /// methods), instead of one colour per face.
+    pub smooth_colours: bool,
+    /// Hatch the faces where the method's value is not to be trusted
+    /// ([`crate::gravity::reliability`]).
+    pub show_reliability: bool,
+    pub area_weighted: bool,
+    pub plane: Plane,
+    pub levels: usize,
+    pub orthographic: bool,
+    pub solver: Solver,
+    pub orientation: Orientation,
+    pub click_sets_seed: bool,
+    /// Height fields: grid spacing along x and y (0 = the reader's default) and the height
+    /// of a heightmap's brightest pixel.
+    pub grid_spacing: [f64; 2],
+    pub z_scale: f64,
+    /// Files: refuse what would be repaired (`--strict`).
+    pub strict_input: bool,
+    /// Files: weld vertices closer than this fraction of the bounding-box diagonal (0 =
+    /// off; `--weld-tolerance`).
+    pub weld_tolerance: f64,
+    /// Tint the faces a repair touched.
+    pub show_repaired: bool,
+    /// Dot the quads made from unpaired triangles and n-gons.
+    pub show_from_non_quad: bool,
+    pub recent: Vec<PathBuf>,
+    pub last_dir: Option<PathBuf>,
+}
+
+impl Settings {
+    /// The run options these settings give for a mesh just loaded (seed face 0, start
+    /// edge 0, as the new document starts).
+    pub fn new_mesh_options(&self) -> Options {
+        Options {
+            method: self.method,
+            solver: self.solver,
+            seed: 0,
+            orientation: self.orientation,
+            start_edge: 0,
+        }
+    }
+
+    /// How files are read, from these settings.
+    pub fn input_options(&self) -> worker::InputOptions {
+        let [dx, dy] = self.grid_spacing;
+        worker::InputOptions {
+            grid: crate::mesh::grid::GridOptions {
+                dx: (dx > 0.0).then_some(dx),
+                dy: (dy > 0.0).then_some(dy),
+                z_scale: self.z_scale,
+                max_pixels: crate::mesh::grid::MAX_PIXELS,
+            },
+            repair: crate::mesh::repair::Options {
+                strict: self.strict_input,
+                weld_tolerance: (self.weld_tolerance > 0.0).then_some(self.weld_tolerance),
+            },
+        }
+    }
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            colormap: Colormap::CoolWarm,
+            scale: ScaleChoice::Equalised,
+            quantity: Quantity::R,
+            method: Method::Holonomy2,
+            compare_with: Method::Exact,
+            range: RangeChoice::Percentile,
+            percentile: [1.0, 99.0],
+            symmetric: true,
+            manual: [-1.0, 1.0],
+            lock_range: false,
+            out_of_range_colours: false,
+            show_edges: false,
+            show_clashes: true,
+            show_label_text: true,
+            show_level_plot: true,
+            show_controls: true,
+            show_inspector: true,
+            show_histogram: true,
+            smooth_colours: false,
+            show_reliability: true,
+            area_weighted: false,
+            plane: Plane::XY,
+            levels: 12,
+            orthographic: false,
+            solver: Solver::Closed,
+            orientation: Orientation::Anticlockwise,
+            click_sets_seed: false,
+            grid_spacing: [0.0, 0.0],
+            z_scale: 0.25,
+            strict_input: false,
+            weld_tolerance: 0.0,
+            show_repaired: false,
+            show_from_non_quad: false,
+            recent: Vec::new(),
+            last_dir: None,
+        }
+    }
+}
