@@ -10,7 +10,7 @@ use crate::gravity::Method;
 
 use super::render::{self, Uniforms};
 use super::settings::{Quantity, RangeChoice, ScaleChoice};
-use super::{learn, overlay, ui, worker, App};
+use super::{learn, overlay, worker, App};
 
 impl App {
     pub(super) fn update_derived(&mut self) {
@@ -174,7 +174,7 @@ impl App {
                 ticks = vec![scale.min.round(), scale.max.round()];
             }
         }
-        let labels = ui::format_ticks(&ticks);
+        let labels = crate::colour::format_ticks(&ticks);
         ticks.into_iter().zip(labels).collect()
     }
 
@@ -255,7 +255,7 @@ impl App {
             }
             if let (Some(p), Some(l)) = (self.picked, &labelling) {
                 flags[p] |= 2;
-                for f in ui::stencil(&doc.loaded.topology, l, p)
+                for f in crate::gravity::labelling::stencil(&doc.loaded.topology, l, p)
                     .into_iter()
                     .flatten()
                 {

@@ -5,9 +5,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::choices::{ColormapArg, MethodArg, OrientationArg, SolverArg, SurfaceArg};
-use zweibein::mesh::{self};
+use zweibein::mesh;
 use zweibein::pipeline::Options;
+
+use super::choices::{ColormapArg, MethodArg, OrientationArg, SolverArg, SurfaceArg};
 
 /// A mesh file or a built-in surface.
 #[derive(Args, Debug)]

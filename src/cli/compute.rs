@@ -7,9 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use super::args::{Exports, Input, ScaleArg};
-use super::input::Loaded;
-use zweibein::colour::{self};
+use zweibein::colour;
 use zweibein::export;
 use zweibein::gravity::{Method, Orientation, Solver};
 use zweibein::mesh::prepare::Prepared;
@@ -17,6 +15,9 @@ use zweibein::mesh::{self, QuadMesh};
 use zweibein::pipeline::{Options, Output, Pipeline};
 use zweibein::progress::{Progress, Silent, Stage};
 use zweibein::validate;
+
+use super::args::{Exports, Input, ScaleArg};
+use super::input::Loaded;
 
 /// A progress bar on stderr for big meshes, when stderr is a terminal.
 pub(crate) struct Bar(indicatif::ProgressBar);

@@ -2,8 +2,9 @@
 
 use anyhow::Result;
 
+use zweibein::mesh;
+
 use super::args::Input;
-use zweibein::mesh::{self};
 
 pub(crate) fn info(input: &Input, json: bool) -> Result<()> {
     let loaded = input.load()?;

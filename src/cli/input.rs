@@ -4,11 +4,12 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 
-use super::args::Input;
-use super::{builtin_resolution, Usage};
 use zweibein::generate::Surface;
 use zweibein::mesh::prepare::Prepared;
 use zweibein::mesh::{self, PolygonSoup};
+
+use super::args::Input;
+use super::{builtin_resolution, Usage};
 
 /// What an [`Input`] resolved to.
 pub struct Loaded {

@@ -17,11 +17,12 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
-use args::{ComputeOptions, Exports, Input};
-use choices::{MethodArg, SurfaceArg};
 use zweibein::generate::BuiltIn;
 use zweibein::gravity::Method;
-use zweibein::mesh::{self};
+use zweibein::mesh;
+
+use args::{ComputeOptions, Exports, Input};
+use choices::{MethodArg, SurfaceArg};
 
 #[derive(Parser, Debug)]
 #[command(

@@ -495,6 +495,51 @@ pub fn ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
     (first..=last).map(|i| i as f64 * step).collect()
 }
 
+/// Labels for the colour bar's ticks: as few digits as keep every label distinct and within
+/// a thousandth of the ticks' spacing of its tick (a narrow range such as the sphere's
+/// 2.0008 … 2.0010 needs five decimals, a wide one none); exponent notation for magnitudes
+/// from 10⁴ or under 10⁻³.
+pub fn format_ticks(ticks: &[f64]) -> Vec<String> {
+    let one = |t: f64, digits: usize| -> String {
+        if t == 0.0 {
+            "0".into()
+        } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
+            format!("{t:.digits$e}", digits = digits.min(6))
+        } else {
+            let s = format!("{t:.digits$}");
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_string()
+            } else {
+                s
+            }
+        }
+    };
+    let gap = ticks
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = if gap.is_finite() {
+        1e-3 * gap
+    } else {
+        1e-6 * ticks.first().map_or(1.0, |t| t.abs())
+    };
+    let mut labels = Vec::new();
+    for digits in 0..=12 {
+        labels = ticks.iter().map(|&t| one(t, digits)).collect();
+        let mut sorted = labels.clone();
+        sorted.sort();
+        sorted.dedup();
+        let close = labels
+            .iter()
+            .zip(ticks)
+            .all(|(l, t)| l.parse::<f64>().is_ok_and(|x| (x - t).abs() <= tolerance));
+        if sorted.len() == labels.len() && close {
+            break;
+        }
+    }
+    labels
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -684,5 +729,20 @@ mod tests {
         assert_eq!(s.colour(5.0), [255, 0, 255]);
         assert!((srgb_to_linear(255) - 1.0).abs() < 1e-6);
         assert!((srgb_to_linear(188) - 0.5029).abs() < 1e-3);
+    }
+
+    #[test]
+    fn tick_labels_are_distinct_and_short() {
+        assert_eq!(
+            format_ticks(&[2.0008, 2.00085, 2.0009, 2.001]),
+            ["2.0008", "2.00085", "2.0009", "2.001"]
+        );
+        assert_eq!(
+            format_ticks(&[-20.0, 0.0, 0.5, 20.0]),
+            ["-20", "0", "0.5", "20"]
+        );
+        assert_eq!(format_ticks(&[1e-4, 2e-4]), ["1e-4", "2e-4"]);
+        assert_eq!(format_ticks(&[1.5e5, 1.55e5]), ["1.50e5", "1.55e5"]);
+        assert_eq!(format_ticks(&[-100.0, 0.0, 100.0]), ["-100", "0", "100"]);
     }
 }

@@ -264,3 +264,23 @@ pub fn propagate(orientation: Orientation, from: CellLabel, d: Direction, kg: us
         n2: from.n2 + d2,
     }
 }
+
+/// The faces of the stencil of `f`: n+1, n+2, n+1+2, n−1, n−2 (walking through shared
+/// edges with the propagated labelling).
+pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
+    let right = l.neighbour(topo, f, Direction::Right);
+    let top = l.neighbour(topo, f, Direction::Top);
+    let diagonal = right.and_then(|(g, label)| {
+        let k = l
+            .orientation
+            .edge(label.start_edge as usize, Direction::Top);
+        topo.across(g, k).map(|(h, _)| h)
+    });
+    [
+        right.map(|x| x.0),
+        top.map(|x| x.0),
+        diagonal,
+        l.neighbour(topo, f, Direction::Left).map(|x| x.0),
+        l.neighbour(topo, f, Direction::Bottom).map(|x| x.0),
+    ]
+}
