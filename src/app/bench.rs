@@ -18,6 +18,9 @@ pub struct RenderBench {
     pub gpu_bytes_per_face: f64,
     /// Milliseconds per frame, in order.
     pub frame_ms: Vec<f64>,
+    /// Milliseconds of CPU per frame before the submit (bringing the GPU copies up to date
+    /// and encoding): what an unchanged frame costs the app, in order.
+    pub encode_ms: Vec<f64>,
 }
 
 /// Renders `frames` frames of a `resolution` cube-sphere at `size` pixels, the camera
@@ -78,12 +81,14 @@ pub fn frame_times(
     };
     let aspect = size[0] as f64 / size[1] as f64;
     let mut frame_ms = Vec::with_capacity(frames);
+    let mut encode_ms = Vec::with_capacity(frames);
     for i in 0..frames + 2 {
         camera.orbit(7.0, 0.0);
         frame.uniforms.view_proj = camera.view_projection(aspect).as_mat4().to_cols_array_2d();
         let t = Instant::now();
         let mut encoder = device.create_command_encoder(&Default::default());
         gpu.draw(&device, &queue, &mut encoder, &frame);
+        let encoded = t.elapsed().as_secs_f64() * 1e3;
         queue.submit([encoder.finish()]);
         device.poll(wgpu::PollType::Wait {
             submission_index: None,
@@ -92,6 +97,7 @@ pub fn frame_times(
         // The first two frames upload the mesh; they are not orbiting frames.
         if i >= 2 {
             frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            encode_ms.push(encoded);
         }
     }
     Ok(RenderBench {
@@ -99,5 +105,6 @@ pub fn frame_times(
         faces,
         gpu_bytes_per_face: upload.gpu_bytes() as f64 / faces as f64,
         frame_ms,
+        encode_ms,
     })
 }

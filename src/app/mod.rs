@@ -157,6 +157,7 @@ pub struct App {
     rank: (u64, Arc<Vec<u32>>),
     colormap_table: (Colormap, u64, Arc<Vec<[u8; 3]>>),
     level: ui::LevelPlotCache,
+    histogram: ui::HistogramCache,
     /// Where the 3D view was drawn last frame (points).
     pub viewport_rect: Option<egui::Rect>,
     /// The 3D view with its colour bar: what a screenshot of the view holds.
@@ -249,6 +250,7 @@ impl App {
             rank: (0, Arc::new(Vec::new())),
             colormap_table: (Colormap::CoolWarm, 0, Arc::new(Vec::new())),
             level: ui::LevelPlotCache::default(),
+            histogram: ui::HistogramCache::default(),
             viewport_rect: None,
             capture_rect: None,
             screenshot: Arc::new(Mutex::new(None)),
@@ -342,6 +344,11 @@ impl App {
     /// walkthrough glyphs).
     pub fn overlay_vertex_count(&self) -> usize {
         self.lines.1.len()
+    }
+
+    /// The generation of [`App::values`]: it changes whenever they do.
+    pub fn values_generation(&self) -> u64 {
+        self.derived.generation
     }
 
     /// The per-face values shown, for the current settings (NaN where undefined).

@@ -386,11 +386,17 @@ impl Gpu {
     }
 
     fn storage_buffer(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
-        let mut padded = bytes.to_vec();
-        padded.resize(bytes.len().max(16), 0);
+        // At least 16 bytes (a binding may not be empty); copied only when shorter.
+        let padded;
+        let contents = if bytes.len() >= 16 {
+            bytes
+        } else {
+            padded = [bytes, &[0u8; 16][bytes.len()..]].concat();
+            &padded
+        };
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
-            contents: &padded,
+            contents,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         })
     }
@@ -432,38 +438,45 @@ impl Gpu {
             }
         }
         let faces = self.mesh.as_ref().map_or(0, |m| m.faces);
-        let mut per_face = |slot: usize, data: Option<&(u64, Arc<Vec<u32>>)>, fill: u32| {
-            let (g, bytes): (u64, Vec<u8>) = match data {
-                // Values may also come four per face (smooth colours: one per corner).
-                Some((g, v)) if v.len() == faces || (slot == 1 && v.len() == 4 * faces) => {
-                    (*g, bytemuck::cast_slice(v).to_vec())
-                }
-                _ => (
-                    u64::MAX - 1,
-                    bytemuck::cast_slice(&vec![fill; faces]).to_vec(),
-                ),
+        // Per-face data: (generation, its bytes, its number of 4-byte entries). Nothing is
+        // read or copied unless the generation changed, so an idle frame costs O(1).
+        let mut per_face = |slot: usize, data: Option<(u64, &[u8], usize)>, fill: u32| {
+            // Values may also come four per face (smooth colours: one per corner).
+            let fits = |n: usize| n == faces || (slot == 1 && n == 4 * faces);
+            let g = match data {
+                Some((g, _, n)) if fits(n) => g,
+                // The fill for this face count (a new mesh gets a new one).
+                _ => u64::MAX - 1 - faces as u64,
             };
-            if self.generations[slot] != g {
-                self.generations[slot] = g;
-                rebind = true;
-                Some(Gpu::storage_buffer(device, "per-face", &bytes))
-            } else {
-                None
+            if self.generations[slot] == g {
+                return None;
             }
+            self.generations[slot] = g;
+            rebind = true;
+            Some(match data {
+                Some((_, bytes, n)) if fits(n) => Gpu::storage_buffer(device, "per-face", bytes),
+                _ => Gpu::storage_buffer(
+                    device,
+                    "per-face",
+                    bytemuck::cast_slice(&vec![fill; faces]),
+                ),
+            })
         };
-        let values_u32 = frame.values.as_ref().map(|(g, v)| {
-            (
-                *g,
-                Arc::new(v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>()),
-            )
-        });
-        if let Some(b) = per_face(1, values_u32.as_ref(), f32::NAN.to_bits()) {
+        fn entries(d: &Option<(u64, Arc<Vec<u32>>)>) -> Option<(u64, &[u8], usize)> {
+            d.as_ref()
+                .map(|(g, v)| (*g, bytemuck::cast_slice::<u32, u8>(&v[..]), v.len()))
+        }
+        let values = frame
+            .values
+            .as_ref()
+            .map(|(g, v)| (*g, bytemuck::cast_slice::<f32, u8>(&v[..]), v.len()));
+        if let Some(b) = per_face(1, values, f32::NAN.to_bits()) {
             self.values = b;
         }
-        if let Some(b) = per_face(2, frame.flags.as_ref(), 0) {
+        if let Some(b) = per_face(2, entries(&frame.flags), 0) {
             self.flags = b;
         }
-        if let Some(b) = per_face(3, frame.rank.as_ref(), 0) {
+        if let Some(b) = per_face(3, entries(&frame.rank), 0) {
             self.rank = b;
         }
         if let Some((g, lines)) = &frame.lines {

@@ -56,13 +56,14 @@ pub(crate) fn bench_view(resolutions: &[usize], runs: usize) -> Result<()> {
         let mut b = zweibein::app::bench::frame_times(k, frames, [1280, 800])?;
         let n = b.frame_ms.len();
         println!(
-            "cube-sphere k={k}: {} faces, {} frames at 1280×800 on {}: median {:.1} ms/frame (min {:.1}, max {:.1}); GPU buffers {:.0} bytes/face",
+            "cube-sphere k={k}: {} faces, {} frames at 1280×800 on {}: median {:.1} ms/frame (min {:.1}, max {:.1}); CPU before the submit (sync + encode, nothing changed) median {:.3} ms; GPU buffers {:.0} bytes/face",
             b.faces,
             n,
             b.adapter,
             median(&mut b.frame_ms),
             b.frame_ms[0],
             b.frame_ms[n - 1],
+            median(&mut b.encode_ms),
             b.gpu_bytes_per_face
         );
     }

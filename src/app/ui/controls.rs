@@ -337,19 +337,20 @@ pub(super) fn progress(app: &mut App, ui: &mut egui::Ui) {
     }
 }
 
-pub(super) fn histogram(app: &App, ui: &mut egui::Ui) {
-    let values = app.values();
-    let (lo, hi) = app.range;
-    if !(hi > lo) || values.is_empty() {
-        return;
-    }
-    let bins = 40;
+/// The histogram's bin counts, recounted only when the values, the range or the weighting
+/// change (a frame where nothing changed does no work per face).
+#[derive(Default)]
+pub struct HistogramCache {
+    key: Option<(u64, u64, u64, u64, bool)>,
+    counts: Vec<f64>,
+}
+
+const HISTOGRAM_BINS: usize = 40;
+
+/// Counts (or area-weighted sums) of `values` in `bins` equal bins of `[lo, hi)`.
+fn bin_counts(values: &[f64], lo: f64, hi: f64, areas: Option<&[f64]>) -> Vec<f64> {
+    let bins = HISTOGRAM_BINS;
     let mut counts = vec![0.0; bins];
-    let areas = app
-        .settings
-        .area_weighted
-        .then(|| app.doc.as_ref().map(|d| face_areas(&d.loaded)))
-        .flatten();
     for (f, &v) in values.iter().enumerate() {
         if !v.is_finite() {
             continue;
@@ -358,8 +359,34 @@ pub(super) fn histogram(app: &App, ui: &mut egui::Ui) {
         if t < 0.0 || t >= bins as f64 {
             continue;
         }
-        counts[t as usize] += areas.as_ref().map_or(1.0, |a| a[f]);
+        counts[t as usize] += areas.map_or(1.0, |a| a[f]);
     }
+    counts
+}
+
+pub(super) fn histogram(app: &mut App, ui: &mut egui::Ui) {
+    let (lo, hi) = app.range;
+    if !(hi > lo) || app.values().is_empty() {
+        return;
+    }
+    let key = (
+        app.doc.as_ref().map_or(0, |d| d.generation),
+        app.values_generation(),
+        lo.to_bits(),
+        hi.to_bits(),
+        app.settings.area_weighted,
+    );
+    if app.histogram.key != Some(key) {
+        let areas = app
+            .settings
+            .area_weighted
+            .then(|| app.doc.as_ref().map(|d| face_areas(&d.loaded)))
+            .flatten();
+        app.histogram.counts = bin_counts(app.values(), lo, hi, areas.as_deref());
+        app.histogram.key = Some(key);
+    }
+    let bins = HISTOGRAM_BINS;
+    let counts = &app.histogram.counts;
     let scale = app.scale();
     let width = (hi - lo) / bins as f64;
     let bars: Vec<Bar> = counts

@@ -9,6 +9,7 @@ mod inspector;
 mod plot;
 mod view3d;
 
+pub use controls::HistogramCache;
 pub use plot::LevelPlotCache;
 
 use controls::controls;
