@@ -94,6 +94,7 @@ pub(crate) fn bench(
         rayon::current_num_threads(),
         runs
     );
+    bench_load(&surface.mesh, runs)?;
     for &method in methods {
         let mut per_stage: BTreeMap<Stage, Vec<f64>> = BTreeMap::new();
         let mut totals = Vec::new();
@@ -145,6 +146,37 @@ pub(crate) fn bench(
     if convert {
         bench_convert(&surface.mesh, runs)?;
     }
+    Ok(())
+}
+
+/// Times the way in from a file: the mesh written as OBJ (a temporary file), read
+/// (`load`), repaired and checked (`prepare`), and its topology built — as `compute` does.
+pub(crate) fn bench_load(mesh: &QuadMesh, runs: usize) -> Result<()> {
+    let dir = tempfile::tempdir()?;
+    let path = dir.path().join("bench.obj");
+    zweibein::mesh::obj::write(&mesh.to_soup(), &path)?;
+    let bytes = std::fs::metadata(&path)?.len();
+    let (mut load, mut prepare, mut topology) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..runs {
+        let t = Instant::now();
+        let soup = zweibein::mesh::read(&path)?;
+        load.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        let prepared = zweibein::mesh::prepare::prepare(soup, &path)?;
+        prepare.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        let pipeline = Pipeline::for_prepared(&prepared, &path)?;
+        topology.push(t.elapsed().as_secs_f64());
+        drop(pipeline);
+    }
+    println!(
+        "{:>12}: load median {:.3} s ({:.0} MB OBJ), prepare {:.3} s, topology {:.3} s",
+        "from a file",
+        median(&mut load),
+        bytes as f64 / 1e6,
+        median(&mut prepare),
+        median(&mut topology)
+    );
     Ok(())
 }
 

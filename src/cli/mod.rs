@@ -113,8 +113,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Time the pipeline (topology, labelling, torsion, curvature) on a large cube-sphere:
-    /// medians of several runs, and peak memory per face.
+    /// Time the pipeline on a large cube-sphere — read from an OBJ and prepared, then
+    /// topology, labelling, frames, torsion, curvature: medians of several runs, and peak
+    /// memory per face.
     Bench {
         /// Cube-sphere resolution k (6k² faces); 408 gives about 1M faces.
         #[arg(long, default_value_t = 408)]
