@@ -41,6 +41,9 @@ impl Stage {
 pub trait Progress: Sync {
     /// `fraction` of `stage` is done (0 to 1).
     fn report(&self, _stage: Stage, _fraction: f64) {}
+    /// In work made of several runs (the paper's experiments): `done` of `total` are
+    /// done, `what` is next.
+    fn step(&self, _done: usize, _total: usize, _what: &str) {}
     /// True when the caller wants the work abandoned.
     fn cancelled(&self) -> bool {
         false

@@ -7,14 +7,13 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::colour::{self, Colormap, ColourScale, RangeMode};
 use crate::generate::{peaks, BuiltIn, Surface};
 use crate::gravity::{Curvature, Method};
 use crate::levelplot::{level_plot, Plane};
 use crate::pipeline::{Options, Pipeline, PipelineError};
-use crate::progress::Silent;
+use crate::progress::{Progress, Silent};
 use crate::validate::{self, Accuracy};
 
 /// The methods compared in every experiment.
@@ -133,26 +132,22 @@ fn mean_spacing(s: &Surface) -> f64 {
     sum / (4 * s.mesh.faces.len()) as f64
 }
 
-/// Runs the experiments; `progress(done, total, what)` is called before each mesh, and
-/// `cancel` stops between runs.
-pub fn run(
-    limits: Limits,
-    progress: &dyn Fn(usize, usize, &str),
-    cancel: &AtomicBool,
-) -> Result<Results, PipelineError> {
+/// Runs the experiments, reporting each mesh to `progress.step` and each stage of its runs
+/// to `progress.report`; `progress.cancelled()` stops them, inside a stage too.
+pub fn run(limits: Limits, progress: &dyn Progress) -> Result<Results, PipelineError> {
     let t0 = std::time::Instant::now();
     let plan = plan(limits);
     let mut results = Results::default();
     for (i, &(experiment, kind, res)) in plan.iter().enumerate() {
-        if cancel.load(Ordering::Relaxed) {
+        if progress.cancelled() {
             return Err(PipelineError::Cancelled);
         }
         let s = kind.generate(res);
-        progress(i, plan.len(), &s.name);
+        progress.step(i, plan.len(), &s.name);
         let spacing = mean_spacing(&s);
         let exact_rms_k = rms_exact_k(&s);
         for method in METHODS {
-            let accuracy = validate::accuracy(&s, method, Options::default())?;
+            let accuracy = validate::accuracy_with(&s, method, Options::default(), progress)?;
             results.runs.push(Run {
                 experiment,
                 surface: (kind, res),
@@ -164,7 +159,7 @@ pub fn run(
             });
         }
     }
-    progress(plan.len(), plan.len(), "done");
+    progress.step(plan.len(), plan.len(), "done");
     results.slopes = slopes(&results.runs);
     results.seconds = t0.elapsed().as_secs_f64();
     Ok(results)

@@ -5,7 +5,7 @@ use glam::DVec3;
 use crate::generate::Surface;
 use crate::gravity::Method;
 use crate::pipeline::{Options, Pipeline, PipelineError};
-use crate::progress::Silent;
+use crate::progress::{Progress, Silent};
 
 /// How one method does on one built-in surface.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -34,15 +34,25 @@ pub fn accuracy(
     method: Method,
     options: Options,
 ) -> Result<Accuracy, PipelineError> {
+    accuracy_with(surface, method, options, &Silent)
+}
+
+/// As [`accuracy`], reporting to `progress` (which may cancel it inside a stage).
+pub fn accuracy_with(
+    surface: &Surface,
+    method: Method,
+    options: Options,
+    progress: &dyn Progress,
+) -> Result<Accuracy, PipelineError> {
     let mut pipeline =
         Pipeline::new(surface.mesh.clone()).with_exact(surface.exact_gaussian.clone());
-    let out = pipeline.run(Options { method, ..options }, &Silent)?;
+    let out = pipeline.run(Options { method, ..options }, progress)?;
     let exact = pipeline.run(
         Options {
             method: Method::Exact,
             ..options
         },
-        &Silent,
+        progress,
     )?;
     Ok(compare(&surface.name, &out.curvature, &exact.curvature))
 }

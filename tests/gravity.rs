@@ -770,3 +770,45 @@ fn extreme_coordinates_are_computed_at_a_unit_scale_and_given_back_exactly() {
         }
     }
 }
+
+/// The paper's experiments speak the pipeline's one progress protocol: each mesh is a
+/// `step`, its stages are `report`ed, and a cancel asked for inside the first run's torsion
+/// stops them there — not after the mesh, nor after the experiments.
+#[test]
+fn the_experiments_report_steps_and_stop_inside_a_stage_when_cancelled() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::Mutex;
+    use zweibein::progress::{Progress, Stage};
+    use zweibein::reproduce::{self, Limits};
+    #[derive(Default)]
+    struct Watch {
+        steps: Mutex<Vec<(usize, usize)>>,
+        reports: AtomicUsize,
+        cancel: AtomicBool,
+    }
+    impl Progress for Watch {
+        fn report(&self, stage: Stage, _fraction: f64) {
+            self.reports.fetch_add(1, Ordering::Relaxed);
+            if stage == Stage::Torsion {
+                self.cancel.store(true, Ordering::Relaxed);
+            }
+        }
+        fn step(&self, done: usize, total: usize, _what: &str) {
+            self.steps.lock().unwrap().push((done, total));
+        }
+        fn cancelled(&self) -> bool {
+            self.cancel.load(Ordering::Relaxed)
+        }
+    }
+    let watch = Watch::default();
+    let limits = Limits { max_faces: 60_000 };
+    let planned = reproduce::plan(limits).len();
+    let result = reproduce::run(limits, &watch);
+    assert!(
+        matches!(result, Err(zweibein::pipeline::PipelineError::Cancelled)),
+        "{:?}",
+        result.map(|r| r.runs.len())
+    );
+    assert_eq!(*watch.steps.lock().unwrap(), vec![(0, planned)]);
+    assert!(watch.reports.load(Ordering::Relaxed) > 0);
+}

@@ -39,6 +39,27 @@ impl Default for PaperWindow {
     }
 }
 
+/// The experiments' progress as the window shows it: the mesh under way, a repaint per
+/// mesh, and the Cancel button (which stops them inside a stage).
+struct Report {
+    progress: Arc<Mutex<(usize, usize, String)>>,
+    cancel: Arc<AtomicBool>,
+    ctx: egui::Context,
+}
+
+impl crate::progress::Progress for Report {
+    fn step(&self, done: usize, total: usize, what: &str) {
+        if let Ok(mut p) = self.progress.lock() {
+            *p = (done, total, what.to_string());
+        }
+        self.ctx.request_repaint();
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
 impl PaperWindow {
     pub fn running(&self) -> bool {
         self.replies.is_some()
@@ -58,13 +79,12 @@ impl PaperWindow {
             max_faces: self.max_faces,
         };
         std::thread::spawn(move || {
-            let report = |done: usize, total: usize, what: &str| {
-                if let Ok(mut p) = progress.lock() {
-                    *p = (done, total, what.to_string());
-                }
-                ctx.request_repaint();
+            let report = Report {
+                progress,
+                cancel,
+                ctx: ctx.clone(),
             };
-            let r = reproduce::run(limits, &report, &cancel).map_err(|e| e.to_string());
+            let r = reproduce::run(limits, &report).map_err(|e| e.to_string());
             let _ = tx.send(r);
             ctx.request_repaint();
         });

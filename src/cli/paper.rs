@@ -24,14 +24,19 @@ pub(crate) fn paper(
         );
         b
     });
-    let progress = |done: usize, _total: usize, what: &str| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-            b.set_message(what.to_string());
+    /// The bar advances per mesh.
+    struct Meshes(Option<indicatif::ProgressBar>);
+    impl zweibein::progress::Progress for Meshes {
+        fn step(&self, done: usize, _total: usize, what: &str) {
+            if let Some(b) = &self.0 {
+                b.set_position(done as u64);
+                b.set_message(what.to_string());
+            }
         }
-    };
-    let cancel = std::sync::atomic::AtomicBool::new(false);
-    let results = reproduce::run(limits, &progress, &cancel)?;
+    }
+    let progress = Meshes(bar);
+    let results = reproduce::run(limits, &progress)?;
+    let bar = progress.0;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
