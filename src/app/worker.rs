@@ -351,8 +351,10 @@ fn load(
             let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
                 .map_err(|e| Some(e.to_string()))?;
             check()?;
+            progress.report(Stage::Topology, 0.0);
             let pipeline =
                 Pipeline::for_prepared(&prepared, path).map_err(|e| Some(e.to_string()))?;
+            progress.report(Stage::Topology, 1.0);
             let input_faces = QuadOrigins::new(&prepared.numbering(), prepared.mesh.faces.len());
             Parts {
                 name: path.display().to_string(),
