@@ -25,42 +25,25 @@ pub struct Surface {
     pub exact_gaussian: Vec<f64>,
 }
 
-/// The built-in surfaces by name, for the command line and the viewer's examples.
+/// The built-in surfaces by name, for the command line and the viewer's examples; each
+/// described by [`BuiltIn::describe`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, PartialOrd, Ord)]
 #[serde(rename_all = "kebab-case")]
 pub enum BuiltIn {
-    /// Unit cube-sphere; resolution k gives 6 k² faces.
     Sphere,
-    /// Torus R = 2, r = 1; resolution n gives a 2n × n grid.
     Torus,
-    /// MATLAB's peaks on [-3, 3]²; resolution M gives M × M samples.
     Peaks,
-    /// Saddle z = (x² − y²)/2 on [-1, 1]²; M × M samples.
     Saddle,
-    /// Paraboloid z = (x² + y²)/2 on [-1, 1]²; M × M samples.
     Paraboloid,
-    /// Flat square [-1, 1]² (K = 0); M × M samples.
     Plane,
-    /// Open cylinder of radius 1 and height 2 (K = 0); 2n × n grid.
     Cylinder,
-    /// Unit sphere from N random points, Delaunay, each triangle split into 3 quads with
-    /// the new points on the sphere (irregular: valences 3–12); resolution N.
     DelaunaySphere,
-    /// Cap of the sphere of radius 2 (polar angle ≤ 60°), same construction; N interior
-    /// points.
     DelaunayCap,
-    /// Ellipsoid 1 × 0.75 × 0.5 from N random points (stretched Delaunay), split.
     DelaunayEllipsoid,
-    /// Bumpy torus (R = 2, r = 0.8 (1 + 0.2 sin 3u cos 2v)) from N random points, split.
     BumpyTorus,
-    /// Peaks on [-3, 3]² from N random points and a boundary ring, split.
     DelaunayPeaks,
-    /// The cube-sphere with its vertices jittered by ±25 % of the spacing; resolution k.
     JitteredSphere,
-    /// The torus grid 2n × n jittered by ±25 % of the spacing; resolution n.
     JitteredTorus,
-    /// A quad-dominant remesh of the ellipsoid 1 × 0.75 × 0.5 with valence 3 and 5
-    /// singularities (the split icosahedron, each quad divided m × m); 60 m² faces.
     QuadRemesh,
 }
 
@@ -92,6 +75,49 @@ impl BuiltIn {
         BuiltIn::JitteredTorus,
         BuiltIn::QuadRemesh,
     ];
+
+    /// The name the command line and JSON use (kebab-case).
+    pub fn name(self) -> &'static str {
+        match self {
+            BuiltIn::Sphere => "sphere",
+            BuiltIn::Torus => "torus",
+            BuiltIn::Peaks => "peaks",
+            BuiltIn::Saddle => "saddle",
+            BuiltIn::Paraboloid => "paraboloid",
+            BuiltIn::Plane => "plane",
+            BuiltIn::Cylinder => "cylinder",
+            BuiltIn::DelaunaySphere => "delaunay-sphere",
+            BuiltIn::DelaunayCap => "delaunay-cap",
+            BuiltIn::DelaunayEllipsoid => "delaunay-ellipsoid",
+            BuiltIn::BumpyTorus => "bumpy-torus",
+            BuiltIn::DelaunayPeaks => "delaunay-peaks",
+            BuiltIn::JitteredSphere => "jittered-sphere",
+            BuiltIn::JitteredTorus => "jittered-torus",
+            BuiltIn::QuadRemesh => "quad-remesh",
+        }
+    }
+
+    /// What the surface is and what its resolution counts: the command line's help, the
+    /// viewer's tooltips.
+    pub fn describe(self) -> &'static str {
+        match self {
+            BuiltIn::Sphere => "Unit cube-sphere; resolution k gives 6 k² faces",
+            BuiltIn::Torus => "Torus R = 2, r = 1; resolution n gives a 2n × n grid",
+            BuiltIn::Peaks => "MATLAB's peaks on [-3, 3]²; resolution M gives M × M samples",
+            BuiltIn::Saddle => "Saddle z = (x² − y²)/2 on [-1, 1]²; M × M samples",
+            BuiltIn::Paraboloid => "Paraboloid z = (x² + y²)/2 on [-1, 1]²; M × M samples",
+            BuiltIn::Plane => "Flat square [-1, 1]² (K = 0); M × M samples",
+            BuiltIn::Cylinder => "Open cylinder of radius 1 and height 2 (K = 0); 2n × n grid",
+            BuiltIn::DelaunaySphere => "Unit sphere from N random points, Delaunay, each triangle split into 3 quads with the new points on the sphere (irregular: valences 3–12); resolution N",
+            BuiltIn::DelaunayCap => "Cap of the sphere of radius 2 (polar angle ≤ 60°), same construction; N interior points",
+            BuiltIn::DelaunayEllipsoid => "Ellipsoid 1 × 0.75 × 0.5 from N random points (stretched Delaunay), split",
+            BuiltIn::BumpyTorus => "Bumpy torus (R = 2, r = 0.8 (1 + 0.2 sin 3u cos 2v)) from N random points, split",
+            BuiltIn::DelaunayPeaks => "Peaks on [-3, 3]² from N random points and a boundary ring, split",
+            BuiltIn::JitteredSphere => "The cube-sphere with its vertices jittered by ±25 % of the spacing; resolution k",
+            BuiltIn::JitteredTorus => "The torus grid 2n × n jittered by ±25 % of the spacing; resolution n",
+            BuiltIn::QuadRemesh => "A quad-dominant remesh of the ellipsoid 1 × 0.75 × 0.5 with valence 3 and 5 singularities (the split icosahedron, each quad divided m × m); 60 m² faces",
+        }
+    }
 
     /// Whether the surface's mesh is irregular (random points or jitter), not a lattice.
     pub fn is_irregular(self) -> bool {

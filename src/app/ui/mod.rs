@@ -97,6 +97,8 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                 ui.menu_button("Examples", |ui| {
                     for kind in BuiltIn::ALL {
                         ui.menu_button(format!("{kind:?}"), |ui| {
+                            ui.label(kind.describe());
+                            ui.separator();
                             let d = kind.default_resolution();
                             for res in [d / 2, d, d * 2, d * 4] {
                                 let res = res.max(kind.min_resolution());
