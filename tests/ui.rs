@@ -838,7 +838,7 @@ fn unreliable_faces_are_hatched_and_named_and_smooth_colours_use_vertex_values()
             .unwrap()
             .1
             .iter()
-            .filter(|&&f| f & 16 != 0)
+            .filter(|&&f| f & zweibein::app::render::face_flag::UNRELIABLE != 0)
             .count()
     };
     // holonomy-2 is the default; the holonomy method on split triangles is not consistent:

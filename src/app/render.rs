@@ -11,6 +11,32 @@ use wgpu::util::DeviceExt;
 
 use crate::colour::TABLE_SIZE;
 
+/// The bits of a face's `flags` entry, what the shader draws for each (`shader.wgsl`
+/// declares the same constants as `FLAG_*`; a test checks they agree).
+pub mod face_flag {
+    /// The seed face: magenta.
+    pub const SEED: u32 = 1;
+    /// The picked face: yellow.
+    pub const PICKED: u32 = 2;
+    /// A face of the picked cell's stencil: green.
+    pub const STENCIL: u32 = 4;
+    /// The method's estimate is not to be trusted here: dark hatching.
+    pub const UNRELIABLE: u32 = 16;
+    /// A repair touched the face: cyan.
+    pub const REPAIRED: u32 = 32;
+    /// Made from an unpaired triangle or an n-gon: dark dots.
+    pub const FROM_NON_QUAD: u32 = 64;
+    /// Every flag with its shader name (bit 8 is free: clashes are drawn as lines).
+    pub const ALL: [(&str, u32); 6] = [
+        ("FLAG_SEED", SEED),
+        ("FLAG_PICKED", PICKED),
+        ("FLAG_STENCIL", STENCIL),
+        ("FLAG_UNRELIABLE", UNRELIABLE),
+        ("FLAG_REPAIRED", REPAIRED),
+        ("FLAG_FROM_NON_QUAD", FROM_NON_QUAD),
+    ];
+}
+
 const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -762,3 +788,28 @@ impl egui_wgpu::CallbackTrait for Callback {
 }
 
 use eframe::egui;
+
+#[cfg(test)]
+mod tests {
+    use super::face_flag;
+
+    /// The shader's `FLAG_*` constants are `face_flag`'s, each bit used once, and the
+    /// shader tests each of them.
+    #[test]
+    fn the_shaders_flag_bits_are_the_rusts() {
+        let shader = include_str!("shader.wgsl");
+        let mut bits = 0u32;
+        for (name, value) in face_flag::ALL {
+            let line = format!("const {name}: u32 = {value}u;");
+            assert!(shader.contains(&line), "shader.wgsl lacks `{line}`");
+            assert!(
+                shader.contains(&format!("(f & {name})")),
+                "shader.wgsl never tests {name}"
+            );
+            assert_eq!(bits & value, 0, "{name} reuses a bit");
+            assert!(value.is_power_of_two(), "{name}");
+            bits |= value;
+        }
+        assert_eq!(shader.matches("const FLAG_").count(), face_flag::ALL.len());
+    }
+}

@@ -22,6 +22,14 @@ struct Uniforms {
     knots: array<vec4<f32>, 8>,
 };
 
+// The bits of `flags` (render.rs `face_flag`, checked equal by a test).
+const FLAG_SEED: u32 = 1u;
+const FLAG_PICKED: u32 = 2u;
+const FLAG_STENCIL: u32 = 4u;
+const FLAG_UNRELIABLE: u32 = 16u;
+const FLAG_REPAIRED: u32 = 32u;
+const FLAG_FROM_NON_QUAD: u32 = 64u;
+
 @group(0) @binding(0) var<uniform> u: Uniforms;
 @group(0) @binding(1) var<storage, read> values: array<f32>;
 @group(0) @binding(2) var<storage, read> flags: array<u32>;
@@ -134,32 +142,28 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
         c = vec3<f32>(0.82, 0.82, 0.80);
     }
     let f = flags[in.face];
-    // bit 0: seed, bit 1: picked, bit 2: stencil neighbour, bit 3: next to a clash.
-    if ((f & 4u) != 0u) {
+    if ((f & FLAG_STENCIL) != 0u) {
         c = mix(c, vec3<f32>(0.1, 0.9, 0.2), 0.55);
     }
-    if ((f & 8u) != 0u) {
-        c = mix(c, vec3<f32>(1.0, 0.85, 0.0), 0.6);
-    }
-    if ((f & 1u) != 0u) {
+    if ((f & FLAG_SEED) != 0u) {
         c = mix(c, vec3<f32>(1.0, 0.0, 1.0), 0.7);
     }
-    if ((f & 2u) != 0u) {
+    if ((f & FLAG_PICKED) != 0u) {
         c = mix(c, vec3<f32>(1.0, 1.0, 0.0), 0.7);
     }
-    // bit 4: unreliable estimate — dark diagonal hatching over the colour, in screen space.
-    if ((f & 16u) != 0u) {
+    // Unreliable estimate: dark diagonal hatching over the colour, in screen space.
+    if ((f & FLAG_UNRELIABLE) != 0u) {
         let d = u32(in.clip.x + in.clip.y) % 8u;
         if (d < 2u) {
             c = mix(c, vec3<f32>(0.05, 0.05, 0.05), 0.65);
         }
     }
-    // bit 5: a repair touched the face — a cyan tint.
-    if ((f & 32u) != 0u) {
+    // A repair touched the face: a cyan tint.
+    if ((f & FLAG_REPAIRED) != 0u) {
         c = mix(c, vec3<f32>(0.0, 0.85, 0.95), 0.6);
     }
-    // bit 6: made from an unpaired triangle or n-gon — dark dots, in screen space.
-    if ((f & 64u) != 0u) {
+    // Made from an unpaired triangle or n-gon: dark dots, in screen space.
+    if ((f & FLAG_FROM_NON_QUAD) != 0u) {
         if (u32(in.clip.x) % 6u < 2u && u32(in.clip.y) % 6u < 2u) {
             c = vec3<f32>(0.05, 0.05, 0.05);
         }

@@ -8,7 +8,7 @@ use glam::DVec3;
 use crate::colour::{self, ColourScale, RangeMode};
 use crate::gravity::Method;
 
-use super::render::{self, Uniforms};
+use super::render::{self, face_flag, Uniforms};
 use super::settings::{Quantity, RangeChoice, ScaleChoice};
 use super::{learn, overlay, worker, App};
 
@@ -238,29 +238,29 @@ impl App {
             if let (true, Some(rel)) = (self.settings.show_reliability, &self.reliability) {
                 for (flag, &u) in flags.iter_mut().zip(&rel.unreliable) {
                     if u {
-                        *flag |= 16;
+                        *flag |= face_flag::UNRELIABLE;
                     }
                 }
             }
             for (flag, &m) in flags.iter_mut().zip(doc.loaded.marks.iter()) {
                 if self.settings.show_repaired && m & worker::MARK_REPAIRED != 0 {
-                    *flag |= 32;
+                    *flag |= face_flag::REPAIRED;
                 }
                 if self.settings.show_from_non_quad && m & worker::MARK_FROM_NON_QUAD != 0 {
-                    *flag |= 64;
+                    *flag |= face_flag::FROM_NON_QUAD;
                 }
             }
             if seed < n {
-                flags[seed] |= 1;
+                flags[seed] |= face_flag::SEED;
             }
             if let (Some(p), Some(l)) = (self.picked, &labelling) {
-                flags[p] |= 2;
+                flags[p] |= face_flag::PICKED;
                 for f in crate::gravity::labelling::stencil(&doc.loaded.topology, l, p)
                     .into_iter()
                     .flatten()
                 {
                     if f != p {
-                        flags[f] |= 4;
+                        flags[f] |= face_flag::STENCIL;
                     }
                 }
             }
