@@ -427,31 +427,11 @@ fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
 /// type, valid or not, interlacing) and random pixel data in a valid zlib stream (stored
 /// blocks), optionally truncated.
 fn png_file() -> impl Strategy<Value = Vec<u8>> {
+    // Widths and heights: degenerate, small, at the pixel limit, just past it, absurd.
+    let sizes = vec![0u32, 1, 2, 3, 17, 4096, 16384, 16385, 1 << 31, u32::MAX];
     (
-        pick(vec![
-            0u32,
-            1,
-            2,
-            3,
-            17,
-            4096,
-            16384,
-            16385,
-            1 << 31,
-            u32::MAX,
-        ]),
-        pick(vec![
-            0u32,
-            1,
-            2,
-            3,
-            17,
-            4096,
-            16384,
-            16385,
-            1 << 31,
-            u32::MAX,
-        ]),
+        pick(sizes.clone()),
+        pick(sizes),
         pick(vec![1u8, 2, 4, 8, 16, 3, 32]),
         pick(vec![0u8, 2, 3, 4, 6, 5]),
         pick(vec![0u8, 1, 2]),
