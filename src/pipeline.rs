@@ -125,9 +125,9 @@ impl Pipeline {
     }
 
     /// Attaches the exact Gaussian curvature per vertex (built-in surfaces), which enables
-    /// [`Method::Exact`].
-    pub fn with_exact(mut self, exact_gaussian: Vec<f64>) -> Pipeline {
-        self.exact_gaussian = Some(Arc::new(exact_gaussian));
+    /// [`Method::Exact`]. Given as an `Arc`, it is shared, not copied.
+    pub fn with_exact(mut self, exact_gaussian: impl Into<Arc<Vec<f64>>>) -> Pipeline {
+        self.exact_gaussian = Some(exact_gaussian.into());
         self
     }
 

@@ -336,7 +336,7 @@ fn load(
             let exact = Arc::new(s.exact_gaussian);
             Parts {
                 name: s.name.clone(),
-                pipeline: Pipeline::new(s.mesh).with_exact(exact.to_vec()),
+                pipeline: Pipeline::new(s.mesh).with_exact(exact.clone()),
                 exact: Some(exact),
                 notes: Vec::new(),
                 conversion: None,
