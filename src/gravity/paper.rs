@@ -129,14 +129,9 @@ pub fn curvature(
     let lattice_vertex: Vec<bool> = (0..topo.num_vertices as u32)
         .map(|v| topo.is_boundary_vertex(v) || topo.valence(v) == 4)
         .collect();
+    let lattice_face = |g: usize| topo.faces[g].iter().all(|&v| lattice_vertex[v as usize]);
     // No face (the boundary) passes: that is the Boundary reason's business.
-    let lattice_face = |g: Option<Across>| {
-        g.is_none_or(|g| {
-            topo.faces[g.face as usize]
-                .iter()
-                .all(|&v| lattice_vertex[v as usize])
-        })
-    };
+    let lattice_across = |a: Option<Across>| a.is_none_or(|a| lattice_face(a.face as usize));
     let face_of = |a: Option<Across>| a.map(|a| a.face);
     let out = par_map(
         topo.num_faces(),
@@ -171,7 +166,7 @@ pub fn curvature(
             // all be lattice cells; a stencil touching an irregular vertex closes its
             // plaquette yet is off by O(1) (168× on the split cap).
             let stencil = [own.right, own.top, right.right, right.top, top.top];
-            if !lattice_face(Some(Across::of((f, 0)))) || !stencil.into_iter().all(lattice_face) {
+            if !lattice_face(f) || !stencil.into_iter().all(lattice_across) {
                 return undefined(Undefined::IrregularPlaquette);
             }
             if !(usable(&own) && usable(&right) && usable(&top)) {
