@@ -49,16 +49,28 @@ impl Numbering<'_> {
         )
     }
 
+    /// The soup's faces quad `q` comes from: one, or the second of a pair joined into it.
+    fn sources(&self, q: usize) -> Option<(u32, Option<u32>)> {
+        match self.quadified {
+            None => Some((q as u32, None)),
+            Some(quadified) => quadified
+                .origin
+                .get(q)
+                .map(|&[(a, _), (b, wb)]| (a, (wb > 0.0 && a != b).then_some(b))),
+        }
+    }
+
     /// The quad mesh's face `q` as the file knows it: "input face 7" (a quad of the file),
     /// "the quad made of input triangles 13 and 14", "a quad cut from input pentagon 5".
     pub fn face(&self, q: usize) -> String {
         let Some(quadified) = self.quadified else {
             return self.soup_face(q as u32);
         };
-        let Some(&[(a, _), (b, wb)]) = quadified.origin.get(q) else {
+        let Some((a, second)) = self.sources(q) else {
             return format!("quad {q}");
         };
-        let pair = wb > 0.0 && a != b;
+        let b = second.unwrap_or(a);
+        let pair = second.is_some();
         // Whole: the quad's corners are its input faces' (a pair's shared edge counted once).
         let whole = {
             let mut corners = self.soup.face(a as usize).to_vec();
@@ -130,13 +142,9 @@ impl QuadOrigins {
     pub fn new(numbering: &Numbering, quads: usize) -> QuadOrigins {
         let number = |f: u32| numbering.input_face_number(f) as u32;
         let faces = (0..quads)
-            .map(|q| match numbering.quadified {
-                None => [number(q as u32), u32::MAX],
-                Some(quadified) => match quadified.origin.get(q) {
-                    Some(&[(a, _), (b, wb)]) if wb > 0.0 && a != b => [number(a), number(b)],
-                    Some(&[(a, _), _]) => [number(a), u32::MAX],
-                    None => [u32::MAX; 2],
-                },
+            .map(|q| match numbering.sources(q) {
+                Some((a, b)) => [number(a), b.map_or(u32::MAX, number)],
+                None => [u32::MAX; 2],
             })
             .collect();
         QuadOrigins { faces }
