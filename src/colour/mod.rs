@@ -4,7 +4,13 @@
 //! its shader mirrors [`ColourScale::colour`]; exports call the same function, so a face has
 //! the same colour everywhere. Colours are sRGB-encoded 8-bit unless a name says linear.
 
+mod range;
 mod tables;
+mod ticks;
+
+pub(crate) use range::quantile_sorted;
+pub use range::{both_signs, percentile, range, RangeMode, BOTH_SIGNS_SHARE};
+pub use ticks::{format_ticks, ticks};
 
 /// The colormaps on offer.
 #[derive(
@@ -389,84 +395,6 @@ impl ColourScale {
     }
 }
 
-/// How the range of a colour scale is chosen from the data.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub enum RangeMode {
-    /// Between two percentiles of the finite values (e.g. 1 and 99).
-    Percentile { low: f64, high: f64 },
-    /// The full extent of the finite values.
-    MinMax,
-    /// Fixed by the user.
-    Manual { min: f64, max: f64 },
-}
-
-/// The `p`-th percentile (0–100) of the finite values, by linear interpolation between
-/// order statistics; NaN when there are none.
-pub fn percentile(values: &[f64], p: f64) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    quantile_sorted(&v, (p / 100.0).clamp(0.0, 1.0))
-}
-
-/// The `q`-quantile (0–1) of sorted, non-empty values, interpolating linearly between
-/// order statistics.
-fn quantile_sorted(v: &[f64], q: f64) -> f64 {
-    let x = q * (v.len() - 1) as f64;
-    let i = x.floor() as usize;
-    let j = (i + 1).min(v.len() - 1);
-    v[i] + (v[j] - v[i]) * (x - i as f64)
-}
-
-/// The share of the finite values each side of zero at or above which a range is made
-/// symmetric about zero.
-pub const BOTH_SIGNS_SHARE: f64 = 0.05;
-
-/// Whether at least [`BOTH_SIGNS_SHARE`] of the finite values are negative and as many
-/// positive: only then does a diverging range about zero show the data (the unit sphere's
-/// R, all near 2, is otherwise one colour).
-pub fn both_signs(values: &[f64]) -> bool {
-    let (mut neg, mut pos, mut n) = (0usize, 0usize, 0usize);
-    for &x in values.iter().filter(|x| x.is_finite()) {
-        n += 1;
-        neg += (x < 0.0) as usize;
-        pos += (x > 0.0) as usize;
-    }
-    let need = BOTH_SIGNS_SHARE * n as f64;
-    n > 0 && neg as f64 >= need && pos as f64 >= need
-}
-
-/// The range for `values` under `mode`; `symmetric` widens it to [−m, m] around zero
-/// (m the larger magnitude), as diverging maps want, when the values take [`both_signs`].
-/// Never empty: a constant field gets a small range around its value. The viewer, the
-/// command line and the exports all choose their default range with this rule.
-pub fn range(values: &[f64], mode: RangeMode, symmetric: bool) -> (f64, f64) {
-    let (mut lo, mut hi) = match mode {
-        RangeMode::Percentile { low, high } => (percentile(values, low), percentile(values, high)),
-        RangeMode::MinMax => values
-            .iter()
-            .filter(|x| x.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            }),
-        RangeMode::Manual { min, max } => return (min, max),
-    };
-    if !(lo.is_finite() && hi.is_finite()) {
-        return (-1.0, 1.0);
-    }
-    if symmetric && both_signs(values) {
-        let m = lo.abs().max(hi.abs());
-        (lo, hi) = (-m, m);
-    }
-    if hi - lo <= 1e-12 * lo.abs().max(hi.abs()).max(1e-300) {
-        let pad = lo.abs().max(1.0) * 1e-6;
-        (lo, hi) = (lo - pad, hi + pad);
-    }
-    (lo, hi)
-}
-
 /// sRGB-encoded component (0–255) to linear light (0–1), as glTF's `COLOR_0` and GPUs
 /// want.
 pub fn srgb_to_linear(c: u8) -> f32 {
@@ -476,68 +404,6 @@ pub fn srgb_to_linear(c: u8) -> f32 {
     } else {
         ((c + 0.055) / 1.055).powf(2.4)
     }
-}
-
-/// "Nice" tick values covering [lo, hi], about `count` of them (1, 2 or 5 × 10^k steps).
-pub fn ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
-    if !(hi > lo) || count == 0 {
-        return vec![lo];
-    }
-    let raw = (hi - lo) / count as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
-    let first = (lo / step).ceil() as i64;
-    let last = (hi / step).floor() as i64;
-    (first..=last).map(|i| i as f64 * step).collect()
-}
-
-/// Labels for the colour bar's ticks: as few digits as keep every label distinct and within
-/// a thousandth of the ticks' spacing of its tick (a narrow range such as the sphere's
-/// 2.0008 … 2.0010 needs five decimals, a wide one none); exponent notation for magnitudes
-/// from 10⁴ or under 10⁻³.
-pub fn format_ticks(ticks: &[f64]) -> Vec<String> {
-    let one = |t: f64, digits: usize| -> String {
-        if t == 0.0 {
-            "0".into()
-        } else if t.abs() >= 1e4 || t.abs() < 1e-3 {
-            format!("{t:.digits$e}", digits = digits.min(6))
-        } else {
-            let s = format!("{t:.digits$}");
-            if s.contains('.') {
-                s.trim_end_matches('0').trim_end_matches('.').to_string()
-            } else {
-                s
-            }
-        }
-    };
-    let gap = ticks
-        .windows(2)
-        .map(|w| (w[1] - w[0]).abs())
-        .fold(f64::INFINITY, f64::min);
-    let tolerance = if gap.is_finite() {
-        1e-3 * gap
-    } else {
-        1e-6 * ticks.first().map_or(1.0, |t| t.abs())
-    };
-    let mut labels = Vec::new();
-    for digits in 0..=12 {
-        labels = ticks.iter().map(|&t| one(t, digits)).collect();
-        let mut sorted = labels.clone();
-        sorted.sort();
-        sorted.dedup();
-        let close = labels
-            .iter()
-            .zip(ticks)
-            .all(|(l, t)| l.parse::<f64>().is_ok_and(|x| (x - t).abs() <= tolerance));
-        if sorted.len() == labels.len() && close {
-            break;
-        }
-    }
-    labels
 }
 
 #[cfg(test)]
@@ -729,20 +595,5 @@ mod tests {
         assert_eq!(s.colour(5.0), [255, 0, 255]);
         assert!((srgb_to_linear(255) - 1.0).abs() < 1e-6);
         assert!((srgb_to_linear(188) - 0.5029).abs() < 1e-3);
-    }
-
-    #[test]
-    fn tick_labels_are_distinct_and_short() {
-        assert_eq!(
-            format_ticks(&[2.0008, 2.00085, 2.0009, 2.001]),
-            ["2.0008", "2.00085", "2.0009", "2.001"]
-        );
-        assert_eq!(
-            format_ticks(&[-20.0, 0.0, 0.5, 20.0]),
-            ["-20", "0", "0.5", "20"]
-        );
-        assert_eq!(format_ticks(&[1e-4, 2e-4]), ["1e-4", "2e-4"]);
-        assert_eq!(format_ticks(&[1.5e5, 1.55e5]), ["1.50e5", "1.55e5"]);
-        assert_eq!(format_ticks(&[-100.0, 0.0, 100.0]), ["-100", "0", "100"]);
     }
 }
