@@ -7,97 +7,14 @@
 use std::collections::VecDeque;
 
 use rayon::prelude::*;
-use thiserror::Error;
 
-use crate::mesh::numbering::Numbering;
 use crate::mesh::QuadMesh;
+
+mod error;
+pub use error::TopologyError;
 
 /// The "no such element" index (a boundary half-edge's twin, an isolated vertex's edge).
 pub const NONE: u32 = u32::MAX;
-
-/// Why a quad mesh has no valid topology. Every variant names the faces, edges or vertices
-/// involved.
-#[derive(Clone, Debug, Error, PartialEq)]
-pub enum TopologyError {
-    #[error("the mesh has no faces")]
-    Empty,
-    #[error(
-        "face {face}: vertex index {vertex} is out of range (the mesh has {num_vertices} vertices)"
-    )]
-    VertexOutOfRange {
-        face: usize,
-        vertex: u32,
-        num_vertices: usize,
-    },
-    #[error("face {face}: vertex {vertex} appears twice, expected four distinct corners")]
-    RepeatedVertex { face: usize, vertex: u32 },
-    #[error("face {face}: zero area, expected a non-degenerate quad")]
-    ZeroArea { face: usize },
-    #[error("edge ({a}, {b}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)", faces.len())]
-    NonManifoldEdge { a: u32, b: u32, faces: Vec<usize> },
-    #[error("the surface is not orientable: faces {face} and {other} cannot agree on the direction of edge ({a}, {b})")]
-    NonOrientable {
-        face: usize,
-        other: usize,
-        a: u32,
-        b: u32,
-    },
-    #[error("vertex {vertex} is non-manifold: its faces form {fans} separate fans, expected one")]
-    NonManifoldVertex { vertex: u32, fans: usize },
-    #[error("the mesh has {count} faces, more than the {limit} half-edge indices can address")]
-    TooLarge { count: usize, limit: usize },
-}
-
-impl TopologyError {
-    /// The error with its faces and vertices named as the file numbers them (`names`: where
-    /// the quads came from), e.g. "input vertex 3 is non-manifold" for an OBJ's third `v`.
-    pub fn in_file_numbers(&self, names: &Numbering) -> String {
-        let faces = |faces: &[usize]| {
-            let named: Vec<String> = faces.iter().map(|&f| names.face(f)).collect();
-            named.join(", ")
-        };
-        match self {
-            TopologyError::Empty | TopologyError::TooLarge { .. } => self.to_string(),
-            TopologyError::VertexOutOfRange {
-                face,
-                vertex,
-                num_vertices,
-            } => format!(
-                "{}: vertex index {vertex} is out of range (the mesh has {num_vertices} vertices)",
-                names.face(*face)
-            ),
-            TopologyError::RepeatedVertex { face, vertex } => format!(
-                "{}: {} appears twice, expected four distinct corners",
-                names.face(*face),
-                names.vertex(*vertex)
-            ),
-            TopologyError::ZeroArea { face } => format!(
-                "{}: zero area, expected a non-degenerate quad",
-                names.face(*face)
-            ),
-            TopologyError::NonManifoldEdge { a, b, faces: f } => format!(
-                "the edge from {} to {} is used by {} faces ({}), expected at most 2 \
-                 (non-manifold edge)",
-                names.vertex(*a),
-                names.vertex(*b),
-                f.len(),
-                faces(f)
-            ),
-            TopologyError::NonOrientable { face, other, a, b } => format!(
-                "the surface is not orientable: {} and {} cannot agree on the direction of \
-                 the edge from {} to {}",
-                names.face(*face),
-                names.face(*other),
-                names.vertex(*a),
-                names.vertex(*b)
-            ),
-            TopologyError::NonManifoldVertex { vertex, fans } => format!(
-                "{} is non-manifold: its faces form {fans} separate fans, expected one",
-                names.vertex(*vertex)
-            ),
-        }
-    }
-}
 
 /// (value, count) pairs sorted by value.
 pub type Histogram = Vec<(usize, usize)>;
