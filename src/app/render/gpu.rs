@@ -1,142 +1,13 @@
-//! The 3D renderer behind a small interface: GPU objects live in egui-wgpu's callback
-//! resources; each frame's data rides in the paint callback. The mesh is drawn into the
-//! viewport's own colour + depth textures in `prepare`, and `paint` blits that texture into
-//! egui's pass (which has no depth attachment). The same offscreen path renders
-//! screenshots.
+//! The renderer's GPU objects: pipelines, buffers, the colormap texture and the offscreen
+//! target, brought up to date with each [`Frame`] (only what changed) and drawn.
 
 use std::sync::Arc;
 
-use eframe::egui_wgpu::{self, wgpu};
+use eframe::egui_wgpu::wgpu;
 use wgpu::util::DeviceExt;
 
+use super::{Frame, LineVertex, MeshVertex, Uniforms, COLOUR_FORMAT, DEPTH_FORMAT};
 use crate::colour::TABLE_SIZE;
-
-/// The bits of a face's `flags` entry, what the shader draws for each (`shader.wgsl`
-/// declares the same constants as `FLAG_*`; a test checks they agree).
-pub mod face_flag {
-    /// The seed face: magenta.
-    pub const SEED: u32 = 1;
-    /// The picked face: yellow.
-    pub const PICKED: u32 = 2;
-    /// A face of the picked cell's stencil: green.
-    pub const STENCIL: u32 = 4;
-    /// The method's estimate is not to be trusted here: dark hatching.
-    pub const UNRELIABLE: u32 = 16;
-    /// A repair touched the face: cyan.
-    pub const REPAIRED: u32 = 32;
-    /// Made from an unpaired triangle or an n-gon: dark dots.
-    pub const FROM_NON_QUAD: u32 = 64;
-    /// Every flag with its shader name (bit 8 is free: clashes are drawn as lines).
-    pub const ALL: [(&str, u32); 6] = [
-        ("FLAG_SEED", SEED),
-        ("FLAG_PICKED", PICKED),
-        ("FLAG_STENCIL", STENCIL),
-        ("FLAG_UNRELIABLE", UNRELIABLE),
-        ("FLAG_REPAIRED", REPAIRED),
-        ("FLAG_FROM_NON_QUAD", FROM_NON_QUAD),
-    ];
-}
-
-const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct Uniforms {
-    pub view_proj: [[f32; 4]; 4],
-    pub light: [f32; 4],
-    pub range: [f32; 4],
-    pub below: [f32; 4],
-    pub above: [f32; 4],
-    pub nan: [f32; 4],
-    pub edge_colour: [f32; 4],
-    pub misc: [f32; 4],
-    /// The equalised scale's quantiles, four to a vector.
-    pub knots: [[f32; 4]; crate::colour::EQUALISE_KNOTS / 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct MeshVertex {
-    pub pos: [f32; 3],
-    pub face: u32,
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct LineVertex {
-    pub pos: [f32; 3],
-    pub colour: [f32; 4],
-}
-
-/// Geometry of a mesh ready for the GPU: 4 unwelded vertices per quad, so faces never share
-/// colours, with triangle and edge indices.
-pub struct MeshUpload {
-    pub vertices: Vec<MeshVertex>,
-    pub triangles: Vec<u32>,
-    pub edges: Vec<u32>,
-}
-
-impl MeshUpload {
-    /// `positions` are f32 relative to the mesh's centre (f32 keeps ~7 digits; relative
-    /// coordinates keep them where the mesh is).
-    pub fn new(positions: &[[f32; 3]], faces: &[[u32; 4]]) -> MeshUpload {
-        let mut vertices = Vec::with_capacity(faces.len() * 4);
-        let mut triangles = Vec::with_capacity(faces.len() * 6);
-        let mut edges = Vec::with_capacity(faces.len() * 8);
-        for (f, q) in faces.iter().enumerate() {
-            let base = (f * 4) as u32;
-            for &v in q {
-                vertices.push(MeshVertex {
-                    pos: positions[v as usize],
-                    face: f as u32,
-                });
-            }
-            triangles.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
-            edges.extend_from_slice(&[
-                base,
-                base + 1,
-                base + 1,
-                base + 2,
-                base + 2,
-                base + 3,
-                base + 3,
-                base,
-            ]);
-        }
-        MeshUpload {
-            vertices,
-            triangles,
-            edges,
-        }
-    }
-
-    /// Bytes of GPU memory the mesh takes (vertices, indices, and the per-face value, flag
-    /// and rank buffers).
-    pub fn gpu_bytes(&self) -> usize {
-        let faces = self.vertices.len() / 4;
-        self.vertices.len() * std::mem::size_of::<MeshVertex>()
-            + (self.triangles.len() + self.edges.len()) * 4
-            + faces * 12
-    }
-}
-
-/// Everything one frame draws. Large parts are shared (`Arc`) and carry a generation
-/// number; the GPU copy is refreshed only when the generation changes.
-#[derive(Clone)]
-pub struct Frame {
-    pub uniforms: Uniforms,
-    pub mesh: Option<(u64, Arc<MeshUpload>)>,
-    pub values: Option<(u64, Arc<Vec<f32>>)>,
-    pub flags: Option<(u64, Arc<Vec<u32>>)>,
-    pub rank: Option<(u64, Arc<Vec<u32>>)>,
-    pub lines: Option<(u64, Arc<Vec<LineVertex>>)>,
-    pub colormap: (u64, Arc<Vec<[u8; 3]>>),
-    pub show_edges: bool,
-    pub background: [f64; 3],
-    /// Size of the target in physical pixels.
-    pub size: [u32; 2],
-}
 
 struct MeshBuffers {
     vertex: wgpu::Buffer,
@@ -177,12 +48,21 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    /// Copies the offscreen frame into egui's pass (the paint callback's half).
+    pub(super) fn blit(&self, pass: &mut wgpu::RenderPass<'static>) {
+        if let (Some(pipeline), Some(target)) = (&self.blit_pipeline, &self.target) {
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &target.blit, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+
     /// Creates the pipelines. `target_format` is egui's output format (the blit's target);
     /// `None` for headless use.
     pub fn new(device: &wgpu::Device, target_format: Option<wgpu::TextureFormat>) -> Gpu {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("zweibein shader"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../shader.wgsl").into()),
         });
         let storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
@@ -749,67 +629,5 @@ impl Gpu {
             out.extend_from_slice(&data[y * row as usize..y * row as usize + 4 * w as usize]);
         }
         Ok(out)
-    }
-}
-
-/// The paint callback: per-frame data; the GPU objects are in the callback resources.
-pub struct Callback(pub Frame);
-
-impl egui_wgpu::CallbackTrait for Callback {
-    fn prepare(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        _screen: &egui_wgpu::ScreenDescriptor,
-        encoder: &mut wgpu::CommandEncoder,
-        resources: &mut egui_wgpu::CallbackResources,
-    ) -> Vec<wgpu::CommandBuffer> {
-        if let Some(gpu) = resources.get_mut::<Gpu>() {
-            gpu.draw(device, queue, encoder, &self.0);
-        }
-        Vec::new()
-    }
-
-    fn paint(
-        &self,
-        _info: egui::PaintCallbackInfo,
-        pass: &mut wgpu::RenderPass<'static>,
-        resources: &egui_wgpu::CallbackResources,
-    ) {
-        let Some(gpu) = resources.get::<Gpu>() else {
-            return;
-        };
-        if let (Some(pipeline), Some(target)) = (&gpu.blit_pipeline, &gpu.target) {
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &target.blit, &[]);
-            pass.draw(0..3, 0..1);
-        }
-    }
-}
-
-use eframe::egui;
-
-#[cfg(test)]
-mod tests {
-    use super::face_flag;
-
-    /// The shader's `FLAG_*` constants are `face_flag`'s, each bit used once, and the
-    /// shader tests each of them.
-    #[test]
-    fn the_shaders_flag_bits_are_the_rusts() {
-        let shader = include_str!("shader.wgsl");
-        let mut bits = 0u32;
-        for (name, value) in face_flag::ALL {
-            let line = format!("const {name}: u32 = {value}u;");
-            assert!(shader.contains(&line), "shader.wgsl lacks `{line}`");
-            assert!(
-                shader.contains(&format!("(f & {name})")),
-                "shader.wgsl never tests {name}"
-            );
-            assert_eq!(bits & value, 0, "{name} reuses a bit");
-            assert!(value.is_power_of_two(), "{name}");
-            bits |= value;
-        }
-        assert_eq!(shader.matches("const FLAG_").count(), face_flag::ALL.len());
     }
 }
