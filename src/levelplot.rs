@@ -163,13 +163,13 @@ pub fn level_plot(
     };
     if let (Plane::Labels, Some(l)) = (plane, labelling) {
         for &f in l.bfs_order.iter() {
-            let c = l.cells[f as usize];
+            let c = l.cells[f];
             let i = (c.n1 as f64 - u0 - 0.5) as usize;
             let j = height - 1 - (c.n2 as f64 - v0 - 0.5) as usize;
             let k = j * width + i;
             if face[k] == u32::MAX {
-                face[k] = f;
-                value[k] = face_values[f as usize];
+                face[k] = f.0;
+                value[k] = face_values[f.index()];
             }
         }
     } else {

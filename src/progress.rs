@@ -6,6 +6,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 use thiserror::Error;
 
+use crate::topology::ElementData;
+
 /// The stages of the pipeline, in order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -62,6 +64,23 @@ pub struct Cancelled;
 /// Chunk size of the parallel loops: large enough that reporting costs nothing, small
 /// enough for smooth progress and quick cancellation on a million faces.
 const CHUNK: usize = 8192;
+
+/// [`par_map`] over the elements of one kind (faces, vertices, half-edges), `f` given each
+/// element's id; the values come back as that kind's [`ElementData`].
+pub fn par_map_ids<I, T, F>(
+    n: usize,
+    fill: T,
+    stage: Stage,
+    progress: &dyn Progress,
+    f: F,
+) -> Result<ElementData<I, T>, Cancelled>
+where
+    I: From<u32>,
+    T: Send + Sync + Copy,
+    F: Fn(I) -> T + Sync,
+{
+    par_map(n, fill, stage, progress, |i| f(I::from(i as u32))).map(ElementData::from_vec)
+}
 
 /// `(0..n).map(f)` in parallel, reporting progress of `stage` per chunk and stopping
 /// early when cancelled. `fill` is the value slots hold before they are computed.

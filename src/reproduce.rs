@@ -575,9 +575,9 @@ pub fn peaks_plot(m: usize) -> Result<Vec<u8>, String> {
     let scale = ColourScale::new(Colormap::CoolWarm, lo, hi);
     let faces = &s.mesh.faces;
     let panels = [
-        ("exact K", &exact.faces.k),
-        ("paper method K", &paper.faces.k),
-        ("difference", &diff),
+        ("exact K", exact.faces.k.as_slice()),
+        ("paper method K", paper.faces.k.as_slice()),
+        ("difference", diff.as_slice()),
     ];
     let side = 420usize;
     let (w, h) = ((side * 3 + 40 * 4 + 90) as u32, (side + 110) as u32);

@@ -11,7 +11,7 @@ use zweibein::gravity::{Curvature, Method, Orientation, Undefined};
 use zweibein::mesh::QuadMesh;
 use zweibein::pipeline::{Options, Pipeline};
 use zweibein::progress::Silent;
-use zweibein::topology::Topology;
+use zweibein::topology::{FaceId, Topology};
 use zweibein::validate::accuracy;
 
 fn run(mesh: &QuadMesh, options: Options) -> Curvature {
@@ -509,10 +509,10 @@ fn labelling_on_a_grid_counts_n1_along_x_and_n2_along_y() {
         (Orientation::Clockwise, -1),
     ] {
         let l = Labelling::build(&topo, seed, orientation, 0).unwrap();
-        assert_eq!(l.bfs_order[0] as usize, seed);
+        assert_eq!(l.bfs_order[0], FaceId::new(seed));
         let mut seen = l.bfs_order.clone();
         seen.sort();
-        assert_eq!(seen, (0..(q * q) as u32).collect::<Vec<_>>());
+        assert_eq!(seen, FaceId::all(q * q).collect::<Vec<_>>());
         for j in 0..q {
             for i in 0..q {
                 let c = l.cells[j * q + i];
@@ -525,7 +525,9 @@ fn labelling_on_a_grid_counts_n1_along_x_and_n2_along_y() {
         }
         assert!(l.clashes.is_empty());
         // Walking right from the seed reaches the face with n1 + 1.
-        let (g, label) = l.neighbour(&topo, seed, Direction::Right).unwrap();
+        let (g, label) = l
+            .neighbour(&topo, FaceId::new(seed), Direction::Right)
+            .unwrap();
         assert_eq!(l.cells[g], label);
         assert_eq!(label.n1, 2);
     }
@@ -558,8 +560,7 @@ fn labelling_clashes_on_closed_surfaces() {
     assert_eq!(l.bfs_order.len(), s.mesh.faces.len());
     // Every clash is a link whose propagated label differs from the far face's.
     for &h in &l.clashes {
-        let f = zweibein::topology::face_of(h);
-        let k = zweibein::topology::local_edge(h);
+        let (f, k) = (h.face(), h.local());
         let (g, kg) = topo.across(f, k).unwrap();
         let d = [
             Direction::Bottom,
@@ -587,7 +588,7 @@ fn every_component_gets_its_own_seed() {
     let topo = Topology::build(&mesh).unwrap();
     let seed = b.faces.len() + 5;
     let l = Labelling::build(&topo, seed, Orientation::Anticlockwise, 2).unwrap();
-    assert_eq!(l.seeds, vec![seed as u32, 0]);
+    assert_eq!(l.seeds, vec![FaceId::new(seed), FaceId(0)]);
     assert_eq!(l.bfs_order.len(), mesh.faces.len());
     assert_eq!(
         (l.cells[0].n1, l.cells[0].n2, l.cells[0].start_edge),
@@ -712,7 +713,7 @@ fn the_walkthrough_story_reproduces_the_engine_cell_by_cell() {
             &sphere.mesh.positions,
             &out.labelling,
             Solver::Closed,
-            f,
+            FaceId::new(f),
         );
         let sol = s.solution.unwrap();
         assert_eq!(sol.theta, [c.theta1[f], c.theta2[f]]);

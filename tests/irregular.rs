@@ -15,7 +15,7 @@ use zweibein::gravity::{Curvature, Method, Orientation};
 use zweibein::mesh::QuadMesh;
 use zweibein::pipeline::{Options, Pipeline};
 use zweibein::progress::Silent;
-use zweibein::topology::Topology;
+use zweibein::topology::{Topology, VertexId};
 use zweibein::validate::{accuracy, fitted_order};
 
 fn run(mesh: &QuadMesh, options: Options) -> Curvature {
@@ -132,7 +132,7 @@ fn quadric_fit_is_exact_on_a_quadratic_surface() {
     let topo = Topology::build(&s.mesh).unwrap();
     let apex = 10 * 21 + 10;
     assert!(s.mesh.positions[apex].length() < 1e-15);
-    let fit = quadric_fit(&topo, &s.mesh.positions, apex as u32).unwrap();
+    let fit = quadric_fit(&topo, &s.mesh.positions, VertexId::new(apex)).unwrap();
     assert!((fit.gaussian() - 1.0).abs() < 1e-9, "K {}", fit.gaussian());
 }
 
@@ -301,14 +301,14 @@ fn the_paper_method_is_undefined_where_its_stencil_touches_an_irregular_vertex()
     let s = delaunay_cap(2.0, 400, 9);
     let topo = Topology::build(&s.mesh).unwrap();
     let c = run(&s.mesh, method(Method::Paper));
-    let irregular = |v: u32| !topo.is_boundary_vertex(v) && topo.valence(v) != 4;
+    let irregular = |v: VertexId| !topo.is_boundary_vertex(v) && topo.valence(v) != 4;
     let mut defined = 0;
     for (f, u) in c.faces.undefined.iter().enumerate() {
         if u.is_none() {
             defined += 1;
             // The cell's own corners are all lattice vertices at least.
             assert!(
-                topo.faces[f].iter().all(|&v| !irregular(v)),
+                topo.faces[f].iter().all(|&v| !irregular(VertexId(v))),
                 "face {f} defined next to an irregular vertex"
             );
         }

@@ -3,7 +3,7 @@
 use glam::DVec3;
 use zweibein::generate::{cube_sphere, BuiltIn};
 use zweibein::mesh::QuadMesh;
-use zweibein::topology::{face_of, halfedge, next, Topology, TopologyError};
+use zweibein::topology::{FaceId, HalfedgeId, Topology, TopologyError};
 
 fn expected_chi(kind: BuiltIn) -> i64 {
     match kind {
@@ -29,13 +29,13 @@ fn invariants_hold_on_every_builtin_surface() {
                 t.reoriented_faces, 0,
                 "{name}: generated faces are consistent"
             );
-            for h in 0..t.num_halfedges() as u32 {
+            for h in HalfedgeId::all(t.num_halfedges()) {
                 // The face loop closes, and consecutive half-edges meet.
-                assert_eq!(next(next(next(next(h)))), h);
-                assert_eq!(t.head(h), t.tail(next(h)), "{name}");
+                assert_eq!(h.next().next().next().next(), h);
+                assert_eq!(t.head(h), t.tail(h.next()), "{name}");
                 if let Some(tw) = t.twin(h) {
                     assert_eq!(t.twin(tw), Some(h), "{name}: twin(twin(h)) = h");
-                    assert_ne!(face_of(tw), face_of(h));
+                    assert_ne!(tw.face(), h.face());
                     assert_eq!((t.tail(tw), t.head(tw)), (t.head(h), t.tail(h)));
                 }
             }
@@ -59,7 +59,7 @@ fn invariants_hold_on_every_builtin_surface() {
             };
             assert_eq!(t.num_boundary_loops, loops, "{name}: boundary loops");
             // Each vertex ring visits each incident face once, and sums valences to 4F.
-            let total: usize = (0..t.num_vertices as u32).map(|v| t.valence(v)).sum();
+            let total: usize = t.vertex_ids().map(|v| t.valence(v)).sum();
             assert_eq!(total, 4 * t.num_faces(), "{name}");
         }
     }
@@ -77,7 +77,7 @@ fn cube_sphere_has_exactly_eight_valence_three_vertices() {
         for v in irregular {
             assert_eq!(t.valence(v), 3);
             // They are the cube's corners: |x| = |y| = |z| = 1/√3.
-            let p = s.mesh.positions[v as usize];
+            let p = s.mesh.positions[v.index()];
             let c = 1.0 / 3f64.sqrt();
             assert!((p.abs() - DVec3::splat(c)).length() < 1e-12, "{p}");
         }
@@ -91,11 +91,11 @@ fn cube_sphere_has_exactly_eight_valence_three_vertices() {
 fn vertex_rings_run_anticlockwise_seen_from_outside() {
     let s = cube_sphere(4);
     let t = Topology::build(&s.mesh).unwrap();
-    for v in 0..t.num_vertices as u32 {
-        let p = s.mesh.positions[v as usize];
+    for v in t.vertex_ids() {
+        let p = s.mesh.positions[v.index()];
         let dirs: Vec<DVec3> = t
             .vertex_ring(v)
-            .map(|h| s.mesh.positions[t.head(h) as usize] - p)
+            .map(|h| s.mesh.positions[t.head(h).index()] - p)
             .collect();
         for i in 0..dirs.len() {
             let turn = dirs[i].cross(dirs[(i + 1) % dirs.len()]);
@@ -285,10 +285,17 @@ fn components_and_isolated_vertices_are_counted() {
     assert_eq!(t.euler_characteristic(), 2);
     assert_eq!(t.face_component[0], 0);
     assert_eq!(t.face_component[a.faces.len()], 1);
-    assert_eq!(t.across(0, 0).map(|(g, _)| t.face_component[g]), Some(0));
+    assert_eq!(
+        t.across(FaceId(0), 0).map(|(g, _)| t.face_component[g]),
+        Some(0)
+    );
     // Half-edge 4 f + k is face f's local edge k.
     assert_eq!(
-        (halfedge(0, 0), halfedge(3, 2), halfedge(3, 6)),
-        (0, 14, 14)
+        (
+            HalfedgeId::of(FaceId(0), 0),
+            HalfedgeId::of(FaceId(3), 2),
+            HalfedgeId::of(FaceId(3), 6)
+        ),
+        (HalfedgeId(0), HalfedgeId(14), HalfedgeId(14))
     );
 }

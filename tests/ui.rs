@@ -95,7 +95,7 @@ fn load_pick_seed_orientation_colormap_range() {
             .total_over_2pi
             .unwrap();
         assert!((total - 2.0).abs() < 1e-9, "{total}");
-        assert_eq!(r.labelling.seeds[0], 0);
+        assert_eq!(r.labelling.seeds[0].index(), 0);
         assert!(app.values().iter().all(|v| v.is_finite()));
     }
 
@@ -112,7 +112,7 @@ fn load_pick_seed_orientation_colormap_range() {
     h.step();
     settle(&mut h, |a| {
         a.results()
-            .is_some_and(|r| r.labelling.seeds[0] as usize == face)
+            .is_some_and(|r| r.labelling.seeds[0].index() == face)
     });
     let cells = h.state().results().unwrap().labelling.cells.clone();
     assert_eq!((cells[face].n1, cells[face].n2), (1, 1));
@@ -429,7 +429,9 @@ fn walkthrough_on_the_sphere_shows_the_engines_numbers_for_the_picked_cell() {
         // A face away from the cube-sphere's valence-3 corners (where the paper method is
         // not consistent), with a defined value.
         let topo = &h.state().doc.as_ref().unwrap().loaded.topology;
-        topo.faces[f].iter().all(|&v| topo.valence(v) == 4)
+        topo.corners(zweibein::topology::FaceId::new(f))
+            .iter()
+            .all(|&v| topo.valence(v) == 4)
             && h.state().results().unwrap().curvature[&Method::Paper]
                 .faces
                 .r[f]

@@ -1,6 +1,7 @@
 //! What the UI asks for ([`Command`]) and how the app applies it after the frame, with
 //! the export of the view and the recomputations.
 
+use crate::topology::FaceId;
 use std::path::PathBuf;
 
 use crate::colour::{self, ColourScale, RangeMode};
@@ -292,7 +293,7 @@ impl App {
 
     pub(super) fn look_at_face(&mut self, f: usize) {
         if let Some(doc) = &self.doc {
-            self.camera.target = doc.loaded.face_centre(f);
+            self.camera.target = doc.loaded.face_centre(FaceId::new(f));
         }
     }
 }

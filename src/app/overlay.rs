@@ -9,9 +9,10 @@ use super::render::LineVertex;
 use super::worker::Loaded;
 use super::App;
 use crate::gravity::labelling::{Direction, Labelling};
+use crate::topology::FaceId;
 
 /// The unit normal of face `f` (cross product of its diagonals).
-pub fn face_normal(d: &Loaded, f: usize) -> DVec3 {
+pub fn face_normal(d: &Loaded, f: FaceId) -> DVec3 {
     let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
     crate::geometry::quad_normal(&p).normalize_or_zero()
 }
@@ -35,17 +36,19 @@ pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex
     };
     if clashes {
         for &h in &l.clashes {
-            let a = d.mesh.positions[d.topology.tail(h) as usize];
-            let b = d.mesh.positions[d.topology.head(h) as usize];
-            let n = face_normal(d, crate::topology::face_of(h)) * lift;
+            let a = d.mesh.positions[d.topology.tail(h).index()];
+            let b = d.mesh.positions[d.topology.head(h).index()];
+            let n = face_normal(d, h.face()) * lift;
             push(a + n, b + n, [1.0, 0.55, 0.0, 1.0]);
         }
         let size = d.radius * 0.02;
         for v in d.topology.irregular_interior_vertices() {
-            let p = d.mesh.positions[v as usize];
-            let h = d.topology.vertex_ring(v).next().unwrap_or(0);
-            let n = face_normal(d, crate::topology::face_of(h));
-            let t = (d.mesh.positions[d.topology.head(h) as usize] - p).normalize_or_zero();
+            let p = d.mesh.positions[v.index()];
+            let Some(h) = d.topology.vertex_ring(v).next() else {
+                continue;
+            };
+            let n = face_normal(d, h.face());
+            let t = (d.mesh.positions[d.topology.head(h).index()] - p).normalize_or_zero();
             let b = n.cross(t);
             let p = p + n * lift;
             for axis in [t, b, n] {
@@ -85,8 +88,8 @@ impl Screen<'_> {
 
     /// Whether face `f` of `d` is in view: facing the camera and not behind another face.
     fn visible(&self, d: &Loaded, f: usize, at: egui::Pos2) -> bool {
-        let c = d.face_centre(f);
-        face_normal(d, f).dot(self.app.camera.eye() - c) > 0.0 && !self.hidden(f, at)
+        let c = d.face_centre(FaceId::new(f));
+        face_normal(d, FaceId::new(f)).dot(self.app.camera.eye() - c) > 0.0 && !self.hidden(f, at)
     }
 }
 
@@ -110,7 +113,7 @@ pub fn selection_marks(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) 
             .iter()
             .map(|&v| screen.pos(d.mesh.positions[v as usize]))
             .collect();
-        let centre = screen.pos(d.face_centre(f));
+        let centre = screen.pos(d.face_centre(FaceId::new(f)));
         if let (Some(corners), Some(centre)) = (corners, centre) {
             let alpha = if screen.visible(d, f, centre) {
                 1.0
@@ -133,10 +136,10 @@ pub fn selection_marks(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) 
     let Some(l) = app.results().map(|r| r.labelling.as_ref()) else {
         return;
     };
-    let Some(f) = l.seeds.first().map(|&s| s as usize) else {
+    let Some(f) = l.seeds.first().map(|&s| s.index()) else {
         return;
     };
-    let Some(centre) = screen.pos(d.face_centre(f)) else {
+    let Some(centre) = screen.pos(d.face_centre(FaceId::new(f))) else {
         return;
     };
     let alpha = if screen.visible(d, f, centre) {
@@ -271,7 +274,7 @@ pub fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
     let screen = Screen { app, rect, aspect };
     let to_screen = |p: DVec3| screen.pos(p);
     let mut drawn: Vec<egui::Rect> = Vec::new();
-    for f in 0..d.mesh.faces.len() {
+    for f in d.topology.face_ids() {
         let c = d.face_centre(f);
         if face_normal(d, f).dot(eye - c) <= 0.0 {
             continue;
@@ -305,7 +308,7 @@ pub fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
             continue;
         }
         // Hidden behind a nearer face: no label.
-        if screen.hidden(f, sc) {
+        if screen.hidden(f.index(), sc) {
             continue;
         }
         ui.painter().text(

@@ -1,6 +1,7 @@
 //! The 3D view's state derived from the settings and results: the values shown, the
 //! range and scale, the GPU inputs, the camera's fit, zoom and picking.
 
+use crate::topology::FaceId;
 use std::sync::Arc;
 
 use glam::DVec3;
@@ -35,8 +36,8 @@ impl App {
                 let c = r.curvature.get(&self.settings.method);
                 let labels = &r.labelling.cells;
                 match self.settings.quantity {
-                    Quantity::R => c.map_or(vec![f64::NAN; n], |c| c.faces.r.clone()),
-                    Quantity::K => c.map_or(vec![f64::NAN; n], |c| c.faces.k.clone()),
+                    Quantity::R => c.map_or(vec![f64::NAN; n], |c| c.faces.r.to_vec()),
+                    Quantity::K => c.map_or(vec![f64::NAN; n], |c| c.faces.k.to_vec()),
                     Quantity::Difference => match (c, r.curvature.get(&self.settings.compare_with))
                     {
                         (Some(a), Some(b)) => a
@@ -57,7 +58,7 @@ impl App {
                     Quantity::BfsOrder => {
                         let mut v = vec![f64::NAN; n];
                         for (i, &f) in r.labelling.bfs_order.iter().enumerate() {
-                            v[f as usize] = i as f64;
+                            v[f.index()] = i as f64;
                         }
                         v
                     }
@@ -83,12 +84,12 @@ impl App {
                 Quantity::R => {
                     vertex_k(&self.settings.method).map(|k| k.iter().map(|k| 2.0 * k).collect())
                 }
-                Quantity::K => vertex_k(&self.settings.method).cloned(),
+                Quantity::K => vertex_k(&self.settings.method).map(|k| k.to_vec()),
                 Quantity::Difference => {
                     let exact = doc.loaded.exact.as_deref();
                     let b = match self.settings.compare_with {
                         Method::Exact => exact.map(|e| e.to_vec()),
-                        m => vertex_k(&m).cloned(),
+                        m => vertex_k(&m).map(|k| k.to_vec()),
                     };
                     vertex_k(&self.settings.method)
                         .zip(b)
@@ -213,7 +214,7 @@ impl App {
         let n = doc.loaded.mesh.faces.len();
         let labelling = doc.results.as_ref().map(|r| r.labelling.clone());
         let seed = labelling.as_ref().map_or(usize::MAX, |l| {
-            l.seeds.first().copied().unwrap_or(0) as usize
+            l.seeds.first().copied().unwrap_or_default().index()
         });
         let fkey = (
             doc.generation,
@@ -255,12 +256,12 @@ impl App {
             }
             if let (Some(p), Some(l)) = (self.picked, &labelling) {
                 flags[p] |= face_flag::PICKED;
-                for f in crate::gravity::labelling::stencil(&doc.loaded.topology, l, p)
+                for f in crate::gravity::labelling::stencil(&doc.loaded.topology, l, FaceId::new(p))
                     .into_iter()
                     .flatten()
                 {
-                    if f != p {
-                        flags[f] |= face_flag::STENCIL;
+                    if f.index() != p {
+                        flags[f.index()] |= face_flag::STENCIL;
                     }
                 }
             }
@@ -270,7 +271,7 @@ impl App {
             let mut rank = vec![0u32; n];
             if let Some(l) = &labelling {
                 for (i, &f) in l.bfs_order.iter().enumerate() {
-                    rank[f as usize] = i as u32;
+                    rank[f.index()] = i as u32;
                 }
             }
             self.rank = (g, Arc::new(rank));

@@ -20,6 +20,7 @@ use crate::mesh::{self, QuadMesh};
 use crate::pick::Bvh;
 use crate::pipeline::{Options, Pipeline};
 use crate::progress::{Progress, Stage};
+use crate::topology::FaceId;
 use crate::topology::Topology;
 
 use super::render::MeshUpload;
@@ -90,7 +91,7 @@ fn marks(prepared: &mesh::prepare::Prepared) -> Vec<u8> {
 
 impl Loaded {
     /// The mean of face `f`'s corners.
-    pub fn face_centre(&self, f: usize) -> DVec3 {
+    pub fn face_centre(&self, f: FaceId) -> DVec3 {
         self.topology.faces[f]
             .iter()
             .map(|&v| self.mesh.positions[v as usize])
@@ -492,7 +493,7 @@ fn newton_trace(topo: &Topology, positions: &[DVec3], labelling: &Labelling) -> 
     let n = topo.num_faces();
     let step = (n / 2000).max(1);
     let mut histories = Vec::new();
-    for f in (0..n).step_by(step) {
+    for f in topo.face_ids().step_by(step) {
         let s = labelling.cells[f].start_edge as usize;
         let at = crate::gravity::torsion::CellAt {
             face: f,

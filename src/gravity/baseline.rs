@@ -10,7 +10,7 @@ use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, Vertex
 use super::{Curvature, Method};
 pub use crate::mesh::fit::QuadricFit;
 use crate::progress::{Cancelled, Progress};
-use crate::topology::{face_of, local_edge, Topology};
+use crate::topology::{Topology, VertexId};
 
 /// The two triangles of quad `face` split along its **shorter diagonal** (corner 1–3 when
 /// it is shorter than 0–2 by more than a relative 1e-9, else 0–2, so that equal diagonals —
@@ -57,8 +57,8 @@ pub fn angle_defect(
     let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
         let (mut angles, mut area) = (0.0, 0.0);
         for h in topo.vertex_ring(v) {
-            let face = &topo.faces[face_of(h)];
-            let corner = local_edge(h);
+            let face = &topo.faces[h.face()];
+            let corner = h.local();
             for t in quad_triangles(positions, face) {
                 let Some(i) = t.iter().position(|&c| c == corner) else {
                     continue;
@@ -85,12 +85,12 @@ pub const MAX_RING: usize = 1024;
 /// is large (the order, hence every result, is the same either way).
 fn face_ring(
     topo: &Topology,
-    v: u32,
-    out: &mut Vec<u32>,
-    seen: &mut Option<std::collections::HashSet<u32>>,
+    v: VertexId,
+    out: &mut Vec<VertexId>,
+    seen: &mut Option<std::collections::HashSet<VertexId>>,
 ) -> bool {
     for h in topo.vertex_ring(v) {
-        for &w in &topo.faces[face_of(h)] {
+        for w in topo.corners(h.face()) {
             if w == v {
                 continue;
             }
@@ -114,7 +114,7 @@ fn face_ring(
 
 /// The vertices within two face rings of `v` (24 at a regular quad vertex), without `v`;
 /// None past [`MAX_RING`] vertices.
-pub fn two_ring(topo: &Topology, v: u32) -> Option<Vec<u32>> {
+pub fn two_ring(topo: &Topology, v: VertexId) -> Option<Vec<VertexId>> {
     let mut ring = Vec::with_capacity(32);
     let mut seen = None;
     if !face_ring(topo, v, &mut ring, &mut seen) {
@@ -131,10 +131,10 @@ pub fn two_ring(topo: &Topology, v: u32) -> Option<Vec<u32>> {
 }
 
 /// Area-weighted normal at `v`: the sum of its faces' diagonal cross products.
-pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: u32) -> DVec3 {
+pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: VertexId) -> DVec3 {
     topo.vertex_ring(v)
         .map(|h| {
-            let f = &topo.faces[face_of(h)];
+            let f = &topo.faces[h.face()];
             crate::geometry::quad_normal(&f.map(|v| positions[v as usize]))
         })
         .sum::<DVec3>()
@@ -145,12 +145,12 @@ pub fn vertex_normal(topo: &Topology, positions: &[DVec3], v: u32) -> DVec3 {
 /// area-weighted normal (libigl's `principal_curvature` does the same on the triangles'
 /// 2-ring). `None` with fewer than 5 neighbours, more than [`MAX_RING`], or a singular
 /// system.
-pub fn quadric_fit(topo: &Topology, positions: &[DVec3], v: u32) -> Option<QuadricFit> {
+pub fn quadric_fit(topo: &Topology, positions: &[DVec3], v: VertexId) -> Option<QuadricFit> {
     let ring = two_ring(topo, v)?;
     QuadricFit::new(
-        positions[v as usize],
+        positions[v.index()],
         vertex_normal(topo, positions, v),
-        ring.iter().map(|&w| positions[w as usize]),
+        ring.iter().map(|&w| positions[w.index()]),
     )
 }
 

@@ -10,8 +10,8 @@ use super::labelling::{Direction, Labelling, Orientation};
 use super::torsion::{cell_system_with, link_reference, wrap, CellAt, Solver};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
-use crate::progress::{par_map, Cancelled, Progress, Stage};
-use crate::topology::{face_of, halfedge, local_edge, prev, Topology};
+use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
+use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
 /// The torsion solves of one face, by the local edge whose link they estimate:
 /// `estimate[k] = [from corner k−1 (as θ1), from corner k−2 (as θ2)]`, each
@@ -39,9 +39,9 @@ const NO_SOLVES: FaceSolves = FaceSolves {
 pub fn link_references(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     progress: &dyn Progress,
-) -> Result<Vec<[f64; 4]>, Cancelled> {
+) -> Result<FaceData<[f64; 4]>, Cancelled> {
     per_link(topo, Stage::Frames, progress, |f, k, g| {
         let face = &topo.faces[f];
         let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
@@ -53,41 +53,47 @@ pub fn link_references(
 pub fn torsion(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
-    references: &[[f64; 4]],
+    frames: &FaceData<Frame>,
+    references: &FaceData<[f64; 4]>,
     solver: Solver,
     progress: &dyn Progress,
-) -> Result<Vec<FaceSolves>, Cancelled> {
-    par_map(topo.num_faces(), NO_SOLVES, Stage::Torsion, progress, |f| {
-        let mut out = FaceSolves {
-            residual: 0.0,
-            converged: true,
-            ..NO_SOLVES
-        };
-        for c in 0..4 {
-            // Corner c's right edge is local edge c + 1, its top edge c + 2.
-            let r = references[f];
-            let reference = Some([r[(c + 1) & 3], r[(c + 2) & 3]]);
-            let at = CellAt {
-                face: f,
-                orientation: Orientation::Anticlockwise,
-                start_edge: c,
+) -> Result<FaceData<FaceSolves>, Cancelled> {
+    par_map_ids(
+        topo.num_faces(),
+        NO_SOLVES,
+        Stage::Torsion,
+        progress,
+        |f: FaceId| {
+            let mut out = FaceSolves {
+                residual: 0.0,
+                converged: true,
+                ..NO_SOLVES
             };
-            let Some(system) = cell_system_with(topo, positions, frames, at, reference) else {
-                continue;
-            };
-            let s = system.problem.solve(solver);
-            let usable = s.usable(solver);
-            out.residual = out.residual.max(s.residual);
-            out.iterations = out.iterations.max(s.iterations);
-            out.converged &= s.converged;
-            if usable {
-                out.estimate[(c + 1) & 3][0] = s.theta[0];
-                out.estimate[(c + 2) & 3][1] = s.theta[1];
+            for c in 0..4 {
+                // Corner c's right edge is local edge c + 1, its top edge c + 2.
+                let r = references[f];
+                let reference = Some([r[(c + 1) & 3], r[(c + 2) & 3]]);
+                let at = CellAt {
+                    face: f,
+                    orientation: Orientation::Anticlockwise,
+                    start_edge: c,
+                };
+                let Some(system) = cell_system_with(topo, positions, frames, at, reference) else {
+                    continue;
+                };
+                let s = system.problem.solve(solver);
+                let usable = s.usable(solver);
+                out.residual = out.residual.max(s.residual);
+                out.iterations = out.iterations.max(s.iterations);
+                out.converged &= s.converged;
+                if usable {
+                    out.estimate[(c + 1) & 3][0] = s.theta[0];
+                    out.estimate[(c + 2) & 3][1] = s.theta[1];
+                }
             }
-        }
-        out
-    })
+            out
+        },
+    )
 }
 
 /// Link angles `θ_{f←g}` per half-edge `4 f + k` (g across edge k): the mean of the up to
@@ -95,16 +101,16 @@ pub fn torsion(
 /// Levi-Civita reference, so that wrapping cannot split them. NaN on the boundary.
 pub fn link_angles(
     topo: &Topology,
-    references: &[[f64; 4]],
-    solves: &[FaceSolves],
+    references: &FaceData<[f64; 4]>,
+    solves: &FaceData<FaceSolves>,
     progress: &dyn Progress,
-) -> Result<Vec<[f64; 4]>, Cancelled> {
-    par_map(
+) -> Result<FaceData<[f64; 4]>, Cancelled> {
+    par_map_ids(
         topo.num_faces(),
         [f64::NAN; 4],
         Stage::Curvature,
         progress,
-        |f| {
+        |f: FaceId| {
             let mut links = [f64::NAN; 4];
             for (k, link) in links.iter_mut().enumerate() {
                 let Some((g, kg)) = topo.across(f, k) else {
@@ -131,11 +137,11 @@ pub fn link_angles(
 
 /// Area of vertex `v`'s dual cell: in each incident quad the quadrilateral (v, midpoint of
 /// the next edge, centroid, midpoint of the previous edge), `½ |(c − v) × (m_next − m_prev)|`.
-pub fn dual_area(topo: &Topology, positions: &[DVec3], v: u32) -> f64 {
+pub fn dual_area(topo: &Topology, positions: &[DVec3], v: VertexId) -> f64 {
     topo.vertex_ring(v)
         .map(|h| {
-            let face = &topo.faces[face_of(h)];
-            let k = local_edge(h);
+            let face = &topo.faces[h.face()];
+            let k = h.local();
             let p = |i: usize| positions[face[i & 3] as usize];
             let centroid = (p(0) + p(1) + p(2) + p(3)) * 0.25;
             let m_next = (p(k) + p(k + 1)) * 0.5;
@@ -151,11 +157,10 @@ pub(crate) fn per_interior_vertex<T: Send + Sync + Copy>(
     topo: &Topology,
     progress: &dyn Progress,
     fill: T,
-    f: impl Fn(u32) -> T + Sync,
-) -> Result<Vec<T>, Cancelled> {
-    par_map(topo.num_vertices, fill, Stage::Curvature, progress, |v| {
-        let v = v as u32;
-        if topo.is_boundary_vertex(v) || topo.vertex_ring(v).next().is_none() {
+    f: impl Fn(VertexId) -> T + Sync,
+) -> Result<VertexData<T>, Cancelled> {
+    par_map_ids(topo.num_vertices, fill, Stage::Curvature, progress, |v| {
+        if topo.is_boundary_vertex(v) || topo.is_isolated(v) {
             fill
         } else {
             f(v)
@@ -169,9 +174,9 @@ pub(crate) fn per_link(
     topo: &Topology,
     stage: Stage,
     progress: &dyn Progress,
-    link: impl Fn(usize, usize, usize) -> f64 + Sync,
-) -> Result<Vec<[f64; 4]>, Cancelled> {
-    par_map(topo.num_faces(), [f64::NAN; 4], stage, progress, |f| {
+    link: impl Fn(FaceId, usize, FaceId) -> f64 + Sync,
+) -> Result<FaceData<[f64; 4]>, Cancelled> {
+    par_map_ids(topo.num_faces(), [f64::NAN; 4], stage, progress, |f| {
         std::array::from_fn(|k| match topo.across(f, k) {
             Some((g, _)) => link(f, k, g),
             None => f64::NAN,
@@ -214,7 +219,7 @@ pub(crate) fn vertex_curvature(
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
-    angle: impl Fn(u32) -> f64 + Sync,
+    angle: impl Fn(VertexId) -> f64 + Sync,
 ) -> Result<Curvature, Cancelled> {
     let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
         VertexValue::of_angle(angle(v), dual_area(topo, positions, v))
@@ -228,32 +233,24 @@ pub(crate) fn vertex_curvature(
 pub(crate) fn from_vertex_values(
     method: Method,
     topo: &Topology,
-    per_vertex: &[VertexValue],
+    per_vertex: &VertexData<VertexValue>,
 ) -> Curvature {
-    let n = topo.num_faces();
-    let mut faces = FaceValues {
-        theta1: vec![f64::NAN; n],
-        theta2: vec![f64::NAN; n],
-        residual: vec![f64::NAN; n],
-        iterations: vec![0; n],
-        phi: vec![f64::NAN; n],
-        r: Vec::with_capacity(n),
-        k: Vec::with_capacity(n),
-        undefined: Vec::with_capacity(n),
-    };
-    for face in &topo.faces {
-        let kf = face.iter().map(|&v| per_vertex[v as usize].k).sum::<f64>() * 0.25;
-        let undefined = if face.iter().any(|&v| topo.is_boundary_vertex(v)) {
+    let mut faces = FaceValues::undefined(topo.num_faces());
+    for f in topo.face_ids() {
+        let corners = topo.corners(f);
+        let kf = corners.iter().map(|&v| per_vertex[v].k).sum::<f64>() * 0.25;
+        let undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
             Some(Undefined::Boundary)
         } else if !kf.is_finite() {
             Some(Undefined::SolverFailure)
         } else {
             None
         };
-        let kf = if undefined.is_some() { f64::NAN } else { kf };
-        faces.k.push(kf);
-        faces.r.push(2.0 * kf);
-        faces.undefined.push(undefined);
+        if undefined.is_none() {
+            faces.k[f] = kf;
+            faces.r[f] = 2.0 * kf;
+        }
+        faces.undefined[f] = undefined;
     }
     Curvature {
         method,
@@ -262,7 +259,7 @@ pub(crate) fn from_vertex_values(
             phi: per_vertex.iter().map(|x| x.angle).collect(),
             k: per_vertex.iter().map(|x| x.k).collect(),
             area: per_vertex.iter().map(|x| x.area).collect(),
-            fitted: Vec::new(),
+            fitted: VertexData::default(),
         }),
     }
 }
@@ -272,18 +269,18 @@ pub(crate) fn from_vertex_values(
 #[derive(Clone, Debug)]
 pub struct Links {
     /// `θ_{f←g}` per half-edge `4 f + k`; see [`link_angles`].
-    pub angle: Vec<[f64; 4]>,
+    pub angle: FaceData<[f64; 4]>,
     /// Largest residual of each face's solves.
-    pub residual: Vec<f64>,
+    pub residual: FaceData<f64>,
     /// Most Newton iterations of each face's solves.
-    pub iterations: Vec<u32>,
+    pub iterations: FaceData<u32>,
 }
 
 impl Links {
     /// `θ_{face(h) ← face(twin h)}`.
     #[inline]
-    pub fn at(&self, h: u32) -> f64 {
-        self.angle[face_of(h)][local_edge(h)]
+    pub fn at(&self, h: HalfedgeId) -> f64 {
+        self.angle[h.face()][h.local()]
     }
 }
 
@@ -291,7 +288,7 @@ impl Links {
 pub fn links(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Links, Cancelled> {
@@ -318,13 +315,13 @@ pub fn curvature(
     let mut result = vertex_curvature(Method::Holonomy, topo, positions, progress, |v| {
         // From outgoing h the next face is across prev(h), the edge ending at v; the link
         // angle stored on prev(h) is θ_{face(h) ← next face}.
-        wrap(topo.vertex_ring(v).map(|h| links.at(prev(h))).sum::<f64>())
+        wrap(topo.vertex_ring(v).map(|h| links.at(h.prev())).sum::<f64>())
     })?;
     let o = labelling.orientation;
-    for f in 0..topo.num_faces() {
+    for f in topo.face_ids() {
         let s = labelling.cells[f].start_edge as usize;
-        result.faces.theta1[f] = links.at(halfedge(f, o.edge(s, Direction::Right)));
-        result.faces.theta2[f] = links.at(halfedge(f, o.edge(s, Direction::Top)));
+        result.faces.theta1[f] = links.at(HalfedgeId::of(f, o.edge(s, Direction::Right)));
+        result.faces.theta2[f] = links.at(HalfedgeId::of(f, o.edge(s, Direction::Top)));
     }
     result.faces.residual.clone_from(&links.residual);
     result.faces.iterations.clone_from(&links.iterations);

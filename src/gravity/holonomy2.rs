@@ -36,8 +36,8 @@ use super::torsion::{polar, wrap};
 use super::zweibein::Frame;
 use super::{Curvature, Method};
 
-use crate::progress::{par_map, Cancelled, Progress, Stage};
-use crate::topology::{face_of, prev, Topology};
+use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
+use crate::topology::{FaceData, FaceId, Topology, VertexData, VertexId};
 
 /// How far (as a factor either way) a vertex's normal-point region may differ in area
 /// from its centroid dual cell before its holonomy ratio is called ill-conditioned.
@@ -54,9 +54,9 @@ pub const ANISOTROPY_FLOOR: f64 = 0.1;
 pub fn levi_civita_links(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     progress: &dyn Progress,
-) -> Result<Vec<[f64; 4]>, Cancelled> {
+) -> Result<FaceData<[f64; 4]>, Cancelled> {
     per_link(topo, Stage::Torsion, progress, |f, k, g| {
         let face = &topo.faces[f];
         let (own, other) = (&frames[f], &frames[g]);
@@ -77,16 +77,16 @@ pub fn levi_civita_links(
 pub fn normal_points(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
-    fits: &[Option<QuadricFit>],
+    frames: &FaceData<Frame>,
+    fits: &VertexData<Option<QuadricFit>>,
     progress: &dyn Progress,
-) -> Result<Vec<DVec3>, Cancelled> {
-    par_map(
+) -> Result<FaceData<DVec3>, Cancelled> {
+    par_map_ids(
         topo.num_faces(),
         DVec3::NAN,
         Stage::Curvature,
         progress,
-        |f| {
+        |f: FaceId| {
             let face = &topo.faces[f];
             let p = face.map(|v| positions[v as usize]);
             let centroid = (p[0] + p[1] + p[2] + p[3]) * 0.25;
@@ -95,8 +95,8 @@ pub fn normal_points(
             // H in the face's frame: the corners' fitted tensors, averaged.
             let mut h = DMat2::ZERO;
             let mut count = 0;
-            for &v in face {
-                if let Some(fit) = &fits[v as usize] {
+            for v in topo.corners(f) {
+                if let Some(fit) = &fits[v] {
                     let [h1, h2] = fit.hessian_3d();
                     let apply = |t: DVec3| h1 * fit.t1.dot(t) + h2 * fit.t2.dot(t);
                     let (a1, a2) = (apply(frame.t1), apply(frame.t2));
@@ -169,12 +169,15 @@ fn condition(h: DMat2) -> DMat2 {
 
 /// Signed area of vertex v's normal-point polygon, seen along its normal;
 /// `n` is v's area-weighted normal (its quadric fit already holds it).
-fn region_area(topo: &Topology, positions: &[DVec3], points: &[DVec3], v: u32, n: DVec3) -> f64 {
-    let o = positions[v as usize];
-    let ring: Vec<DVec3> = topo
-        .vertex_ring(v)
-        .map(|h| points[face_of(h)] - o)
-        .collect();
+fn region_area(
+    topo: &Topology,
+    positions: &[DVec3],
+    points: &FaceData<DVec3>,
+    v: VertexId,
+    n: DVec3,
+) -> f64 {
+    let o = positions[v.index()];
+    let ring: Vec<DVec3> = topo.vertex_ring(v).map(|h| points[h.face()] - o).collect();
     let m = ring.len();
     (0..m)
         .map(|i| ring[i].cross(ring[(i + 1) % m]).dot(n))
@@ -187,9 +190,9 @@ pub fn vertex_fits(
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
-) -> Result<Vec<Option<QuadricFit>>, Cancelled> {
-    par_map(topo.num_vertices, None, Stage::Curvature, progress, |v| {
-        quadric_fit(topo, positions, v as u32)
+) -> Result<VertexData<Option<QuadricFit>>, Cancelled> {
+    par_map_ids(topo.num_vertices, None, Stage::Curvature, progress, |v| {
+        quadric_fit(topo, positions, v)
     })
 }
 
@@ -198,23 +201,23 @@ pub fn vertex_fits(
 pub fn curvature(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
     let links = levi_civita_links(topo, positions, frames, progress)?;
-    let at = |h: u32| links[face_of(h)][(h & 3) as usize];
+    let at = |h: crate::topology::HalfedgeId| links[h.face()][h.local()];
     let fits = vertex_fits(topo, positions, progress)?;
     let points = normal_points(topo, positions, frames, &fits, progress)?;
     let per_vertex = per_interior_vertex(topo, progress, (VertexValue::UNDEFINED, false), |v| {
-        let phi = wrap(topo.vertex_ring(v).map(|h| at(prev(h))).sum::<f64>());
-        let normal = fits[v as usize].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
+        let phi = wrap(topo.vertex_ring(v).map(|h| at(h.prev())).sum::<f64>());
+        let normal = fits[v].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
         let area = region_area(topo, positions, &points, v, normal);
         let dual = dual_area(topo, positions, v);
         let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
         if conditioned {
             (VertexValue::of_angle(phi, area), false)
         } else {
-            let k = fits[v as usize].map_or(f64::NAN, |f| f.gaussian());
+            let k = fits[v].map_or(f64::NAN, |f| f.gaussian());
             (
                 VertexValue {
                     angle: phi,
@@ -225,7 +228,7 @@ pub fn curvature(
             )
         }
     })?;
-    let values: Vec<VertexValue> = per_vertex.iter().map(|x| x.0).collect();
+    let values: VertexData<VertexValue> = per_vertex.iter().map(|x| x.0).collect();
     let mut result = from_vertex_values(Method::Holonomy2, topo, &values);
     if let Some(v) = &mut result.vertices {
         v.fitted = per_vertex.iter().map(|x| x.1).collect();

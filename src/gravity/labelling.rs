@@ -15,7 +15,7 @@ use std::collections::VecDeque;
 
 use thiserror::Error;
 
-use crate::topology::{halfedge, Topology};
+use crate::topology::{FaceData, FaceId, HalfedgeId, Topology};
 
 /// Whether `+n1 → +n2` turns anticlockwise or clockwise relative to the faces' winding.
 #[derive(
@@ -132,24 +132,28 @@ pub enum LabellingError {
 /// What a face is given by the labelling: its start edge and (n1, n2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct CellLabel {
+    /// The local edge on the face's bottom (`−n2`) side, 0–3.
     pub start_edge: u8,
+    /// The face's position along the first lattice direction (the seed is 1).
     pub n1: i32,
+    /// The face's position along the second lattice direction (the seed is 1).
     pub n2: i32,
 }
 
 /// The labelling of every face from the seed(s).
 #[derive(Clone, Debug)]
 pub struct Labelling {
+    /// Which way round a face its directions right, top, left, bottom run.
     pub orientation: Orientation,
     /// The user's seed face, then one seed per other connected component (its lowest face).
-    pub seeds: Vec<u32>,
+    pub seeds: Vec<FaceId>,
     /// Per face: start edge and (n1, n2).
-    pub cells: Vec<CellLabel>,
+    pub cells: FaceData<CellLabel>,
     /// The faces in the order the breadth-first search reached them (the viewer animates it).
-    pub bfs_order: Vec<u32>,
+    pub bfs_order: Vec<FaceId>,
     /// Links where propagation disagrees with the label the far face got first, each as the
     /// half-edge `4 f + k` of its lower-numbered side.
-    pub clashes: Vec<u32>,
+    pub clashes: Vec<HalfedgeId>,
     /// Of those, the links where the start edge (the frame of the labelling) disagrees,
     /// not only the integer labels (as on a torus's wrap-around seam).
     pub frame_clashes: usize,
@@ -177,14 +181,14 @@ impl Labelling {
             n1: 0,
             n2: 0,
         };
-        let mut cells = vec![UNSET; n];
+        let mut cells = FaceData::filled(n, UNSET);
         let mut bfs_order = Vec::with_capacity(n);
         let mut seeds = Vec::with_capacity(topo.num_components);
         let mut queue = VecDeque::new();
         let mut next_unlabelled = 0usize;
-        let mut current = Some((seed, start_edge));
+        let mut current = Some((FaceId::new(seed), start_edge));
         while let Some((s_face, s_edge)) = current {
-            seeds.push(s_face as u32);
+            seeds.push(s_face);
             cells[s_face] = CellLabel {
                 start_edge: s_edge as u8,
                 n1: 1,
@@ -192,7 +196,7 @@ impl Labelling {
             };
             queue.push_back(s_face);
             while let Some(f) = queue.pop_front() {
-                bfs_order.push(f as u32);
+                bfs_order.push(f);
                 let here = cells[f];
                 for d in Direction::PAPER_ORDER {
                     let k = orientation.edge(here.start_edge as usize, d);
@@ -207,21 +211,21 @@ impl Labelling {
             while next_unlabelled < n && cells[next_unlabelled].start_edge != u8::MAX {
                 next_unlabelled += 1;
             }
-            current = (next_unlabelled < n).then_some((next_unlabelled, 0));
+            current = (next_unlabelled < n).then_some((FaceId::new(next_unlabelled), 0));
         }
 
         let mut clashes = Vec::new();
         let mut frame_clashes = 0;
-        for f in 0..n {
+        for f in topo.face_ids() {
             let here = cells[f];
             for d in Direction::PAPER_ORDER {
                 let k = orientation.edge(here.start_edge as usize, d);
-                let h = halfedge(f, k);
+                let h = HalfedgeId::of(f, k);
                 if let Some(t) = topo.twin(h) {
                     if t < h {
                         continue;
                     }
-                    let (g, kg) = (crate::topology::face_of(t), crate::topology::local_edge(t));
+                    let (g, kg) = (t.face(), t.local());
                     let predicted = propagate(orientation, here, d, kg);
                     if predicted != cells[g] {
                         clashes.push(h);
@@ -245,7 +249,12 @@ impl Labelling {
 
     /// The face across `f`'s edge in direction `d` (under `f`'s own labelling), and the
     /// label it would get by propagation from `f`.
-    pub fn neighbour(&self, topo: &Topology, f: usize, d: Direction) -> Option<(usize, CellLabel)> {
+    pub fn neighbour(
+        &self,
+        topo: &Topology,
+        f: FaceId,
+        d: Direction,
+    ) -> Option<(FaceId, CellLabel)> {
         let here = self.cells[f];
         let k = self.orientation.edge(here.start_edge as usize, d);
         topo.across(f, k)
@@ -267,7 +276,7 @@ pub fn propagate(orientation: Orientation, from: CellLabel, d: Direction, kg: us
 
 /// The faces of the stencil of `f`: n+1, n+2, n+1+2, n−1, n−2 (walking through shared
 /// edges with the propagated labelling).
-pub fn stencil(topo: &Topology, l: &Labelling, f: usize) -> [Option<usize>; 5] {
+pub fn stencil(topo: &Topology, l: &Labelling, f: FaceId) -> [Option<FaceId>; 5] {
     let right = l.neighbour(topo, f, Direction::Right);
     let top = l.neighbour(topo, f, Direction::Top);
     let diagonal = right.and_then(|(g, label)| {

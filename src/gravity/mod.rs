@@ -21,6 +21,8 @@ use std::f64::consts::TAU;
 pub use labelling::{Labelling, Orientation};
 pub use torsion::Solver;
 
+use crate::topology::{FaceData, VertexData};
+
 /// How curvature is computed.
 #[derive(
     Clone,
@@ -132,39 +134,59 @@ impl Undefined {
     }
 }
 
-/// Per-face results, one entry per face (index = face index).
+/// Per-face results, one [`FaceData`] per quantity (kept apart so that each can be coloured,
+/// exported or summed as a slice).
 #[derive(Clone, Debug, Default)]
 pub struct FaceValues {
-    /// `θ1 = θ_{n←n+1}`, `θ2 = θ_{n←n+2}` across the face's own right and top edges.
-    pub theta1: Vec<f64>,
-    pub theta2: Vec<f64>,
+    /// `θ1 = θ_{n←n+1}` across the face's own right edge (under the labelling).
+    pub theta1: FaceData<f64>,
+    /// `θ2 = θ_{n←n+2}` across the face's own top edge.
+    pub theta2: FaceData<f64>,
     /// Largest torsion residual of the face's own solve(s).
-    pub residual: Vec<f64>,
+    pub residual: FaceData<f64>,
     /// Newton iterations of the face's own solve(s) (0 for the closed form).
-    pub iterations: Vec<u32>,
+    pub iterations: FaceData<u32>,
     /// Plaquette holonomy Φ (paper method; NaN for the vertex-based methods).
-    pub phi: Vec<f64>,
+    pub phi: FaceData<f64>,
     /// Scalar curvature R = 2K.
-    pub r: Vec<f64>,
+    pub r: FaceData<f64>,
     /// Gaussian curvature K.
-    pub k: Vec<f64>,
+    pub k: FaceData<f64>,
     /// Why R and K are NaN, where they are.
-    pub undefined: Vec<Option<Undefined>>,
+    pub undefined: FaceData<Option<Undefined>>,
 }
 
-/// Per-vertex results of the vertex-based methods (index = vertex index; NaN on the
-/// boundary and at isolated vertices).
+impl FaceValues {
+    /// `n` faces with every value NaN (iterations 0) and none yet marked undefined: what a
+    /// method starts from before it fills in the faces it defines.
+    pub fn undefined(n: usize) -> FaceValues {
+        let nan = || FaceData::filled(n, f64::NAN);
+        FaceValues {
+            theta1: nan(),
+            theta2: nan(),
+            residual: nan(),
+            iterations: FaceData::filled(n, 0),
+            phi: nan(),
+            r: nan(),
+            k: nan(),
+            undefined: FaceData::filled(n, None),
+        }
+    }
+}
+
+/// Per-vertex results of the vertex-based methods (NaN on the boundary and at isolated
+/// vertices).
 #[derive(Clone, Debug, Default)]
 pub struct VertexValues {
     /// Holonomy Φ_v (holonomy method) or angle defect (angle-defect method).
-    pub phi: Vec<f64>,
+    pub phi: VertexData<f64>,
     /// K_v = Φ_v / A_v.
-    pub k: Vec<f64>,
+    pub k: VertexData<f64>,
     /// A_v, the area of the vertex's dual cell (holonomy-2: of the region Φ_v measures).
-    pub area: Vec<f64>,
+    pub area: VertexData<f64>,
     /// holonomy-2: true where K_v is the quadric fit's because Φ_v / A_v was
     /// ill-conditioned (see [`holonomy2`]); empty for the other methods.
-    pub fitted: Vec<bool>,
+    pub fitted: VertexData<bool>,
 }
 
 /// The result of one curvature method on one mesh.

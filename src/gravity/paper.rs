@@ -9,20 +9,22 @@ use super::labelling::{Direction, Labelling};
 use super::torsion::{cell_system, wrap, CellAt, CellSystem, Solver, TorsionSolution};
 use super::zweibein::{Cell, Frame};
 use super::{Curvature, FaceValues, Method, Undefined};
-use crate::progress::{par_map, Cancelled, Progress, Stage};
-use crate::topology::Topology;
+use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
+use crate::topology::{FaceData, FaceId, Topology, VertexData};
 
 /// A neighbouring face and the local index there of the edge it shares.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Across {
-    pub face: u32,
+    /// The face across.
+    pub face: FaceId,
+    /// The shared edge's local index in that face, 0–3.
     pub edge: u8,
 }
 
 impl Across {
-    fn of((face, edge): (usize, usize)) -> Across {
+    fn of((face, edge): (FaceId, usize)) -> Across {
         Across {
-            face: face as u32,
+            face,
             edge: edge as u8,
         }
     }
@@ -31,6 +33,7 @@ impl Across {
 /// One cell's own torsion solve, with the faces it links to.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CellSolve {
+    /// The solve's angles, residual and convergence.
     pub solution: TorsionSolution,
     /// The face across the right edge (n+1); `None` for a cell with no solve (on the
     /// boundary).
@@ -64,16 +67,16 @@ pub fn torsion(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     solver: Solver,
     progress: &dyn Progress,
-) -> Result<Vec<CellSolve>, Cancelled> {
-    par_map(
+) -> Result<FaceData<CellSolve>, Cancelled> {
+    par_map_ids(
         topo.num_faces(),
         CellSolve::MISSING,
         Stage::Torsion,
         progress,
-        |f| {
+        |f: FaceId| {
             let s = labelling.cells[f].start_edge as usize;
             let at = CellAt {
                 face: f,
@@ -93,8 +96,8 @@ pub fn curvature(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    frames: &[Frame],
-    solves: &[CellSolve],
+    frames: &FaceData<Frame>,
+    solves: &FaceData<CellSolve>,
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
@@ -108,8 +111,7 @@ pub fn curvature(
     // The solve at a neighbour under the labelling propagated from n: its own solve when
     // the labellings agree (everywhere but across a labelling clash), else a fresh one.
     let neighbour_solve = |across: Option<Across>, from: Direction| -> Option<CellSolve> {
-        let Across { face, edge } = across?;
-        let g = face as usize;
+        let Across { face: g, edge } = across?;
         let s = orientation.start_edge_across(edge as usize, from);
         if s == labelling.cells[g].start_edge as usize {
             Some(solves[g]).filter(CellSolve::exists)
@@ -126,14 +128,15 @@ pub fn curvature(
     let usable = |s: &CellSolve| s.solution.usable(solver);
     // A vertex where the lattice assumption holds: interior of valence 4 (the boundary is
     // the Boundary reason's business).
-    let lattice_vertex: Vec<bool> = (0..topo.num_vertices as u32)
+    let lattice_vertex: VertexData<bool> = topo
+        .vertex_ids()
         .map(|v| topo.is_boundary_vertex(v) || topo.valence(v) == 4)
         .collect();
-    let lattice_face = |g: usize| topo.faces[g].iter().all(|&v| lattice_vertex[v as usize]);
+    let lattice_face = |g: FaceId| topo.corners(g).iter().all(|&v| lattice_vertex[v]);
     // No face (the boundary) passes: that is the Boundary reason's business.
-    let lattice_across = |a: Option<Across>| a.is_none_or(|a| lattice_face(a.face as usize));
+    let lattice_across = |a: Option<Across>| a.is_none_or(|a| lattice_face(a.face));
     let face_of = |a: Option<Across>| a.map(|a| a.face);
-    let out = par_map(
+    let out: FaceData<Out> = par_map_ids(
         topo.num_faces(),
         Out {
             phi: f64::NAN,
@@ -142,7 +145,7 @@ pub fn curvature(
         },
         Stage::Curvature,
         progress,
-        |f| {
+        |f: FaceId| {
             let undefined = |reason| Out {
                 phi: f64::NAN,
                 r: f64::NAN,

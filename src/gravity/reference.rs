@@ -10,7 +10,7 @@ use glam::DVec3;
 use super::holonomy::vertex_curvature;
 use super::{Curvature, FaceValues, Method, Undefined};
 use crate::progress::{Cancelled, Progress};
-use crate::topology::{face_of, local_edge, Topology};
+use crate::topology::Topology;
 
 /// Quad angle defect `K_v = (2π − Σ quad corner angles at v) / A_v` at interior vertices;
 /// faces get the mean of their corners. The corner angles of non-planar quads do not sum
@@ -25,8 +25,8 @@ pub fn quad_angle_defect(
         let angles: f64 = topo
             .vertex_ring(v)
             .map(|h| {
-                let face = &topo.faces[face_of(h)];
-                let k = local_edge(h);
+                let face = &topo.faces[h.face()];
+                let k = h.local();
                 let p = |i: usize| positions[face[i & 3] as usize];
                 (p(k + 1) - p(k)).angle_between(p(k + 3) - p(k))
             })
@@ -38,27 +38,20 @@ pub fn quad_angle_defect(
 /// The exact curvature of a surface known at its vertices: `K_f` = mean of the four
 /// corners' exact K, `R = 2K`.
 pub fn exact(topo: &Topology, exact_gaussian: &[f64]) -> Curvature {
-    let n = topo.num_faces();
-    let k: Vec<f64> = topo
-        .faces
-        .iter()
-        .map(|f| f.iter().map(|&v| exact_gaussian[v as usize]).sum::<f64>() * 0.25)
-        .collect();
+    let mut faces = FaceValues::undefined(topo.num_faces());
+    for (f, corners) in topo.faces.enumerate() {
+        let k = corners
+            .iter()
+            .map(|&v| exact_gaussian[v as usize])
+            .sum::<f64>()
+            * 0.25;
+        faces.k[f] = k;
+        faces.r[f] = 2.0 * k;
+        faces.undefined[f] = (!k.is_finite()).then_some(Undefined::SolverFailure);
+    }
     Curvature {
         method: Method::Exact,
-        faces: FaceValues {
-            theta1: vec![f64::NAN; n],
-            theta2: vec![f64::NAN; n],
-            residual: vec![f64::NAN; n],
-            iterations: vec![0; n],
-            phi: vec![f64::NAN; n],
-            r: k.iter().map(|k| 2.0 * k).collect(),
-            undefined: k
-                .iter()
-                .map(|k| (!k.is_finite()).then_some(Undefined::SolverFailure))
-                .collect(),
-            k,
-        },
+        faces,
         vertices: None,
     }
 }

@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use super::{Curvature, Method};
-use crate::topology::Topology;
+use crate::topology::{FaceData, Topology, VertexData};
 
 /// A cell is skewed when its diagonals' midpoints are further apart than this fraction of
 /// the mean diagonal (0 for a parallelogram; ≈ 0.2 for the quads of a split triangle).
@@ -26,7 +26,7 @@ pub fn is_skewed(positions: &[DVec3], face: &[u32; 4]) -> bool {
 pub struct Reliability {
     pub method: Method,
     /// Per face: true where the estimate is unreliable.
-    pub unreliable: Vec<bool>,
+    pub unreliable: FaceData<bool>,
     /// Interior vertices of valence ≠ 4 (lattice methods).
     pub irregular_vertices: usize,
     /// Skewed cells (lattice methods).
@@ -72,7 +72,7 @@ pub fn reliability(topo: &Topology, positions: &[DVec3], curvature: &Curvature) 
     let n = topo.num_faces();
     let mut out = Reliability {
         method: curvature.method,
-        unreliable: vec![false; n],
+        unreliable: FaceData::filled(n, false),
         irregular_vertices: 0,
         skewed_cells: 0,
         fitted_vertices: 0,
@@ -87,18 +87,17 @@ pub fn reliability(topo: &Topology, positions: &[DVec3], curvature: &Curvature) 
                 .map_or(0, |v| v.fitted.iter().filter(|&&f| f).count());
         }
         Method::Paper | Method::Holonomy | Method::QuadAngleDefect => {
-            let irregular: Vec<bool> = (0..topo.num_vertices as u32)
+            let irregular: VertexData<bool> = topo
+                .vertex_ids()
                 .map(|v| {
-                    !topo.is_boundary_vertex(v)
-                        && topo.vertex_ring(v).next().is_some()
-                        && topo.valence(v) != 4
+                    !topo.is_boundary_vertex(v) && !topo.is_isolated(v) && topo.valence(v) != 4
                 })
                 .collect();
             out.irregular_vertices = irregular.iter().filter(|&&i| i).count();
-            for (f, face) in topo.faces.iter().enumerate() {
-                let skewed = is_skewed(positions, face);
+            for f in topo.face_ids() {
+                let skewed = is_skewed(positions, &topo.faces[f]);
                 out.skewed_cells += skewed as usize;
-                out.unreliable[f] = skewed || face.iter().any(|&v| irregular[v as usize]);
+                out.unreliable[f] = skewed || topo.corners(f).iter().any(|&v| irregular[v]);
             }
         }
     }

@@ -9,44 +9,54 @@ use glam::{DVec2, DVec3};
 use super::labelling::{CellLabel, Direction, Labelling};
 use super::torsion::{cell_system, rot, wrap, CellAt, Solver, TorsionProblem, TorsionSolution};
 use super::zweibein::{Cell, Frame, Zweibein};
-use crate::topology::Topology;
+use crate::topology::{FaceData, FaceId, Topology, VertexId};
 
 /// A neighbour of the cell under the labelling propagated from it, with its own torsion
 /// solve in that labelling.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Neighbour {
-    pub face: usize,
+    /// The neighbouring face.
+    pub face: FaceId,
     /// The label propagated from the cell (its own label, except across a clash).
     pub label: CellLabel,
     /// Its own triangular-gauge frame, the one the link angles carry.
     pub frame: Frame,
+    /// Its torsion solve under that label (None on the boundary).
     pub solution: Option<TorsionSolution>,
 }
 
 /// Everything the walkthrough shows for one cell `n`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellStory {
-    pub face: usize,
+    /// The cell n.
+    pub face: FaceId,
+    /// Its label (start edge, n1, n2).
     pub label: CellLabel,
     /// Vertex indices of the corners A (bottom-left), B (bottom-right), D (top-right),
     /// C (top-left).
     pub corners: [u32; 4],
+    /// Its corners and lower triangle under the labelling.
     pub cell: Cell,
     /// The triangular-gauge frame `N = unit(E1 × E2)`, `t2 = unit(E2)`, `t1 = t2 × N`.
     pub frame: Option<Frame>,
+    /// The zweibein `e_a^μ` of the cell in that frame.
     pub zweibein: Option<Zweibein>,
     /// The paper's (x, y)-chart zweibein, where the surface does not turn vertical.
     pub chart: Option<Zweibein>,
     /// n+1 (across the right edge), n+2 (across the top edge), n+1+2 (across n+1's top
     /// edge) and the face across n+2's right edge (the same face when the plaquette closes).
     pub right: Option<Neighbour>,
+    /// n+2.
     pub top: Option<Neighbour>,
-    pub diagonal: Option<usize>,
-    pub diagonal_from_top: Option<usize>,
+    /// n+1+2, reached through n+1.
+    pub diagonal: Option<FaceId>,
+    /// The face across n+2's right edge.
+    pub diagonal_from_top: Option<FaceId>,
     /// n+1+2's own triangular-gauge frame.
     pub diagonal_frame: Option<Frame>,
     /// The torsion system `Rot(θ1) u = w + Rot(θ2) v` and its solution.
     pub problem: Option<TorsionProblem>,
+    /// Its solution (θ1, θ2).
     pub solution: Option<TorsionSolution>,
     /// `Φ = wrap(θ1(n) + θ2(n+1) − θ1(n+2) − θ2(n))`, when the plaquette closes.
     pub phi: Option<f64>,
@@ -61,7 +71,7 @@ fn neighbour(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    f: usize,
+    f: FaceId,
     d: Direction,
     solver: Solver,
 ) -> Option<Neighbour> {
@@ -84,7 +94,7 @@ fn own_frame(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    g: usize,
+    g: FaceId,
     label: CellLabel,
 ) -> Option<Frame> {
     let c = Cell::new(
@@ -102,14 +112,14 @@ fn system(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    g: usize,
+    g: FaceId,
     s: usize,
 ) -> Option<TorsionProblem> {
     let o = labelling.orientation;
     let right = topo.across(g, o.edge(s, Direction::Right))?.0;
     let top = topo.across(g, o.edge(s, Direction::Top))?.0;
     // Only the three frames the system reads are computed.
-    let mut frames = vec![Frame::NAN; topo.num_faces()];
+    let mut frames = FaceData::filled(topo.num_faces(), Frame::NAN);
     for h in [g, right, top] {
         frames[h] = own_frame(topo, positions, labelling, h, labelling.cells[h])?;
     }
@@ -127,7 +137,7 @@ impl CellStory {
         positions: &[DVec3],
         labelling: &Labelling,
         solver: Solver,
-        f: usize,
+        f: FaceId,
     ) -> CellStory {
         let label = labelling.cells[f];
         let o = labelling.orientation;
@@ -153,7 +163,7 @@ impl CellStory {
         let closes = diagonal.is_some() && diagonal == diagonal_from_top;
         // The engine's lattice rule (paper method): every face of the stencil — n, n+1,
         // n+2 and the faces their torsion cells reach — has only valence-4 interior corners.
-        let lattice_vertex = |v: u32| topo.is_boundary_vertex(v) || topo.valence(v) == 4;
+        let lattice_vertex = |v: VertexId| topo.is_boundary_vertex(v) || topo.valence(v) == 4;
         let stencil = [
             Some(f),
             right.as_ref().map(|n| n.face),
@@ -165,7 +175,7 @@ impl CellStory {
         let lattice_stencil = stencil
             .into_iter()
             .flatten()
-            .all(|g| topo.faces[g].iter().all(|&v| lattice_vertex(v)));
+            .all(|g| topo.corners(g).into_iter().all(lattice_vertex));
         let phi = match (closes && lattice_stencil, solution, right, top) {
             (true, Some(own), Some(r), Some(t)) => match (r.solution, t.solution) {
                 (Some(rs), Some(ts)) => Some(wrap(

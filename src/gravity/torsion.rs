@@ -11,7 +11,7 @@ use glam::{DVec2, DVec3};
 
 use super::labelling::{Direction, Orientation};
 use super::zweibein::{Cell, Frame};
-use crate::topology::Topology;
+use crate::topology::{FaceData, FaceId, Topology};
 
 /// Which method solves the 2 × 2 torsion system.
 #[derive(
@@ -325,8 +325,11 @@ pub struct ClosedOffsets {
 /// on the cell's bottom (−n2) side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CellAt {
-    pub face: usize,
+    /// The face.
+    pub face: FaceId,
+    /// Which way `+n1 → +n2` turns.
     pub orientation: Orientation,
+    /// The face's local edge on the cell's bottom (−n2) side, 0–3.
     pub start_edge: usize,
 }
 
@@ -336,9 +339,9 @@ pub struct CellAt {
 pub struct CellSystem {
     pub problem: TorsionProblem,
     /// The face across the right edge (n+1) and its local index of that edge.
-    pub right: (usize, usize),
+    pub right: (FaceId, usize),
     /// The face across the top edge (n+2) and its local index of that edge.
-    pub top: (usize, usize),
+    pub top: (FaceId, usize),
 }
 
 /// Assembles the torsion system of the cell `at`: `u` is the right edge D − B in the right
@@ -347,7 +350,7 @@ pub struct CellSystem {
 pub fn cell_system(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     at: CellAt,
 ) -> Option<CellSystem> {
     cell_system_with(topo, positions, frames, at, None)
@@ -372,7 +375,7 @@ pub fn link_reference_unit(own: &Frame, other: &Frame, edge: DVec3) -> DVec2 {
 pub fn cell_system_with(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &[Frame],
+    frames: &FaceData<Frame>,
     at: CellAt,
     reference: Option<[f64; 2]>,
 ) -> Option<CellSystem> {

@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::labelling::{Labelling, Orientation};
-use crate::topology::Topology;
+use crate::topology::{FaceData, Topology};
 
 /// An orthonormal tangent frame of a face; `t1 × t2` is its normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -155,8 +155,13 @@ impl Zweibein {
 
 /// Each face's triangular-gauge frame from its own labelling (paper method). Degenerate
 /// lower triangles get [`Frame::NAN`].
-pub fn paper_frames(topo: &Topology, positions: &[DVec3], labelling: &Labelling) -> Vec<Frame> {
-    topo.faces
+pub fn paper_frames(
+    topo: &Topology,
+    positions: &[DVec3],
+    labelling: &Labelling,
+) -> FaceData<Frame> {
+    let frames: Vec<Frame> = topo
+        .faces
         .par_iter()
         .zip(labelling.cells.par_iter())
         .map(|(face, label)| {
@@ -168,13 +173,16 @@ pub fn paper_frames(topo: &Topology, positions: &[DVec3], labelling: &Labelling)
             );
             Frame::triangular_gauge(cell.e1(), cell.e2()).unwrap_or(Frame::NAN)
         })
-        .collect()
+        .collect();
+    frames.into()
 }
 
 /// Each face's labelling-independent frame (holonomy method).
-pub fn quad_frames(topo: &Topology, positions: &[DVec3]) -> Vec<Frame> {
-    topo.faces
+pub fn quad_frames(topo: &Topology, positions: &[DVec3]) -> FaceData<Frame> {
+    let frames: Vec<Frame> = topo
+        .faces
         .par_iter()
         .map(|face| Frame::of_quad(face.map(|v| positions[v as usize])).unwrap_or(Frame::NAN))
-        .collect()
+        .collect();
+    frames.into()
 }

@@ -11,10 +11,13 @@ use rayon::prelude::*;
 use crate::mesh::QuadMesh;
 
 mod error;
+mod ids;
 pub use error::TopologyError;
+pub use ids::{ElementData, FaceData, FaceId, HalfedgeData, HalfedgeId, VertexData, VertexId};
 
-/// The "no such element" index (a boundary half-edge's twin, an isolated vertex's edge).
-pub const NONE: u32 = u32::MAX;
+/// The "no such element" index in the stored tables (a boundary half-edge's twin, an
+/// isolated vertex's edge); the API gives these as `None`.
+const NONE: u32 = u32::MAX;
 
 /// (value, count) pairs sorted by value.
 pub type Histogram = Vec<(usize, usize)>;
@@ -24,44 +27,30 @@ pub type Histogram = Vec<(usize, usize)>;
 pub struct Topology {
     /// The faces, consistently oriented (some may be reversed relative to the input; see
     /// `reoriented_faces`).
-    pub faces: Vec<[u32; 4]>,
+    pub faces: FaceData<[u32; 4]>,
+    /// Number of vertices (used or not: the positions' length).
     pub num_vertices: usize,
-    twin: Vec<u32>,
+    twin: HalfedgeData<u32>,
     /// For each vertex an outgoing half-edge; for a boundary vertex the one whose edge is on
     /// the boundary, so that walking the ring anticlockwise from it meets every face.
     /// `NONE` for a vertex no face uses.
-    vertex_halfedge: Vec<u32>,
+    vertex_halfedge: VertexData<u32>,
     /// Connected component of each face (0-based, numbered by lowest face index).
-    pub face_component: Vec<u32>,
+    pub face_component: FaceData<u32>,
+    /// Number of connected components (through shared edges).
     pub num_components: usize,
+    /// Number of edges, interior and boundary.
     pub num_edges: usize,
+    /// Number of edges with a face on one side only.
     pub num_boundary_edges: usize,
+    /// Number of closed loops the boundary edges form.
     pub num_boundary_loops: usize,
+    /// Number of vertices no face uses (ignored by every later stage).
     pub num_isolated_vertices: usize,
     /// Faces whose winding was reversed to make the orientation consistent.
     pub reoriented_faces: usize,
+    /// What the build did that a user should know (reorientation, unused vertices).
     pub notes: Vec<String>,
-}
-
-#[inline]
-pub fn face_of(h: u32) -> usize {
-    (h / 4) as usize
-}
-#[inline]
-pub fn local_edge(h: u32) -> usize {
-    (h % 4) as usize
-}
-#[inline]
-pub fn next(h: u32) -> u32 {
-    (h & !3) | ((h + 1) & 3)
-}
-#[inline]
-pub fn prev(h: u32) -> u32 {
-    (h & !3) | ((h + 3) & 3)
-}
-#[inline]
-pub fn halfedge(face: usize, k: usize) -> u32 {
-    (face * 4 + (k & 3)) as u32
 }
 
 impl Topology {
@@ -94,16 +83,16 @@ impl Topology {
             pairing = pair_halfedges(&faces, num_vertices)?;
             debug_assert_eq!(pairing.same_direction, 0);
         }
-        let twin = pairing.partner;
+        let twin = HalfedgeData::from_vec(pairing.partner);
         let num_boundary_edges = twin.iter().filter(|&&t| t == NONE).count();
         let num_edges = (twin.len() - num_boundary_edges) / 2 + num_boundary_edges;
 
         let mut topo = Topology {
-            faces,
+            faces: FaceData::from_vec(faces),
             num_vertices,
             twin,
-            vertex_halfedge: Vec::new(),
-            face_component: Vec::new(),
+            vertex_halfedge: VertexData::default(),
+            face_component: FaceData::default(),
             num_components: 0,
             num_edges,
             num_boundary_edges,
@@ -124,39 +113,57 @@ impl Topology {
         Ok(topo)
     }
 
+    /// Number of faces.
     pub fn num_faces(&self) -> usize {
         self.faces.len()
     }
 
+    /// Number of half-edges (four per face).
     pub fn num_halfedges(&self) -> usize {
         self.twin.len()
+    }
+
+    /// Every face, in order.
+    pub fn face_ids(&self) -> impl DoubleEndedIterator<Item = FaceId> + ExactSizeIterator {
+        FaceId::all(self.num_faces())
+    }
+
+    /// Every vertex, used or not, in order.
+    pub fn vertex_ids(&self) -> impl DoubleEndedIterator<Item = VertexId> + ExactSizeIterator {
+        VertexId::all(self.num_vertices)
     }
 
     /// The half-edge running the other way along the same edge, in the neighbouring face;
     /// `None` on the boundary.
     #[inline]
-    pub fn twin(&self, h: u32) -> Option<u32> {
-        let t = self.twin[h as usize];
-        (t != NONE).then_some(t)
+    pub fn twin(&self, h: HalfedgeId) -> Option<HalfedgeId> {
+        let t = self.twin[h];
+        (t != NONE).then_some(HalfedgeId(t))
     }
 
     /// The face across face `f`'s local edge `k`, with that edge's local index in it.
     #[inline]
-    pub fn across(&self, f: usize, k: usize) -> Option<(usize, usize)> {
-        self.twin(halfedge(f, k))
-            .map(|t| (face_of(t), local_edge(t)))
+    pub fn across(&self, f: FaceId, k: usize) -> Option<(FaceId, usize)> {
+        self.twin(HalfedgeId::of(f, k))
+            .map(|t| (t.face(), t.local()))
+    }
+
+    /// Face `f`'s four corners, in its (consistent) winding.
+    #[inline]
+    pub fn corners(&self, f: FaceId) -> [VertexId; 4] {
+        self.faces[f].map(VertexId)
     }
 
     /// The vertex a half-edge starts at.
     #[inline]
-    pub fn tail(&self, h: u32) -> u32 {
-        self.faces[face_of(h)][local_edge(h)]
+    pub fn tail(&self, h: HalfedgeId) -> VertexId {
+        VertexId(self.faces[h.face()][h.local()])
     }
 
     /// The vertex a half-edge ends at.
     #[inline]
-    pub fn head(&self, h: u32) -> u32 {
-        self.faces[face_of(h)][(local_edge(h) + 1) & 3]
+    pub fn head(&self, h: HalfedgeId) -> VertexId {
+        VertexId(self.faces[h.face()][(h.local() + 1) & 3])
     }
 
     /// Number of vertices that at least one face uses.
@@ -169,16 +176,22 @@ impl Topology {
         self.num_used_vertices() as i64 - self.num_edges as i64 + self.num_faces() as i64
     }
 
+    /// True when every edge has a face on each side.
     pub fn is_closed(&self) -> bool {
         self.num_boundary_edges == 0
+    }
+
+    /// True when no face uses vertex `v`.
+    pub fn is_isolated(&self, v: VertexId) -> bool {
+        self.vertex_halfedge[v] == NONE
     }
 
     /// The outgoing half-edges of vertex `v`, anticlockwise around it (seen from the side
     /// the faces' winding makes outward): from an outgoing `h` the next one is
     /// `twin(prev(h))`, the edge of `h`'s face that ends at `v`, crossed. For a boundary
     /// vertex the walk starts at the outgoing boundary edge and stops at the last face.
-    pub fn vertex_ring(&self, v: u32) -> VertexRing<'_> {
-        let start = self.vertex_halfedge[v as usize];
+    pub fn vertex_ring(&self, v: VertexId) -> VertexRing<'_> {
+        let start = self.vertex_halfedge[v];
         VertexRing {
             topo: self,
             start,
@@ -187,13 +200,13 @@ impl Topology {
     }
 
     /// True when vertex `v` is on the boundary (some edge at it has a face on one side only).
-    pub fn is_boundary_vertex(&self, v: u32) -> bool {
-        let h = self.vertex_halfedge[v as usize];
+    pub fn is_boundary_vertex(&self, v: VertexId) -> bool {
+        let h = self.vertex_halfedge[v];
         h != NONE && self.twin[h as usize] == NONE
     }
 
     /// Number of faces around vertex `v` (0 for an isolated vertex).
-    pub fn valence(&self, v: u32) -> usize {
+    pub fn valence(&self, v: VertexId) -> usize {
         self.vertex_ring(v).count()
     }
 
@@ -203,8 +216,8 @@ impl Topology {
     pub fn irregular_vertices(&self) -> (Histogram, Histogram) {
         let mut interior = std::collections::BTreeMap::new();
         let mut boundary = std::collections::BTreeMap::new();
-        for v in 0..self.num_vertices as u32 {
-            if self.vertex_halfedge[v as usize] == NONE {
+        for v in self.vertex_ids() {
+            if self.is_isolated(v) {
                 continue;
             }
             let n = self.valence(v);
@@ -223,46 +236,44 @@ impl Topology {
     }
 
     /// The interior vertices whose valence is not 4.
-    pub fn irregular_interior_vertices(&self) -> Vec<u32> {
-        (0..self.num_vertices as u32)
+    pub fn irregular_interior_vertices(&self) -> Vec<VertexId> {
+        self.vertex_ids()
             .filter(|&v| {
-                self.vertex_halfedge[v as usize] != NONE
-                    && !self.is_boundary_vertex(v)
-                    && self.valence(v) != 4
+                !self.is_isolated(v) && !self.is_boundary_vertex(v) && self.valence(v) != 4
             })
             .collect()
     }
 
     fn build_vertex_rings(&mut self) -> Result<(), TopologyError> {
-        let mut vh = vec![NONE; self.num_vertices];
-        let mut outgoing = vec![0u32; self.num_vertices];
-        let mut boundary_out = vec![0u32; self.num_vertices];
-        for h in 0..self.twin.len() as u32 {
-            let v = self.tail(h) as usize;
+        let mut vh = VertexData::filled(self.num_vertices, NONE);
+        let mut outgoing: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
+        let mut boundary_out: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
+        for h in HalfedgeId::all(self.num_halfedges()) {
+            let v = self.tail(h);
             outgoing[v] += 1;
-            if self.twin[h as usize] == NONE {
+            if self.twin[h] == NONE {
                 boundary_out[v] += 1;
-                vh[v] = h;
+                vh[v] = h.0;
             } else if vh[v] == NONE {
-                vh[v] = h;
+                vh[v] = h.0;
             }
         }
         self.vertex_halfedge = vh;
         self.num_isolated_vertices = outgoing.iter().filter(|&&n| n == 0).count();
-        for v in 0..self.num_vertices {
+        for v in self.vertex_ids() {
             if outgoing[v] == 0 {
                 continue;
             }
             if boundary_out[v] > 1 {
                 return Err(TopologyError::NonManifoldVertex {
-                    vertex: v as u32,
+                    vertex: v.0,
                     fans: boundary_out[v] as usize,
                 });
             }
-            let ring = self.vertex_ring(v as u32).count();
+            let ring = self.vertex_ring(v).count();
             if ring != outgoing[v] as usize {
                 return Err(TopologyError::NonManifoldVertex {
-                    vertex: v as u32,
+                    vertex: v.0,
                     fans: 2,
                 });
             }
@@ -271,11 +282,10 @@ impl Topology {
     }
 
     fn build_components(&mut self) {
-        let n = self.num_faces();
-        let mut comp = vec![NONE; n];
+        let mut comp = FaceData::filled(self.num_faces(), NONE);
         let mut queue = VecDeque::new();
         let mut count = 0u32;
-        for seed in 0..n {
+        for seed in self.face_ids() {
             if comp[seed] != NONE {
                 continue;
             }
@@ -298,10 +308,10 @@ impl Topology {
     }
 
     fn count_boundary_loops(&self) -> usize {
-        let mut seen = vec![false; self.twin.len()];
+        let mut seen: HalfedgeData<bool> = HalfedgeData::filled(self.num_halfedges(), false);
         let mut loops = 0;
-        for start in 0..self.twin.len() as u32 {
-            if self.twin[start as usize] != NONE || seen[start as usize] {
+        for start in HalfedgeId::all(self.num_halfedges()) {
+            if self.twin[start] != NONE || seen[start] {
                 continue;
             }
             loops += 1;
@@ -309,13 +319,13 @@ impl Topology {
             // Walk the boundary: from a boundary half-edge ending at `b`, rotate around `b`
             // through interior edges until the next boundary half-edge leaving `b`.
             loop {
-                seen[h as usize] = true;
-                let mut n = next(h);
+                seen[h] = true;
+                let mut n = h.next();
                 while let Some(t) = self.twin(n) {
-                    n = next(t);
+                    n = t.next();
                 }
                 h = n;
-                if h == start || seen[h as usize] {
+                if h == start || seen[h] {
                     break;
                 }
             }
@@ -332,14 +342,14 @@ pub struct VertexRing<'a> {
 }
 
 impl Iterator for VertexRing<'_> {
-    type Item = u32;
-    fn next(&mut self) -> Option<u32> {
+    type Item = HalfedgeId;
+    fn next(&mut self) -> Option<HalfedgeId> {
         if self.current == NONE {
             return None;
         }
-        let h = self.current;
-        self.current = match self.topo.twin(prev(h)) {
-            Some(t) if t != self.start => t,
+        let h = HalfedgeId(self.current);
+        self.current = match self.topo.twin(h.prev()) {
+            Some(t) if t.0 != self.start => t.0,
             _ => NONE,
         };
         Some(h)
@@ -459,7 +469,10 @@ fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, To
                     return Err(TopologyError::NonManifoldEdge {
                         a: v as u32,
                         b: bucket[i].0,
-                        faces: bucket[i..j].iter().map(|&(_, h)| face_of(h)).collect(),
+                        faces: bucket[i..j]
+                            .iter()
+                            .map(|&(_, h)| HalfedgeId(h).face().index())
+                            .collect(),
                     })
                 }
             }
@@ -494,8 +507,8 @@ fn reorient(faces: &mut [[u32; 4]], pairing: &Pairing) -> Result<usize, Topology
                 if p == NONE {
                     continue;
                 }
-                let g = face_of(p);
-                let same = faces[f][k] == faces[g][local_edge(p)];
+                let g = HalfedgeId(p).face().index();
+                let same = faces[f][k] == faces[g][HalfedgeId(p).local()];
                 let want = ff ^ same;
                 match flip[g] {
                     None => {

@@ -8,6 +8,7 @@ use crate::app::overlay::face_normal as normal;
 use crate::app::render::LineVertex;
 use crate::app::worker::{Loaded, Results};
 use crate::gravity::story::CellStory;
+use crate::topology::FaceId;
 
 use super::content::Step;
 
@@ -43,7 +44,7 @@ impl Glyphs<'_> {
 
     /// The midpoint of the edge faces `f` and `h` share (the middle of their centres when
     /// they share none).
-    fn crossing(&self, f: usize, h: usize) -> DVec3 {
+    fn crossing(&self, f: FaceId, h: FaceId) -> DVec3 {
         let t = &self.d.topology;
         (0..4)
             .find(|&k| t.across(f, k).is_some_and(|(g, _)| g == h))
@@ -57,14 +58,14 @@ impl Glyphs<'_> {
 
     /// From `f`'s centre to `h`'s through the middle of their shared edge, so the path
     /// lies on the surface (a straight chord would dip under a curved one).
-    fn link(&mut self, f: usize, h: usize, colour: [f32; 4]) {
+    fn link(&mut self, f: FaceId, h: FaceId, colour: [f32; 4]) {
         let m = self.crossing(f, h);
         let (cf, ch) = (self.d.face_centre(f), self.d.face_centre(h));
         self.line(cf, m, normal(self.d, f), colour);
         self.line(m, ch, normal(self.d, h), colour);
     }
 
-    fn outline(&mut self, f: usize, colour: [f32; 4]) {
+    fn outline(&mut self, f: FaceId, colour: [f32; 4]) {
         let q = self.d.topology.faces[f];
         let n = normal(self.d, f);
         // Slightly inside, so that neighbours' outlines do not overlap.
@@ -117,7 +118,7 @@ pub fn glyphs(
     };
     let f = s.face;
     let n = normal(d, f);
-    let centre = |h: usize| d.face_centre(h);
+    let centre = |h: FaceId| d.face_centre(h);
     let scale = s.cell.e1().length().min(s.cell.e2().length());
     match step {
         Step::Cells => {
@@ -132,8 +133,8 @@ pub fn glyphs(
         }
         Step::Seed | Step::Wave => {
             if let Some(&seed) = results.labelling.seeds.first() {
-                g.outline(seed as usize, WHITE);
-                labels.push((centre(seed as usize), "seed".to_string(), colour32(WHITE)));
+                g.outline(seed, WHITE);
+                labels.push((centre(seed), "seed".to_string(), colour32(WHITE)));
             }
             g.outline(f, YELLOW);
             labels.push((centre(f), "n".to_string(), colour32(YELLOW)));
@@ -162,9 +163,9 @@ pub fn glyphs(
             }
             // The same glyph on a subsample of every face: frames (step 4) or the lattice
             // vectors (step 5), at most about 600.
-            let faces = d.mesh.faces.len();
+            let faces = d.topology.num_faces();
             let every = (faces / 600).max(1);
-            for h in (0..faces).step_by(every) {
+            for h in d.topology.face_ids().step_by(every) {
                 if h == f {
                     continue;
                 }
@@ -257,7 +258,7 @@ pub(super) fn plaquette_loop(g: &mut Glyphs, s: &CellStory, colour: [f32; 4]) {
 }
 
 /// A link drawn as an arrow from `from` to `to` (the direction its angle carries a frame).
-pub(super) fn link_arrow(g: &mut Glyphs, from: usize, to: usize, colour: [f32; 4]) {
+pub(super) fn link_arrow(g: &mut Glyphs, from: FaceId, to: FaceId, colour: [f32; 4]) {
     let m = g.crossing(from, to);
     let (a, b) = (g.d.face_centre(from), g.d.face_centre(to));
     g.line(a, m, normal(g.d, from), colour);

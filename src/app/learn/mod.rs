@@ -26,6 +26,7 @@ use crate::app::{App, Quantity};
 use crate::gravity::story::CellStory;
 use crate::gravity::Method;
 use crate::levelplot::Plane;
+use crate::topology::FaceId;
 
 /// The walkthrough's state (not persisted).
 pub struct Walkthrough {
@@ -98,7 +99,7 @@ impl Walkthrough {
                 &loaded.mesh.positions,
                 &results.labelling,
                 results.options.solver,
-                f,
+                FaceId::new(f),
             );
             self.story = Some((key, story));
         }
@@ -114,13 +115,15 @@ pub fn auto_cell(app: &App) -> Option<usize> {
     let paper = r.curvature.get(&Method::Paper)?;
     let eye = app.camera.eye();
     let d = &doc.loaded;
-    (0..d.mesh.faces.len())
+    d.topology
+        .face_ids()
         .filter(|&f| paper.faces.r[f].is_finite())
         .min_by(|&a, &b| {
             let da = (d.face_centre(a) - eye).length_squared();
             let db = (d.face_centre(b) - eye).length_squared();
             da.total_cmp(&db).then(a.cmp(&b))
         })
+        .map(FaceId::index)
 }
 
 /// What entering a step does to the view.
@@ -204,6 +207,7 @@ fn focus(app: &mut App, f: usize, cells: f64) {
         return;
     };
     let d = &doc.loaded;
+    let f = FaceId::new(f);
     let n = normal(d, f);
     let q = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
     let size = (q[2] - q[0]).length().max((q[3] - q[1]).length());

@@ -4,6 +4,7 @@ use glam::DVec3;
 
 use crate::app::App;
 use crate::gravity::Method;
+use crate::topology::FaceId;
 
 use super::content::Step;
 
@@ -70,7 +71,7 @@ pub fn numbers(app: &mut App, step: Step) -> Vec<String> {
         return out;
     };
     let f = story.face;
-    let name = |x: Option<usize>| x.map_or("–".to_string(), |g| g.to_string());
+    let name = |x: Option<FaceId>| x.map_or("–".to_string(), |g| g.to_string());
     match step {
         Step::Cells => {
             let edges = t.num_halfedges() / 2;
@@ -89,11 +90,11 @@ pub fn numbers(app: &mut App, step: Step) -> Vec<String> {
             ));
         }
         Step::Seed => {
-            let seed = l.seeds.first().copied().unwrap_or(0);
+            let seed = l.seeds.first().copied().unwrap_or_default();
             out.push(format!("seed face {seed}: (n1, n2) = (1, 1)"));
             out.push(format!(
                 "orientation {:?}, start edge {}",
-                l.orientation, l.cells[seed as usize].start_edge
+                l.orientation, l.cells[seed].start_edge
             ));
             out.push(format!(
                 "cell n = {f}: (n1, n2) = ({}, {}), start edge {}",
@@ -101,11 +102,7 @@ pub fn numbers(app: &mut App, step: Step) -> Vec<String> {
             ));
         }
         Step::Wave => {
-            let rank = l
-                .bfs_order
-                .iter()
-                .position(|&g| g as usize == f)
-                .unwrap_or(0);
+            let rank = l.bfs_order.iter().position(|&g| g == f).unwrap_or(0);
             out.push(format!("cell n = {f} reached {} of {faces}", rank + 1));
             out.push(format!(
                 "(n1, n2) = ({}, {})",

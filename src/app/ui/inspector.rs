@@ -1,5 +1,6 @@
 //! The inspector: the picked face's labelling, stencil, frames and every method's values.
 
+use crate::topology::FaceId;
 use eframe::egui::{self, RichText};
 use glam::DVec3;
 
@@ -55,8 +56,8 @@ pub(super) fn inspector(app: &mut App, ui: &mut egui::Ui) {
         "(n1, n2) = ({}, {}),  start edge {}",
         label.n1, label.n2, label.start_edge
     ));
-    let st = stencil(&d.topology, l, f);
-    let name = |x: Option<usize>| x.map_or("–".to_string(), |g| g.to_string());
+    let st = stencil(&d.topology, l, FaceId::new(f));
+    let name = |x: Option<FaceId>| x.map_or("–".to_string(), |g| g.to_string());
     ui.label(format!(
         "n+1: {}   n+2: {}   n+1+2: {}\nn−1: {}   n−2: {}",
         name(st[0]),

@@ -1,5 +1,6 @@
 //! The XY level plot: its cached texture, axes and picking.
 
+use crate::topology::FaceId;
 use eframe::egui::{self, Color32};
 use egui_plot::{Plot, PlotImage, PlotPoint, Points};
 
@@ -116,15 +117,15 @@ pub(super) fn level_plot(app: &mut App, ui: &mut egui::Ui) {
                 if let Some(f) = picked {
                     let c = match app.settings.plane {
                         Plane::XY => {
-                            let c = d.face_centre(f);
+                            let c = d.face_centre(FaceId::new(f));
                             [c.x, c.y]
                         }
                         Plane::YZ => {
-                            let c = d.face_centre(f);
+                            let c = d.face_centre(FaceId::new(f));
                             [c.y, c.z]
                         }
                         Plane::XZ => {
-                            let c = d.face_centre(f);
+                            let c = d.face_centre(FaceId::new(f));
                             [c.x, c.z]
                         }
                         Plane::Labels => doc
