@@ -4,7 +4,7 @@
 use crate::topology::FaceId;
 use std::path::PathBuf;
 
-use crate::colour::{self, ColourScale, RangeMode};
+use crate::colour;
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::Orientation;
 use crate::gravity::torsion::Solver;
@@ -214,15 +214,11 @@ impl App {
         let scale = if self.settings.quantity == Quantity::R {
             self.scale()
         } else {
-            let (lo, hi) = colour::range(
-                &c.faces.r,
-                RangeMode::Percentile {
-                    low: 1.0,
-                    high: 99.0,
-                },
-                true,
-            );
-            ColourScale::new(self.settings.colormap, lo, hi)
+            colour::Colouring {
+                colormap: self.settings.colormap,
+                ..colour::Colouring::default()
+            }
+            .scale(Quantity::R, &c.faces.r)
         };
         let input = match &doc.loaded.source {
             Source::File(p) => Some(p.as_path()),

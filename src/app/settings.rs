@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use crate::colour::Colormap;
+pub use crate::colour::{Quantity, ScaleChoice};
 use crate::gravity::labelling::Orientation;
 use crate::gravity::torsion::Solver;
 use crate::gravity::Method;
@@ -12,86 +13,12 @@ use crate::pipeline::Options;
 
 use super::worker;
 
-/// What the faces are coloured by.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-pub enum Quantity {
-    /// Scalar curvature R = 2K of the chosen method.
-    R,
-    /// Gaussian curvature K of the chosen method.
-    K,
-    /// K of the chosen method minus K of the comparison method.
-    Difference,
-    N1,
-    N2,
-    /// (n1 + n2) mod 2.
-    Checker,
-    /// Position in the labelling's breadth-first order.
-    BfsOrder,
-    /// log10 of the torsion residual.
-    LogResidual,
-}
-
-impl Quantity {
-    pub const ALL: [Quantity; 8] = [
-        Quantity::R,
-        Quantity::K,
-        Quantity::Difference,
-        Quantity::N1,
-        Quantity::N2,
-        Quantity::Checker,
-        Quantity::BfsOrder,
-        Quantity::LogResidual,
-    ];
-    pub fn name(self) -> &'static str {
-        match self {
-            Quantity::R => "R (scalar curvature)",
-            Quantity::K => "K (Gaussian curvature)",
-            Quantity::Difference => "K difference",
-            Quantity::N1 => "label n1",
-            Quantity::N2 => "label n2",
-            Quantity::Checker => "labels (checkerboard)",
-            Quantity::BfsOrder => "BFS order",
-            Quantity::LogResidual => "log10 torsion residual",
-        }
-    }
-    /// Integer-valued quantities (labels, the checkerboard, BFS order): a discrete legend
-    /// and their whole extent as the range.
-    pub fn discrete(self) -> bool {
-        matches!(
-            self,
-            Quantity::N1 | Quantity::N2 | Quantity::Checker | Quantity::BfsOrder
-        )
-    }
-
-    /// Signed quantities get a diverging map centred on zero.
-    pub fn signed(self) -> bool {
-        matches!(self, Quantity::R | Quantity::K | Quantity::Difference)
-    }
-    pub fn unit(self) -> &'static str {
-        if self.signed() {
-            "1/L²"
-        } else {
-            ""
-        }
-    }
-}
-
 /// How the colour range is chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum RangeChoice {
     Percentile,
     MinMax,
     Manual,
-}
-
-/// How positions in the colour range are measured.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum ScaleChoice {
-    Linear,
-    /// Symmetric log with the median magnitude as threshold ([`colour::ScaleMode`]).
-    SymLog,
-    /// Histogram-equalised: each colour covers about as many faces.
-    Equalised,
 }
 
 /// What persists between runs (eframe storage).

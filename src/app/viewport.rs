@@ -7,7 +7,6 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use crate::colour::{self, ColourScale, RangeMode};
-use crate::gravity::Method;
 
 use super::render::{self, face_flag, Uniforms};
 use super::settings::{Quantity, RangeChoice, ScaleChoice};
@@ -29,75 +28,26 @@ impl App {
         if self.derived.key == Some(key) {
             return;
         }
-        let n = doc.loaded.mesh.faces.len();
-        let values: Vec<f64> = match doc.results.as_ref() {
-            None => vec![f64::NAN; n],
-            Some(r) => {
-                let c = r.curvature.get(&self.settings.method);
-                let labels = &r.labelling.cells;
-                match self.settings.quantity {
-                    Quantity::R => c.map_or(vec![f64::NAN; n], |c| c.faces.r.to_vec()),
-                    Quantity::K => c.map_or(vec![f64::NAN; n], |c| c.faces.k.to_vec()),
-                    Quantity::Difference => match (c, r.curvature.get(&self.settings.compare_with))
-                    {
-                        (Some(a), Some(b)) => a
-                            .faces
-                            .k
-                            .iter()
-                            .zip(&b.faces.k)
-                            .map(|(x, y)| x - y)
-                            .collect(),
-                        _ => vec![f64::NAN; n],
-                    },
-                    Quantity::N1 => labels.iter().map(|l| l.n1 as f64).collect(),
-                    Quantity::N2 => labels.iter().map(|l| l.n2 as f64).collect(),
-                    Quantity::Checker => labels
-                        .iter()
-                        .map(|l| (l.n1 + l.n2).rem_euclid(2) as f64)
-                        .collect(),
-                    Quantity::BfsOrder => {
-                        let mut v = vec![f64::NAN; n];
-                        for (i, &f) in r.labelling.bfs_order.iter().enumerate() {
-                            v[f.index()] = i as f64;
-                        }
-                        v
-                    }
-                    Quantity::LogResidual => c.map_or(vec![f64::NAN; n], |c| {
-                        c.faces
-                            .residual
-                            .iter()
-                            .map(|r| if *r > 0.0 { r.log10() } else { -20.0 })
-                            .collect()
-                    }),
-                }
-            }
-        };
-        self.derived.corners_f32 = None;
-        if let (true, Some(r)) = (self.settings.smooth_colours, doc.results.as_ref()) {
-            let vertex_k = |m: &Method| {
+        let results = doc.results.as_ref();
+        let sources = colour::Sources {
+            curvature: results
+                .and_then(|r| r.curvature.get(&self.settings.method).map(|c| c.as_ref())),
+            compare: results.and_then(|r| {
                 r.curvature
-                    .get(m)
-                    .and_then(|c| c.vertices.as_ref())
-                    .map(|v| &v.k)
-            };
-            let per_vertex: Option<Vec<f64>> = match self.settings.quantity {
-                Quantity::R => {
-                    vertex_k(&self.settings.method).map(|k| k.iter().map(|k| 2.0 * k).collect())
-                }
-                Quantity::K => vertex_k(&self.settings.method).map(|k| k.to_vec()),
-                Quantity::Difference => {
-                    let exact = doc.loaded.exact.as_deref();
-                    let b = match self.settings.compare_with {
-                        Method::Exact => exact.map(|e| e.to_vec()),
-                        m => vertex_k(&m).map(|k| k.to_vec()),
-                    };
-                    vertex_k(&self.settings.method)
-                        .zip(b)
-                        .map(|(a, b)| a.iter().zip(&b).map(|(x, y)| x - y).collect())
-                }
-                _ => None,
-            };
-            if let Some(pv) = per_vertex {
+                    .get(&self.settings.compare_with)
+                    .map(|c| c.as_ref())
+            }),
+            labelling: results.map(|r| r.labelling.as_ref()),
+        };
+        let quantity = self.settings.quantity;
+        let values = quantity
+            .face_values(&doc.loaded.topology, &sources)
+            .into_vec();
+        self.derived.corners_f32 = None;
+        if self.settings.smooth_colours {
+            if let Some(pv) =
+                quantity.vertex_values(&sources, doc.loaded.exact.as_deref().map(|e| e.as_slice()))
+            {
                 let corners = doc
                     .loaded
                     .mesh
@@ -109,8 +59,8 @@ impl App {
             }
         }
         self.derived.values_f32 = Arc::new(values.iter().map(|&v| v as f32).collect());
-        self.derived.symlog = colour::ScaleMode::symlog_for(&values);
-        self.derived.equalised = colour::ScaleMode::equalised_for(&values);
+        self.derived.symlog = ScaleChoice::SymLog.mode(quantity, &values);
+        self.derived.equalised = ScaleChoice::Equalised.mode(quantity, &values);
         self.derived.values = Arc::new(values);
         self.derived.key = Some(key);
         self.derived.generation = self.generation();
@@ -119,30 +69,30 @@ impl App {
         }
     }
 
+    /// How the settings colour the quantity shown (the range mode before a range is fixed).
+    pub fn colouring(&self) -> colour::Colouring {
+        colour::Colouring {
+            colormap: self.settings.colormap,
+            range: match self.settings.range {
+                RangeChoice::Percentile => RangeMode::Percentile {
+                    low: self.settings.percentile[0],
+                    high: self.settings.percentile[1],
+                },
+                RangeChoice::MinMax => RangeMode::MinMax,
+                RangeChoice::Manual => RangeMode::Manual {
+                    min: self.settings.manual[0],
+                    max: self.settings.manual[1],
+                },
+            },
+            symmetric: self.settings.symmetric,
+            scale: self.settings.scale,
+        }
+    }
+
     /// The range the settings ask for, from the current values.
     pub fn auto_range(&self) -> (f64, f64) {
-        let v = &self.derived.values;
-        if self.settings.quantity.discrete() {
-            // Labels, the checkerboard and BFS order: their whole extent (a range chosen
-            // for curvature does not apply).
-            return colour::range(v, RangeMode::MinMax, false);
-        }
-        let mode = match self.settings.range {
-            RangeChoice::Percentile => RangeMode::Percentile {
-                low: self.settings.percentile[0],
-                high: self.settings.percentile[1],
-            },
-            RangeChoice::MinMax => RangeMode::MinMax,
-            RangeChoice::Manual => RangeMode::Manual {
-                min: self.settings.manual[0],
-                max: self.settings.manual[1],
-            },
-        };
-        colour::range(
-            v,
-            mode,
-            self.settings.symmetric && self.settings.quantity.signed(),
-        )
+        self.colouring()
+            .range(self.settings.quantity, &self.derived.values)
     }
 
     /// Moves the camera (keeping its direction) so that the surface fills the 3D view.
@@ -181,14 +131,15 @@ impl App {
 
     /// The colour scale in use (the shader mirrors it).
     pub fn scale(&self) -> ColourScale {
-        let mut s = ColourScale::new(self.settings.colormap, self.range.0, self.range.1);
-        if self.settings.quantity.signed() {
-            s.mode = match self.settings.scale {
+        // The modes are computed once per values (the library's ScaleChoice::mode, linear
+        // for quantities that are not signed), not per frame.
+        let mut s = ColourScale::new(self.settings.colormap, self.range.0, self.range.1).with_mode(
+            match self.settings.scale {
                 ScaleChoice::Linear => colour::ScaleMode::Linear,
                 ScaleChoice::SymLog => self.derived.symlog,
                 ScaleChoice::Equalised => self.derived.equalised,
-            };
-        }
+            },
+        );
         if self.settings.out_of_range_colours {
             s.below = Some([0, 0, 0]);
             s.above = Some([255, 0, 255]);

@@ -8,7 +8,7 @@ use clap::Args;
 use zweibein::mesh;
 use zweibein::pipeline::Options;
 
-use super::choices::{ColormapArg, MethodArg, OrientationArg, SolverArg, SurfaceArg};
+use super::choices::{ColormapArg, MethodArg, OrientationArg, ScaleArg, SolverArg, SurfaceArg};
 
 /// A mesh file or a built-in surface.
 #[derive(Args, Debug)]
@@ -144,15 +144,6 @@ pub struct Exports {
     /// when at least 5 % of the faces lie each side of it).
     #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = parse_range)]
     pub range: Option<(f64, f64)>,
-}
-
-/// `--scale`.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ScaleArg {
-    Linear,
-    Symlog,
-    /// Histogram-equalised.
-    Equalised,
 }
 
 /// `MIN,MAX` with MIN < MAX, both finite.

@@ -5,7 +5,7 @@
 //! (`name()`, `describe()`, which the viewer's tooltips use too); the three small ones
 //! carry theirs here.
 
-use zweibein::colour::Colormap;
+use zweibein::colour::{Colormap, ScaleChoice};
 use zweibein::generate::BuiltIn;
 use zweibein::gravity::{Method, Orientation, Solver};
 
@@ -120,6 +120,17 @@ choice! {
         Turbo,
         /// Black to white.
         Grey,
+    }
+}
+
+choice! {
+    /// `--scale`: how positions along the colour range are measured.
+    ScaleArg => ScaleChoice {
+        Linear,
+        #[value(name = "symlog")]
+        SymLog,
+        /// Histogram-equalised.
+        Equalised,
     }
 }
 

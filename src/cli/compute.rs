@@ -16,7 +16,7 @@ use zweibein::pipeline::{Options, Output, Pipeline};
 use zweibein::progress::{Progress, Silent, Stage};
 use zweibein::validate;
 
-use super::args::{Exports, Input, ScaleArg};
+use super::args::{Exports, Input};
 use super::input::Loaded;
 
 /// A progress bar on stderr for big meshes, when stderr is a terminal.
@@ -126,23 +126,19 @@ pub(crate) fn export_of<'a>(
     mesh: &'a QuadMesh,
     exports: &Exports,
 ) -> export::Export<'a> {
-    let (lo, hi) = match exports.range {
-        Some(r) => r,
-        None => colour::range(
-            &out.curvature.faces.r,
-            colour::RangeMode::Percentile {
-                low: 1.0,
-                high: 99.0,
-            },
-            true,
-        ),
+    let defaults = colour::Colouring::default();
+    let colouring = colour::Colouring {
+        colormap: exports.colormap.into(),
+        range: exports
+            .range
+            .map_or(defaults.range, |(min, max)| colour::RangeMode::Manual {
+                min,
+                max,
+            }),
+        scale: exports.scale.into(),
+        ..defaults
     };
-    let mode = match exports.scale {
-        ScaleArg::Linear => colour::ScaleMode::Linear,
-        ScaleArg::Symlog => colour::ScaleMode::symlog_for(&out.curvature.faces.r),
-        ScaleArg::Equalised => colour::ScaleMode::equalised_for(&out.curvature.faces.r),
-    };
-    let scale = colour::ColourScale::new(exports.colormap.into(), lo, hi).with_mode(mode);
+    let scale = colouring.scale(colour::Quantity::R, &out.curvature.faces.r);
     // Topology may have re-wound faces, never re-ordered them: face f is face f.
     let input_faces = exports.input_faces.then(|| export::InputFaces {
         soup: &prepared.soup,

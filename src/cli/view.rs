@@ -5,9 +5,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use super::args::ScaleArg;
 use super::builtin_resolution;
-use super::choices::{MethodArg, SurfaceArg};
+use super::choices::{MethodArg, ScaleArg, SurfaceArg};
 
 /// `view`'s arguments.
 #[derive(Args, Debug)]
@@ -57,7 +56,7 @@ pub(crate) fn parse_window_size(s: &str) -> std::result::Result<[f32; 2], String
 /// The viewer on `args`' file or built-in surface (the default surface with none).
 #[cfg(feature = "gui")]
 pub(crate) fn view(args: Option<ViewArgs>) -> Result<()> {
-    use zweibein::app::{worker::Source, Launch, ScaleChoice};
+    use zweibein::app::{worker::Source, Launch};
     let Some(args) = args else {
         return zweibein::app::run(None, Launch::default());
     };
@@ -76,11 +75,7 @@ pub(crate) fn view(args: Option<ViewArgs>) -> Result<()> {
         screenshot: args.screenshot,
         method: args.method.map(Into::into),
         smooth: args.smooth,
-        scale: args.scale.map(|s| match s {
-            ScaleArg::Linear => ScaleChoice::Linear,
-            ScaleArg::Symlog => ScaleChoice::SymLog,
-            ScaleArg::Equalised => ScaleChoice::Equalised,
-        }),
+        scale: args.scale.map(Into::into),
         window_size: args.window_size,
     };
     zweibein::app::run(source, launch)

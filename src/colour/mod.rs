@@ -4,10 +4,12 @@
 //! its shader mirrors [`ColourScale::colour`]; exports call the same function, so a face has
 //! the same colour everywhere. Colours are sRGB-encoded 8-bit unless a name says linear.
 
+mod quantity;
 mod range;
 mod tables;
 mod ticks;
 
+pub use quantity::{Colouring, Quantity, ScaleChoice, Sources};
 pub(crate) use range::quantile_sorted;
 pub use range::{both_signs, percentile, range, RangeMode, BOTH_SIGNS_SHARE};
 pub use ticks::{format_ticks, ticks};
