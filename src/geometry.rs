@@ -1,5 +1,5 @@
 //! Shared geometric primitives, written once: the quad normal every stage uses, and the
-//! scan over face edges sorted by their vertices.
+//! face sides sorted by edge that every stage scanning edges shares.
 
 use glam::DVec3;
 
@@ -11,13 +11,56 @@ pub fn quad_normal(p: &[DVec3; 4]) -> DVec3 {
     (p[2] - p[0]).cross(p[3] - p[1])
 }
 
-/// The runs of `sorted` (face edges sorted by the key `ends`, their two vertices low then
-/// high) that lie on one edge: one run per edge, its faces adjacent.
-pub fn edge_runs<T, K: PartialEq>(
-    sorted: &[T],
-    ends: impl Fn(&T) -> K,
-) -> impl Iterator<Item = &[T]> {
-    sorted.chunk_by(move |a, b| ends(a) == ends(b))
+/// One side of a face: the edge's two vertices, low then high, the face, and whether the
+/// face runs along it from low to high.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct EdgeSide {
+    /// The edge's lower vertex.
+    pub low: u32,
+    /// The edge's higher vertex.
+    pub high: u32,
+    /// The face this side belongs to.
+    pub face: u32,
+    /// True when the face runs from `low` to `high`.
+    pub forward: bool,
+}
+
+/// Every side of every face of a polygon mesh, sorted by edge (then face): the sides on one
+/// edge are adjacent. Built once per mesh ([`crate::mesh::PolygonSoup::sorted_edges`]) and
+/// handed to each stage that scans edges — the strict check, the triangle pairing, the
+/// statistics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SortedEdges(Vec<EdgeSide>);
+
+impl SortedEdges {
+    /// Sorts `sides`.
+    pub fn new(mut sides: Vec<EdgeSide>) -> SortedEdges {
+        use rayon::slice::ParallelSliceMut;
+        sides.par_sort_unstable();
+        SortedEdges(sides)
+    }
+
+    /// The sides, sorted.
+    pub fn sides(&self) -> &[EdgeSide] {
+        &self.0
+    }
+
+    /// One run per edge: its sides, in face order (one on the boundary, two on a manifold
+    /// interior edge, more on a non-manifold one).
+    pub fn runs(&self) -> impl Iterator<Item = &[EdgeSide]> {
+        self.0.chunk_by(|a, b| (a.low, a.high) == (b.low, b.high))
+    }
+
+    /// The same sides after the mesh's vertices were renumbered by `new_number` (former →
+    /// new), which must keep their order (as dropping unused vertices does): the list stays
+    /// sorted without sorting again.
+    pub fn renumbered(mut self, new_number: impl Fn(u32) -> u32) -> SortedEdges {
+        for s in &mut self.0 {
+            (s.low, s.high) = (new_number(s.low), new_number(s.high));
+        }
+        debug_assert!(self.0.is_sorted());
+        self
+    }
 }
 
 #[cfg(test)]
@@ -37,18 +80,30 @@ mod tests {
     }
 
     #[test]
-    fn edge_runs_group_the_faces_of_each_edge() {
-        let sorted = [
-            (0, 1, 7),
-            (0, 1, 9),
-            (0, 2, 7),
-            (1, 2, 3),
-            (1, 2, 4),
-            (1, 2, 5),
-        ];
-        let runs: Vec<Vec<u32>> = edge_runs(&sorted, |e| (e.0, e.1))
-            .map(|r| r.iter().map(|e| e.2).collect())
-            .collect();
-        assert_eq!(runs, vec![vec![7, 9], vec![7], vec![3, 4, 5]]);
+    fn sorted_edges_group_the_faces_of_each_edge_and_survive_a_renumbering() {
+        let side = |low, high, face| EdgeSide {
+            low,
+            high,
+            face,
+            forward: true,
+        };
+        let edges = SortedEdges::new(vec![
+            side(1, 2, 5),
+            side(0, 2, 7),
+            side(1, 2, 3),
+            side(0, 1, 9),
+            side(1, 2, 4),
+            side(0, 1, 7),
+        ]);
+        let runs = |e: &SortedEdges| -> Vec<Vec<u32>> {
+            e.runs()
+                .map(|r| r.iter().map(|s| s.face).collect())
+                .collect()
+        };
+        assert_eq!(runs(&edges), vec![vec![7, 9], vec![7], vec![3, 4, 5]]);
+        // Vertex 1 dropped as unused would renumber 2 → 1: an order-keeping map.
+        let moved = edges.clone().renumbered(|v| v * 10);
+        assert_eq!(runs(&moved), runs(&edges));
+        assert_eq!(moved.sides()[0].high, 10);
     }
 }

@@ -24,6 +24,8 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use thiserror::Error;
 
+use crate::geometry::{EdgeSide, SortedEdges};
+
 /// The most vertices or faces a file may declare. Counts are checked against it before
 /// anything of that size is allocated, so a hostile file fails fast instead of exhausting
 /// memory.
@@ -101,23 +103,23 @@ impl PolygonSoup {
         Some(former)
     }
 
-    /// Every face edge as (low vertex, high vertex, face), sorted: the faces on one edge are
-    /// adjacent ([`crate::geometry::edge_runs`]). What the strict check, the pairing and the
-    /// statistics scan.
-    pub fn sorted_edges(&self) -> Vec<(u32, u32, u32)> {
-        let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(self.face_indices.len());
+    /// Every side of every face, sorted by edge ([`SortedEdges`]): what the strict check,
+    /// the pairing and the statistics scan, built once.
+    pub fn sorted_edges(&self) -> SortedEdges {
+        let mut sides = Vec::with_capacity(self.face_indices.len());
         for f in 0..self.num_faces() {
             let c = self.face(f);
             for k in 0..c.len() {
                 let (a, b) = (c[k], c[(k + 1) % c.len()]);
-                edges.push((a.min(b), a.max(b), f as u32));
+                sides.push(EdgeSide {
+                    low: a.min(b),
+                    high: a.max(b),
+                    face: f as u32,
+                    forward: a < b,
+                });
             }
         }
-        {
-            use rayon::slice::ParallelSliceMut;
-            edges.par_sort_unstable();
-        }
-        edges
+        SortedEdges::new(sides)
     }
 
     /// Number of faces of each arity, as (arity, count) pairs sorted by arity.

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use super::numbering::Numbering;
-use super::quadify::{quadify, Quadified};
+use super::quadify::{quadify_with, Quadified};
 use super::repair::{repair, Options, Repairs};
 use super::{MeshError, PolygonSoup, QuadMesh};
-use crate::geometry::edge_runs;
+use crate::geometry::SortedEdges;
 
 /// A surface ready for the engine.
 #[derive(Clone, Debug)]
@@ -110,9 +110,13 @@ pub fn prepare_with(
             path: path.to_path_buf(),
         });
     }
+    // The soup's sides sorted by edge, built once: for the strict check, then the pairing.
+    let mut edges = None;
     if options.strict {
         check_faces(&soup, &repairs.face_origin, path)?;
-        check_edges(&soup, &repairs.face_origin, path)?;
+        let sorted = soup.sorted_edges();
+        check_edges(&sorted, &repairs.face_origin, soup.first_number, path)?;
+        edges = Some(sorted);
     }
     // Where each element comes from, kept only where it is not the file's own order.
     let face_origin = std::mem::take(&mut repairs.face_origin);
@@ -125,6 +129,10 @@ pub fn prepare_with(
     let repaired_vertices = soup.positions.len();
     let input_vertex = match soup.drop_unused_vertices_kept() {
         Some(kept) => {
+            // The kept vertices keep their order: the sorted sides are renumbered, not
+            // sorted again.
+            edges = edges
+                .map(|e| e.renumbered(|v| kept.binary_search(&v).map_or(u32::MAX, |i| i as u32)));
             notes.push(format!(
                 "dropped {} vertices that no face uses",
                 repaired_vertices - kept.len()
@@ -141,7 +149,8 @@ pub fn prepare_with(
     let (mut mesh, mut quadified) = match soup.to_quad_mesh() {
         Ok(mesh) => (mesh, None),
         Err(_) => {
-            let q = quadify(&soup);
+            let edges = edges.unwrap_or_else(|| soup.sorted_edges());
+            let q = quadify_with(&soup, &edges);
             notes.push(format!("converted to quads: {}", q.conversion.summary()));
             (q.mesh.clone(), Some(q))
         }
@@ -201,21 +210,24 @@ fn check_faces(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), Me
 }
 
 /// Every edge used by at most two faces (`origin` as for [`check_faces`]).
-fn check_edges(soup: &PolygonSoup, origin: &[u32], path: &Path) -> Result<(), MeshError> {
-    let base = soup.first_number;
-    let edges = soup.sorted_edges();
-    for run in edge_runs(&edges, |e| (e.0, e.1)) {
+fn check_edges(
+    edges: &SortedEdges,
+    origin: &[u32],
+    base: u32,
+    path: &Path,
+) -> Result<(), MeshError> {
+    for run in edges.runs() {
         if run.len() > 2 {
             let faces: Vec<u32> = run
                 .iter()
-                .map(|e| origin.get(e.2 as usize).map_or(e.2, |&o| o) + base)
+                .map(|e| origin.get(e.face as usize).map_or(e.face, |&o| o) + base)
                 .collect();
             return Err(bad(
                 path,
                 format!(
                     "edge ({}, {}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)",
-                    run[0].0 + base,
-                    run[0].1 + base,
+                    run[0].low + base,
+                    run[0].high + base,
                     run.len()
                 ),
             ));

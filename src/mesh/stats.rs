@@ -41,25 +41,18 @@ impl SoupStats {
 /// [`PolygonSoup::validate`]).
 pub fn stats(soup: &PolygonSoup) -> SoupStats {
     let nv = soup.positions.len();
-    // (min, max, forward?) per face edge.
-    let mut edges: Vec<(u32, u32, bool)> = Vec::with_capacity(soup.face_indices.len());
     let mut faces_at = vec![0usize; nv];
-    for f in 0..soup.num_faces() {
-        let l = soup.face(f);
-        for i in 0..l.len() {
-            let (a, b) = (l[i], l[(i + 1) % l.len()]);
-            edges.push((a.min(b), a.max(b), a < b));
-            faces_at[a as usize] += 1;
-        }
+    for &a in &soup.face_indices {
+        faces_at[a as usize] += 1;
     }
-    edges.sort_unstable();
+    let edges = soup.sorted_edges();
     let mut parent_v = DisjointSets::new(nv);
     let mut boundary_parent = DisjointSets::new(nv);
     let mut on_boundary = vec![false; nv];
     let (mut n_edges, mut n_boundary, mut n_nm, mut n_incons) = (0, 0, 0, 0);
     let mut boundary_vertex_edges = vec![0u32; nv];
-    for run in crate::geometry::edge_runs(&edges, |e| (e.0, e.1)) {
-        let (a, b) = (run[0].0, run[0].1);
+    for run in edges.runs() {
+        let (a, b) = (run[0].low, run[0].high);
         n_edges += 1;
         parent_v.union(a, b);
         match run.len() {
@@ -72,7 +65,7 @@ pub fn stats(soup: &PolygonSoup) -> SoupStats {
                 boundary_parent.union(a, b);
             }
             2 => {
-                if run[0].2 == run[1].2 {
+                if run[0].forward == run[1].forward {
                     n_incons += 1;
                 }
             }

@@ -449,16 +449,12 @@ fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, To
             (a.max(b), h)
         }));
         bucket.sort_unstable();
-        let mut i = 0;
-        while i < bucket.len() {
-            let mut j = i + 1;
-            while j < bucket.len() && bucket[j].0 == bucket[i].0 {
-                j += 1;
-            }
-            match j - i {
+        // One run per edge from v to a higher vertex.
+        for run in bucket.chunk_by(|x, y| x.0 == y.0) {
+            match run.len() {
                 1 => {}
                 2 => {
-                    let (h1, h2) = (bucket[i].1, bucket[i + 1].1);
+                    let (h1, h2) = (run[0].1, run[1].1);
                     partner[h1 as usize] = h2;
                     partner[h2 as usize] = h1;
                     if ends(h1 as usize).0 == ends(h2 as usize).0 {
@@ -468,15 +464,14 @@ fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, To
                 _ => {
                     return Err(TopologyError::NonManifoldEdge {
                         a: v as u32,
-                        b: bucket[i].0,
-                        faces: bucket[i..j]
+                        b: run[0].0,
+                        faces: run
                             .iter()
                             .map(|&(_, h)| HalfedgeId(h).face().index())
                             .collect(),
                     })
                 }
             }
-            i = j;
         }
     }
     Ok(Pairing {

@@ -14,6 +14,7 @@ mod split;
 use glam::DVec3;
 
 use super::{PolygonSoup, QuadMesh};
+use crate::geometry::SortedEdges;
 use pair::pair_triangles;
 use split::{place_on_fit, split};
 
@@ -151,8 +152,14 @@ impl Quadified {
 /// Converts a validated soup (indices in range, faces of at least three vertices) into a
 /// quad mesh. Deterministic: the same soup gives the same quads in the same order.
 pub fn quadify(soup: &PolygonSoup) -> Quadified {
+    quadify_with(soup, &soup.sorted_edges())
+}
+
+/// As [`quadify`], with the soup's sides sorted by edge already at hand (`edges` must be
+/// `soup.sorted_edges()`, as [`crate::mesh::prepare`] has it from its strict check).
+pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
     let nf = soup.num_faces();
-    let pairs = pair_triangles(soup);
+    let pairs = pair_triangles(soup, edges);
     let mut conversion = Conversion {
         input_faces: nf,
         input_faces_by_arity: soup.faces_by_arity(),

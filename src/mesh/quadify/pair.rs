@@ -2,7 +2,7 @@
 //! planar, near-rectangular quads and valence 4.
 
 use super::join_corners;
-use crate::geometry::edge_runs;
+use crate::geometry::SortedEdges;
 use crate::mesh::PolygonSoup;
 
 /// How badly two triangles make a quad: 0 for a planar rectangle; `None` when they make no
@@ -38,7 +38,7 @@ fn pair_score(soup: &PolygonSoup, t1: u32, t2: u32) -> Option<f64> {
 /// two triangles on a manifold edge whose quad is convex and folds by less than 60°. The
 /// pairing is a matching of this graph.
 pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
-    let mut pairs: Vec<(u32, u32)> = candidates(soup)
+    let mut pairs: Vec<(u32, u32)> = candidates(soup, &soup.sorted_edges())
         .0
         .iter()
         .map(|c| (c.a.min(c.b), c.a.max(c.b)))
@@ -49,14 +49,13 @@ pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
 
 /// The candidate pairs sorted by score (best first), and each vertex's edge count (`None`
 /// on the boundary or a non-manifold edge).
-fn candidates(soup: &PolygonSoup) -> (Vec<Candidate>, Vec<Option<i32>>) {
-    let edges = soup.sorted_edges();
+fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<Option<i32>>) {
     // Candidate pairs: edges shared by exactly two triangles (non-manifold edges are not
     // split edges). Each vertex's edge count and whether it is on the boundary.
     let mut candidates: Vec<Candidate> = Vec::new();
     let mut valence: Vec<Option<i32>> = vec![Some(0); soup.positions.len()];
-    for run in edge_runs(&edges, |e| (e.0, e.1)) {
-        let (va, vb) = (run[0].0, run[0].1);
+    for run in edges.runs() {
+        let (va, vb) = (run[0].low, run[0].high);
         for v in [va, vb] {
             let n = &mut valence[v as usize];
             *n = if run.len() == 2 {
@@ -65,7 +64,7 @@ fn candidates(soup: &PolygonSoup) -> (Vec<Candidate>, Vec<Option<i32>>) {
                 None
             };
         }
-        let (t1, t2) = (run[0].2, run[run.len().min(2) - 1].2);
+        let (t1, t2) = (run[0].face, run[run.len().min(2) - 1].face);
         let triangles = soup.face(t1 as usize).len() == 3 && soup.face(t2 as usize).len() == 3;
         if run.len() == 2 && t1 != t2 && triangles {
             candidates.push(Candidate {
@@ -94,9 +93,9 @@ fn candidates(soup: &PolygonSoup) -> (Vec<Candidate>, Vec<Option<i32>>) {
 /// Pairs of triangles (lower face index first), a maximum matching of the candidate
 /// pairs ([`candidate_pairs`]) as far as the search budget allows, starting from the
 /// greedy matching by score.
-pub(super) fn pair_triangles(soup: &PolygonSoup) -> Vec<(u32, u32)> {
+pub(super) fn pair_triangles(soup: &PolygonSoup, edges: &SortedEdges) -> Vec<(u32, u32)> {
     let nf = soup.num_faces();
-    let (candidates, mut valence) = candidates(soup);
+    let (candidates, mut valence) = candidates(soup, edges);
     if candidates.is_empty() {
         return Vec::new();
     }
