@@ -12,6 +12,7 @@
 //! walkthrough and lessons), `repairs`, `files`, `paper`, `help`, `render` (wgpu), `camera`,
 //! `worker` (the thread).
 
+pub mod background;
 pub mod bench;
 pub mod camera;
 mod commands;

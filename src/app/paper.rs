@@ -3,12 +3,12 @@
 //! comparison and every run's Gauss–Bonnet total. Clicking a point opens that mesh with
 //! that method.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc};
 
 use eframe::egui::{self, Color32, RichText};
 use egui_plot::{Corner, Legend, Line, Plot, PlotPoints, Points};
 
+use super::background::{self, Reporter};
 use super::{App, Command};
 use crate::gravity::Method;
 use crate::reproduce::{self, Limits, Results, Run, METHODS};
@@ -20,8 +20,9 @@ pub struct PaperWindow {
     pub max_faces: usize,
     pub results: Option<Arc<Results>>,
     pub error: Option<String>,
-    progress: Arc<Mutex<(usize, usize, String)>>,
-    cancel: Arc<AtomicBool>,
+    /// The experiments' progress (a step per mesh, each run's stages) and Cancel, which
+    /// stops them inside a stage.
+    reporter: Option<Arc<Reporter>>,
     replies: Option<mpsc::Receiver<Result<Results, String>>>,
 }
 
@@ -32,31 +33,9 @@ impl Default for PaperWindow {
             max_faces: 400_000,
             results: None,
             error: None,
-            progress: Arc::new(Mutex::new((0, 0, String::new()))),
-            cancel: Arc::new(AtomicBool::new(false)),
+            reporter: None,
             replies: None,
         }
-    }
-}
-
-/// The experiments' progress as the window shows it: the mesh under way, a repaint per
-/// mesh, and the Cancel button (which stops them inside a stage).
-struct Report {
-    progress: Arc<Mutex<(usize, usize, String)>>,
-    cancel: Arc<AtomicBool>,
-    ctx: egui::Context,
-}
-
-impl crate::progress::Progress for Report {
-    fn step(&self, done: usize, total: usize, what: &str) {
-        if let Ok(mut p) = self.progress.lock() {
-            *p = (done, total, what.to_string());
-        }
-        self.ctx.request_repaint();
-    }
-
-    fn cancelled(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed)
     }
 }
 
@@ -65,33 +44,40 @@ impl PaperWindow {
         self.replies.is_some()
     }
 
-    /// Starts the experiments on a background thread (the UI thread never waits).
+    /// Starts the experiments on a background thread of their own (the UI thread never
+    /// waits, and the worker stays free for the surface on screen).
     pub fn start(&mut self, ctx: &egui::Context) {
         if self.running() {
             return;
         }
-        let (tx, rx) = mpsc::channel();
-        self.replies = Some(rx);
         self.error = None;
-        self.cancel = Arc::new(AtomicBool::new(false));
-        let (progress, cancel, ctx) = (self.progress.clone(), self.cancel.clone(), ctx.clone());
+        let ctx = ctx.clone();
+        let reporter = Reporter::new(move || ctx.request_repaint());
         let limits = Limits {
             max_faces: self.max_faces,
         };
-        std::thread::spawn(move || {
-            let report = Report {
-                progress,
-                cancel,
-                ctx: ctx.clone(),
-            };
-            let r = reproduce::run(limits, &report).map_err(|e| e.to_string());
-            let _ = tx.send(r);
-            ctx.request_repaint();
-        });
+        self.replies = Some(background::spawn(
+            "zweibein experiments",
+            reporter.clone(),
+            move |r, tx| {
+                let _ = tx.send(reproduce::run(limits, r).map_err(|e| e.to_string()));
+            },
+        ));
+        self.reporter = Some(reporter);
     }
 
     pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
+        if let Some(r) = &self.reporter {
+            r.cancel();
+        }
+    }
+
+    /// Meshes done, their number, and the one under way.
+    fn step(&self) -> (usize, usize, String) {
+        self.reporter
+            .as_ref()
+            .and_then(|r| r.status().step)
+            .unwrap_or_default()
     }
 
     /// Takes the thread's answer when it has come.
@@ -242,7 +228,7 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
                 }
             });
             if app.paper.running() {
-                let (done, total, what) = app.paper.progress.lock().map(|p| p.clone()).unwrap_or_default();
+                let (done, total, what) = app.paper.step();
                 let fraction = if total > 0 { done as f32 / total as f32 } else { 0.0 };
                 ui.add(egui::ProgressBar::new(fraction).text(format!("{done}/{total} meshes: {what}")));
             }

@@ -3,7 +3,6 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -132,114 +131,76 @@ enum Job {
     Compute(Options),
 }
 
-/// Progress as the UI shows it.
-#[derive(Clone, Debug, Default)]
-pub struct Status {
-    pub busy: bool,
-    pub task: String,
-    /// Fraction done per stage.
-    pub stages: BTreeMap<Stage, f64>,
-    pub current: Option<Stage>,
-}
-
-struct Shared {
-    status: Mutex<Status>,
-    cancel: AtomicBool,
-    repaint: Box<dyn Fn() + Send + Sync>,
-    /// How the next loads read files.
-    input: Mutex<InputOptions>,
-}
-
-impl Progress for Shared {
-    fn report(&self, stage: Stage, fraction: f64) {
-        if let Ok(mut s) = self.status.lock() {
-            s.stages.insert(stage, fraction);
-            s.current = Some(stage);
-        }
-        (self.repaint)();
-    }
-    fn cancelled(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed)
-    }
-}
+pub use super::background::Status;
+use super::background::{self, Reporter};
 
 pub struct Worker {
     jobs: Sender<Job>,
     replies: Receiver<Reply>,
-    shared: Arc<Shared>,
+    reporter: Arc<Reporter>,
+    /// How the next loads read files.
+    input: Arc<Mutex<InputOptions>>,
 }
 
 impl Worker {
     /// Starts the thread; `repaint` is called whenever there is something new to show.
     pub fn spawn(repaint: impl Fn() + Send + Sync + 'static) -> Worker {
         let (jobs, job_rx) = channel::<Job>();
-        let (reply_tx, replies) = channel::<Reply>();
-        let shared = Arc::new(Shared {
-            status: Mutex::new(Status::default()),
-            cancel: AtomicBool::new(false),
-            repaint: Box::new(repaint),
-            input: Mutex::new(Default::default()),
+        let reporter = Reporter::new(repaint);
+        let input = Arc::new(Mutex::new(InputOptions::default()));
+        let inputs = input.clone();
+        let replies = background::spawn("zweibein worker", reporter.clone(), move |r, tx| {
+            worker_loop(job_rx, tx, r, &inputs)
         });
-        let s = shared.clone();
-        std::thread::Builder::new()
-            .name("zweibein worker".into())
-            .spawn(move || worker_loop(job_rx, reply_tx, s))
-            .expect("spawn the worker thread");
         Worker {
             jobs,
             replies,
-            shared,
+            reporter,
+            input,
         }
     }
 
     /// How the following loads read files (height fields, repairs).
     pub fn set_input_options(&self, options: InputOptions) {
-        if let Ok(mut g) = self.shared.input.lock() {
+        if let Ok(mut g) = self.input.lock() {
             *g = options;
         }
     }
 
     /// Loads `source`, then computes with `then` (unless a later compute replaces it).
     pub fn load(&self, source: Source, then: Options) {
-        self.shared.cancel.store(false, Ordering::Relaxed);
+        self.reporter.clear_cancel();
         let _ = self.jobs.send(Job::Load(source, then));
     }
 
+    /// Computes with `options` on the mesh loaded last.
     pub fn compute(&self, options: Options) {
-        self.shared.cancel.store(false, Ordering::Relaxed);
+        self.reporter.clear_cancel();
         let _ = self.jobs.send(Job::Compute(options));
     }
 
+    /// Stops the running load or computation (inside its stage).
     pub fn cancel(&self) {
-        self.shared.cancel.store(true, Ordering::Relaxed);
+        self.reporter.cancel();
     }
 
+    /// The progress of the running job.
     pub fn status(&self) -> Status {
-        self.shared
-            .status
-            .lock()
-            .map(|s| s.clone())
-            .unwrap_or_default()
+        self.reporter.status()
     }
 
+    /// The replies that have come since the last poll.
     pub fn poll(&self) -> Vec<Reply> {
         self.replies.try_iter().collect()
     }
 }
 
-fn set_status(shared: &Shared, busy: bool, task: &str) {
-    if let Ok(mut s) = shared.status.lock() {
-        s.busy = busy;
-        s.task = task.to_string();
-        if busy {
-            s.stages.clear();
-            s.current = None;
-        }
-    }
-    (shared.repaint)();
-}
-
-fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>) {
+fn worker_loop(
+    jobs: Receiver<Job>,
+    replies: Sender<Reply>,
+    shared: &Reporter,
+    input: &Mutex<InputOptions>,
+) {
     let mut pipeline: Option<Pipeline> = None;
     let mut pending: Vec<Job> = Vec::new();
     loop {
@@ -264,9 +225,9 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
         }
         let reply = match job {
             Job::Load(source, then) => {
-                set_status(&shared, true, "loading");
-                let input = shared.input.lock().map(|g| *g).unwrap_or_default();
-                match load(&source, &*shared, &input) {
+                shared.set_busy(true, "loading");
+                let input = input.lock().map(|g| *g).unwrap_or_default();
+                match load(&source, shared, &input) {
                     Ok((loaded, p)) => {
                         pipeline = Some(p);
                         pending.retain(|j| !matches!(j, Job::Load(..)));
@@ -281,8 +242,8 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
             }
             Job::Compute(options) => match pipeline.as_mut() {
                 Some(p) => {
-                    set_status(&shared, true, "computing");
-                    match compute(p, options, &*shared) {
+                    shared.set_busy(true, "computing");
+                    match compute(p, options, shared) {
                         Ok(r) => Reply::Computed(Box::new(r)),
                         Err(None) => Reply::Cancelled,
                         Err(Some(e)) => Reply::Failed(e),
@@ -296,8 +257,7 @@ fn worker_loop(jobs: Receiver<Job>, replies: Sender<Reply>, shared: Arc<Shared>)
         if replies.send(reply).is_err() {
             return;
         }
-        set_status(&shared, false, "");
-        (shared.repaint)();
+        shared.set_busy(false, "");
     }
 }
 
