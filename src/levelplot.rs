@@ -12,15 +12,20 @@ use crate::mesh::QuadMesh;
 )]
 pub enum Plane {
     #[default]
+    /// Projected onto the xy plane.
     XY,
+    /// Projected onto the yz plane.
     YZ,
+    /// Projected onto the xz plane.
     XZ,
     /// The integer labels (n1, n2).
     Labels,
 }
 
 impl Plane {
+    /// Every plane, in the order the viewer lists them.
     pub const ALL: [Plane; 4] = [Plane::XY, Plane::YZ, Plane::XZ, Plane::Labels];
+    /// Its name on screen.
     pub fn name(self) -> &'static str {
         match self {
             Plane::XY => "XY",
@@ -29,6 +34,7 @@ impl Plane {
             Plane::Labels => "(n1, n2)",
         }
     }
+    /// The names of its horizontal and vertical axes.
     pub fn axes(self) -> (&'static str, &'static str) {
         match self {
             Plane::XY => ("x", "y"),
@@ -42,7 +48,9 @@ impl Plane {
 /// A rasterised level plot. Pixel (i, j) is row j from the top.
 #[derive(Clone, Debug)]
 pub struct Raster {
+    /// Width in pixels.
     pub width: usize,
+    /// Height in pixels.
     pub height: usize,
     /// RGBA8, sRGB; alpha 0 where no face projects.
     pub rgba: Vec<u8>,

@@ -25,15 +25,18 @@ pub struct Bvh {
 /// The first face a ray hits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
+    /// The face hit.
     pub face: usize,
     /// Distance along the ray, in units of the direction's length.
     pub t: f64,
+    /// Where the ray hits it.
     pub point: DVec3,
 }
 
 const LEAF: usize = 4;
 
 impl Bvh {
+    /// The hierarchy of `mesh`'s quads.
     pub fn build(mesh: &QuadMesh) -> Bvh {
         let p = &mesh.positions;
         let boxes: Vec<(DVec3, DVec3)> = mesh

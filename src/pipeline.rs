@@ -22,10 +22,13 @@ use crate::topology::{Topology, TopologyError};
 /// What to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 pub struct Options {
+    /// The curvature method.
     pub method: Method,
+    /// The torsion solver.
     pub solver: Solver,
     /// The seed face `f1`.
     pub seed: usize,
+    /// The labelling's orientation.
     pub orientation: Orientation,
     /// The seed's local edge on its bottom (`-n2`) side, 0–3.
     pub start_edge: usize,
@@ -44,17 +47,22 @@ impl Default for Options {
 }
 
 #[derive(Debug, Error)]
+/// Why a run produced no result.
 pub enum PipelineError {
     #[error(transparent)]
+    /// The mesh has no valid topology.
     Topology(#[from] TopologyError),
     #[error(transparent)]
+    /// The seed or start edge is not valid.
     Labelling(#[from] LabellingError),
     #[error("the exact curvature is known only for built-in surfaces")]
+    /// Exact curvature was asked of a surface that has none.
     NoExact,
     /// A fault of the input, named as its file numbers its elements.
     #[error(transparent)]
     Input(#[from] MeshError),
     #[error("cancelled")]
+    /// The run was cancelled.
     Cancelled,
 }
 
@@ -67,9 +75,13 @@ impl From<Cancelled> for PipelineError {
 /// One run's results.
 #[derive(Clone, Debug)]
 pub struct Output {
+    /// The options of the run.
     pub options: Options,
+    /// The connectivity.
     pub topology: Arc<Topology>,
+    /// The labelling.
     pub labelling: Arc<Labelling>,
+    /// The curvature.
     pub curvature: Arc<Curvature>,
     /// Wall-clock seconds of each stage run this time (cached stages are absent).
     pub seconds: BTreeMap<Stage, f64>,
@@ -92,6 +104,7 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
+    /// The pipeline of `mesh`; nothing is computed until [`Pipeline::run`].
     pub fn new(mesh: QuadMesh) -> Pipeline {
         let s = crate::mesh::unit_scale(&mesh.positions);
         let unit =
@@ -131,6 +144,7 @@ impl Pipeline {
         self
     }
 
+    /// The mesh computed on.
     pub fn mesh(&self) -> &QuadMesh {
         &self.mesh
     }
@@ -140,6 +154,7 @@ impl Pipeline {
         self.mesh.clone()
     }
 
+    /// The exact Gaussian curvature per vertex, when attached.
     pub fn exact_gaussian(&self) -> Option<&[f64]> {
         self.exact_gaussian.as_deref().map(|v| &v[..])
     }

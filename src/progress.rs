@@ -12,14 +12,20 @@ use crate::topology::ElementData;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
+    /// Connectivity.
     Topology,
+    /// The (n1, n2) labelling.
     Labelling,
+    /// Frames and link references.
     Frames,
+    /// Torsion solves.
     Torsion,
+    /// Curvature from the links.
     Curvature,
 }
 
 impl Stage {
+    /// Every stage, in order.
     pub const ALL: [Stage; 5] = [
         Stage::Topology,
         Stage::Labelling,
@@ -27,6 +33,7 @@ impl Stage {
         Stage::Torsion,
         Stage::Curvature,
     ];
+    /// Its name on screen.
     pub fn name(self) -> &'static str {
         match self {
             Stage::Topology => "topology",

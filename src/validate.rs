@@ -10,9 +10,13 @@ use crate::progress::{Progress, Silent};
 /// How one method does on one built-in surface.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Accuracy {
+    /// The surface's name.
     pub surface: String,
+    /// The method.
     pub method: Method,
+    /// Faces of the mesh.
     pub faces: usize,
+    /// Faces where the method is defined.
     pub defined_faces: usize,
     /// Mean R over the defined faces.
     pub mean_r: f64,
@@ -24,6 +28,7 @@ pub struct Accuracy {
     pub relative_rms: f64,
     /// Σ Φ_v / 2π (vertex-based methods).
     pub total_over_2pi: Option<f64>,
+    /// Largest torsion residual.
     pub max_residual: f64,
 }
 
@@ -129,8 +134,11 @@ pub const COMPARED: [Method; 5] = [
 
 /// A family of surfaces at increasing resolution (issue 12's accuracy table).
 pub struct Family {
+    /// The family's name.
     pub name: &'static str,
+    /// True for the irregular families (random points, remeshes).
     pub irregular: bool,
+    /// Its surfaces, coarse to fine.
     pub surfaces: Vec<Surface>,
 }
 
@@ -254,9 +262,13 @@ pub fn converted_sphere(n: usize, seed: u64) -> Surface {
 /// One family's results: per surface and method the accuracy, and per method the
 /// fitted order.
 pub struct FamilyResult {
+    /// The family's name.
     pub name: &'static str,
+    /// True for an irregular family.
     pub irregular: bool,
+    /// Per surface, each method's accuracy.
     pub rows: Vec<Vec<Accuracy>>,
+    /// Per method, the fitted order.
     pub orders: Vec<f64>,
 }
 

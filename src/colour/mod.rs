@@ -33,6 +33,7 @@ pub enum Colormap {
 }
 
 impl Colormap {
+    /// Every colormap, in the order the viewer lists them.
     pub const ALL: [Colormap; 5] = [
         Colormap::CoolWarm,
         Colormap::RdBu,
@@ -41,6 +42,7 @@ impl Colormap {
         Colormap::Grey,
     ];
 
+    /// Its name on the command line and in exports.
     pub fn name(self) -> &'static str {
         match self {
             Colormap::CoolWarm => "coolwarm",
@@ -79,7 +81,7 @@ impl Colormap {
     /// `colorous` crate (the published viridis table and ColorBrewer's 11-class RdBu, as
     /// d3 interpolates them; RdBu reversed so that positive is red); turbo is the published
     /// 256-entry table (the nearest entry, so that [`Colormap::table`]'s 256 bins are the
-    /// table itself; the crate has only a polynomial fit, see [`tables`]); coolwarm and
+    /// table itself; the crate has only a polynomial fit, see `colour/tables.rs`); coolwarm and
     /// grey interpolate their stops.
     pub fn sample(self, t: f64) -> [u8; 3] {
         let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
@@ -124,11 +126,17 @@ pub enum ScaleMode {
     /// Symmetric logarithm, as ParaView and matplotlib offer it: s(v) = sign(v) ·
     /// ln(1 + |v| / threshold) — linear within about ±threshold, logarithmic beyond, so a
     /// heavy-tailed field shows its structure near zero and its extremes at once.
-    SymLog { threshold: f64 },
+    SymLog {
+        /// The magnitude below which the scale is linear.
+        threshold: f64,
+    },
     /// Histogram equalisation: the value's share of the data below it (its empirical
     /// distribution function, piecewise linear between [`EQUALISE_KNOTS`] quantiles), so
     /// every colour of the map covers about as many faces as every other.
-    Equalised { knots: [f64; EQUALISE_KNOTS] },
+    Equalised {
+        /// The quantiles the equalisation interpolates between.
+        knots: [f64; EQUALISE_KNOTS],
+    },
 }
 
 /// Quantiles (at i / (N − 1), i = 0 … N − 1) an equalised scale interpolates between; the
@@ -222,13 +230,20 @@ fn equalise(knots: &[f64; EQUALISE_KNOTS], v: f64) -> f64 {
 /// map's ends) and for NaN.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ColourScale {
+    /// The colormap.
     pub colormap: Colormap,
+    /// The value at the low end of the map.
     pub min: f64,
+    /// The value at the high end of the map.
     pub max: f64,
+    /// The colour of values below `min` (None: the low end's colour).
     pub below: Option<[u8; 3]>,
+    /// The colour of values above `max` (None: the high end's colour).
     pub above: Option<[u8; 3]>,
+    /// The colour of values that are not finite.
     pub nan: [u8; 3],
     #[serde(default)]
+    /// How positions between `min` and `max` are measured.
     pub mode: ScaleMode,
 }
 
@@ -236,6 +251,8 @@ pub struct ColourScale {
 pub const TABLE_SIZE: usize = 256;
 
 impl ColourScale {
+    /// A linear scale of `colormap` from `min` to `max`: out-of-range values take the end
+    /// colours, values that are not finite the NaN colour.
     pub fn new(colormap: Colormap, min: f64, max: f64) -> ColourScale {
         ColourScale {
             colormap,

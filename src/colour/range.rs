@@ -5,11 +5,21 @@
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum RangeMode {
     /// Between two percentiles of the finite values (e.g. 1 and 99).
-    Percentile { low: f64, high: f64 },
+    Percentile {
+        /// The lower percentile, 0–100.
+        low: f64,
+        /// The upper percentile, 0–100.
+        high: f64,
+    },
     /// The full extent of the finite values.
     MinMax,
     /// Fixed by the user.
-    Manual { min: f64, max: f64 },
+    Manual {
+        /// The value at the low end.
+        min: f64,
+        /// The value at the high end.
+        max: f64,
+    },
 }
 
 /// The `p`-th percentile (0–100) of the finite values, by linear interpolation between

@@ -19,14 +19,28 @@ use crate::gravity::{Curvature, Method, Orientation, Solver};
 use crate::topology::Topology;
 
 #[derive(Debug, Error)]
+/// Why an export could not be written.
 pub enum ExportError {
     #[error("{}: refusing to overwrite the input file", path.display())]
-    SameAsInput { path: PathBuf },
-    #[error("{}: unknown export format {ext:?}, expected .glb, .gltf, .ply or .csv", path.display())]
-    UnknownExtension { path: PathBuf, ext: String },
-    #[error("{}: cannot write: {cause}", path.display())]
-    Io {
+    /// The output is the input file.
+    SameAsInput {
+        /// The file.
         path: PathBuf,
+    },
+    #[error("{}: unknown export format {ext:?}, expected .glb, .gltf, .ply or .csv", path.display())]
+    /// The output's extension names no format we write.
+    UnknownExtension {
+        /// The file.
+        path: PathBuf,
+        /// The extension found.
+        ext: String,
+    },
+    #[error("{}: cannot write: {cause}", path.display())]
+    /// The file could not be written.
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
         cause: std::io::Error,
     },
 }
@@ -34,25 +48,35 @@ pub enum ExportError {
 /// What an export describes about how its values were made (glTF `extras`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Metadata {
+    /// The program and its version that wrote the file.
     pub program: String,
     /// The input's file name (never its folder), or the built-in surface's name.
     pub source: String,
+    /// The curvature method.
     pub method: Method,
+    /// The torsion solver.
     pub solver: Solver,
+    /// The seed face.
     pub seed: usize,
+    /// The labelling's orientation.
     pub orientation: Orientation,
+    /// The seed's start edge.
     pub start_edge: usize,
+    /// The colormap's name.
     pub colormap: String,
     /// What the colours show, and the range the colormap spans.
     pub colour_quantity: &'static str,
+    /// The values at the colormap's two ends.
     pub colour_range: [f64; 2],
     /// "linear", or "symmetric log, threshold …".
     pub colour_scale: String,
+    /// χ of the surface computed on.
     pub euler_characteristic: i64,
     /// Σ Φ_v / 2π over interior vertices (vertex-based methods).
     pub total_holonomy_over_2pi: Option<f64>,
     /// The quads computed on, and the triangles a glTF file holds (two per quad).
     pub quads: usize,
+    /// The triangles a glTF file holds (two per quad).
     pub triangles: usize,
     /// The source's up axis: "Z" for built-in surfaces and height fields (z = f(x, y)),
     /// "as input" for meshes read from files.
@@ -122,11 +146,17 @@ pub fn z_up_source(path: Option<&Path>) -> bool {
 pub struct Export<'a> {
     /// Embed the buffer of a `.gltf` as a data URI instead of writing a side `.bin`.
     pub embed_buffer: bool,
+    /// The connectivity computed on.
     pub topology: &'a Topology,
+    /// The vertex positions.
     pub positions: &'a [DVec3],
+    /// The labelling of the run.
     pub labelling: &'a Labelling,
+    /// The curvature of the run.
     pub curvature: &'a Curvature,
+    /// How R becomes colours.
     pub scale: ColourScale,
+    /// What the file records about how the values were made.
     pub metadata: Metadata,
     /// Write CSV and PLY on these input faces instead of the quads (glTF stays on quads).
     pub input_faces: Option<InputFaces<'a>>,
@@ -134,8 +164,11 @@ pub struct Export<'a> {
 
 /// The faces a surface was read with, and R and K carried back to them.
 pub struct InputFaces<'a> {
+    /// The input polygons.
     pub soup: &'a crate::mesh::PolygonSoup,
+    /// R per input face (area-weighted mean of its quads).
     pub r: Vec<f64>,
+    /// K per input face.
     pub k: Vec<f64>,
 }
 

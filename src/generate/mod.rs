@@ -20,6 +20,7 @@ pub mod remesh;
 pub struct Surface {
     /// Short name with its parameters, e.g. `"cube-sphere k=64"`.
     pub name: String,
+    /// The quad mesh.
     pub mesh: QuadMesh,
     /// Exact Gaussian curvature K at each vertex.
     pub exact_gaussian: Vec<f64>,
@@ -30,20 +31,35 @@ pub struct Surface {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, PartialOrd, Ord)]
 #[serde(rename_all = "kebab-case")]
 pub enum BuiltIn {
+    /// The unit cube-sphere.
     Sphere,
+    /// A torus grid, R = 2, r = 1.
     Torus,
+    /// MATLAB's peaks height field.
     Peaks,
+    /// The saddle z = (x² − y²)/2.
     Saddle,
+    /// The paraboloid z = (x² + y²)/2.
     Paraboloid,
+    /// The flat square (K = 0).
     Plane,
+    /// An open cylinder (K = 0).
     Cylinder,
+    /// The unit sphere from random points, Delaunay, split into quads (irregular).
     DelaunaySphere,
+    /// A cap of the radius-2 sphere, same construction.
     DelaunayCap,
+    /// An ellipsoid from random points, same construction.
     DelaunayEllipsoid,
+    /// A bumpy torus from random points, same construction.
     BumpyTorus,
+    /// Peaks from random points and a boundary ring, same construction.
     DelaunayPeaks,
+    /// The cube-sphere with jittered vertices.
     JitteredSphere,
+    /// The torus grid with jittered vertices.
     JitteredTorus,
+    /// A quad-dominant remesh of an ellipsoid with valence 3 and 5 singularities.
     QuadRemesh,
 }
 
@@ -58,6 +74,7 @@ pub const ELLIPSOID_AXES: DVec3 = DVec3::new(1.0, 0.75, 0.5);
 pub const MAX_BUILTIN_FACES: usize = 20_000_000;
 
 impl BuiltIn {
+    /// Every built-in surface, in the order the viewer and the CLI list them.
     pub const ALL: [BuiltIn; 15] = [
         BuiltIn::Sphere,
         BuiltIn::Torus,
@@ -179,6 +196,7 @@ impl BuiltIn {
         (rough <= MAX_BUILTIN_FACES as u128).then(|| self.faces(resolution))
     }
 
+    /// How many faces the surface has at `resolution` (raised to its minimum).
     pub fn faces(self, resolution: usize) -> usize {
         let n = resolution.max(self.min_resolution());
         match self {
@@ -385,15 +403,22 @@ pub fn height_field(name: &str, f: impl Fn(Jet, Jet) -> Jet, half: f64, samples:
 /// automatic differentiation to second order), so height fields get exact curvature.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jet {
+    /// The value f.
     pub v: f64,
+    /// ∂f/∂x.
     pub dx: f64,
+    /// ∂f/∂y.
     pub dy: f64,
+    /// ∂²f/∂x².
     pub dxx: f64,
+    /// ∂²f/∂x∂y.
     pub dxy: f64,
+    /// ∂²f/∂y².
     pub dyy: f64,
 }
 
 impl Jet {
+    /// A constant (every derivative zero).
     pub fn constant(v: f64) -> Jet {
         Jet {
             v,
@@ -404,18 +429,21 @@ impl Jet {
             dyy: 0.0,
         }
     }
+    /// The variable x at `x`.
     pub fn var_x(x: f64) -> Jet {
         Jet {
             dx: 1.0,
             ..Jet::constant(x)
         }
     }
+    /// The variable y at `y`.
     pub fn var_y(y: f64) -> Jet {
         Jet {
             dy: 1.0,
             ..Jet::constant(y)
         }
     }
+    /// exp, with the chain rule to second order.
     pub fn exp(self) -> Jet {
         let e = self.v.exp();
         Jet {
@@ -508,10 +536,12 @@ impl std::ops::Sub<Jet> for f64 {
 }
 
 impl Jet {
+    /// sin, with the chain rule to second order.
     pub fn sin(self) -> Jet {
         let (s, c) = self.v.sin_cos();
         self.chain(s, c, -s)
     }
+    /// cos, with the chain rule to second order.
     pub fn cos(self) -> Jet {
         let (s, c) = self.v.sin_cos();
         self.chain(c, -s, -c)

@@ -18,6 +18,7 @@ use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, Vertex
 /// `θ_{f←g}` for the face g across edge k; NaN where that solve could not run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceSolves {
+    /// Per local edge k: [θ1 estimate from corner k−1, θ2 estimate from corner k−2].
     pub estimate: [[f64; 2]; 4],
     /// Largest residual of the face's (up to four) solves.
     pub residual: f64,

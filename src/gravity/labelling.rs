@@ -34,8 +34,10 @@ use crate::topology::{FaceData, FaceId, HalfedgeId, Topology};
 pub enum Orientation {
     #[default]
     #[serde(rename = "ccw")]
+    /// `+n1 → +n2` turns anticlockwise seen from the side the winding makes outward.
     Anticlockwise,
     #[serde(rename = "cw")]
+    /// It turns clockwise.
     Clockwise,
 }
 
@@ -61,6 +63,7 @@ impl Direction {
         Direction::Bottom,
     ];
 
+    /// The direction the other way.
     pub fn opposite(self) -> Direction {
         match self {
             Direction::Bottom => Direction::Top,
@@ -124,9 +127,19 @@ impl Orientation {
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
 pub enum LabellingError {
     #[error("seed face {seed} does not exist (the mesh has {num_faces} faces, 0..{num_faces})")]
-    InvalidSeed { seed: usize, num_faces: usize },
+    /// The seed is not a face of the mesh.
+    InvalidSeed {
+        /// The seed asked for.
+        seed: usize,
+        /// The number of faces the mesh has.
+        num_faces: usize,
+    },
     #[error("start edge {start_edge} is not a local edge of a quad, expected 0, 1, 2 or 3")]
-    InvalidStartEdge { start_edge: usize },
+    /// The start edge is not 0–3.
+    InvalidStartEdge {
+        /// The start edge asked for.
+        start_edge: usize,
+    },
 }
 
 /// What a face is given by the labelling: its start edge and (n1, n2).

@@ -2,7 +2,7 @@
 //!
 //! The flow is `labelling → zweibein (frames) → torsion → curvature`; each module takes the
 //! previous one's output. [`paper`] is the paper's first-order method (§5), [`holonomy`]
-//! the labelling-independent second-order variant (§6), [`reference`] the classical angle
+//! the labelling-independent second-order variant (§6), [`mod@reference`] the classical angle
 //! defect and the exact curvature of built-in surfaces.
 
 pub mod baseline;
@@ -62,6 +62,7 @@ pub enum Method {
 }
 
 impl Method {
+    /// Its name on the command line and in exports.
     pub fn name(self) -> &'static str {
         match self {
             Method::Paper => "paper",
@@ -120,11 +121,13 @@ pub enum Undefined {
 }
 
 impl Undefined {
+    /// Every reason, in the order reports list them.
     pub const ALL: [Undefined; 3] = [
         Undefined::Boundary,
         Undefined::IrregularPlaquette,
         Undefined::SolverFailure,
     ];
+    /// Its name in reports.
     pub fn name(self) -> &'static str {
         match self {
             Undefined::Boundary => "boundary",
@@ -192,21 +195,30 @@ pub struct VertexValues {
 /// The result of one curvature method on one mesh.
 #[derive(Clone, Debug)]
 pub struct Curvature {
+    /// The method that computed it.
     pub method: Method,
+    /// Per-face values.
     pub faces: FaceValues,
+    /// Per-vertex values (vertex-based methods).
     pub vertices: Option<VertexValues>,
 }
 
 /// Totals of a [`Curvature`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Summary {
+    /// Faces with a finite value.
     pub defined_faces: usize,
+    /// Undefined faces by reason.
     pub undefined_faces: std::collections::BTreeMap<&'static str, usize>,
+    /// Mean R over the defined faces.
     pub mean_r: f64,
+    /// Smallest R.
     pub min_r: f64,
+    /// Largest R.
     pub max_r: f64,
     /// Σ Φ_v over interior vertices, divided by 2π (vertex-based methods).
     pub total_over_2pi: Option<f64>,
+    /// Largest torsion residual.
     pub max_residual: f64,
 }
 
@@ -224,6 +236,7 @@ impl Curvature {
         }
     }
 
+    /// Counts, mean, extremes and totals over the faces.
     pub fn summary(&self) -> Summary {
         let mut undefined = std::collections::BTreeMap::new();
         for reason in Undefined::ALL {

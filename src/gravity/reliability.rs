@@ -24,6 +24,7 @@ pub fn is_skewed(positions: &[DVec3], face: &[u32; 4]) -> bool {
 /// The faces a method's value should not be trusted on, and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reliability {
+    /// The method judged.
     pub method: Method,
     /// Per face: true where the estimate is unreliable.
     pub unreliable: FaceData<bool>,
@@ -36,6 +37,7 @@ pub struct Reliability {
 }
 
 impl Reliability {
+    /// How many faces are unreliable.
     pub fn unreliable_faces(&self) -> usize {
         self.unreliable.iter().filter(|&&u| u).count()
     }

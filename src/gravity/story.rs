@@ -132,6 +132,7 @@ fn system(
 }
 
 impl CellStory {
+    /// The story of cell `f` under `labelling`, computed with the engine's functions.
     pub fn new(
         topo: &Topology,
         positions: &[DVec3],

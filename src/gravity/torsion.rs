@@ -117,8 +117,11 @@ pub fn polar(x: DVec2) -> f64 {
 /// angles used to choose the root.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TorsionProblem {
+    /// The right edge `D − B` in the right neighbour's frame.
     pub u: DVec2,
+    /// The top edge `D − C` in the top neighbour's frame.
     pub v: DVec2,
+    /// The edge `C − B` in the cell's own frame.
     pub w: DVec2,
     /// `(θ1ref, θ2ref)`: for each link f ← g across shared edge s,
     /// `wrap(angle of s in g's frame − angle of s in f's frame)`.
@@ -146,6 +149,7 @@ impl TorsionSolution {
         self.theta.iter().all(|t| t.is_finite()) && (solver == Solver::Closed || self.converged)
     }
 
+    /// No solution (NaN angles, not converged).
     pub const FAILED: TorsionSolution = TorsionSolution {
         theta: [f64::NAN, f64::NAN],
         residual: f64::NAN,
@@ -162,10 +166,12 @@ impl TorsionProblem {
     }
 
     #[inline]
+    /// `|F(θ)|`, the torsion residual.
     pub fn residual(&self, theta: [f64; 2]) -> f64 {
         self.defect(theta).length()
     }
 
+    /// The solution by `solver`.
     pub fn solve(&self, solver: Solver) -> TorsionSolution {
         match solver {
             Solver::Closed => self.solve_closed(),
@@ -337,6 +343,7 @@ pub struct CellAt {
 /// edges.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CellSystem {
+    /// The torsion system.
     pub problem: TorsionProblem,
     /// The face across the right edge (n+1) and its local index of that edge.
     pub right: (FaceId, usize),

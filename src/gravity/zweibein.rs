@@ -14,7 +14,9 @@ use crate::topology::{FaceData, Topology};
 /// An orthonormal tangent frame of a face; `t1 × t2` is its normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
+    /// The first tangent vector.
     pub t1: DVec3,
+    /// The second tangent vector.
     pub t2: DVec3,
 }
 
@@ -25,6 +27,7 @@ impl Frame {
         t2: DVec3::NAN,
     };
 
+    /// The unit normal `t1 × t2`.
     pub fn normal(&self) -> DVec3 {
         self.t1.cross(self.t2)
     }
@@ -99,6 +102,7 @@ impl Cell {
 /// The zweibein `e_μ^a` of a cell: `e[μ][a]` with μ, a ∈ {0, 1} for 1, 2.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Zweibein {
+    /// `e[μ][a]`.
     pub e: [[f64; 2]; 2],
 }
 

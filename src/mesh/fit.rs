@@ -7,9 +7,13 @@ use glam::DVec3;
 /// A quadric fitted at a vertex, in the frame (t1, t2, n) of its normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QuadricFit {
+    /// The vertex fitted at.
     pub origin: DVec3,
+    /// The first tangent direction.
     pub t1: DVec3,
+    /// The second tangent direction.
     pub t2: DVec3,
+    /// The normal the quadric is a height over.
     pub n: DVec3,
     /// (a, b, c, d, e).
     pub coefficients: [f64; 5],

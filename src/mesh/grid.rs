@@ -296,6 +296,7 @@ pub struct KdTree<'a> {
 }
 
 impl<'a> KdTree<'a> {
+    /// A tree over `points` (kept by reference).
     pub fn new(points: &'a [DVec2]) -> KdTree<'a> {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
         fn build(points: &[DVec2], idx: &mut [u32], axis: usize) {

@@ -37,8 +37,11 @@ pub const MAX_ELEMENTS: usize = 200_000_000;
 /// `face_indices[face_offsets[f]..face_offsets[f + 1]]`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PolygonSoup {
+    /// Vertex positions.
     pub positions: Vec<DVec3>,
+    /// Where each face starts in `face_indices` (one entry more than faces).
     pub face_offsets: Vec<u32>,
+    /// The faces' corners, face after face.
     pub face_indices: Vec<u32>,
     /// What the reader did to the data on the way in (welded vertices, flipped windings…).
     pub notes: Vec<String>,
@@ -48,6 +51,7 @@ pub struct PolygonSoup {
 }
 
 impl PolygonSoup {
+    /// An empty soup.
     pub fn new() -> Self {
         PolygonSoup {
             face_offsets: vec![0],
@@ -55,14 +59,17 @@ impl PolygonSoup {
         }
     }
 
+    /// Number of faces.
     pub fn num_faces(&self) -> usize {
         self.face_offsets.len().saturating_sub(1)
     }
 
+    /// Face `f`'s corners.
     pub fn face(&self, f: usize) -> &[u32] {
         &self.face_indices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
     }
 
+    /// Appends a face with corners `loop_`.
     pub fn push_face(&mut self, loop_: &[u32]) {
         self.face_indices.extend_from_slice(loop_);
         self.face_offsets.push(self.face_indices.len() as u32);
@@ -204,11 +211,14 @@ impl PolygonSoup {
 /// runs from corner `k` to corner `k + 1 (mod 4)`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct QuadMesh {
+    /// Vertex positions.
     pub positions: Vec<DVec3>,
+    /// The quads' corners, in the file's winding (the topology may reorient them).
     pub faces: Vec<[u32; 4]>,
 }
 
 impl QuadMesh {
+    /// The same faces as a polygon soup.
     pub fn to_soup(&self) -> PolygonSoup {
         let mut soup = PolygonSoup::new();
         soup.positions = self.positions.clone();
@@ -232,7 +242,9 @@ impl QuadMesh {
 #[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]
 #[error("face {face} has {arity} vertices, expected 4 (a quad mesh)")]
 pub struct NotQuads {
+    /// The first face that is not a quad.
     pub face: usize,
+    /// Its number of corners.
     pub arity: usize,
 }
 
@@ -248,66 +260,137 @@ fn line_suffix(line: &Option<usize>) -> String {
 #[derive(Debug, Error)]
 pub enum MeshError {
     #[error("{}: cannot read the file: {cause}", path.display())]
+    /// The file could not be read.
     Unreadable {
+        /// The file.
         path: PathBuf,
+        /// The operating system's error.
         cause: std::io::Error,
     },
     #[error("{}: unknown extension {ext:?}, expected one of {}", path.display(), EXTENSIONS.join(", "))]
-    UnknownExtension { path: PathBuf, ext: String },
-    #[error("{}: line {line}: {message}", path.display())]
-    Parse {
+    /// The extension names no format we read.
+    UnknownExtension {
+        /// The file.
         path: PathBuf,
+        /// The extension found.
+        ext: String,
+    },
+    #[error("{}: line {line}: {message}", path.display())]
+    /// A line is not what the format allows.
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The line in the file (1-based).
         line: usize,
+        /// What is wrong, in words.
         message: String,
     },
     #[error("{}: face {face}{}: vertex index {index} is out of range, expected 1..={count} (or -{count}..=-1)", path.display(), line_suffix(line))]
+    /// A face refers to a vertex that does not exist.
     IndexOutOfRange {
+        /// The file.
         path: PathBuf,
+        /// The face, as numbered where the error is reported.
         face: usize,
+        /// The line in the file, where the format has lines.
         line: Option<usize>,
+        /// The vertex index the face gives (negative: OBJ's relative indices).
         index: i64,
+        /// How many vertices there are.
         count: usize,
     },
     #[error("{}: face {face}{}: has {arity} vertices, expected at least 3", path.display(), line_suffix(line))]
+    /// A face has fewer than three corners.
     FaceTooSmall {
+        /// The file.
         path: PathBuf,
+        /// The face, as numbered where the error is reported.
         face: usize,
+        /// The line in the file, where the format has lines.
         line: Option<usize>,
+        /// Its number of corners.
         arity: usize,
     },
     #[error("{}: vertex {vertex}{}: coordinate is NaN or infinite, expected a finite number", path.display(), line_suffix(line))]
+    /// A coordinate is NaN or infinite.
     NonFinite {
+        /// The file.
         path: PathBuf,
+        /// The vertex, as numbered where the error is reported.
         vertex: usize,
+        /// The line in the file, where the format has lines.
         line: Option<usize>,
     },
     #[error("{}: the file holds no faces, expected a surface", path.display())]
-    Empty { path: PathBuf },
-    #[error("{}: {what} count {count} exceeds the limit of {limit}", path.display())]
-    TooLarge {
+    /// The file holds no faces.
+    Empty {
+        /// The file.
         path: PathBuf,
+    },
+    #[error("{}: {what} count {count} exceeds the limit of {limit}", path.display())]
+    /// A count is beyond what is accepted (checked before allocating).
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What is counted ("vertices", "faces", …).
         what: &'static str,
+        /// How many the file asks for.
         count: usize,
+        /// The most that is accepted.
         limit: usize,
     },
     #[error("{}: invalid glTF: {message}", path.display())]
-    Gltf { path: PathBuf, message: String },
+    /// A glTF file is not valid.
+    Gltf {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
     #[error("{}: {message}", path.display())]
-    Image { path: PathBuf, message: String },
+    /// An image could not be decoded.
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
     #[error("{}: {message}", path.display())]
-    Unsupported { path: PathBuf, message: String },
+    /// The file uses something we do not read.
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
     #[error("{}: not a grid: {message}", path.display())]
-    NotAGrid { path: PathBuf, message: String },
+    /// A height matrix or point grid is not a grid.
+    NotAGrid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
     /// A file whose layout contradicts itself (a binary header's counts against its size).
     #[error("{}: {message}", path.display())]
-    Invalid { path: PathBuf, message: String },
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
     /// An element as the file numbers it (0-based: PLY, STL, OFF), with what was wrong.
     #[error("{}: {element} {index}{}: {message}", path.display(), line_suffix(line))]
     Element {
+        /// The file.
         path: PathBuf,
+        /// What kind of element ("vertex", "face", "triangle", …).
         element: &'static str,
+        /// The element's number in the file.
         index: usize,
+        /// The line in the file, where the format has lines.
         line: Option<usize>,
+        /// What is wrong, in words.
         message: String,
     },
 }

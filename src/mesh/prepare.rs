@@ -1,6 +1,6 @@
 //! From what a file holds to the quad mesh the method runs on: repairs (by default; see
 //! [`super::repair`]), checks that name the face or edge at fault, clean-ups that are safe
-//! (duplicate faces, unused vertices) with a note, and [`quadify`] when the faces are not
+//! (duplicate faces, unused vertices) with a note, and [`quadify`](super::quadify) when the faces are not
 //! all quads.
 
 use std::path::{Path, PathBuf};

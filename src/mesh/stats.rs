@@ -6,13 +6,17 @@ use super::PolygonSoup;
 /// Edge, boundary, component and valence counts of a polygon soup.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SoupStats {
+    /// Number of vertices.
     pub vertices: usize,
     /// Vertices that no face uses.
     pub isolated_vertices: usize,
+    /// Number of faces.
     pub faces: usize,
     /// (arity, count), by arity.
     pub faces_by_arity: Vec<(usize, usize)>,
+    /// Number of edges.
     pub edges: usize,
+    /// Edges with one face.
     pub boundary_edges: usize,
     /// Edges used by more than two faces.
     pub non_manifold_edges: usize,
@@ -28,10 +32,12 @@ pub struct SoupStats {
     pub interior_valence: Vec<(usize, usize)>,
     /// (valence, count) of boundary vertices.
     pub boundary_valence: Vec<(usize, usize)>,
+    /// Smallest and largest corner of the positions (None when empty).
     pub bounding_box: Option<([f64; 3], [f64; 3])>,
 }
 
 impl SoupStats {
+    /// True when no edge is on the boundary.
     pub fn closed(&self) -> bool {
         self.boundary_edges == 0
     }

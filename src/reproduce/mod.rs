@@ -46,17 +46,21 @@ pub const PAPER_SPHERE_VERTICES: usize = 24_578;
 /// One run: a surface at one resolution, one method.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Run {
+    /// Which experiment ("sphere", "irregular sphere", "torus", "peaks").
     pub experiment: &'static str,
     /// The built-in surface and resolution that reproduce the mesh (the viewer opens it).
     #[serde(skip)]
     pub surface: (BuiltIn, usize),
+    /// The surface's resolution.
     pub resolution: usize,
+    /// Vertices of the mesh.
     pub vertices: usize,
     /// Mean grid spacing (edge length) of the mesh.
     pub spacing: f64,
     /// RMS over all faces of the exact face K (the mean of its corners'): the size the
     /// error is relative to.
     pub exact_rms_k: f64,
+    /// The method's accuracy on it.
     pub accuracy: Accuracy,
 }
 
@@ -73,18 +77,24 @@ impl Run {
 /// A least-squares slope of log(error) against log(spacing): the convergence order.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Slope {
+    /// The experiment.
     pub experiment: &'static str,
+    /// The method.
     pub method: Method,
     /// d log(error) / d log(h), fitted over the runs with at least `from_faces` faces.
     pub order: f64,
+    /// The smallest mesh the fit uses, in faces.
     pub from_faces: usize,
 }
 
 /// Everything the experiments produce.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct Results {
+    /// Every run.
     pub runs: Vec<Run>,
+    /// Every convergence order.
     pub slopes: Vec<Slope>,
+    /// Wall-clock seconds of the experiments.
     pub seconds: f64,
 }
 

@@ -9,32 +9,72 @@ use crate::mesh::numbering::Numbering;
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum TopologyError {
     #[error("the mesh has no faces")]
+    /// No faces.
     Empty,
     #[error(
         "face {face}: vertex index {vertex} is out of range (the mesh has {num_vertices} vertices)"
     )]
+    /// A face refers to a vertex that does not exist.
     VertexOutOfRange {
+        /// The face, as numbered where the error is reported.
         face: usize,
+        /// The vertex, as numbered where the error is reported.
         vertex: u32,
+        /// The number of vertices the mesh has.
         num_vertices: usize,
     },
     #[error("face {face}: vertex {vertex} appears twice, expected four distinct corners")]
-    RepeatedVertex { face: usize, vertex: u32 },
-    #[error("face {face}: zero area, expected a non-degenerate quad")]
-    ZeroArea { face: usize },
-    #[error("edge ({a}, {b}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)", faces.len())]
-    NonManifoldEdge { a: u32, b: u32, faces: Vec<usize> },
-    #[error("the surface is not orientable: faces {face} and {other} cannot agree on the direction of edge ({a}, {b})")]
-    NonOrientable {
+    /// A face uses a vertex twice.
+    RepeatedVertex {
+        /// The face, as numbered where the error is reported.
         face: usize,
-        other: usize,
+        /// The vertex, as numbered where the error is reported.
+        vertex: u32,
+    },
+    #[error("face {face}: zero area, expected a non-degenerate quad")]
+    /// A face has zero area.
+    ZeroArea {
+        /// The face, as numbered where the error is reported.
+        face: usize,
+    },
+    #[error("edge ({a}, {b}) is used by {} faces ({faces:?}), expected at most 2 (non-manifold edge)", faces.len())]
+    /// More than two faces share an edge.
+    NonManifoldEdge {
+        /// One end of the edge.
         a: u32,
+        /// The other end of the edge.
+        b: u32,
+        /// The faces that use the edge.
+        faces: Vec<usize>,
+    },
+    #[error("the surface is not orientable: faces {face} and {other} cannot agree on the direction of edge ({a}, {b})")]
+    /// Faces cannot be wound consistently (a Möbius band).
+    NonOrientable {
+        /// The face, as numbered where the error is reported.
+        face: usize,
+        /// The neighbouring face that disagrees.
+        other: usize,
+        /// One end of the edge.
+        a: u32,
+        /// The other end of the edge.
         b: u32,
     },
     #[error("vertex {vertex} is non-manifold: its faces form {fans} separate fans, expected one")]
-    NonManifoldVertex { vertex: u32, fans: usize },
+    /// Faces meet at a vertex without sharing an edge there.
+    NonManifoldVertex {
+        /// The vertex, as numbered where the error is reported.
+        vertex: u32,
+        /// How many separate fans of faces meet there.
+        fans: usize,
+    },
     #[error("the mesh has {count} faces, more than the {limit} half-edge indices can address")]
-    TooLarge { count: usize, limit: usize },
+    /// Too many faces to number their half-edges in 32 bits.
+    TooLarge {
+        /// How many faces the mesh has.
+        count: usize,
+        /// The most that is accepted.
+        limit: usize,
+    },
 }
 
 impl TopologyError {

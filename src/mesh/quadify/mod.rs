@@ -21,9 +21,11 @@ use split::{place_on_fit, split};
 /// What [`quadify`] did, in numbers (the `conversion` object of `zweibein compute --json`).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Conversion {
+    /// Faces of the input.
     pub input_faces: usize,
     /// (arity, count) of the input faces, by arity.
     pub input_faces_by_arity: Vec<(usize, usize)>,
+    /// Quads of the output.
     pub output_faces: usize,
     /// Input quads (not paired; before any split).
     pub kept_quads: usize,
@@ -112,10 +114,12 @@ impl Conversion {
 /// A quad mesh made from a polygon soup, with where each quad came from.
 #[derive(Clone, Debug)]
 pub struct Quadified {
+    /// The quads.
     pub mesh: QuadMesh,
     /// For each output quad, the input faces it covers and the area it covers of each
     /// (the second entry has weight 0 when the quad lies in one input face).
     pub origin: Vec<[(u32, f64); 2]>,
+    /// What was done, in numbers.
     pub conversion: Conversion,
     /// For each output quad, whether it comes from an input face that is not a quad and
     /// found no partner (an unpaired triangle, an n-gon): where the split started.

@@ -11,6 +11,7 @@ use crate::mesh::PolygonSoup;
 pub struct Injected {
     /// Holes: the faces around a point removed (each hole one boundary loop).
     pub holes: usize,
+    /// Faces removed to make the holes.
     pub faces_removed: usize,
     /// Triangles standing on an existing edge (non-manifold edges).
     pub fins: usize,
@@ -26,14 +27,20 @@ pub struct Injected {
 /// A kind of defect.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Defect {
+    /// A hole: the faces around a point removed.
     Hole,
+    /// A fin: a triangle on an existing edge.
     Fin,
+    /// A bowtie: a triangle touching the surface at one vertex.
     Bowtie,
+    /// A near-duplicate vertex with two needle triangles.
     Needle,
+    /// A repeated face.
     Duplicate,
 }
 
 impl Defect {
+    /// Every kind of defect.
     pub const ALL: [Defect; 5] = [
         Defect::Hole,
         Defect::Fin,

@@ -46,7 +46,9 @@ pub struct Options {
 /// How many elements of one kind were repaired, and the first few (input numbering).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Kind<T = usize> {
+    /// How many.
     pub count: usize,
+    /// The first few, in the file's numbering.
     pub first: Vec<T>,
 }
 
@@ -76,6 +78,7 @@ impl<T> Kind<T> {
 pub struct SmallComponent {
     /// Its lowest input face.
     pub first_face: usize,
+    /// Its number of faces.
     pub faces: usize,
 }
 
