@@ -13,8 +13,11 @@ use crate::colour::{Colormap, TABLE_SIZE};
 
 /// What [`frame_times`] measured.
 pub struct RenderBench {
+    /// The adapter the frames were drawn on.
     pub adapter: String,
+    /// Faces of the mesh drawn.
     pub faces: usize,
+    /// GPU memory the mesh takes, per face.
     pub gpu_bytes_per_face: f64,
     /// Milliseconds per frame, in order.
     pub frame_ms: Vec<f64>,

@@ -4,8 +4,11 @@
 use glam::{DMat4, DVec3, DVec4};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// An orbit camera.
 pub struct Camera {
+    /// The point it orbits and looks at.
     pub target: DVec3,
+    /// Distance from the target to the eye.
     pub distance: f64,
     /// Rotation about +z, radians.
     pub yaw: f64,
@@ -13,6 +16,7 @@ pub struct Camera {
     pub pitch: f64,
     /// Vertical field of view, radians.
     pub fov_y: f64,
+    /// Orthographic instead of perspective projection.
     pub orthographic: bool,
     /// Radius of the scene, for the clip planes.
     pub scene_radius: f64,
@@ -102,6 +106,7 @@ impl Camera {
         (s, s.cross(f), f)
     }
 
+    /// The unit direction it looks in.
     pub fn forward(&self) -> DVec3 {
         -DVec3::new(
             self.pitch.cos() * self.yaw.cos(),
@@ -110,6 +115,7 @@ impl Camera {
         )
     }
 
+    /// Where the eye is.
     pub fn eye(&self) -> DVec3 {
         self.target - self.forward() * self.distance
     }
@@ -159,6 +165,7 @@ impl Camera {
         }
     }
 
+    /// World to clip space for a view of width / height `aspect`.
     pub fn view_projection(&self, aspect: f64) -> DMat4 {
         self.projection(aspect) * self.view()
     }

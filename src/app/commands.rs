@@ -17,27 +17,40 @@ use super::{absolute, files, learn, App, CANCELLED};
 /// Which extreme to jump to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Extreme {
+    /// The smallest value.
     Min,
+    /// The largest value.
     Max,
 }
 
 /// What the UI asks for; applied after the frame by [`App::apply`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
+    /// Open a file.
     Open(PathBuf),
+    /// Choose a file to open.
     OpenDialog,
+    /// Open a built-in surface at a resolution.
     OpenExample(BuiltIn, usize),
     /// Select a face (inspector, stencil), or clear the selection.
     Pick(Option<usize>),
     /// Make a face the seed and re-run the labelling onward.
     SetSeed(usize),
+    /// Set the labelling's orientation.
     SetOrientation(Orientation),
+    /// Set the seed's start edge.
     SetStartEdge(usize),
+    /// Set the torsion solver.
     SetSolver(Solver),
+    /// Cancel the running load or computation.
     Cancel,
+    /// Frame the surface.
     FitView,
+    /// Frame it from the default direction.
     ResetView,
+    /// Pick the face with the extreme value and centre on it.
     JumpTo(Extreme),
+    /// Save the 3D view as PNG (here, or chosen).
     SaveScreenshot(Option<PathBuf>),
     /// Save the whole window (panels included), for slides.
     SaveWindowScreenshot(Option<PathBuf>),

@@ -17,9 +17,13 @@ use super::{App, Command};
 /// What a chosen path is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Purpose {
+    /// A mesh to open.
     Open,
+    /// Where to export.
     Export,
+    /// Where to save the 3D view.
     Screenshot,
+    /// Where to save the whole window.
     WindowScreenshot,
 }
 
@@ -86,6 +90,7 @@ impl Dialogs {
         }
     }
 
+    /// What the chosen path is for, in the dialog's title.
     pub fn describe(self) -> &'static str {
         match self {
             Dialogs::Native => "file dialog: the desktop's",
@@ -100,11 +105,15 @@ const TOO_FAST: Duration = Duration::from_millis(150);
 /// The in-app browser's state.
 #[derive(Debug)]
 pub struct Browser {
+    /// What the browser is choosing for (None: closed).
     pub purpose: Option<Purpose>,
+    /// The folder shown.
     pub dir: PathBuf,
+    /// The file name typed.
     pub name: String,
     /// (name, is a folder), folders first, each sorted.
     pub entries: Vec<(String, bool)>,
+    /// Why the last choice failed.
     pub error: Option<String>,
 }
 

@@ -23,7 +23,9 @@ pub const CONTROLS: &[(&str, &str)] = &[
 /// Which help window is open.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct HelpWindows {
+    /// Help ▸ Controls is open.
     pub controls: bool,
+    /// Help ▸ About is open.
     pub about: bool,
 }
 
@@ -44,6 +46,7 @@ pub fn shortcuts(app: &mut App, ctx: &egui::Context) {
     }
 }
 
+/// Shows the help windows that are open.
 pub fn windows(app: &mut App, ctx: &egui::Context) {
     let mut open = app.help.controls;
     egui::Window::new("Controls")

@@ -71,15 +71,20 @@ type FlagsKey = (u64, Option<usize>, usize, u64, Method, bool, bool, bool);
 
 /// The mesh on screen and its results.
 pub struct Doc {
+    /// The mesh and what the stages need of it.
     pub loaded: Loaded,
+    /// The results shown (None until computed).
     pub results: Option<Results>,
+    /// The seed face.
     pub seed: usize,
+    /// The seed's start edge.
     pub start_edge: usize,
     /// Bumped whenever the mesh changes (GPU geometry).
     pub generation: u64,
 }
 
 impl Doc {
+    /// The run options of this document under `settings`.
     pub fn options(&self, settings: &Settings) -> Options {
         Options {
             method: settings.method,
@@ -109,19 +114,27 @@ struct Derived {
 
 /// The viewer.
 pub struct App {
+    /// What persists between sessions.
     pub settings: Settings,
+    /// The surface open (None before the first load).
     pub doc: Option<Doc>,
+    /// The background worker.
     pub worker: Worker,
+    /// The 3D view's camera.
     pub camera: Camera,
+    /// The face picked in the 3D view.
     pub picked: Option<usize>,
+    /// The last error, shown until dismissed.
     pub error: Option<String>,
     /// True when eframe gave us a wgpu device (false in GPU-less UI tests).
     pub has_gpu: bool,
     /// BFS animation: faces past this step are drawn blank; `None` shows all.
     pub bfs_step: Option<usize>,
+    /// The BFS animation is running.
     pub playing: bool,
     /// The colour range in use.
     pub range: (f64, f64),
+    /// What the UI asked for this frame, applied after it.
     pub commands: Vec<Command>,
     /// Learn ▸ Walkthrough and lessons.
     pub learn: learn::Walkthrough,
@@ -137,12 +150,16 @@ pub struct App {
     title: String,
     /// Which file dialog is used, and the in-app one's state.
     pub dialogs: files::Dialogs,
+    /// The in-app file browser.
     pub browser: files::Browser,
     /// The options of a computation that was cancelled (the panel went back to the shown
     /// results' options; "Recompute" runs these).
     pub cancelled: Option<Options>,
+    /// When the viewer started.
     pub started: Instant,
+    /// Seconds to the first frame.
     pub first_frame_seconds: Option<f64>,
+    /// The last frame's time, in milliseconds.
     pub frame_ms: f64,
     derived: Derived,
     results_generation: u64,
@@ -166,6 +183,7 @@ pub struct App {
     screenshot: ScreenshotSlot,
     /// The file, and whether to save the whole window rather than the 3D view.
     pending_screenshot: Option<(PathBuf, bool)>,
+    /// The status bar's messages, newest last.
     pub messages: Vec<String>,
     /// `zweibein view --screenshot`: the file, and whether it has been requested.
     pub screenshot_and_quit: Option<(PathBuf, bool)>,
@@ -271,6 +289,7 @@ impl App {
         self.worker.status().busy
     }
 
+    /// The results shown, when computed.
     pub fn results(&self) -> Option<&Results> {
         self.doc.as_ref().and_then(|d| d.results.as_ref())
     }
@@ -446,8 +465,11 @@ impl eframe::App for App {
 pub struct Launch {
     /// Save the 3D view with its colour bar here once computed, then quit.
     pub screenshot: Option<PathBuf>,
+    /// Show this method.
     pub method: Option<Method>,
+    /// Colour by vertex values, interpolated.
     pub smooth: bool,
+    /// The colour scale.
     pub scale: Option<ScaleChoice>,
     /// Inner size in points (default 1600 × 1000).
     pub window_size: Option<[f32; 2]>,

@@ -15,10 +15,13 @@ use crate::reproduce::{self, Limits, Results, Run, METHODS};
 
 /// The window's state.
 pub struct PaperWindow {
+    /// The window is open.
     pub open: bool,
     /// Meshes with more faces are skipped.
     pub max_faces: usize,
+    /// The last experiments' results.
     pub results: Option<Arc<Results>>,
+    /// Why the last experiments failed.
     pub error: Option<String>,
     /// The experiments' progress (a step per mesh, each run's stages) and Cancel, which
     /// stops them inside a stage.
@@ -40,6 +43,7 @@ impl Default for PaperWindow {
 }
 
 impl PaperWindow {
+    /// True while the experiments run.
     pub fn running(&self) -> bool {
         self.replies.is_some()
     }
@@ -66,6 +70,7 @@ impl PaperWindow {
         self.reporter = Some(reporter);
     }
 
+    /// Stops the experiments (inside the current stage).
     pub fn cancel(&self) {
         if let Some(r) = &self.reporter {
             r.cancel();
@@ -197,6 +202,7 @@ fn convergence(ui: &mut egui::Ui, results: &Results, experiment: &'static str) -
     ((q[0] - coord.x).powi(2) + (q[1] - coord.y).powi(2) < 0.15f64.powi(2)).then_some(nearest)
 }
 
+/// Shows the window when it is open.
 pub fn window(app: &mut App, ctx: &egui::Context) {
     app.paper.poll();
     if !app.paper.open {

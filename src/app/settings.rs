@@ -16,8 +16,11 @@ use super::worker;
 /// How the colour range is chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum RangeChoice {
+    /// Between two percentiles.
     Percentile,
+    /// The full extent.
     MinMax,
+    /// Fixed by the user.
     Manual,
 }
 
@@ -25,26 +28,42 @@ pub enum RangeChoice {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct Settings {
+    /// The colormap.
     pub colormap: Colormap,
     /// Linear or symmetric-log colour scale for R, K and differences (labels and orders
     /// are always linear).
     pub scale: ScaleChoice,
+    /// What the faces are coloured by.
     pub quantity: Quantity,
+    /// The method shown.
     pub method: Method,
+    /// The method differences are taken against.
     pub compare_with: Method,
+    /// How the colour range is chosen.
     pub range: RangeChoice,
+    /// The percentiles of the range (0–100).
     pub percentile: [f64; 2],
+    /// Make the range symmetric about zero.
     pub symmetric: bool,
+    /// The fixed range.
     pub manual: [f64; 2],
+    /// Keep the range when the values change.
     pub lock_range: bool,
+    /// Colour values out of range black and magenta.
     pub out_of_range_colours: bool,
+    /// Draw the quads' edges.
     pub show_edges: bool,
+    /// Draw the labelling clashes and irregular vertices.
     pub show_clashes: bool,
+    /// Write each face's (n1, n2).
     pub show_label_text: bool,
+    /// Show the level plot.
     pub show_level_plot: bool,
     /// The left panel (labelling, solver, colour controls).
     pub show_controls: bool,
+    /// Show the inspector.
     pub show_inspector: bool,
+    /// Show the histogram.
     pub show_histogram: bool,
     /// Colour R and K by the vertex values, interpolated across faces (vertex-based
     /// methods), instead of one colour per face.
@@ -52,16 +71,24 @@ pub struct Settings {
     /// Hatch the faces where the method's value is not to be trusted
     /// ([`crate::gravity::reliability`]).
     pub show_reliability: bool,
+    /// Weight the histogram by face area.
     pub area_weighted: bool,
+    /// The level plot's plane.
     pub plane: Plane,
+    /// Number of contour levels.
     pub levels: usize,
+    /// Orthographic 3D view.
     pub orthographic: bool,
+    /// The torsion solver.
     pub solver: Solver,
+    /// The labelling's orientation.
     pub orientation: Orientation,
+    /// A click sets the seed (else it picks).
     pub click_sets_seed: bool,
     /// Height fields: grid spacing along x and y (0 = the reader's default) and the height
     /// of a heightmap's brightest pixel.
     pub grid_spacing: [f64; 2],
+    /// Height of a heightmap's brightest pixel.
     pub z_scale: f64,
     /// Files: refuse what would be repaired (`--strict`).
     pub strict_input: bool,
@@ -72,7 +99,9 @@ pub struct Settings {
     pub show_repaired: bool,
     /// Dot the quads made from unpaired triangles and n-gons.
     pub show_from_non_quad: bool,
+    /// Files opened lately, newest first.
     pub recent: Vec<PathBuf>,
+    /// The folder a dialog opens in.
     pub last_dir: Option<PathBuf>,
 }
 

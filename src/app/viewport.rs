@@ -347,7 +347,6 @@ impl App {
         })
     }
 
-    /// The face under normalised device coordinates in the 3D view.
     /// Zooms by `factor` towards the surface point under `ndc` (the camera's target moves
     /// with it, so that point stays under the cursor), or about the target when the cursor
     /// is off the surface.
@@ -364,6 +363,7 @@ impl App {
         }
     }
 
+    /// The face under normalised device coordinates in the 3D view.
     pub fn pick_at(&self, ndc: [f64; 2], aspect: f64) -> Option<usize> {
         let doc = self.doc.as_ref()?;
         let (origin, dir) = self.camera.ray(ndc, aspect);

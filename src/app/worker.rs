@@ -27,21 +27,33 @@ use super::render::MeshUpload;
 /// Where a mesh comes from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Source {
+    /// A mesh file.
     File(PathBuf),
+    /// A built-in surface at a resolution.
     Builtin(BuiltIn, usize),
 }
 
 /// A loaded mesh and what every later stage needs of it.
 pub struct Loaded {
+    /// Its name on screen.
     pub name: String,
+    /// Where it came from.
     pub source: Source,
+    /// The quad mesh.
     pub mesh: Arc<QuadMesh>,
+    /// Exact K per vertex (built-in surfaces).
     pub exact: Option<Arc<Vec<f64>>>,
+    /// Its connectivity.
     pub topology: Arc<Topology>,
+    /// The picking hierarchy.
     pub bvh: Arc<Bvh>,
+    /// Centre of its bounding box.
     pub centre: DVec3,
+    /// Radius of its bounding sphere about the centre.
     pub radius: f64,
+    /// Its GPU geometry.
     pub upload: Arc<MeshUpload>,
+    /// What loading did that a user should know.
     pub notes: Vec<String>,
     /// How the file's faces became quads, when they were not quads already.
     pub conversion: Option<crate::mesh::quadify::Conversion>,
@@ -52,11 +64,13 @@ pub struct Loaded {
     pub marks: Arc<Vec<u8>>,
     /// Per quad, the file's faces it comes from (files only).
     pub input_faces: Option<Arc<QuadOrigins>>,
+    /// Seconds the load took.
     pub seconds: f64,
 }
 
 /// [`Loaded::marks`] bits.
 pub const MARK_REPAIRED: u8 = 1;
+/// A quad that comes from an unpaired triangle or an n-gon.
 pub const MARK_FROM_NON_QUAD: u8 = 2;
 
 /// How the next loads read files.
@@ -64,6 +78,7 @@ pub const MARK_FROM_NON_QUAD: u8 = 2;
 pub struct InputOptions {
     /// Spacing and height scale for height fields.
     pub grid: crate::mesh::grid::GridOptions,
+    /// Which repairs are made.
     pub repair: crate::mesh::repair::Options,
 }
 
@@ -102,24 +117,37 @@ impl Loaded {
 /// Residual per Newton iteration over a sample of cells.
 #[derive(Clone, Debug, Default)]
 pub struct NewtonTrace {
+    /// Cells sampled.
     pub cells: usize,
+    /// Largest residual per iteration.
     pub max: Vec<f64>,
+    /// Median residual per iteration.
     pub median: Vec<f64>,
 }
 
 /// One computation's results: every method for one labelling.
 pub struct Results {
+    /// The options computed with.
     pub options: Options,
+    /// The labelling.
     pub labelling: Arc<Labelling>,
+    /// Every method's result.
     pub curvature: BTreeMap<Method, Arc<Curvature>>,
+    /// Seconds per stage.
     pub seconds: BTreeMap<Stage, f64>,
+    /// Newton's residual history (Newton solver).
     pub newton: Option<NewtonTrace>,
 }
 
+/// What the worker sends back.
 pub enum Reply {
+    /// A mesh was loaded.
     Loaded(Box<Loaded>),
+    /// A computation finished.
     Computed(Box<Results>),
+    /// Something failed, in words.
     Failed(String),
+    /// The computation was cancelled.
     Cancelled,
     /// A load was cancelled: the mesh before it stays.
     LoadCancelled,
@@ -134,6 +162,7 @@ enum Job {
 pub use super::background::Status;
 use super::background::{self, Reporter};
 
+/// The background worker and its channels.
 pub struct Worker {
     jobs: Sender<Job>,
     replies: Receiver<Reply>,

@@ -6,19 +6,30 @@ use crate::generate::BuiltIn;
 /// The walkthrough's steps, in teaching order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Step {
+    /// The cells and their links.
     Cells,
+    /// The seed face.
     Seed,
+    /// The labelling's breadth-first wave.
     Wave,
+    /// The lower triangle and the frame.
     Frame,
+    /// The zweibein.
     Zweibein,
+    /// The torsion condition.
     Torsion,
+    /// The link angles.
     Links,
+    /// The plaquette holonomy.
     Plaquette,
+    /// The curvature R.
     Curvature,
+    /// Gauss–Bonnet over the whole surface.
     GaussBonnet,
 }
 
 impl Step {
+    /// Every step, in order.
     pub const ALL: [Step; 10] = [
         Step::Cells,
         Step::Seed,
@@ -32,18 +43,22 @@ impl Step {
         Step::GaussBonnet,
     ];
 
+    /// Its position in [`Step::ALL`].
     pub fn index(self) -> usize {
         Step::ALL.iter().position(|&s| s == self).unwrap_or(0)
     }
 
+    /// The step after it.
     pub fn next(self) -> Option<Step> {
         Step::ALL.get(self.index() + 1).copied()
     }
 
+    /// The step before it.
     pub fn previous(self) -> Option<Step> {
         self.index().checked_sub(1).map(|i| Step::ALL[i])
     }
 
+    /// Its title.
     pub fn title(self) -> &'static str {
         match self {
             Step::Cells => "Quads and cells",
@@ -59,6 +74,7 @@ impl Step {
         }
     }
 
+    /// What it shows, in words.
     pub fn explanation(self) -> &'static str {
         match self {
             Step::Cells => "Every quad of the mesh is a cell n of the discrete manifold. Two cells that share an edge form a link (a dual edge, drawn between their centres); the loop of cells around a vertex is a plaquette. Curvature will be read off how a frame turns around a plaquette.",
@@ -74,6 +90,7 @@ impl Step {
         }
     }
 
+    /// Its formula.
     pub fn formula(self) -> &'static str {
         match self {
             Step::Cells => "cell n = quad    link = (n, n′) sharing an edge    plaquette = cells around a vertex",
@@ -93,15 +110,21 @@ impl Step {
 /// A preset: a surface, a step and what the view shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lesson {
+    /// The sphere lesson.
     Sphere,
+    /// The torus lesson.
     Torus,
+    /// The saddle lesson.
     Saddle,
+    /// The peaks lesson.
     Peaks,
 }
 
 impl Lesson {
+    /// Every lesson.
     pub const ALL: [Lesson; 4] = [Lesson::Sphere, Lesson::Torus, Lesson::Saddle, Lesson::Peaks];
 
+    /// Its title.
     pub fn title(self) -> &'static str {
         match self {
             Lesson::Sphere => "Sphere: positive curvature, 8 irregular vertices and their clashes",
@@ -111,6 +134,7 @@ impl Lesson {
         }
     }
 
+    /// The surface it opens.
     pub fn source(self) -> Source {
         match self {
             Lesson::Sphere => Source::Builtin(BuiltIn::Sphere, 6),
@@ -120,6 +144,7 @@ impl Lesson {
         }
     }
 
+    /// The step it opens at.
     pub fn step(self) -> Step {
         match self {
             Lesson::Sphere => Step::Wave,

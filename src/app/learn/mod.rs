@@ -30,7 +30,9 @@ use crate::topology::FaceId;
 
 /// The walkthrough's state (not persisted).
 pub struct Walkthrough {
+    /// The walkthrough panel is open.
     pub open: bool,
+    /// The step shown.
     pub step: Step,
     /// The cell n the numbers are for; `None` chooses one facing the camera.
     pub cell: Option<usize>,

@@ -42,14 +42,24 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+/// The frame's uniforms, as the shader reads them.
 pub struct Uniforms {
+    /// World to clip space.
     pub view_proj: [[f32; 4]; 4],
+    /// Light direction (xyz) and ambient share (w).
     pub light: [f32; 4],
+    /// The colour range (x, y), the BFS animation step (z) and the pull of lines towards the
+    /// eye in depth units (w).
     pub range: [f32; 4],
+    /// The colour below the range (rgb) and whether it is used (w).
     pub below: [f32; 4],
+    /// The colour above the range, likewise.
     pub above: [f32; 4],
+    /// The NaN colour.
     pub nan: [f32; 4],
+    /// The edges' colour and opacity.
     pub edge_colour: [f32; 4],
+    /// Flags: y smooth colours, z the scale mode, w its threshold.
     pub misc: [f32; 4],
     /// The equalised scale's quantiles, four to a vector.
     pub knots: [[f32; 4]; crate::colour::EQUALISE_KNOTS / 4],
@@ -57,23 +67,32 @@ pub struct Uniforms {
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+/// A mesh vertex on the GPU.
 pub struct MeshVertex {
+    /// Position relative to the mesh centre.
     pub pos: [f32; 3],
+    /// The face it belongs to.
     pub face: u32,
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+/// A vertex of an overlay line.
 pub struct LineVertex {
+    /// Position relative to the mesh centre.
     pub pos: [f32; 3],
+    /// Linear RGBA.
     pub colour: [f32; 4],
 }
 
 /// Geometry of a mesh ready for the GPU: 4 unwelded vertices per quad, so faces never share
 /// colours, with triangle and edge indices.
 pub struct MeshUpload {
+    /// Four vertices per quad.
     pub vertices: Vec<MeshVertex>,
+    /// Two triangles per quad.
     pub triangles: Vec<u32>,
+    /// Four edges per quad, as line-list indices.
     pub edges: Vec<u32>,
 }
 
@@ -125,14 +144,23 @@ impl MeshUpload {
 /// number; the GPU copy is refreshed only when the generation changes.
 #[derive(Clone)]
 pub struct Frame {
+    /// Camera, light and colour scale.
     pub uniforms: Uniforms,
+    /// The mesh, with its generation.
     pub mesh: Option<(u64, Arc<MeshUpload>)>,
+    /// One value per face (or per corner).
     pub values: Option<(u64, Arc<Vec<f32>>)>,
+    /// Flag bits per face ([`face_flag`]).
     pub flags: Option<(u64, Arc<Vec<u32>>)>,
+    /// BFS rank per face, for the animation.
     pub rank: Option<(u64, Arc<Vec<u32>>)>,
+    /// Overlay lines.
     pub lines: Option<(u64, Arc<Vec<LineVertex>>)>,
+    /// The colormap table.
     pub colormap: (u64, Arc<Vec<[u8; 3]>>),
+    /// Draw the edges.
     pub show_edges: bool,
+    /// Background colour (linear RGB).
     pub background: [f64; 3],
     /// Size of the target in physical pixels.
     pub size: [u32; 2],
