@@ -16,6 +16,8 @@
 // `!(x > 0.0)` is how this crate says "not positive, or NaN": NaN must take the
 // failure branch, which `x <= 0.0` would not.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Every public item says what it is (clippy runs with -D warnings in CI).
+#![warn(missing_docs)]
 
 #[cfg(feature = "gui")]
 pub mod app;
