@@ -237,25 +237,16 @@ impl App {
             Source::File(p) => Some(p.as_path()),
             Source::Builtin(..) => None,
         };
-        let e = crate::export::Export {
-            embed_buffer: true,
+        let run = crate::export::Computed {
+            options: &r.options,
             topology: &doc.loaded.topology,
             positions: &doc.loaded.mesh.positions,
             labelling: &r.labelling,
             curvature: c,
-            scale,
-            metadata: crate::export::Metadata::new(
-                &doc.loaded.name,
-                crate::export::z_up_source(match &doc.loaded.source {
-                    Source::File(p) => Some(p.as_path()),
-                    Source::Builtin(..) => None,
-                }),
-                &r.options,
-                &doc.loaded.topology,
-                c,
-                &scale,
-            ),
-            input_faces: None,
+        };
+        let e = crate::export::Export {
+            embed_buffer: true,
+            ..crate::export::Export::new(run, &doc.loaded.name, input, scale)
         };
         e.write(path, &crate::export::input_files(input))
             .map_err(|e| e.to_string())

@@ -145,22 +145,17 @@ pub(crate) fn export_of<'a>(
         r: prepared.to_input_faces(&out.curvature.faces.r),
         k: prepared.to_input_faces(&out.curvature.faces.k),
     });
-    export::Export {
-        embed_buffer: exports.embed,
+    let run = export::Computed {
+        options: &out.options,
         topology: &out.topology,
         positions: &mesh.positions,
         labelling: &out.labelling,
         curvature: &out.curvature,
-        scale,
-        metadata: export::Metadata::new(
-            &loaded.name,
-            export::z_up_source(loaded.path.as_deref()),
-            &out.options,
-            &out.topology,
-            &out.curvature,
-            &scale,
-        ),
+    };
+    export::Export {
+        embed_buffer: exports.embed,
         input_faces,
+        ..export::Export::new(run, &loaded.name, loaded.path.as_deref(), scale)
     }
 }
 

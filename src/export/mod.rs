@@ -162,6 +162,46 @@ pub struct Export<'a> {
     pub input_faces: Option<InputFaces<'a>>,
 }
 
+/// What a run computed, as an export needs it.
+#[derive(Clone, Copy)]
+pub struct Computed<'a> {
+    /// The options the run used.
+    pub options: &'a crate::pipeline::Options,
+    /// The connectivity computed on.
+    pub topology: &'a Topology,
+    /// The vertex positions.
+    pub positions: &'a [DVec3],
+    /// The labelling of the run.
+    pub labelling: &'a Labelling,
+    /// The curvature of the run.
+    pub curvature: &'a Curvature,
+}
+
+impl<'a> Export<'a> {
+    /// The export of `run` on the surface called `name`, read from `input` (`None` for a
+    /// built-in surface), coloured by `scale`; its metadata from the run. On the quads, the
+    /// buffer of a `.gltf` beside it: set `input_faces` and `embed_buffer` to change that.
+    pub fn new(run: Computed<'a>, name: &str, input: Option<&Path>, scale: ColourScale) -> Self {
+        Export {
+            embed_buffer: false,
+            topology: run.topology,
+            positions: run.positions,
+            labelling: run.labelling,
+            curvature: run.curvature,
+            scale,
+            metadata: Metadata::new(
+                name,
+                z_up_source(input),
+                run.options,
+                run.topology,
+                run.curvature,
+                &scale,
+            ),
+            input_faces: None,
+        }
+    }
+}
+
 /// The faces a surface was read with, and R and K carried back to them.
 pub struct InputFaces<'a> {
     /// The input polygons.

@@ -62,6 +62,20 @@ impl CellSolve {
     }
 }
 
+/// The plaquette holonomy around n's top-right vertex from the link angles `(θ1, θ2)` of
+/// the cells n, n+1 and n+2: `Φ(n) = wrap(θ1(n) + θ2(n+1) − θ1(n+2) − θ2(n))`.
+#[inline]
+pub fn plaquette_holonomy(own: [f64; 2], right: [f64; 2], top: [f64; 2]) -> f64 {
+    wrap(own[0] + right[1] - top[0] - own[1])
+}
+
+/// The paper's scalar curvature of a cell of area `area` from its plaquette holonomy:
+/// `R = 4 sin(Φ/2) / A`.
+#[inline]
+pub fn scalar_curvature(phi: f64, area: f64) -> f64 {
+    4.0 * (0.5 * phi).sin() / area
+}
+
 /// The torsion solve of every cell in its own labelling (`MISSING` where a neighbour is).
 pub fn torsion(
     topo: &Topology,
@@ -175,13 +189,13 @@ pub fn curvature(
             if !(usable(&own) && usable(&right) && usable(&top)) {
                 return undefined(Undefined::SolverFailure);
             }
-            let [t1, t2] = own.solution.theta;
-            let phi = wrap(t1 + right.solution.theta[1] - top.solution.theta[0] - t2);
+            let phi =
+                plaquette_holonomy(own.solution.theta, right.solution.theta, top.solution.theta);
             let s = labelling.cells[f].start_edge as usize;
             let area = Cell::new(positions, &topo.faces[f], orientation, s).area();
             Out {
                 phi,
-                r: 4.0 * (0.5 * phi).sin() / area,
+                r: scalar_curvature(phi, area),
                 undefined: None,
             }
         },

@@ -7,7 +7,8 @@
 use glam::{DVec2, DVec3};
 
 use super::labelling::{CellLabel, Direction, Labelling};
-use super::torsion::{cell_system, rot, wrap, CellAt, Solver, TorsionProblem, TorsionSolution};
+use super::paper::{plaquette_holonomy, scalar_curvature};
+use super::torsion::{cell_system, rot, CellAt, Solver, TorsionProblem, TorsionSolution};
 use super::zweibein::{Cell, Frame, Zweibein};
 use crate::topology::{FaceData, FaceId, Topology, VertexId};
 
@@ -179,14 +180,12 @@ impl CellStory {
             .all(|g| topo.corners(g).into_iter().all(lattice_vertex));
         let phi = match (closes && lattice_stencil, solution, right, top) {
             (true, Some(own), Some(r), Some(t)) => match (r.solution, t.solution) {
-                (Some(rs), Some(ts)) => Some(wrap(
-                    own.theta[0] + rs.theta[1] - ts.theta[0] - own.theta[1],
-                )),
+                (Some(rs), Some(ts)) => Some(plaquette_holonomy(own.theta, rs.theta, ts.theta)),
                 _ => None,
             },
             _ => None,
         };
-        let r = phi.map(|p| 4.0 * (0.5 * p).sin() / cell.area());
+        let r = phi.map(|p| scalar_curvature(p, cell.area()));
         CellStory {
             face: f,
             label,
