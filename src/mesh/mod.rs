@@ -8,7 +8,6 @@ mod disjoint;
 pub mod fit;
 pub mod gltf;
 pub mod grid;
-mod heightmap;
 pub mod numbering;
 pub mod obj;
 pub mod off;

@@ -1,12 +1,12 @@
-//! PNG heightmaps (a part of [`super::grid`]'s height fields): 8- or 16-bit grayscale,
+//! PNG heightmaps (a part of [`super`]'s height fields): 8- or 16-bit grayscale,
 //! optionally with alpha (transparent pixels are holes), pixel (i, j) from the top left at
 //! (i·dx, (H − 1 − j)·dy, z_scale · value / max); the declared size checked against
 //! [`GridOptions::max_pixels`] before anything is decoded.
 
 use std::path::Path;
 
-use super::grid::{check_extent, finish, grid_soup, not_grid, spacing, GridOptions};
-use super::{MeshError, PolygonSoup};
+use super::{check_extent, finish, grid_soup, not_grid, spacing, GridOptions};
+use crate::mesh::{MeshError, PolygonSoup};
 
 /// The default [`GridOptions::max_pixels`]: 4096 × 4096.
 pub const MAX_PIXELS: usize = 1 << 24;

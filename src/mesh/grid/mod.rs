@@ -22,7 +22,8 @@ use glam::{DVec2, DVec3};
 
 use super::{MeshError, PolygonSoup, MAX_ELEMENTS};
 
-pub use super::heightmap::{read_png, BYTES_PER_PIXEL, MAX_IMAGE_SIDE, MAX_PIXELS};
+mod heightmap;
+pub use heightmap::{read_png, BYTES_PER_PIXEL, MAX_IMAGE_SIDE, MAX_PIXELS};
 
 /// Grid spacing and height scale for matrices and heightmaps.
 #[derive(Clone, Copy, Debug, PartialEq)]
