@@ -1,5 +1,9 @@
 //! Wavefront OBJ: reading with `tobj` (faces kept as polygons, never triangulated) after a
-//! validating scan that gives every error a line number, and writing.
+//! validating scan that gives every error a line number, and writing. A plain file — `v x y
+//! z` and `f i j k …` records, comments, blank, `o` and `g` lines, nothing else — is read
+//! on a fast path instead: its lines parsed in parallel chunks with the same rules, giving
+//! the same soup (a test holds the two paths to that on the corpus and on generated files);
+//! anything else, or anything wrong, goes the way of record, which names the error.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -24,6 +28,14 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
 /// As [`read`], from the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
     let text = super::utf8_text(path, bytes)?;
+    match read_plain(text) {
+        Some(soup) => Ok(soup),
+        None => read_text(path, text),
+    }
+}
+
+/// The way of record: the validating scan, then tobj.
+fn read_text(path: &Path, text: &str) -> Result<PolygonSoup, MeshError> {
     let records = scan(path, text)?;
 
     let options = tobj::LoadOptions {
@@ -102,6 +114,147 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
         return Err(disagree());
     }
     Ok(soup)
+}
+
+/// The bytes of text each parallel chunk of the fast path holds at least.
+const PLAIN_CHUNK: usize = 1 << 18;
+
+/// The fast path: a plain file's soup, or `None` when the file holds any other record (or
+/// form of one: `v` with other than three numbers, `f` corners with `/`) or anything the
+/// scan would refuse — the way of record then reads it, and names the error. The same rules
+/// as [`scan`]: the same number parsing, relative indices counting back from the vertices
+/// before their line, the same limits.
+fn read_plain(text: &str) -> Option<PolygonSoup> {
+    use rayon::prelude::*;
+    // Chunks of whole lines (cut after a newline, so always at a character boundary).
+    let bytes = text.as_bytes();
+    let mut chunks = Vec::new();
+    let mut start = 0;
+    while start < bytes.len() {
+        let from = (start + PLAIN_CHUNK).min(bytes.len());
+        let end = bytes[from..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| from + i + 1);
+        chunks.push(&text[start..end]);
+        start = end;
+    }
+    fn record(line: &str) -> (Option<&str>, std::str::SplitWhitespace<'_>) {
+        let content = line.split('#').next().unwrap_or("");
+        let mut tokens = content.split_whitespace();
+        (tokens.next(), tokens)
+    }
+    // First pass: each chunk's vertices, faces and corners, so that every size is known
+    // (and checked) before anything is allocated, and each chunk then writes its own part
+    // of the soup in place.
+    #[derive(Clone, Copy, Default)]
+    struct Counts {
+        vertices: usize,
+        faces: usize,
+        corners: usize,
+    }
+    let counts: Vec<Counts> = chunks
+        .par_iter()
+        .map(|c| {
+            let mut n = Counts::default();
+            for line in c.lines() {
+                match record(line) {
+                    (Some("v"), _) => n.vertices += 1,
+                    (Some("f"), t) => {
+                        n.faces += 1;
+                        n.corners += t.count();
+                    }
+                    _ => {}
+                }
+            }
+            n
+        })
+        .collect();
+    let total = counts.iter().fold(Counts::default(), |a, b| Counts {
+        vertices: a.vertices + b.vertices,
+        faces: a.faces + b.faces,
+        corners: a.corners + b.corners,
+    });
+    if total.vertices > MAX_ELEMENTS
+        || total.faces > MAX_ELEMENTS
+        || total.faces == 0
+        || total.corners >= u32::MAX as usize
+    {
+        return None;
+    }
+    let mut soup = PolygonSoup::new();
+    soup.first_number = 1;
+    soup.positions = vec![DVec3::ZERO; total.vertices];
+    soup.face_indices = vec![0; total.corners];
+    soup.face_offsets = vec![0; total.faces + 1];
+    // Each chunk's share of the three arrays, and the elements before it.
+    let mut jobs = Vec::with_capacity(chunks.len());
+    let (mut positions, mut indices, mut offsets) = (
+        &mut soup.positions[..],
+        &mut soup.face_indices[..],
+        &mut soup.face_offsets[1..],
+    );
+    let mut first = Counts::default();
+    for (chunk, n) in chunks.iter().zip(&counts) {
+        let (p, rest_p) = std::mem::take(&mut positions).split_at_mut(n.vertices);
+        let (i, rest_i) = std::mem::take(&mut indices).split_at_mut(n.corners);
+        let (o, rest_o) = std::mem::take(&mut offsets).split_at_mut(n.faces);
+        (positions, indices, offsets) = (rest_p, rest_i, rest_o);
+        jobs.push((*chunk, first, p, i, o));
+        first.vertices += n.vertices;
+        first.corners += n.corners;
+    }
+    // Second pass: parse. A chunk that meets anything the fast path does not read says so.
+    let vertices = total.vertices;
+    let read = jobs.into_par_iter().all(|(chunk, first, p, i, o)| {
+        let (mut nv, mut nc, mut nf) = (0usize, 0usize, 0usize);
+        for line in chunk.lines() {
+            match record(line) {
+                (None | Some("o" | "g"), _) => {}
+                (Some("v"), mut t) => {
+                    let mut xyz = [0.0; 3];
+                    for slot in &mut xyz {
+                        match t.next().map(str::parse::<f64>) {
+                            Some(Ok(x)) if x.is_finite() => *slot = x,
+                            _ => return false,
+                        }
+                    }
+                    if t.next().is_some() {
+                        return false;
+                    }
+                    p[nv] = DVec3::from_array(xyz);
+                    nv += 1;
+                }
+                (Some("f"), t) => {
+                    let before = nc;
+                    // Relative indices count back from the vertices before this line.
+                    let v = first.vertices + nv;
+                    for corner in t {
+                        let Ok(index) = corner.parse::<i64>() else {
+                            return false;
+                        };
+                        let back = index.unsigned_abs() as usize;
+                        i[nc] = if index > 0 && back <= vertices {
+                            (back - 1) as u32
+                        } else if index < 0 && back <= v {
+                            (v - back) as u32
+                        } else {
+                            return false;
+                        };
+                        nc += 1;
+                    }
+                    if nc - before < 3 {
+                        return false;
+                    }
+                    o[nf] = (first.corners + nc) as u32;
+                    nf += 1;
+                }
+                _ => return false,
+            }
+        }
+        true
+    });
+    read.then_some(soup)
 }
 
 /// What the validating scan found: every vertex position and the file's (0-based) vertex
@@ -286,4 +439,80 @@ pub fn to_string(soup: &PolygonSoup) -> String {
 /// Writes the soup as OBJ, atomically (temporary file, then rename).
 pub fn write(soup: &PolygonSoup, path: &Path) -> std::io::Result<()> {
     super::write_atomic(path, to_string(soup).as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast path gives the way of record's soup, or steps aside (and the way of record
+    /// then gives its result or error, exactly as without the fast path).
+    fn same_as_record(name: &str, text: &str) -> bool {
+        let path = Path::new(name);
+        let record = read_text(path, text);
+        match read_plain(text) {
+            Some(fast) => {
+                let record = record.unwrap_or_else(|e| {
+                    panic!("{name}: fast path read what the record refuses: {e}")
+                });
+                assert_eq!(fast, record, "{name}: the two paths disagree");
+                true
+            }
+            None => false,
+        }
+    }
+
+    #[test]
+    fn the_fast_path_reads_plain_files_as_the_way_of_record_does() {
+        // Every OBJ of the hostile corpus: the fast path either agrees or steps aside.
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus");
+        let mut fast = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "obj") {
+                let bytes = std::fs::read(&path).unwrap();
+                if let Ok(text) = crate::mesh::utf8_text(&path, &bytes) {
+                    fast += same_as_record(&path.display().to_string(), text) as usize;
+                }
+            }
+        }
+        assert!(fast >= 5, "only {fast} corpus files took the fast path");
+        // Generated files across chunk boundaries, with what plain files may hold: comments,
+        // blank and CRLF lines, objects and groups, relative indices, polygons, unused vertices.
+        for k in [3usize, 40, 160] {
+            let soup = crate::generate::cube_sphere(k).mesh.to_soup();
+            let mut text = to_string(&soup);
+            assert!(same_as_record("generated", &text), "k={k}");
+            text.push_str("\r\n# a comment\r\no second\ng part\nv 1 2 3 # trailing\n\n");
+            text.push_str("v 1.5e-3 -2 +4\nv 0 0 0\nv 1 1 1\nf -1 -2 -3 -4\nf 1 2 3 4 5\n");
+            assert!(same_as_record("with extras", &text), "k={k}");
+            // What it leaves to the way of record: it steps aside, the record decides.
+            for odd in [
+                "vt 0 1\n",
+                "vn 0 0 1\n",
+                "f 1/1 2/2 3/3\n",
+                "v 1 2 3 1\n",
+                "l 1 2\n",
+                "f 1 2\n",
+                "f 0 1 2\n",
+                "f -99999999 1 2\n",
+                "f 1 2 99999999\n",
+                "v nan 0 0\n",
+                "v 1 2 x\n",
+                "usemtl red\n",
+            ] {
+                let t = format!("{text}{odd}");
+                assert!(
+                    !same_as_record(odd, &t),
+                    "{odd:?} should leave the fast path"
+                );
+            }
+        }
+        // Multi-byte text where a chunk would be cut: the cut moves to the next newline.
+        let soup = crate::generate::cube_sphere(120).mesh.to_soup();
+        let mut text = String::from("# ünïcödé — ∑ ∂ ✓\n");
+        text.push_str(&to_string(&soup).replace("# written by zweibein", "# ∮ written"));
+        assert!(text.len() > 2 * PLAIN_CHUNK);
+        assert!(same_as_record("unicode", &text));
+    }
 }
