@@ -654,3 +654,34 @@ fn extreme_magnitudes_say_what_they_do() {
     let text = format!("{}{}", stdout(&o), stderr(&o));
     assert!(text.contains("computed on them × 2^-532"), "{text}");
 }
+
+#[test]
+fn bench_prints_its_ratio_to_a_peer_and_refuses_a_bad_one() {
+    // A tiny sphere, one run: the ratio line follows the method's median, in the peer's name.
+    let o = zweibein(&[
+        "bench",
+        "--resolution",
+        "4",
+        "--runs",
+        "1",
+        "--method",
+        "paper",
+        "--peer",
+        "a peer=1000",
+        "--peer-load",
+        "its reader=1000",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("faster than a peer (1000.000 s)"), "{out}");
+    assert!(
+        out.contains("load ") && out.contains("faster than its reader"),
+        "{out}"
+    );
+    for bad in ["a peer", "x=0", "x=-1", "x=inf", "=3", "x=fast"] {
+        let o = zweibein(&["bench", "--resolution", "4", "--runs", "1", "--peer", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {:?}", o);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("--peer"), "{bad}: {err}");
+    }
+}

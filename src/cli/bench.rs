@@ -75,11 +75,30 @@ pub(crate) fn bench_view(_: &[usize], _: usize) -> Result<()> {
     anyhow::bail!("this build has no viewer (built without the `gui` feature)")
 }
 
+/// Peers measured on the same mesh (by `.ci/compare-libigl.py`), each a name and its
+/// median seconds: the pipeline's and the load's ratios to them are printed.
+#[derive(Default)]
+pub(crate) struct Peers {
+    pub pipeline: Vec<(String, f64)>,
+    pub load: Vec<(String, f64)>,
+}
+
+/// How many times faster `ours` is than `theirs`, in words.
+fn ratio_line(ours: f64, name: &str, theirs: f64) -> String {
+    let r = theirs / ours;
+    if r >= 1.0 {
+        format!("{r:.2}× faster than {name} ({theirs:.3} s)")
+    } else {
+        format!("{:.2}× slower than {name} ({theirs:.3} s)", 1.0 / r)
+    }
+}
+
 pub(crate) fn bench(
     resolution: usize,
     runs: usize,
     methods: &[Method],
     convert: bool,
+    peers: &Peers,
 ) -> Result<()> {
     let runs = runs.max(1);
     let t0 = Instant::now();
@@ -94,7 +113,7 @@ pub(crate) fn bench(
         rayon::current_num_threads(),
         runs
     );
-    bench_load(&surface.mesh, runs)?;
+    bench_load(&surface.mesh, runs, &peers.load)?;
     for &method in methods {
         let mut per_stage: BTreeMap<Stage, Vec<f64>> = BTreeMap::new();
         let mut totals = Vec::new();
@@ -127,12 +146,16 @@ pub(crate) fn bench(
             .iter_mut()
             .map(|(stage, v)| format!("{} {:.3}", stage.name(), median(v)))
             .collect();
+        let total = median(&mut totals);
         println!(
             "{:>12}: median {:.3} s  ({})",
             method.name(),
-            median(&mut totals),
+            total,
             stages.join(", ")
         );
+        for (name, seconds) in &peers.pipeline {
+            println!("{:>12}  {}", "", ratio_line(total, name, *seconds));
+        }
         if peak_total > 0 {
             println!(
                 "{:>12}  peak RSS {:.0} MB = {:.0} bytes/face (mesh included); the pipeline's own {:.0} bytes/face",
@@ -151,7 +174,7 @@ pub(crate) fn bench(
 
 /// Times the way in from a file: the mesh written as OBJ (a temporary file), read
 /// (`load`), repaired and checked (`prepare`), and its topology built — as `compute` does.
-pub(crate) fn bench_load(mesh: &QuadMesh, runs: usize) -> Result<()> {
+pub(crate) fn bench_load(mesh: &QuadMesh, runs: usize, peers: &[(String, f64)]) -> Result<()> {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("bench.obj");
     zweibein::mesh::obj::write(&mesh.to_soup(), &path)?;
@@ -169,14 +192,18 @@ pub(crate) fn bench_load(mesh: &QuadMesh, runs: usize) -> Result<()> {
         topology.push(t.elapsed().as_secs_f64());
         drop(pipeline);
     }
+    let load = median(&mut load);
     println!(
         "{:>12}: load median {:.3} s ({:.0} MB OBJ), prepare {:.3} s, topology {:.3} s",
         "from a file",
-        median(&mut load),
+        load,
         bytes as f64 / 1e6,
         median(&mut prepare),
         median(&mut topology)
     );
+    for (name, seconds) in peers {
+        println!("{:>12}  load {}", "", ratio_line(load, name, *seconds));
+    }
     Ok(())
 }
 

@@ -134,7 +134,33 @@ pub enum Command {
         /// back; and with one triangle removed, split through midpoints.
         #[arg(long)]
         convert: bool,
+        /// A peer's median seconds on the same mesh, `NAME=SECONDS`, to print each method's
+        /// ratio to (`.ci/compare-libigl.py` measures libigl's angle defect + Voronoi mass
+        /// matrix and passes it here).
+        #[arg(long, value_name = "NAME=SECONDS", value_parser = parse_peer)]
+        peer: Vec<(String, f64)>,
+        /// A peer's median seconds reading the same OBJ file, `NAME=SECONDS`, to print the
+        /// load's ratio to.
+        #[arg(long, value_name = "NAME=SECONDS", value_parser = parse_peer)]
+        peer_load: Vec<(String, f64)>,
     },
+}
+
+/// `NAME=SECONDS` with SECONDS finite and positive.
+fn parse_peer(s: &str) -> std::result::Result<(String, f64), String> {
+    let (name, seconds) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("{s:?}: expected NAME=SECONDS"))?;
+    let t: f64 = seconds
+        .trim()
+        .parse()
+        .map_err(|_| format!("{seconds:?}: expected a number of seconds"))?;
+    if !(t > 0.0 && t.is_finite()) || name.trim().is_empty() {
+        return Err(format!(
+            "{s:?}: expected a name and a positive, finite number of seconds"
+        ));
+    }
+    Ok((name.trim().to_string(), t))
 }
 
 /// Bad usage found after parsing (exit 2, like clap's own).
@@ -218,13 +244,19 @@ pub(crate) fn dispatch(cli: Cli) -> Result<()> {
             method,
             view,
             convert,
+            peer,
+            peer_load,
         }) => {
             for &k in view.iter().chain([&resolution]) {
                 builtin_resolution(BuiltIn::Sphere, Some(k))?;
             }
             if view.is_empty() {
                 let methods: Vec<Method> = method.into_iter().map(Into::into).collect();
-                bench::bench(resolution, runs, &methods, convert)
+                let peers = bench::Peers {
+                    pipeline: peer,
+                    load: peer_load,
+                };
+                bench::bench(resolution, runs, &methods, convert, &peers)
             } else {
                 bench::bench_view(&view, runs)
             }
