@@ -1,5 +1,6 @@
-//! Shared geometric primitives, written once: the quad normal every stage uses, and the
-//! face sides sorted by edge that every stage scanning edges shares.
+//! Shared geometric primitives, written once: the quad normal every stage uses, corner
+//! angles, the pieces of the centroid dual cells, and the face sides sorted by edge that
+//! every stage scanning edges shares.
 
 use glam::DVec3;
 
@@ -9,6 +10,25 @@ use glam::DVec3;
 #[inline]
 pub fn quad_normal(p: &[DVec3; 4]) -> DVec3 {
     (p[2] - p[0]).cross(p[3] - p[1])
+}
+
+/// The angle at corner `at` between the directions to `a` and `b`, in [0, π].
+#[inline]
+pub fn corner_angle(at: DVec3, a: DVec3, b: DVec3) -> f64 {
+    (a - at).angle_between(b - at)
+}
+
+/// Corner `k`'s piece of quad `p`'s centroid dual cell: the quadrilateral (corner, midpoint
+/// of the next edge, centroid, midpoint of the previous edge), as `½ |(c − p_k) × (m_next −
+/// m_prev)|`. The four pieces tile the quad when it is planar; a vertex's dual cell is the
+/// sum of its pieces around it.
+#[inline]
+pub fn quad_dual_piece(p: &[DVec3; 4], k: usize) -> f64 {
+    let q = |i: usize| p[i & 3];
+    let centroid = (q(0) + q(1) + q(2) + q(3)) * 0.25;
+    let m_next = (q(k) + q(k + 1)) * 0.5;
+    let m_prev = (q(k) + q(k + 3)) * 0.5;
+    0.5 * (centroid - q(k)).cross(m_next - m_prev).length()
 }
 
 /// One side of a face: the edge's two vertices, low then high, the face, and whether the
@@ -77,6 +97,23 @@ mod tests {
             DVec3::new(0.0, 3.0, 1.0),
         ];
         assert_eq!(quad_normal(&p), DVec3::new(0.0, 0.0, 12.0));
+    }
+
+    #[test]
+    fn the_dual_pieces_tile_a_planar_quad_and_corner_angles_sum_to_two_pi() {
+        let p = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(3.0, 0.0, 0.0),
+            DVec3::new(2.5, 2.0, 0.0),
+            DVec3::new(-0.5, 1.5, 0.0),
+        ];
+        let area = 0.5 * quad_normal(&p).length();
+        let pieces: f64 = (0..4).map(|k| quad_dual_piece(&p, k)).sum();
+        assert!((pieces - area).abs() < 1e-14 * area, "{pieces} vs {area}");
+        let angles: f64 = (0..4)
+            .map(|k| corner_angle(p[k], p[(k + 1) % 4], p[(k + 3) % 4]))
+            .sum();
+        assert!((angles - std::f64::consts::TAU).abs() < 1e-14, "{angles}");
     }
 
     #[test]

@@ -64,7 +64,7 @@ pub fn angle_defect(
                     continue;
                 };
                 let q = |j: usize| positions[face[t[(i + j) % 3]] as usize];
-                angles += (q(1) - q(0)).angle_between(q(2) - q(0));
+                angles += crate::geometry::corner_angle(q(0), q(1), q(2));
                 area += mixed_voronoi(q(0), q(1), q(2))[0];
             }
         }

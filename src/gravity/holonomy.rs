@@ -141,13 +141,8 @@ pub fn link_angles(
 pub fn dual_area(topo: &Topology, positions: &[DVec3], v: VertexId) -> f64 {
     topo.vertex_ring(v)
         .map(|h| {
-            let face = &topo.faces[h.face()];
-            let k = h.local();
-            let p = |i: usize| positions[face[i & 3] as usize];
-            let centroid = (p(0) + p(1) + p(2) + p(3)) * 0.25;
-            let m_next = (p(k) + p(k + 1)) * 0.5;
-            let m_prev = (p(k) + p(k + 3)) * 0.5;
-            0.5 * (centroid - p(k)).cross(m_next - m_prev).length()
+            let p = topo.faces[h.face()].map(|v| positions[v as usize]);
+            crate::geometry::quad_dual_piece(&p, h.local())
         })
         .sum()
 }

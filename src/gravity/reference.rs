@@ -28,7 +28,7 @@ pub fn quad_angle_defect(
                 let face = &topo.faces[h.face()];
                 let k = h.local();
                 let p = |i: usize| positions[face[i & 3] as usize];
-                (p(k + 1) - p(k)).angle_between(p(k + 3) - p(k))
+                crate::geometry::corner_angle(p(k), p(k + 1), p(k + 3))
             })
             .sum();
         TAU - angles
