@@ -187,6 +187,9 @@ pub struct App {
     pub messages: Vec<String>,
     /// `zweibein view --screenshot`: the file, and whether it has been requested.
     pub screenshot_and_quit: Option<(PathBuf, bool)>,
+    /// `--window-size`, to ask of the window on the first frame: eframe restores the last
+    /// session's size over the one the window was created with.
+    window_size: Option<[f32; 2]>,
 }
 
 /// Where the screenshot callback leaves the captured window for the next frame to save.
@@ -276,6 +279,7 @@ impl App {
             pending_screenshot: None,
             messages: Vec::new(),
             screenshot_and_quit: None,
+            window_size: None,
         }
     }
 
@@ -380,6 +384,10 @@ impl App {
 impl eframe::App for App {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let t0 = Instant::now();
+        if let Some([w, h]) = self.window_size.take() {
+            ui.ctx()
+                .send_viewport_cmd(egui::ViewportCommand::InnerSize(egui::vec2(w, h)));
+        }
         self.poll_worker();
         learn::finish_lesson(self);
         self.update_derived();
@@ -486,6 +494,9 @@ pub fn run(source: Option<Source>, launch: Launch) -> anyhow::Result<()> {
             .with_title("zweibein")
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
+        // A size asked for on the command line is for this run: it is not saved as the
+        // window's size for the next session.
+        persist_window: launch.window_size.is_none(),
         ..Default::default()
     };
     eframe::run_native(
@@ -495,6 +506,7 @@ pub fn run(source: Option<Source>, launch: Launch) -> anyhow::Result<()> {
             let mut app = App::new(cc, source);
             app.started = started;
             app.screenshot_and_quit = launch.screenshot.map(|p| (p, false));
+            app.window_size = launch.window_size;
             if let Some(m) = launch.method {
                 app.settings.method = m;
             }
