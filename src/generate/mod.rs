@@ -12,6 +12,7 @@ use glam::DVec3;
 
 use crate::mesh::QuadMesh;
 
+pub mod formula;
 pub mod irregular;
 pub mod remesh;
 
