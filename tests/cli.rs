@@ -685,3 +685,72 @@ fn bench_prints_its_ratio_to_a_peer_and_refuses_a_bad_one() {
         assert!(err.contains("--peer"), "{bad}: {err}");
     }
 }
+
+#[test]
+fn formulas_make_surfaces_with_their_exact_curvature() {
+    // compute on a torus typed as a formula: closed, χ = 0, Gauss–Bonnet exact, and the
+    // error against the formula's exact K small and shrinking with resolution.
+    let torus = |n: &str| {
+        let o = zweibein(&[
+            "compute",
+            "--parametric",
+            "(2 + cos(v))*cos(u); (2 + cos(v))*sin(u); sin(v)",
+            "--domain",
+            "0,6.283185307179586,0,6.283185307179586",
+            "--periodic",
+            "uv",
+            "--resolution",
+            n,
+            "--method",
+            "holonomy",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(j["euler_characteristic"], 0);
+        assert!(
+            j["holonomy_total_over_2pi"].as_f64().unwrap().abs() < 1e-12,
+            "{j}"
+        );
+        j["rms_error_vs_exact"].as_f64().unwrap()
+    };
+    let (coarse, fine) = (torus("32"), torus("64"));
+    assert!(
+        fine < coarse / 3.0,
+        "{coarse} → {fine}: second order expected"
+    );
+    // generate formula writes the height field; the file reads back with the same counts.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bump.obj");
+    let o = zweibein(&[
+        "generate",
+        "formula",
+        "--height",
+        "exp(-x^2 - y^2)",
+        "--domain",
+        "-2,2,-2,2",
+        "--resolution",
+        "21",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let info = zweibein(&["info", out.to_str().unwrap(), "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(
+        (j["vertices"].as_u64(), j["faces"].as_u64()),
+        (Some(441), Some(400))
+    );
+    // Bad formulas are bad usage, the message says where.
+    for (args, says) in [
+        (vec!["compute", "--height", "sin(x"], "at character 4"),
+        (vec!["compute", "--height", "x + z"], "unknown name \"z\""),
+        (vec!["compute", "--height", "sqrt(x)"], "is not finite"),
+        (vec!["compute", "--parametric", "u; v"], "three formulas"),
+        (vec!["generate", "formula", "-o", "x.obj"], "needs --height"),
+    ] {
+        let o = zweibein(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    }
+}

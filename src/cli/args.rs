@@ -16,13 +16,16 @@ pub struct Input {
     /// A mesh (.obj, .gltf, .glb, .ply, .stl, .off; triangles and polygons are converted to
     /// quads), a height matrix (.csv, .tsv), a grayscale PNG heightmap (.png) or an x y z
     /// point grid (.xyz).
-    #[arg(required_unless_present = "builtin", conflicts_with = "builtin")]
+    #[arg(required_unless_present_any = ["builtin", "height", "parametric"], conflicts_with_all = ["builtin", "height", "parametric"])]
     pub file: Option<PathBuf>,
     /// Use a built-in surface instead of a file.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, conflicts_with_all = ["height", "parametric"])]
     pub builtin: Option<SurfaceArg>,
-    /// Resolution of the built-in surface.
-    #[arg(long, requires = "builtin")]
+    /// A surface from a formula instead of a file (with its exact curvature).
+    #[command(flatten)]
+    pub formula: FormulaArgs,
+    /// Resolution of the built-in surface, or samples per side of a formula's domain.
+    #[arg(long)]
     pub resolution: Option<usize>,
     /// Grid spacing DX[,DY] of a height matrix or heightmap (default 1 for matrices,
     /// 1/(largest side − 1) for images; DY defaults to DX).
@@ -42,6 +45,89 @@ pub struct Input {
     /// OBJ, PLY and OFF vertices otherwise stay as the file indexes them.
     #[arg(long, value_name = "EPS", value_parser = parse_tolerance)]
     pub weld_tolerance: Option<f64>,
+}
+
+/// A surface from a formula: `--height` or `--parametric`, on `--domain`.
+///
+/// Formulas use + - * / ^ (`^` groups to the left: write 2^(3^2)), parentheses, the numbers
+/// pi and e, and sin cos tan asin acos atan sinh cosh tanh exp ln (log) sqrt abs; products
+/// need their `*` (2*x, not 2x). The curvature is exact, from the formula's derivatives.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct FormulaArgs {
+    /// The height field z = EXPR in x and y, e.g. "exp(-x^2-y^2)".
+    #[arg(long, value_name = "EXPR", conflicts_with = "parametric")]
+    pub height: Option<String>,
+    /// The parametric patch r(u, v) = (X, Y, Z), e.g. "cos(u)*sin(v); sin(u)*sin(v); cos(v)".
+    #[arg(long, value_name = "X; Y; Z")]
+    pub parametric: Option<String>,
+    /// The domain X0,X1,Y0,Y1 (height) or U0,U1,V0,V1 (parametric); default -1,1,-1,1.
+    #[arg(long, value_name = "A0,A1,B0,B1", allow_hyphen_values = true, value_parser = parse_domain)]
+    pub domain: Option<[f64; 4]>,
+    /// Which parameters of a parametric patch wrap around (the patch closes up).
+    #[arg(long, value_enum, requires = "parametric")]
+    pub periodic: Option<PeriodicArg>,
+}
+
+/// `--periodic`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PeriodicArg {
+    /// u wraps.
+    U,
+    /// v wraps.
+    V,
+    /// Both wrap (torus-like).
+    Uv,
+}
+
+/// `A0,A1,B0,B1`, four finite numbers.
+pub(crate) fn parse_domain(s: &str) -> std::result::Result<[f64; 4], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let numbers: Option<Vec<f64>> = parts.iter().map(|p| p.parse().ok()).collect();
+    match numbers.as_deref() {
+        Some(&[a, b, c, d]) if [a, b, c, d].iter().all(|x| x.is_finite()) => Ok([a, b, c, d]),
+        _ => Err(format!("{s:?}: expected four finite numbers A0,A1,B0,B1")),
+    }
+}
+
+/// The default resolution of a formula's domain (samples per side).
+pub const FORMULA_RESOLUTION: usize = 64;
+
+impl FormulaArgs {
+    /// The surface these flags ask for, or `None` when they ask for none.
+    pub fn surface(
+        &self,
+        resolution: Option<usize>,
+    ) -> std::result::Result<Option<zweibein::generate::Surface>, String> {
+        use zweibein::generate::formula::{height_field, parametric, Periodic};
+        let domain = self.domain.unwrap_or([-1.0, 1.0, -1.0, 1.0]);
+        let n = resolution.unwrap_or(FORMULA_RESOLUTION);
+        let surface = match (&self.height, &self.parametric) {
+            (Some(h), _) => height_field(h, domain, n),
+            (None, Some(p)) => {
+                let parts: Vec<&str> = p.split(';').map(str::trim).collect();
+                let [x, y, z] = parts[..] else {
+                    return Err(format!(
+                        "--parametric {p:?}: expected three formulas X; Y; Z separated by ';', found {}",
+                        parts.len()
+                    ));
+                };
+                let periodic = Periodic {
+                    u: matches!(self.periodic, Some(PeriodicArg::U | PeriodicArg::Uv)),
+                    v: matches!(self.periodic, Some(PeriodicArg::V | PeriodicArg::Uv)),
+                };
+                parametric([x, y, z], domain, n, periodic)
+            }
+            (None, None) => return Ok(None),
+        };
+        surface.map(Some).map_err(|e| {
+            let flag = if self.height.is_some() {
+                "--height"
+            } else {
+                "--parametric"
+            };
+            format!("{flag} {e}")
+        })
+    }
 }
 
 /// A height scale: finite and not zero.

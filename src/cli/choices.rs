@@ -155,6 +155,39 @@ described_choice! {
     }
 }
 
+/// What `generate` writes: a built-in surface, or `formula` (from `--height` or
+/// `--parametric`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GenerateArg {
+    /// A built-in surface.
+    Builtin(SurfaceArg),
+    /// A surface from a formula.
+    Formula,
+}
+
+impl clap::ValueEnum for GenerateArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        static ALL: std::sync::OnceLock<Vec<GenerateArg>> = std::sync::OnceLock::new();
+        ALL.get_or_init(|| {
+            SurfaceArg::value_variants()
+                .iter()
+                .map(|&s| GenerateArg::Builtin(s))
+                .chain([GenerateArg::Formula])
+                .collect()
+        })
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        match self {
+            GenerateArg::Builtin(s) => s.to_possible_value(),
+            GenerateArg::Formula => Some(clap::builder::PossibleValue::new("formula").help(
+                "A surface from --height EXPR or --parametric \"X; Y; Z\" on --domain, with \
+                 --resolution samples per side (formula syntax: compute --help)",
+            )),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

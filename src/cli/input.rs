@@ -49,10 +49,24 @@ impl Input {
                 repair: self.repair_options(),
             });
         }
+        let f = &self.formula;
+        if f.height.is_none() && f.parametric.is_none() && f.domain.is_some() {
+            return Err(Usage("--domain is for a formula (--height, --parametric)".into()).into());
+        }
+        if let Some(surface) = self.formula.surface(self.resolution).map_err(Usage)? {
+            return Ok(Loaded {
+                name: surface.name.clone(),
+                path: None,
+                soup: surface.mesh.to_soup(),
+                surface: Some(surface),
+                repair: self.repair_options(),
+            });
+        }
         let path = self.file.clone().context("no input file")?;
         if let Some(r) = self.resolution {
             return Err(Usage(format!(
-                "--resolution {r} is for built-in surfaces (--builtin), not for a file"
+                "--resolution {r} is for built-in surfaces (--builtin) and formulas, not for a \
+                 file"
             ))
             .into());
         }

@@ -22,7 +22,7 @@ use zweibein::gravity::Method;
 use zweibein::mesh;
 
 use args::{ComputeOptions, Exports, Input};
-use choices::{MethodArg, SurfaceArg};
+use choices::{GenerateArg, MethodArg};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -43,11 +43,14 @@ pub struct Cli {
 pub enum Command {
     /// Open the viewer, on FILE or on a built-in surface.
     View(#[command(flatten)] view::ViewArgs),
-    /// Write a built-in surface as an OBJ quad mesh.
+    /// Write a built-in surface, or one from a formula, as an OBJ quad mesh.
     Generate {
         /// Which surface.
         #[arg(value_enum)]
-        surface: SurfaceArg,
+        surface: GenerateArg,
+        /// The formula of `generate formula`.
+        #[command(flatten)]
+        formula: args::FormulaArgs,
         /// Resolution (sphere: k with 6k² faces; torus and cylinder: 2n × n grid; height
         /// fields: M × M samples). Default depends on the surface.
         #[arg(short, long)]
@@ -202,11 +205,31 @@ pub(crate) fn dispatch(cli: Cli) -> Result<()> {
         Some(Command::View(args)) => view::view(Some(args)),
         Some(Command::Generate {
             surface,
+            formula,
             resolution,
             output,
         }) => {
-            let surface = BuiltIn::from(surface);
-            let s = surface.generate(builtin_resolution(surface, resolution)?);
+            let asked = formula.height.is_some() || formula.parametric.is_some();
+            let s = match surface {
+                GenerateArg::Builtin(surface) => {
+                    if asked || formula.domain.is_some() {
+                        return Err(Usage(
+                            "--height, --parametric and --domain are for `generate formula`".into(),
+                        )
+                        .into());
+                    }
+                    let surface = BuiltIn::from(surface);
+                    surface.generate(builtin_resolution(surface, resolution)?)
+                }
+                GenerateArg::Formula => {
+                    formula.surface(resolution).map_err(Usage)?.ok_or_else(|| {
+                        Usage(
+                            "generate formula needs --height EXPR or --parametric \"X; Y; Z\""
+                                .into(),
+                        )
+                    })?
+                }
+            };
             mesh::obj::write(&s.mesh.to_soup(), &output)
                 .with_context(|| format!("{}: cannot write", output.display()))?;
             println!(
