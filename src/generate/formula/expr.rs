@@ -1,0 +1,303 @@
+//! A formula's text, read by evalexpr and compiled into a small expression of our own that
+//! is evaluated over [`Jet`]s; errors name the character they are at.
+
+use std::fmt;
+
+use evalexpr::{DefaultNumericTypes, Node, Operator, Value};
+
+use super::jet::{Function, Jet};
+
+/// The compiled expression.
+#[derive(Clone, Debug, PartialEq)]
+enum Expr {
+    Const(f64),
+    Var(usize),
+    Neg(Box<Expr>),
+    Add(Box<Expr>, Box<Expr>),
+    Sub(Box<Expr>, Box<Expr>),
+    Mul(Box<Expr>, Box<Expr>),
+    Div(Box<Expr>, Box<Expr>),
+    Pow(Box<Expr>, Box<Expr>),
+    Call(Function, Box<Expr>),
+}
+
+/// Why a formula could not be read: where in the text, and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FormulaError {
+    /// The formula as typed.
+    pub text: String,
+    /// The character (1-based) the error is at.
+    pub column: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for FormulaError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{:?}, at character {}: {}",
+            self.text, self.column, self.message
+        )
+    }
+}
+
+impl std::error::Error for FormulaError {}
+
+/// A formula in named variables, ready to evaluate with its derivatives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Formula {
+    text: String,
+    expr: Expr,
+}
+
+impl Formula {
+    /// Reads `text` as a formula in the variables `vars` (in that order).
+    pub fn parse(text: &str, vars: &[&str]) -> Result<Formula, FormulaError> {
+        let error = |column: usize, message: String| FormulaError {
+            text: text.to_string(),
+            column,
+            message,
+        };
+        if text.trim().is_empty() {
+            return Err(error(1, "the formula is empty".into()));
+        }
+        if let Some(column) = unbalanced_parenthesis(text) {
+            return Err(error(column, "this parenthesis is not matched".into()));
+        }
+        let tree = evalexpr::build_operator_tree::<DefaultNumericTypes>(text).map_err(|e| {
+            error(
+                first_bad_column(text),
+                format!("not a formula ({e}); write products as 2*x, powers as x^2"),
+            )
+        })?;
+        let expr = compile(&tree, vars)
+            .map_err(|(name, message)| error(column_of(text, &name).unwrap_or(1), message))?;
+        Ok(Formula {
+            text: text.to_string(),
+            expr,
+        })
+    }
+
+    /// The formula as typed.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Its value at `at`.
+    pub fn eval<const N: usize>(&self, at: [f64; N]) -> f64 {
+        self.jet(at).v
+    }
+
+    /// Its value with first and second derivatives at `at`.
+    pub fn jet<const N: usize>(&self, at: [f64; N]) -> Jet<N> {
+        let vars: [Jet<N>; N] = std::array::from_fn(|i| Jet::variable(i, at[i]));
+        eval(&self.expr, &vars)
+    }
+}
+
+fn eval<const N: usize>(e: &Expr, vars: &[Jet<N>; N]) -> Jet<N> {
+    match e {
+        Expr::Const(c) => Jet::constant(*c),
+        Expr::Var(i) => vars[*i],
+        Expr::Neg(a) => eval(a, vars).scale(-1.0),
+        Expr::Add(a, b) => eval(a, vars).add(eval(b, vars)),
+        Expr::Sub(a, b) => eval(a, vars).add(eval(b, vars).scale(-1.0)),
+        Expr::Mul(a, b) => eval(a, vars).mul(eval(b, vars)),
+        Expr::Div(a, b) => eval(a, vars).mul(eval(b, vars).recip()),
+        Expr::Pow(a, b) => eval(a, vars).powf(eval(b, vars)),
+        Expr::Call(f, a) => eval(a, vars).unary(*f),
+    }
+}
+
+/// The tree as our expression; an error names the offending identifier.
+fn compile(n: &Node<DefaultNumericTypes>, vars: &[&str]) -> Result<Expr, (String, String)> {
+    let kids = n.children();
+    let one = |i: usize| compile(&kids[i], vars).map(Box::new);
+    // An operator without its operands is named by its symbol (where the text has it).
+    let arity = |k: usize, what: &str| {
+        if kids.len() == k {
+            Ok(())
+        } else {
+            let operands = if k == 1 { "an operand" } else { "two operands" };
+            Err((what.to_string(), format!("{what} needs {operands}")))
+        }
+    };
+    Ok(match n.operator() {
+        Operator::RootNode => {
+            arity(1, "an expression")?;
+            return compile(&kids[0], vars);
+        }
+        Operator::Add => {
+            arity(2, "+")?;
+            Expr::Add(one(0)?, one(1)?)
+        }
+        Operator::Sub => {
+            arity(2, "-")?;
+            Expr::Sub(one(0)?, one(1)?)
+        }
+        Operator::Neg => {
+            arity(1, "-")?;
+            Expr::Neg(one(0)?)
+        }
+        Operator::Mul => {
+            arity(2, "*")?;
+            Expr::Mul(one(0)?, one(1)?)
+        }
+        Operator::Div => {
+            arity(2, "/")?;
+            Expr::Div(one(0)?, one(1)?)
+        }
+        Operator::Exp => {
+            arity(2, "^")?;
+            Expr::Pow(one(0)?, one(1)?)
+        }
+        Operator::Const { value } => match value {
+            Value::Int(i) => Expr::Const(*i as f64),
+            Value::Float(f) => Expr::Const(*f),
+            other => {
+                return Err((
+                    String::new(),
+                    format!("{other} is not a number; only numbers are allowed"),
+                ))
+            }
+        },
+        Operator::VariableIdentifierRead { identifier } => {
+            match vars.iter().position(|v| v == identifier) {
+                Some(i) => Expr::Var(i),
+                None => match identifier.as_str() {
+                    "pi" => Expr::Const(std::f64::consts::PI),
+                    "e" => Expr::Const(std::f64::consts::E),
+                    _ => {
+                        return Err((
+                            identifier.clone(),
+                            format!(
+                                "unknown name {identifier:?}, expected a variable ({}), pi or e",
+                                vars.join(", ")
+                            ),
+                        ))
+                    }
+                },
+            }
+        }
+        Operator::FunctionIdentifier { identifier } => {
+            let Some(f) = Function::named(identifier) else {
+                return Err((
+                    identifier.clone(),
+                    format!(
+                        "unknown function {identifier:?}, expected sin, cos, tan, asin, acos, \
+                         atan, sinh, cosh, tanh, exp, ln, sqrt or abs (or a missing * after \
+                         a variable)"
+                    ),
+                ));
+            };
+            arity(1, identifier)?;
+            Expr::Call(f, one(0)?)
+        }
+        other => {
+            return Err((
+                String::new(),
+                format!("{other:?} is not allowed in a formula, only + - * / ^ and functions"),
+            ))
+        }
+    })
+}
+
+/// The column (1-based) of the first parenthesis without a partner.
+fn unbalanced_parenthesis(text: &str) -> Option<usize> {
+    let mut open = Vec::new();
+    for (i, c) in text.chars().enumerate() {
+        match c {
+            '(' => open.push(i + 1),
+            ')' if open.pop().is_none() => return Some(i + 1),
+            _ => {}
+        }
+    }
+    open.first().copied()
+}
+
+/// Where a text stops being the start of a formula: the first character after the longest
+/// prefix that still parses (the error is at or just after it).
+fn first_bad_column(text: &str) -> usize {
+    let ends: Vec<usize> = text.char_indices().map(|(i, c)| i + c.len_utf8()).collect();
+    let parses =
+        |end: usize| evalexpr::build_operator_tree::<DefaultNumericTypes>(&text[..end]).is_ok();
+    let good = ends
+        .iter()
+        .rposition(|&end| parses(end))
+        .map_or(0, |i| i + 1);
+    (good + 1).min(text.chars().count())
+}
+
+/// The column (1-based) of `name` as a whole word in `text`.
+fn column_of(text: &str, name: &str) -> Option<usize> {
+    if name.is_empty() {
+        return None;
+    }
+    let is_word = |c: char| c.is_alphanumeric() || c == '_';
+    if !name.chars().all(is_word) {
+        // An operator's symbol: its first place, after the first character (a sign there
+        // is the formula's own).
+        let mut seen = text.char_indices().skip(1);
+        return seen
+            .find(|(i, _)| text[*i..].starts_with(name))
+            .map(|(i, _)| text[..i].chars().count() + 1);
+    }
+    let mut from = 0;
+    while let Some(i) = text[from..].find(name) {
+        let at = from + i;
+        let before = text[..at].chars().next_back();
+        let after = text[at + name.len()..].chars().next();
+        if !before.is_some_and(is_word) && !after.is_some_and(is_word) {
+            return Some(text[..at].chars().count() + 1);
+        }
+        from = at + name.len();
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jets_carry_exact_derivatives() {
+        // f = x^2 y + sin(x) exp(-y^2) at (0.7, -0.3), against hand derivatives.
+        let f = Formula::parse("x^2*y + sin(x)*exp(-y^2)", &["x", "y"]).unwrap();
+        let (x, y) = (0.7f64, -0.3f64);
+        let j = f.jet([x, y]);
+        let g = (-y * y).exp();
+        assert!((j.v - (x * x * y + x.sin() * g)).abs() < 1e-15);
+        assert!((j.d[0] - (2.0 * x * y + x.cos() * g)).abs() < 1e-15);
+        assert!((j.d[1] - (x * x - 2.0 * y * x.sin() * g)).abs() < 1e-15);
+        assert!((j.h[0][0] - (2.0 * y - x.sin() * g)).abs() < 1e-15);
+        assert!((j.h[0][1] - (2.0 * x - 2.0 * y * x.cos() * g)).abs() < 1e-15);
+        assert!((j.h[1][1] - x.sin() * g * (4.0 * y * y - 2.0)).abs() < 1e-15);
+        assert_eq!(j.h[0][1], j.h[1][0]);
+        // Precedence as in mathematics.
+        let neg = Formula::parse("-x^2", &["x"]).unwrap();
+        assert_eq!(neg.eval([3.0]), -9.0);
+        // `^` groups to the left, as evalexpr reads it: 2^3^2 = (2^3)^2 (the help says so).
+        assert_eq!(Formula::parse("2^3^2", &["x"]).unwrap().eval([0.0]), 64.0);
+        assert!(
+            (Formula::parse("pi*e", &["x"]).unwrap().eval([0.0])
+                - std::f64::consts::PI * std::f64::consts::E)
+                .abs()
+                < 1e-15
+        );
+    }
+
+    #[test]
+    fn errors_name_their_place_in_the_text() {
+        let col = |t: &str| Formula::parse(t, &["x", "y"]).unwrap_err().column;
+        assert_eq!(col("sin(x + 1"), 4);
+        assert_eq!(col("x + 1)"), 6);
+        assert_eq!(col("x + foo(y)"), 5);
+        assert_eq!(col("2*x + z"), 7);
+        assert_eq!(col(""), 1);
+        let e = Formula::parse("x +* y", &["x", "y"]).unwrap_err();
+        assert_eq!(e.column, 4, "{e}");
+        let e = Formula::parse("x y", &["x", "y"]).unwrap_err();
+        assert!(e.to_string().contains("missing *"), "{e}");
+    }
+}

@@ -1,0 +1,192 @@
+//! Second-order jets: a value with its gradient and Hessian, carried through every
+//! operation by the chain rule, so a formula's curvature comes from exact derivatives.
+
+/// A value with its gradient and Hessian in `N` variables.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jet<const N: usize> {
+    /// The value.
+    pub v: f64,
+    /// The first derivatives.
+    pub d: [f64; N],
+    /// The second derivatives (symmetric).
+    pub h: [[f64; N]; N],
+}
+
+impl<const N: usize> Jet<N> {
+    /// A constant.
+    pub fn constant(v: f64) -> Self {
+        Jet {
+            v,
+            d: [0.0; N],
+            h: [[0.0; N]; N],
+        }
+    }
+
+    /// Variable `i` at `value`.
+    pub fn variable(i: usize, value: f64) -> Self {
+        let mut j = Self::constant(value);
+        j.d[i] = 1.0;
+        j
+    }
+
+    /// `f(self)` for a function with value `f0`, first derivative `f1` and second `f2` at
+    /// `self.v`: `d = f1 d`, `h = f2 d dᵀ + f1 h`.
+    pub(super) fn chain(self, f0: f64, f1: f64, f2: f64) -> Self {
+        let mut out = Self::constant(f0);
+        for i in 0..N {
+            out.d[i] = f1 * self.d[i];
+            for k in 0..N {
+                out.h[i][k] = f2 * self.d[i] * self.d[k] + f1 * self.h[i][k];
+            }
+        }
+        out
+    }
+
+    pub(super) fn add(self, o: Self) -> Self {
+        let mut out = self;
+        out.v += o.v;
+        for i in 0..N {
+            out.d[i] += o.d[i];
+            for k in 0..N {
+                out.h[i][k] += o.h[i][k];
+            }
+        }
+        out
+    }
+
+    pub(super) fn scale(self, s: f64) -> Self {
+        self.chain(self.v * s, s, 0.0)
+    }
+
+    pub(super) fn mul(self, o: Self) -> Self {
+        let mut out = Self::constant(self.v * o.v);
+        for i in 0..N {
+            out.d[i] = self.v * o.d[i] + o.v * self.d[i];
+            for k in 0..N {
+                out.h[i][k] = self.v * o.h[i][k]
+                    + o.v * self.h[i][k]
+                    + self.d[i] * o.d[k]
+                    + o.d[i] * self.d[k];
+            }
+        }
+        out
+    }
+
+    pub(super) fn is_constant(&self) -> bool {
+        self.d.iter().all(|&x| x == 0.0) && self.h.iter().flatten().all(|&x| x == 0.0)
+    }
+
+    pub(super) fn recip(self) -> Self {
+        let r = 1.0 / self.v;
+        self.chain(r, -r * r, 2.0 * r * r * r)
+    }
+
+    pub(super) fn powf(self, e: Self) -> Self {
+        if e.is_constant() {
+            let c = e.v;
+            // Integer exponents keep negative bases (x^3 at x < 0).
+            if c.fract() == 0.0 && c.abs() < 1e9 {
+                let n = c as i32;
+                let (p0, p1, p2) = (
+                    self.v.powi(n),
+                    c * self.v.powi(n - 1),
+                    c * (c - 1.0) * self.v.powi(n - 2),
+                );
+                return self.chain(p0, p1, p2);
+            }
+            return self.chain(
+                self.v.powf(c),
+                c * self.v.powf(c - 1.0),
+                c * (c - 1.0) * self.v.powf(c - 2.0),
+            );
+        }
+        // a^b = exp(b ln a).
+        e.mul(self.unary(Function::Ln)).unary(Function::Exp)
+    }
+
+    pub(super) fn unary(self, f: Function) -> Self {
+        let x = self.v;
+        let (f0, f1, f2) = match f {
+            Function::Sin => (x.sin(), x.cos(), -x.sin()),
+            Function::Cos => (x.cos(), -x.sin(), -x.cos()),
+            Function::Tan => {
+                let t = x.tan();
+                let s = 1.0 + t * t;
+                (t, s, 2.0 * t * s)
+            }
+            Function::Asin => {
+                let q = 1.0 - x * x;
+                (x.asin(), 1.0 / q.sqrt(), x / (q * q.sqrt()))
+            }
+            Function::Acos => {
+                let q = 1.0 - x * x;
+                (x.acos(), -1.0 / q.sqrt(), -x / (q * q.sqrt()))
+            }
+            Function::Atan => {
+                let q = 1.0 + x * x;
+                (x.atan(), 1.0 / q, -2.0 * x / (q * q))
+            }
+            Function::Sinh => (x.sinh(), x.cosh(), x.sinh()),
+            Function::Cosh => (x.cosh(), x.sinh(), x.cosh()),
+            Function::Tanh => {
+                let t = x.tanh();
+                let s = 1.0 - t * t;
+                (t, s, -2.0 * t * s)
+            }
+            Function::Exp => (x.exp(), x.exp(), x.exp()),
+            Function::Ln => (x.ln(), 1.0 / x, -1.0 / (x * x)),
+            Function::Sqrt => {
+                let r = x.sqrt();
+                (r, 0.5 / r, -0.25 / (r * x))
+            }
+            Function::Abs => (x.abs(), x.signum(), 0.0),
+        };
+        self.chain(f0, f1, f2)
+    }
+
+    /// True when the value and every derivative are finite.
+    pub fn is_finite(&self) -> bool {
+        self.v.is_finite()
+            && self.d.iter().all(|x| x.is_finite())
+            && self.h.iter().flatten().all(|x| x.is_finite())
+    }
+}
+
+/// The functions a formula may call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Function {
+    Sin,
+    Cos,
+    Tan,
+    Asin,
+    Acos,
+    Atan,
+    Sinh,
+    Cosh,
+    Tanh,
+    Exp,
+    Ln,
+    Sqrt,
+    Abs,
+}
+
+impl Function {
+    pub(super) fn named(name: &str) -> Option<Function> {
+        Some(match name {
+            "sin" => Function::Sin,
+            "cos" => Function::Cos,
+            "tan" => Function::Tan,
+            "asin" => Function::Asin,
+            "acos" => Function::Acos,
+            "atan" => Function::Atan,
+            "sinh" => Function::Sinh,
+            "cosh" => Function::Cosh,
+            "tanh" => Function::Tanh,
+            "exp" => Function::Exp,
+            "ln" | "log" => Function::Ln,
+            "sqrt" => Function::Sqrt,
+            "abs" => Function::Abs,
+            _ => return None,
+        })
+    }
+}

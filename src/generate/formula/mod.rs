@@ -1,0 +1,291 @@
+//! Surfaces from formulas typed as text (issue 18), with their exact Gaussian curvature:
+//! height fields `z = f(x, y)` and parametric patches `r(u, v)` on a rectangle.
+//!
+//! The text is parsed by `evalexpr` (operator precedence as in mathematics: `-x^2` is
+//! `-(x^2)`), its operator tree compiled into a small expression of our own, and that is
+//! evaluated over second-order jets — a value with its gradient and Hessian, carried through
+//! every operation by the chain rule — so the curvature comes from exact derivatives, not
+//! differences. Names: the variables (`x`, `y` or `u`, `v`), `pi` and `e`; functions `sin`,
+//! `cos`, `tan`, `asin`, `acos`, `atan`, `sinh`, `cosh`, `tanh`, `exp`, `ln` (also `log`),
+//! `sqrt`, `abs`; `^` for powers (grouping to the left, as evalexpr reads it: write
+//! `2^(3^2)` for a tower).
+
+use std::fmt;
+
+use glam::DVec3;
+
+use super::Surface;
+use crate::mesh::QuadMesh;
+
+mod expr;
+mod jet;
+pub use expr::{Formula, FormulaError};
+pub use jet::Jet;
+
+/// Why a surface could not be made from its formulas.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SurfaceError {
+    /// A formula could not be read.
+    Formula(FormulaError),
+    /// A formula is not finite (or has no finite derivatives) at a sample.
+    NotFinite {
+        /// The formula.
+        text: String,
+        /// The sample's parameters.
+        at: [f64; 2],
+    },
+    /// The domain or resolution is not usable.
+    Domain(String),
+}
+
+impl fmt::Display for SurfaceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SurfaceError::Formula(e) => e.fmt(f),
+            SurfaceError::NotFinite { text, at } => write!(
+                f,
+                "{text:?} is not finite (or has no finite derivatives) at ({}, {}): choose a \
+                 domain where it is defined and smooth",
+                at[0], at[1]
+            ),
+            SurfaceError::Domain(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for SurfaceError {}
+
+impl From<FormulaError> for SurfaceError {
+    fn from(e: FormulaError) -> Self {
+        SurfaceError::Formula(e)
+    }
+}
+
+/// The most samples per side of a formula's domain.
+pub const MAX_SAMPLES: usize = 4096;
+
+fn check_grid(domain: [f64; 4], samples: usize) -> Result<(), SurfaceError> {
+    let [a0, a1, b0, b1] = domain;
+    if !(domain.iter().all(|x| x.is_finite()) && a1 > a0 && b1 > b0) {
+        return Err(SurfaceError::Domain(format!(
+            "domain {a0},{a1},{b0},{b1}: expected finite bounds with each low below its high"
+        )));
+    }
+    if !(3..=MAX_SAMPLES).contains(&samples) {
+        return Err(SurfaceError::Domain(format!(
+            "resolution {samples}: expected 3 to {MAX_SAMPLES} samples per side"
+        )));
+    }
+    Ok(())
+}
+
+/// The height field `z = f(x, y)` sampled `samples × samples` times on `domain` =
+/// `[x0, x1, y0, y1]`, with the exact `K = (f_xx f_yy − f_xy²) / (1 + f_x² + f_y²)²`.
+pub fn height_field(text: &str, domain: [f64; 4], samples: usize) -> Result<Surface, SurfaceError> {
+    check_grid(domain, samples)?;
+    let f = Formula::parse(text, &["x", "y"])?;
+    let [x0, x1, y0, y1] = domain;
+    let m = samples;
+    let at = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * i as f64 / (m - 1) as f64;
+    let mut positions = Vec::with_capacity(m * m);
+    let mut exact = Vec::with_capacity(m * m);
+    for j in 0..m {
+        for i in 0..m {
+            let (x, y) = (at(i, x0, x1), at(j, y0, y1));
+            let z = f.jet([x, y]);
+            if !z.is_finite() {
+                return Err(SurfaceError::NotFinite {
+                    text: text.into(),
+                    at: [x, y],
+                });
+            }
+            let (fx, fy) = (z.d[0], z.d[1]);
+            let w = 1.0 + fx * fx + fy * fy;
+            positions.push(DVec3::new(x, y, z.v));
+            exact.push((z.h[0][0] * z.h[1][1] - z.h[0][1] * z.h[0][1]) / (w * w));
+        }
+    }
+    Ok(Surface {
+        name: format!("z = {text} on [{x0}, {x1}]×[{y0}, {y1}], {m}×{m}"),
+        mesh: QuadMesh {
+            positions,
+            faces: grid_faces(m, m, false, false),
+        },
+        exact_gaussian: exact,
+    })
+}
+
+/// Which parameters of a patch wrap around (the far edge joins the near one).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Periodic {
+    /// u wraps: the patch closes like a cylinder around u.
+    pub u: bool,
+    /// v wraps.
+    pub v: bool,
+}
+
+/// The parametric patch `r(u, v) = (X, Y, Z)` sampled on `domain` = `[u0, u1, v0, v1]`
+/// (`samples` per side; a periodic side's last sample is its first, not repeated), with the
+/// exact `K = (LN − M²) / (EG − F²)` from the fundamental forms.
+pub fn parametric(
+    texts: [&str; 3],
+    domain: [f64; 4],
+    samples: usize,
+    periodic: Periodic,
+) -> Result<Surface, SurfaceError> {
+    check_grid(domain, samples)?;
+    let r: Vec<Formula> = texts
+        .iter()
+        .map(|t| Formula::parse(t, &["u", "v"]))
+        .collect::<Result<_, _>>()?;
+    let [u0, u1, v0, v1] = domain;
+    let m = samples;
+    let (nu, nv) = (m, m);
+    let step = |lo: f64, hi: f64, wrap: bool| (hi - lo) / if wrap { m } else { m - 1 } as f64;
+    let (du, dv) = (step(u0, u1, periodic.u), step(v0, v1, periodic.v));
+    let mut positions = Vec::with_capacity(nu * nv);
+    let mut exact = Vec::with_capacity(nu * nv);
+    for j in 0..nv {
+        for i in 0..nu {
+            let (u, v) = (u0 + du * i as f64, v0 + dv * j as f64);
+            let c: [Jet<2>; 3] = std::array::from_fn(|k| r[k].jet([u, v]));
+            if let Some(k) = (0..3).find(|&k| !c[k].is_finite()) {
+                return Err(SurfaceError::NotFinite {
+                    text: texts[k].into(),
+                    at: [u, v],
+                });
+            }
+            let p = DVec3::new(c[0].v, c[1].v, c[2].v);
+            let d = |a: usize| DVec3::new(c[0].d[a], c[1].d[a], c[2].d[a]);
+            let dd = |a: usize, b: usize| DVec3::new(c[0].h[a][b], c[1].h[a][b], c[2].h[a][b]);
+            let (ru, rv) = (d(0), d(1));
+            let n = ru.cross(rv);
+            let (e, f, g) = (ru.dot(ru), ru.dot(rv), rv.dot(rv));
+            // With the unnormalised normal n, L N − M² carries |n|², and EG − F² = |n|².
+            let (l, mm, nn) = (dd(0, 0).dot(n), dd(0, 1).dot(n), dd(1, 1).dot(n));
+            let det = e * g - f * f;
+            positions.push(p);
+            exact.push((l * nn - mm * mm) / (det * det));
+        }
+    }
+    Ok(Surface {
+        name: format!(
+            "r(u, v) = ({}; {}; {}) on [{u0}, {u1}]×[{v0}, {v1}], {nu}×{nv}",
+            texts[0], texts[1], texts[2]
+        ),
+        mesh: QuadMesh {
+            positions,
+            faces: grid_faces(nu, nv, periodic.u, periodic.v),
+        },
+        exact_gaussian: exact,
+    })
+}
+
+/// The quads of an `nu × nv` grid of samples (row-major in u), joining the last column to
+/// the first where u wraps and the last row to the first where v wraps.
+fn grid_faces(nu: usize, nv: usize, wrap_u: bool, wrap_v: bool) -> Vec<[u32; 4]> {
+    let id = |i: usize, j: usize| ((j % nv) * nu + (i % nu)) as u32;
+    let (cu, cv) = (
+        if wrap_u { nu } else { nu - 1 },
+        if wrap_v { nv } else { nv - 1 },
+    );
+    let mut faces = Vec::with_capacity(cu * cv);
+    for j in 0..cv {
+        for i in 0..cu {
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    faces
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn max_error(s: &Surface, exact: impl Fn(DVec3, usize) -> f64) -> f64 {
+        s.exact_gaussian
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| (k - exact(s.mesh.positions[i], i)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn parametric_curvature_is_exact_on_the_classical_surfaces() {
+        use std::f64::consts::{PI, TAU};
+        let n = 24;
+        // Sphere of radius 2: K = 1/4 (away from the poles, where the chart degenerates).
+        let s = parametric(
+            ["2*cos(u)*sin(v)", "2*sin(u)*sin(v)", "2*cos(v)"],
+            [0.0, TAU, 0.3, PI - 0.3],
+            n,
+            Periodic { u: true, v: false },
+        )
+        .unwrap();
+        assert!(max_error(&s, |_, _| 0.25) < 1e-12);
+        assert_eq!(s.mesh.faces.len(), n * (n - 1));
+        // Torus R = 2, r = 1: K = cos v / (r (R + r cos v)); closed both ways, χ = 0.
+        let t = parametric(
+            ["(2 + cos(v))*cos(u)", "(2 + cos(v))*sin(u)", "sin(v)"],
+            [0.0, TAU, 0.0, TAU],
+            n,
+            Periodic { u: true, v: true },
+        )
+        .unwrap();
+        let v_of = |i: usize| TAU * (i / n) as f64 / n as f64;
+        assert!(max_error(&t, |_, i| v_of(i).cos() / (2.0 + v_of(i).cos())) < 1e-12);
+        let topo = crate::topology::Topology::build(&t.mesh).unwrap();
+        assert_eq!((topo.euler_characteristic(), topo.is_closed()), (0, true));
+        // Catenoid: K = −1 / cosh⁴ v.
+        let c = parametric(
+            ["cosh(v)*cos(u)", "cosh(v)*sin(u)", "v"],
+            [0.0, TAU, -1.0, 1.0],
+            n,
+            Periodic { u: true, v: false },
+        )
+        .unwrap();
+        assert!(max_error(&c, |p, _| -1.0 / p.z.cosh().powi(4)) < 1e-12);
+        // Enneper: K = −4 / (1 + u² + v²)⁴.
+        let m = 21;
+        let e = parametric(
+            ["u - u^3/3 + u*v^2", "v - v^3/3 + v*u^2", "u^2 - v^2"],
+            [-1.0, 1.0, -1.0, 1.0],
+            m,
+            Periodic::default(),
+        )
+        .unwrap();
+        let uv = |i: usize| {
+            let at = |k: usize| -1.0 + 2.0 * k as f64 / (m - 1) as f64;
+            (at(i % m), at(i / m))
+        };
+        assert!(
+            max_error(&e, |_, i| {
+                let (u, v) = uv(i);
+                -4.0 / (1.0 + u * u + v * v).powi(4)
+            }) < 1e-12
+        );
+    }
+
+    #[test]
+    fn height_field_curvature_is_exact_and_undefined_places_are_refused() {
+        // Paraboloid z = (x² + y²)/2: K = 1 / (1 + x² + y²)².
+        let s = height_field("(x^2 + y^2)/2", [-1.0, 1.0, -0.5, 2.0], 17).unwrap();
+        assert!(max_error(&s, |p, _| 1.0 / (1.0 + p.x * p.x + p.y * p.y).powi(2)) < 1e-12);
+        // Monkey saddle z = x³ − 3 x y²: K = −36 (x² + y²) / (1 + 9 (x² + y²)²)².
+        let s = height_field("x^3 - 3*x*y^2", [-1.0, 1.0, -1.0, 1.0], 15).unwrap();
+        assert!(
+            max_error(&s, |p, _| {
+                let r2 = p.x * p.x + p.y * p.y;
+                -36.0 * r2 / (1.0 + 9.0 * r2 * r2).powi(2)
+            }) < 1e-12
+        );
+        // sqrt of a negative number somewhere: a clear error naming the place.
+        let e = height_field("sqrt(x)", [-1.0, 1.0, -1.0, 1.0], 5).unwrap_err();
+        assert!(
+            matches!(e, SurfaceError::NotFinite { at, .. } if at[0] < 0.0),
+            "{e}"
+        );
+        assert!(height_field("x", [1.0, -1.0, 0.0, 1.0], 5).is_err());
+        assert!(height_field("x", [-1.0, 1.0, 0.0, 1.0], 2).is_err());
+    }
+}
