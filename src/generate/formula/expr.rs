@@ -62,6 +62,20 @@ impl Formula {
         if text.trim().is_empty() {
             return Err(error(1, "the formula is empty".into()));
         }
+        // Bounded, so that neither the parser nor our evaluation (both recursive) can be
+        // driven out of stack by a hostile text.
+        if text.chars().count() > MAX_LENGTH {
+            return Err(error(
+                MAX_LENGTH + 1,
+                format!("the formula is longer than {MAX_LENGTH} characters"),
+            ));
+        }
+        if let Some(column) = too_deep(text) {
+            return Err(error(
+                column,
+                format!("parentheses nest deeper than {MAX_DEPTH} here"),
+            ));
+        }
         if let Some(column) = unbalanced_parenthesis(text) {
             return Err(error(column, "this parenthesis is not matched".into()));
         }
@@ -203,6 +217,29 @@ fn compile(n: &Node<DefaultNumericTypes>, vars: &[&str]) -> Result<Expr, (String
     })
 }
 
+/// The longest formula read, in characters.
+pub const MAX_LENGTH: usize = 10_000;
+/// The deepest nesting of parentheses read.
+pub const MAX_DEPTH: usize = 100;
+
+/// The column (1-based) of the first parenthesis that nests deeper than [`MAX_DEPTH`].
+fn too_deep(text: &str) -> Option<usize> {
+    let mut depth = 0usize;
+    for (i, c) in text.chars().enumerate() {
+        match c {
+            '(' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Some(i + 1);
+                }
+            }
+            ')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
 /// The column (1-based) of the first parenthesis without a partner.
 fn unbalanced_parenthesis(text: &str) -> Option<usize> {
     let mut open = Vec::new();
@@ -297,6 +334,13 @@ mod tests {
         assert_eq!(col(""), 1);
         let e = Formula::parse("x +* y", &["x", "y"]).unwrap_err();
         assert_eq!(e.column, 4, "{e}");
+        // Hostile sizes are refused before anything recursive runs.
+        let deep = format!("{}x{}", "(".repeat(100_000), ")".repeat(100_000));
+        assert_eq!(col(&deep), MAX_LENGTH + 1);
+        let nested = format!("{}x{}", "(".repeat(200), ")".repeat(200));
+        assert_eq!(col(&nested), MAX_DEPTH + 1);
+        let long_sum = vec!["x"; 4000].join("+");
+        assert!(Formula::parse(&long_sum, &["x", "y"]).is_ok());
         let e = Formula::parse("x y", &["x", "y"]).unwrap_err();
         assert!(e.to_string().contains("missing *"), "{e}");
     }
