@@ -39,28 +39,25 @@ impl Input {
     }
 
     pub fn load(&self) -> Result<Loaded> {
+        // A generated surface: its quads, and its exact curvature for `--method exact`.
+        let generated = |surface: Surface| Loaded {
+            name: surface.name.clone(),
+            path: None,
+            soup: surface.mesh.to_soup(),
+            surface: Some(surface),
+            repair: self.repair_options(),
+        };
         if let Some(kind) = self.builtin.map(zweibein::generate::BuiltIn::from) {
-            let surface = kind.generate(builtin_resolution(kind, self.resolution)?);
-            return Ok(Loaded {
-                name: surface.name.clone(),
-                path: None,
-                soup: surface.mesh.to_soup(),
-                surface: Some(surface),
-                repair: self.repair_options(),
-            });
+            return Ok(generated(
+                kind.generate(builtin_resolution(kind, self.resolution)?),
+            ));
         }
         let f = &self.formula;
         if f.height.is_none() && f.parametric.is_none() && f.domain.is_some() {
             return Err(Usage("--domain is for a formula (--height, --parametric)".into()).into());
         }
         if let Some(surface) = self.formula.surface(self.resolution).map_err(Usage)? {
-            return Ok(Loaded {
-                name: surface.name.clone(),
-                path: None,
-                soup: surface.mesh.to_soup(),
-                surface: Some(surface),
-                repair: self.repair_options(),
-            });
+            return Ok(generated(surface));
         }
         let path = self.file.clone().context("no input file")?;
         if let Some(r) = self.resolution {
