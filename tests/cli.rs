@@ -754,3 +754,46 @@ fn formulas_make_surfaces_with_their_exact_curvature() {
         assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn implicit_surfaces_come_from_the_cubic_lattice() {
+    // The unit sphere and a torus on the lattice: closed, χ = 2 and 0; the holonomy
+    // method's Gauss–Bonnet total exact; holonomy-2 converges against Goldman's exact K.
+    let run = |expr: &str, n: &str, method: &str| {
+        let o = zweibein(&[
+            "compute",
+            "--implicit",
+            expr,
+            "--resolution",
+            n,
+            "--method",
+            method,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let sphere = run("x^2 + y^2 + z^2 - 1", "24", "holonomy");
+    assert_eq!(sphere["euler_characteristic"], 2);
+    assert!((sphere["holonomy_total_over_2pi"].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    let torus = run("(sqrt(x^2 + y^2) - 1)^2 + z^2 - 0.25", "32", "holonomy");
+    assert_eq!(torus["euler_characteristic"], 0);
+    assert!(torus["holonomy_total_over_2pi"].as_f64().unwrap().abs() < 1e-12);
+    let e = |n: &str| {
+        run("x^2 + y^2 + z^2 - 1", n, "holonomy-2")["rms_error_vs_exact"]
+            .as_f64()
+            .unwrap()
+    };
+    let (coarse, fine) = (e("20"), e("40"));
+    assert!(fine < coarse / 3.0, "{coarse} → {fine}");
+    // --box belongs to --implicit; a surface outside the box is a clear error.
+    let o = zweibein(&["compute", "--height", "x", "--box", "0,1,0,1,0,1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = zweibein(&["compute", "--implicit", "x^2 + 5", "--resolution", "8"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("does not cross the box"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -16,10 +16,10 @@ pub struct Input {
     /// A mesh (.obj, .gltf, .glb, .ply, .stl, .off; triangles and polygons are converted to
     /// quads), a height matrix (.csv, .tsv), a grayscale PNG heightmap (.png) or an x y z
     /// point grid (.xyz).
-    #[arg(required_unless_present_any = ["builtin", "height", "parametric"], conflicts_with_all = ["builtin", "height", "parametric"])]
+    #[arg(required_unless_present_any = ["builtin", "height", "parametric", "implicit"], conflicts_with_all = ["builtin", "height", "parametric", "implicit"])]
     pub file: Option<PathBuf>,
     /// Use a built-in surface instead of a file.
-    #[arg(long, value_enum, conflicts_with_all = ["height", "parametric"])]
+    #[arg(long, value_enum, conflicts_with_all = ["height", "parametric", "implicit"])]
     pub builtin: Option<SurfaceArg>,
     /// A surface from a formula instead of a file (with its exact curvature).
     #[command(flatten)]
@@ -47,7 +47,8 @@ pub struct Input {
     pub weld_tolerance: Option<f64>,
 }
 
-/// A surface from a formula: `--height` or `--parametric`, on `--domain`.
+/// A surface from a formula: `--height` or `--parametric` on `--domain`, or `--implicit` in
+/// `--box`.
 ///
 /// Formulas use + - * / ^ (`^` groups to the left: write 2^(3^2)), parentheses, the numbers
 /// pi and e, and sin cos tan asin acos atan sinh cosh tanh exp ln (log) sqrt abs; products
@@ -55,16 +56,23 @@ pub struct Input {
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct FormulaArgs {
     /// The height field z = EXPR in x and y, e.g. "exp(-x^2-y^2)".
-    #[arg(long, value_name = "EXPR", conflicts_with = "parametric")]
+    #[arg(long, value_name = "EXPR", conflicts_with_all = ["parametric", "implicit"])]
     pub height: Option<String>,
     /// The parametric patch r(u, v) = (X, Y, Z), e.g. "cos(u)*sin(v); sin(u)*sin(v); cos(v)".
-    #[arg(long, value_name = "X; Y; Z")]
+    #[arg(long, value_name = "X; Y; Z", conflicts_with = "implicit")]
     pub parametric: Option<String>,
+    /// The implicit surface EXPR = 0 in x, y, z, e.g. "x^2 + y^2 + z^2 - 1", built on a cubic
+    /// lattice of --resolution cells per side of --box (one quad per lattice edge crossing it).
+    #[arg(long, value_name = "EXPR")]
+    pub implicit: Option<String>,
+    /// The box X0,X1,Y0,Y1,Z0,Z1 of an implicit surface; default ±1.5 each way.
+    #[arg(long = "box", value_name = "X0,X1,Y0,Y1,Z0,Z1", allow_hyphen_values = true, value_parser = parse_box)]
+    pub bbox: Option<[f64; 6]>,
     /// The domain X0,X1,Y0,Y1 (height) or U0,U1,V0,V1 (parametric); default -1,1,-1,1.
     #[arg(long, value_name = "A0,A1,B0,B1", allow_hyphen_values = true, value_parser = parse_domain)]
     pub domain: Option<[f64; 4]>,
     /// Which parameters of a parametric patch wrap around (the patch closes up).
-    #[arg(long, value_enum, requires = "parametric")]
+    #[arg(long, value_enum)]
     pub periodic: Option<PeriodicArg>,
 }
 
@@ -89,6 +97,19 @@ pub(crate) fn parse_domain(s: &str) -> std::result::Result<[f64; 4], String> {
     }
 }
 
+/// `X0,X1,Y0,Y1,Z0,Z1`, six finite numbers.
+pub(crate) fn parse_box(s: &str) -> std::result::Result<[f64; 6], String> {
+    let numbers: Option<Vec<f64>> = s.split(',').map(|p| p.trim().parse().ok()).collect();
+    match numbers.as_deref() {
+        Some(&[a, b, c, d, e, f]) if [a, b, c, d, e, f].iter().all(|x| x.is_finite()) => {
+            Ok([a, b, c, d, e, f])
+        }
+        _ => Err(format!(
+            "{s:?}: expected six finite numbers X0,X1,Y0,Y1,Z0,Z1"
+        )),
+    }
+}
+
 /// The default resolution of a formula's domain (samples per side).
 pub const FORMULA_RESOLUTION: usize = 64;
 
@@ -98,10 +119,30 @@ impl FormulaArgs {
         &self,
         resolution: Option<usize>,
     ) -> std::result::Result<Option<zweibein::generate::Surface>, String> {
-        use zweibein::generate::formula::{height_field, parametric, Periodic};
+        use zweibein::generate::formula::{height_field, implicit, parametric, Periodic};
+        // Which flag goes with which kind (checked here: clap's `requires` does not hold
+        // across this flattened group).
+        if self.bbox.is_some() && self.implicit.is_none() {
+            return Err("--box is for an implicit surface (--implicit)".into());
+        }
+        if self.periodic.is_some() && self.parametric.is_none() {
+            return Err("--periodic is for a parametric patch (--parametric)".into());
+        }
+        if self.domain.is_some() && self.implicit.is_some() {
+            return Err(
+                "--domain is for --height and --parametric; an implicit surface takes --box".into(),
+            );
+        }
         let domain = self.domain.unwrap_or([-1.0, 1.0, -1.0, 1.0]);
         let n = resolution.unwrap_or(FORMULA_RESOLUTION);
         let surface = match (&self.height, &self.parametric) {
+            _ if self.implicit.is_some() => {
+                let text = self.implicit.as_deref().unwrap_or_default();
+                let bbox = self.bbox.unwrap_or([-1.5, 1.5, -1.5, 1.5, -1.5, 1.5]);
+                return implicit(text, bbox, n)
+                    .map(Some)
+                    .map_err(|e| format!("--implicit {e}"));
+            }
             (Some(h), _) => height_field(h, domain, n),
             (None, Some(p)) => {
                 let parts: Vec<&str> = p.split(';').map(str::trim).collect();

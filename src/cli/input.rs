@@ -53,8 +53,14 @@ impl Input {
             ));
         }
         let f = &self.formula;
-        if f.height.is_none() && f.parametric.is_none() && f.domain.is_some() {
-            return Err(Usage("--domain is for a formula (--height, --parametric)".into()).into());
+        let any = f.height.is_some() || f.parametric.is_some() || f.implicit.is_some();
+        if !any && (f.domain.is_some() || f.bbox.is_some() || f.periodic.is_some()) {
+            return Err(Usage(
+                "--domain, --box and --periodic are for a formula (--height, --parametric, \
+                 --implicit)"
+                    .into(),
+            )
+            .into());
         }
         if let Some(surface) = self.formula.surface(self.resolution).map_err(Usage)? {
             return Ok(generated(surface));

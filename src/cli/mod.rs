@@ -209,12 +209,18 @@ pub(crate) fn dispatch(cli: Cli) -> Result<()> {
             resolution,
             output,
         }) => {
-            let asked = formula.height.is_some() || formula.parametric.is_some();
+            let asked = formula.height.is_some()
+                || formula.parametric.is_some()
+                || formula.implicit.is_some();
             let s = match surface {
                 GenerateArg::Builtin(surface) => {
-                    if asked || formula.domain.is_some() {
+                    if asked
+                        || formula.domain.is_some()
+                        || formula.bbox.is_some()
+                        || formula.periodic.is_some()
+                    {
                         return Err(Usage(
-                            "--height, --parametric and --domain are for `generate formula`".into(),
+                            "--height, --parametric, --implicit, --domain, --box and --periodic are for `generate formula`".into(),
                         )
                         .into());
                     }
@@ -224,7 +230,8 @@ pub(crate) fn dispatch(cli: Cli) -> Result<()> {
                 GenerateArg::Formula => {
                     formula.surface(resolution).map_err(Usage)?.ok_or_else(|| {
                         Usage(
-                            "generate formula needs --height EXPR or --parametric \"X; Y; Z\""
+                            "generate formula needs --height EXPR, --parametric \"X; Y; Z\" \
+                             or --implicit EXPR"
                                 .into(),
                         )
                     })?

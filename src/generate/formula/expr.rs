@@ -99,8 +99,9 @@ impl Formula {
     }
 
     /// Its value at `at`.
+    /// (The value alone, without derivatives: the same operations as the jet's value.)
     pub fn eval<const N: usize>(&self, at: [f64; N]) -> f64 {
-        self.jet(at).v
+        value(&self.expr, &at)
     }
 
     /// Its value with first and second derivatives at `at`.
@@ -121,6 +122,44 @@ fn eval<const N: usize>(e: &Expr, vars: &[Jet<N>; N]) -> Jet<N> {
         Expr::Div(a, b) => eval(a, vars).mul(eval(b, vars).recip()),
         Expr::Pow(a, b) => eval(a, vars).powf(eval(b, vars)),
         Expr::Call(f, a) => eval(a, vars).unary(*f),
+    }
+}
+
+/// The value alone, by the same operations as [`Jet`]'s value (a quotient as a product with
+/// the reciprocal, a constant integer power by `powi`), so both agree bit for bit.
+fn value<const N: usize>(e: &Expr, at: &[f64; N]) -> f64 {
+    match e {
+        Expr::Const(c) => *c,
+        Expr::Var(i) => at[*i],
+        Expr::Neg(a) => -value(a, at),
+        Expr::Add(a, b) => value(a, at) + value(b, at),
+        Expr::Sub(a, b) => value(a, at) - value(b, at),
+        Expr::Mul(a, b) => value(a, at) * value(b, at),
+        Expr::Div(a, b) => value(a, at) * (1.0 / value(b, at)),
+        Expr::Pow(a, b) => {
+            let (x, c) = (value(a, at), value(b, at));
+            if !has_variable(b) {
+                if c.fract() == 0.0 && c.abs() < 1e9 {
+                    x.powi(c as i32)
+                } else {
+                    x.powf(c)
+                }
+            } else {
+                (c * x.ln()).exp()
+            }
+        }
+        Expr::Call(f, a) => f.value(value(a, at)),
+    }
+}
+
+fn has_variable(e: &Expr) -> bool {
+    match e {
+        Expr::Const(_) => false,
+        Expr::Var(_) => true,
+        Expr::Neg(a) | Expr::Call(_, a) => has_variable(a),
+        Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Pow(a, b) => {
+            has_variable(a) || has_variable(b)
+        }
     }
 }
 

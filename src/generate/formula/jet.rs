@@ -106,7 +106,7 @@ impl<const N: usize> Jet<N> {
 
     pub(super) fn unary(self, f: Function) -> Self {
         let x = self.v;
-        let (f0, f1, f2) = match f {
+        let (_, f1, f2) = match f {
             Function::Sin => (x.sin(), x.cos(), -x.sin()),
             Function::Cos => (x.cos(), -x.sin(), -x.cos()),
             Function::Tan => {
@@ -141,7 +141,7 @@ impl<const N: usize> Jet<N> {
             }
             Function::Abs => (x.abs(), x.signum(), 0.0),
         };
-        self.chain(f0, f1, f2)
+        self.chain(f.value(x), f1, f2)
     }
 
     /// True when the value and every derivative are finite.
@@ -171,6 +171,25 @@ pub(super) enum Function {
 }
 
 impl Function {
+    /// The function's value at `x` (what [`Jet`]'s chain rule takes as its value).
+    pub(super) fn value(self, x: f64) -> f64 {
+        match self {
+            Function::Sin => x.sin(),
+            Function::Cos => x.cos(),
+            Function::Tan => x.tan(),
+            Function::Asin => x.asin(),
+            Function::Acos => x.acos(),
+            Function::Atan => x.atan(),
+            Function::Sinh => x.sinh(),
+            Function::Cosh => x.cosh(),
+            Function::Tanh => x.tanh(),
+            Function::Exp => x.exp(),
+            Function::Ln => x.ln(),
+            Function::Sqrt => x.sqrt(),
+            Function::Abs => x.abs(),
+        }
+    }
+
     pub(super) fn named(name: &str) -> Option<Function> {
         Some(match name {
             "sin" => Function::Sin,

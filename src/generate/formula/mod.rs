@@ -18,8 +18,10 @@ use super::Surface;
 use crate::mesh::QuadMesh;
 
 mod expr;
+mod implicit;
 mod jet;
 pub use expr::{Formula, FormulaError};
+pub use implicit::{implicit, MAX_CELLS};
 pub use jet::Jet;
 
 /// Why a surface could not be made from its formulas.
