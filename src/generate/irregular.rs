@@ -462,13 +462,12 @@ pub fn jittered_torus(n: usize, jitter: f64, seed: u64) -> Surface {
             exact.push(k);
         }
     }
-    let id = |i: usize, j: usize| ((j % n) * m + (i % m)) as u32;
-    let faces = (0..n)
-        .flat_map(|j| (0..m).map(move |i| [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]))
-        .collect();
     Surface {
         name: format!("jittered-torus {m}x{n} jitter={jitter} seed={seed}"),
-        mesh: QuadMesh { positions, faces },
+        mesh: QuadMesh {
+            positions,
+            faces: super::grid_faces(m, n, true, true),
+        },
         exact_gaussian: exact,
     }
 }

@@ -313,16 +313,12 @@ pub fn torus(big_r: f64, r: f64, m: usize, n: usize) -> Surface {
             exact.push(v.cos() / (r * rho));
         }
     }
-    let id = |i: usize, j: usize| ((j % n) * m + (i % m)) as u32;
-    let mut faces = Vec::with_capacity(m * n);
-    for j in 0..n {
-        for i in 0..m {
-            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
     Surface {
         name: format!("torus R={big_r} r={r} {m}x{n}"),
-        mesh: QuadMesh { positions, faces },
+        mesh: QuadMesh {
+            positions,
+            faces: grid_faces(m, n, true, true),
+        },
         exact_gaussian: exact,
     }
 }
@@ -338,19 +334,32 @@ pub fn cylinder(radius: f64, height: f64, m: usize, n: usize) -> Surface {
             positions.push(DVec3::new(radius * u.cos(), radius * u.sin(), z));
         }
     }
-    let id = |i: usize, j: usize| (j * m + (i % m)) as u32;
-    let mut faces = Vec::with_capacity(m * n);
-    for j in 0..n {
-        for i in 0..m {
-            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
     let exact_gaussian = vec![0.0; positions.len()];
     Surface {
         name: format!("cylinder {m}x{n}"),
-        mesh: QuadMesh { positions, faces },
+        mesh: QuadMesh {
+            positions,
+            faces: grid_faces(m, n + 1, true, false),
+        },
         exact_gaussian,
     }
+}
+
+/// The quads of an `nu × nv` grid of samples (vertex `j * nu + i`), joining the last column
+/// to the first where u wraps and the last row to the first where v wraps; row by row.
+pub(crate) fn grid_faces(nu: usize, nv: usize, wrap_u: bool, wrap_v: bool) -> Vec<[u32; 4]> {
+    let id = |i: usize, j: usize| ((j % nv) * nu + (i % nu)) as u32;
+    let (cu, cv) = (
+        if wrap_u { nu } else { nu - 1 },
+        if wrap_v { nv } else { nv - 1 },
+    );
+    let mut faces = Vec::with_capacity(cu * cv);
+    for j in 0..cv {
+        for i in 0..cu {
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    faces
 }
 
 /// MATLAB's `peaks` on [-3, 3]² at `samples` × `samples` points:
@@ -386,16 +395,12 @@ pub fn height_field(name: &str, f: impl Fn(Jet, Jet) -> Jet, half: f64, samples:
             exact.push(z.gaussian_curvature());
         }
     }
-    let id = |i: usize, j: usize| (j * m + i) as u32;
-    let mut faces = Vec::with_capacity((m - 1) * (m - 1));
-    for j in 0..m - 1 {
-        for i in 0..m - 1 {
-            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
     Surface {
         name: format!("{name} {m}x{m}"),
-        mesh: QuadMesh { positions, faces },
+        mesh: QuadMesh {
+            positions,
+            faces: grid_faces(m, m, false, false),
+        },
         exact_gaussian: exact,
     }
 }

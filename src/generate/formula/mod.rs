@@ -14,7 +14,7 @@ use std::fmt;
 
 use glam::DVec3;
 
-use super::Surface;
+use super::{grid_faces, Surface};
 use crate::mesh::QuadMesh;
 
 mod expr;
@@ -181,23 +181,6 @@ pub fn parametric(
         },
         exact_gaussian: exact,
     })
-}
-
-/// The quads of an `nu × nv` grid of samples (row-major in u), joining the last column to
-/// the first where u wraps and the last row to the first where v wraps.
-fn grid_faces(nu: usize, nv: usize, wrap_u: bool, wrap_v: bool) -> Vec<[u32; 4]> {
-    let id = |i: usize, j: usize| ((j % nv) * nu + (i % nu)) as u32;
-    let (cu, cv) = (
-        if wrap_u { nu } else { nu - 1 },
-        if wrap_v { nv } else { nv - 1 },
-    );
-    let mut faces = Vec::with_capacity(cu * cv);
-    for j in 0..cv {
-        for i in 0..cu {
-            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    faces
 }
 
 #[cfg(test)]
