@@ -116,6 +116,11 @@ fn read_text(path: &Path, text: &str) -> Result<PolygonSoup, MeshError> {
     Ok(soup)
 }
 
+/// A line without its comment: what both paths read of it.
+fn content(line: &str) -> &str {
+    line.split('#').next().unwrap_or("")
+}
+
 /// The bytes of text each parallel chunk of the fast path holds at least.
 const PLAIN_CHUNK: usize = 1 << 18;
 
@@ -140,8 +145,7 @@ fn read_plain(text: &str) -> Option<PolygonSoup> {
         start = end;
     }
     fn record(line: &str) -> (Option<&str>, std::str::SplitWhitespace<'_>) {
-        let content = line.split('#').next().unwrap_or("");
-        let mut tokens = content.split_whitespace();
+        let mut tokens = content(line).split_whitespace();
         (tokens.next(), tokens)
     }
     // First pass: each chunk's vertices, faces and corners, so that every size is known
@@ -291,7 +295,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
     let mut max_positive: Option<(usize, usize, i64)> = None; // (line, face, index)
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
-        let content = raw.split('#').next().unwrap_or("");
+        let content = content(raw);
         let mut tokens = content.split_whitespace();
         match tokens.next() {
             Some("v") => {
