@@ -87,39 +87,60 @@ pub enum PeriodicArg {
     Uv,
 }
 
+/// Exactly `N` finite numbers separated by commas; otherwise "expected {`expected`}".
+fn finite_numbers<const N: usize>(
+    s: &str,
+    expected: &str,
+) -> std::result::Result<[f64; N], String> {
+    let numbers: Option<Vec<f64>> = s
+        .split(',')
+        .map(|p| p.trim().parse().ok().filter(|x: &f64| x.is_finite()))
+        .collect();
+    numbers
+        .and_then(|v| <[f64; N]>::try_from(v).ok())
+        .ok_or_else(|| format!("{s:?}: expected {expected}"))
+}
+
 /// `A0,A1,B0,B1`, four finite numbers.
 pub(crate) fn parse_domain(s: &str) -> std::result::Result<[f64; 4], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let numbers: Option<Vec<f64>> = parts.iter().map(|p| p.parse().ok()).collect();
-    match numbers.as_deref() {
-        Some(&[a, b, c, d]) if [a, b, c, d].iter().all(|x| x.is_finite()) => Ok([a, b, c, d]),
-        _ => Err(format!("{s:?}: expected four finite numbers A0,A1,B0,B1")),
-    }
+    finite_numbers(s, "four finite numbers A0,A1,B0,B1")
 }
 
 /// `X0,X1,Y0,Y1,Z0,Z1`, six finite numbers.
 pub(crate) fn parse_box(s: &str) -> std::result::Result<[f64; 6], String> {
-    let numbers: Option<Vec<f64>> = s.split(',').map(|p| p.trim().parse().ok()).collect();
-    match numbers.as_deref() {
-        Some(&[a, b, c, d, e, f]) if [a, b, c, d, e, f].iter().all(|x| x.is_finite()) => {
-            Ok([a, b, c, d, e, f])
-        }
-        _ => Err(format!(
-            "{s:?}: expected six finite numbers X0,X1,Y0,Y1,Z0,Z1"
-        )),
-    }
+    finite_numbers(s, "six finite numbers X0,X1,Y0,Y1,Z0,Z1")
 }
 
 /// The default resolution of a formula's domain (samples per side).
 pub const FORMULA_RESOLUTION: usize = 64;
 
 impl FormulaArgs {
+    /// True when any of these flags is given (a formula, or what goes with one).
+    pub fn given(&self) -> bool {
+        self.height.is_some()
+            || self.parametric.is_some()
+            || self.implicit.is_some()
+            || self.domain.is_some()
+            || self.bbox.is_some()
+            || self.periodic.is_some()
+    }
+
     /// The surface these flags ask for, or `None` when they ask for none.
     pub fn surface(
         &self,
         resolution: Option<usize>,
     ) -> std::result::Result<Option<zweibein::generate::Surface>, String> {
         use zweibein::generate::formula::{height_field, implicit, parametric, Periodic};
+        if self.height.is_none() && self.parametric.is_none() && self.implicit.is_none() {
+            return match self.given() {
+                true => Err(
+                    "--domain, --box and --periodic are for a formula (--height, \
+                             --parametric, --implicit)"
+                        .into(),
+                ),
+                false => Ok(None),
+            };
+        }
         // Which flag goes with which kind (checked here: clap's `requires` does not hold
         // across this flattened group).
         if self.bbox.is_some() && self.implicit.is_none() {
@@ -135,16 +156,13 @@ impl FormulaArgs {
         }
         let domain = self.domain.unwrap_or([-1.0, 1.0, -1.0, 1.0]);
         let n = resolution.unwrap_or(FORMULA_RESOLUTION);
-        let surface = match (&self.height, &self.parametric) {
-            _ if self.implicit.is_some() => {
-                let text = self.implicit.as_deref().unwrap_or_default();
+        let (flag, surface) = match (&self.implicit, &self.height, &self.parametric) {
+            (Some(text), _, _) => {
                 let bbox = self.bbox.unwrap_or([-1.5, 1.5, -1.5, 1.5, -1.5, 1.5]);
-                return implicit(text, bbox, n)
-                    .map(Some)
-                    .map_err(|e| format!("--implicit {e}"));
+                ("--implicit", implicit(text, bbox, n))
             }
-            (Some(h), _) => height_field(h, domain, n),
-            (None, Some(p)) => {
+            (None, Some(h), _) => ("--height", height_field(h, domain, n)),
+            (None, None, Some(p)) => {
                 let parts: Vec<&str> = p.split(';').map(str::trim).collect();
                 let [x, y, z] = parts[..] else {
                     return Err(format!(
@@ -156,18 +174,11 @@ impl FormulaArgs {
                     u: matches!(self.periodic, Some(PeriodicArg::U | PeriodicArg::Uv)),
                     v: matches!(self.periodic, Some(PeriodicArg::V | PeriodicArg::Uv)),
                 };
-                parametric([x, y, z], domain, n, periodic)
+                ("--parametric", parametric([x, y, z], domain, n, periodic))
             }
-            (None, None) => return Ok(None),
+            (None, None, None) => return Ok(None),
         };
-        surface.map(Some).map_err(|e| {
-            let flag = if self.height.is_some() {
-                "--height"
-            } else {
-                "--parametric"
-            };
-            format!("{flag} {e}")
-        })
+        surface.map(Some).map_err(|e| format!("{flag} {e}"))
     }
 }
 

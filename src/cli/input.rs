@@ -52,16 +52,6 @@ impl Input {
                 kind.generate(builtin_resolution(kind, self.resolution)?),
             ));
         }
-        let f = &self.formula;
-        let any = f.height.is_some() || f.parametric.is_some() || f.implicit.is_some();
-        if !any && (f.domain.is_some() || f.bbox.is_some() || f.periodic.is_some()) {
-            return Err(Usage(
-                "--domain, --box and --periodic are for a formula (--height, --parametric, \
-                 --implicit)"
-                    .into(),
-            )
-            .into());
-        }
         if let Some(surface) = self.formula.surface(self.resolution).map_err(Usage)? {
             return Ok(generated(surface));
         }

@@ -209,16 +209,9 @@ pub(crate) fn dispatch(cli: Cli) -> Result<()> {
             resolution,
             output,
         }) => {
-            let asked = formula.height.is_some()
-                || formula.parametric.is_some()
-                || formula.implicit.is_some();
             let s = match surface {
                 GenerateArg::Builtin(surface) => {
-                    if asked
-                        || formula.domain.is_some()
-                        || formula.bbox.is_some()
-                        || formula.periodic.is_some()
-                    {
+                    if formula.given() {
                         return Err(Usage(
                             "--height, --parametric, --implicit, --domain, --box and --periodic are for `generate formula`".into(),
                         )
