@@ -98,8 +98,7 @@ impl Formula {
         &self.text
     }
 
-    /// Its value at `at`.
-    /// (The value alone, without derivatives: the same operations as the jet's value.)
+    /// Its value at `at`, without derivatives (the jet's value, by the same operations).
     pub fn eval<const N: usize>(&self, at: [f64; N]) -> f64 {
         value(&self.expr, &at)
     }
@@ -126,7 +125,9 @@ fn eval<const N: usize>(e: &Expr, vars: &[Jet<N>; N]) -> Jet<N> {
 }
 
 /// The value alone, by the same operations as [`Jet`]'s value (a quotient as a product with
-/// the reciprocal, a constant integer power by `powi`), so both agree bit for bit.
+/// the reciprocal, a constant integer power by `powi`), so both agree bit for bit — except
+/// where an exponent holds a variable yet is constant (`x^(y - y)`): the jet sees its zero
+/// derivatives and takes the constant power, this takes `exp(b ln a)`.
 fn value<const N: usize>(e: &Expr, at: &[f64; N]) -> f64 {
     match e {
         Expr::Const(c) => *c,
