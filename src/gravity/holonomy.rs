@@ -4,106 +4,136 @@
 //! each vertex, `K_v = Φ_v / A_v`. Second order, independent of seed and orientation, and
 //! `Σ_v Φ_v = 2π χ` exactly on closed meshes.
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
-use super::labelling::{Direction, Labelling, Orientation};
-use super::torsion::{cell_system_with, link_reference, wrap, CellAt, Solver};
+use super::labelling::{Direction, Labelling};
+use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
 use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
-/// The torsion solves of one face, by the local edge whose link they estimate:
-/// `estimate[k] = [from corner k−1 (as θ1), from corner k−2 (as θ2)]`, each
-/// `θ_{f←g}` for the face g across edge k; NaN where that solve could not run.
+/// One face's side of its four links: per local edge k, the Levi-Civita reference angle
+/// of the link `θ_{f←g}` (g across edge k) and the face's own estimates of that link
+/// relative to it — from the solve with corner k−1 as bottom-left (as its θ1) and from
+/// the one with corner k−2 (as its θ2) — summed, with their number.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FaceSolves {
-    /// Per local edge k: [θ1 estimate from corner k−1, θ2 estimate from corner k−2].
-    pub estimate: [[f64; 2]; 4],
+struct FaceSide {
+    /// `θ_ref(f ← g)` per local edge; NaN on the boundary.
+    reference: [f64; 4],
+    /// Sum of the usable estimates' `wrap(θ − θ_ref)` per local edge.
+    offset: [f64; 4],
+    /// How many estimates the sum holds (0–2).
+    count: [u8; 4],
     /// Largest residual of the face's (up to four) solves.
-    pub residual: f64,
+    residual: f64,
     /// Most Newton iterations of the face's solves.
-    pub iterations: u32,
-    /// Whether every solve that ran converged.
-    pub converged: bool,
+    iterations: u32,
 }
 
-const NO_SOLVES: FaceSolves = FaceSolves {
-    estimate: [[f64::NAN; 2]; 4],
+const NO_SIDE: FaceSide = FaceSide {
+    reference: [f64::NAN; 4],
+    offset: [0.0; 4],
+    count: [0; 4],
     residual: f64::NAN,
     iterations: 0,
-    converged: false,
 };
 
-/// The Levi-Civita reference angle `θ_ref(f ← g)` of every link, per half-edge `4 f + k`
-/// (g across edge k); NaN on the boundary.
-pub fn link_references(
+/// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise),
+/// each link's reference alongside. The solves share the face's edge vectors: corner c's
+/// `u` is edge c+1 in the frame across it, `v` edge c+2 reversed in the frame across that,
+/// `w = p_{c+3} − p_{c+1}` in the face's own frame (`−w` of corner c+2's), and the
+/// references stay unit complex numbers (no trigonometry) for the closed form.
+fn face_sides(
     topo: &Topology,
     positions: &[DVec3],
     frames: &FaceData<Frame>,
-    progress: &dyn Progress,
-) -> Result<FaceData<[f64; 4]>, Cancelled> {
-    per_link(topo, Stage::Frames, progress, |f, k, g| {
-        let face = &topo.faces[f];
-        let edge = positions[face[(k + 1) & 3] as usize] - positions[face[k] as usize];
-        link_reference(&frames[f], &frames[g], edge)
-    })
-}
-
-/// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise).
-pub fn torsion(
-    topo: &Topology,
-    positions: &[DVec3],
-    frames: &FaceData<Frame>,
-    references: &FaceData<[f64; 4]>,
     solver: Solver,
     progress: &dyn Progress,
-) -> Result<FaceData<FaceSolves>, Cancelled> {
+) -> Result<FaceData<FaceSide>, Cancelled> {
     par_map_ids(
         topo.num_faces(),
-        NO_SOLVES,
+        NO_SIDE,
         Stage::Torsion,
         progress,
         |f: FaceId| {
-            let mut out = FaceSolves {
+            let p = topo.faces[f].map(|v| positions[v as usize]);
+            let own = &frames[f];
+            let mut side = FaceSide {
                 residual: 0.0,
-                converged: true,
-                ..NO_SOLVES
+                ..NO_SIDE
             };
-            for c in 0..4 {
-                // Corner c's right edge is local edge c + 1, its top edge c + 2.
-                let r = references[f];
-                let reference = Some([r[(c + 1) & 3], r[(c + 2) & 3]]);
-                let at = CellAt {
-                    face: f,
-                    orientation: Orientation::Anticlockwise,
-                    start_edge: c,
-                };
-                let Some(system) = cell_system_with(topo, positions, frames, at, reference) else {
+            // Per local edge: its vector in the frame across it (measured), and the
+            // reference as a unit complex number and as an angle.
+            let mut across = [None; 4];
+            let mut unit = [DVec2::NAN; 4];
+            for k in 0..4 {
+                let Some((g, _)) = topo.across(f, k) else {
                     continue;
                 };
-                let s = system.problem.solve(solver);
-                let usable = s.usable(solver);
-                out.residual = out.residual.max(s.residual);
-                out.iterations = out.iterations.max(s.iterations);
-                out.converged &= s.converged;
-                if usable {
-                    out.estimate[(c + 1) & 3][0] = s.theta[0];
-                    out.estimate[(c + 2) & 3][1] = s.theta[1];
+                let edge = p[(k + 1) & 3] - p[k];
+                let there = frames[g].project(edge);
+                unit[k] = cmul(there, conj(own.project(edge))).normalize_or(DVec2::NAN);
+                side.reference[k] = polar(unit[k]);
+                across[k] = Some(Sides::measure(there));
+            }
+            let diagonals =
+                [own.project(p[3] - p[1]), own.project(p[0] - p[2])].map(Sides::measure);
+            let negate = |(x, l, n): (DVec2, f64, DVec2)| (-x, l, -n);
+            for c in 0..4 {
+                let (right, top) = ((c + 1) & 3, (c + 2) & 3);
+                let (Some((u, lu, _)), Some(v)) = (across[right], across[top]) else {
+                    continue;
+                };
+                let w = diagonals[c & 1];
+                let sides = Sides {
+                    u: (u, lu),
+                    v: negate(v),
+                    w: if c < 2 { w } else { negate(w) },
+                };
+                let (offsets, residual, iterations) = match solver {
+                    Solver::Closed => match sides.closed_offsets([unit[right], unit[top]]) {
+                        Some(s) => (s.offsets, s.residual, 0),
+                        None => ([f64::NAN; 2], f64::NAN, 0),
+                    },
+                    Solver::Newton => {
+                        let reference = [side.reference[right], side.reference[top]];
+                        let problem = TorsionProblem {
+                            u: sides.u.0,
+                            v: sides.v.0,
+                            w: sides.w.0,
+                            reference,
+                        };
+                        let s = problem.solve_newton(None);
+                        let offsets = if s.usable(solver) {
+                            [0, 1].map(|i| wrap(s.theta[i] - reference[i]))
+                        } else {
+                            [f64::NAN; 2]
+                        };
+                        (offsets, s.residual, s.iterations)
+                    }
+                };
+                side.residual = side.residual.max(residual);
+                side.iterations = side.iterations.max(iterations);
+                for (k, d) in [(right, offsets[0]), (top, offsets[1])] {
+                    if d.is_finite() {
+                        side.offset[k] += wrap(d);
+                        side.count[k] += 1;
+                    }
                 }
             }
-            out
+            side
         },
     )
 }
 
-/// Link angles `θ_{f←g}` per half-edge `4 f + k` (g across edge k): the mean of the up to
-/// four estimates (two from each side, `θ_{g←f} = −θ_{f←g}`) taken relative to the link's
-/// Levi-Civita reference, so that wrapping cannot split them. NaN on the boundary.
-pub fn link_angles(
+/// Link angles `θ_{f←g}` per half-edge `4 f + k` (g across edge k): the reference plus the
+/// mean of the up to four estimates relative to it (two from each side; g's side is
+/// relative to `θ_ref(g ← f) = −θ_ref(f ← g)` and estimates `θ_{g←f} = −θ_{f←g}`), so that
+/// wrapping cannot split them. NaN on the boundary.
+fn link_angles(
     topo: &Topology,
-    references: &FaceData<[f64; 4]>,
-    solves: &FaceData<FaceSolves>,
+    sides: &FaceData<FaceSide>,
     progress: &dyn Progress,
 ) -> Result<FaceData<[f64; 4]>, Cancelled> {
     par_map_ids(
@@ -112,26 +142,18 @@ pub fn link_angles(
         Stage::Curvature,
         progress,
         |f: FaceId| {
-            let mut links = [f64::NAN; 4];
-            for (k, link) in links.iter_mut().enumerate() {
+            let mine = &sides[f];
+            std::array::from_fn(|k| {
                 let Some((g, kg)) = topo.across(f, k) else {
-                    continue;
+                    return f64::NAN;
                 };
-                let reference = references[f][k];
-                let mine = solves[f].estimate[k];
-                let theirs = solves[g].estimate[kg];
-                let (mut sum, mut n) = (0.0, 0u32);
-                for e in [mine[0], mine[1], -theirs[0], -theirs[1]] {
-                    if e.is_finite() {
-                        sum += wrap(e - reference);
-                        n += 1;
-                    }
+                let theirs = &sides[g];
+                let n = mine.count[k] + theirs.count[kg];
+                if n == 0 {
+                    return f64::NAN;
                 }
-                if n > 0 {
-                    *link = reference + sum / n as f64;
-                }
-            }
-            links
+                mine.reference[k] + (mine.offset[k] - theirs.offset[kg]) / n as f64
+            })
         },
     )
 }
@@ -288,13 +310,12 @@ pub fn links(
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Links, Cancelled> {
-    let references = link_references(topo, positions, frames, progress)?;
-    let solves = torsion(topo, positions, frames, &references, solver, progress)?;
-    let angle = link_angles(topo, &references, &solves, progress)?;
+    let sides = face_sides(topo, positions, frames, solver, progress)?;
+    let angle = link_angles(topo, &sides, progress)?;
     Ok(Links {
         angle,
-        residual: solves.iter().map(|s| s.residual).collect(),
-        iterations: solves.iter().map(|s| s.iterations).collect(),
+        residual: sides.iter().map(|s| s.residual).collect(),
+        iterations: sides.iter().map(|s| s.iterations).collect(),
     })
 }
 
@@ -322,4 +343,72 @@ pub fn curvature(
     result.faces.residual.clone_from(&links.residual);
     result.faces.iterations.clone_from(&links.iterations);
     Ok(result)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gravity::labelling::Orientation;
+    use crate::gravity::torsion::{cell_system, CellAt};
+    use crate::gravity::zweibein::quad_frames;
+    use crate::progress::Silent;
+
+    /// The face's shared-vector solves against each corner's torsion system assembled on
+    /// its own (`cell_system`: the cell's corners, its neighbours' frames, the references
+    /// as angles): every link angle the mean of its up to four solves, to rounding.
+    #[test]
+    fn shared_solves_match_each_cells_own_system() {
+        let surface = crate::generate::irregular::jittered_torus(12, 0.25, 7);
+        let mesh = &surface.mesh;
+        let topo = Topology::build(mesh).unwrap();
+        let p = &mesh.positions[..];
+        let frames = quad_frames(&topo, p);
+        for solver in [Solver::Closed, Solver::Newton] {
+            let links = links(&topo, p, &frames, solver, &Silent).unwrap();
+            // Every estimate of θ_{f←g} (from f's solves, and minus g's of θ_{g←f}).
+            let mut estimates = vec![[const { Vec::new() }; 4]; topo.num_faces()];
+            for f in topo.face_ids() {
+                for c in 0..4 {
+                    let at = CellAt {
+                        face: f,
+                        orientation: Orientation::Anticlockwise,
+                        start_edge: c,
+                    };
+                    let system = cell_system(&topo, p, &frames, at).unwrap();
+                    let s = system.problem.solve(solver);
+                    assert!(s.usable(solver), "face {f} corner {c}");
+                    let (right, top) = (system.right, system.top);
+                    estimates[f.index()][(c + 1) & 3].push(s.theta[0]);
+                    estimates[f.index()][(c + 2) & 3].push(s.theta[1]);
+                    estimates[right.0.index()][right.1].push(-s.theta[0]);
+                    estimates[top.0.index()][top.1].push(-s.theta[1]);
+                }
+            }
+            for f in topo.face_ids() {
+                for (k, e) in estimates[f.index()].iter().enumerate() {
+                    assert_eq!(e.len(), 4);
+                    let r = system_reference(&topo, p, &frames, f, k);
+                    let mean = r + e.iter().map(|x| wrap(x - r)).sum::<f64>() / 4.0;
+                    let got = links.angle[f][k];
+                    assert!(
+                        (got - mean).abs() < 1e-13,
+                        "{solver:?} {f} {k}: {got} {mean}"
+                    );
+                }
+            }
+        }
+    }
+
+    fn system_reference(
+        topo: &Topology,
+        p: &[DVec3],
+        frames: &FaceData<Frame>,
+        f: FaceId,
+        k: usize,
+    ) -> f64 {
+        let (g, _) = topo.across(f, k).unwrap();
+        let face = &topo.faces[f];
+        let edge = p[face[(k + 1) & 3] as usize] - p[face[k] as usize];
+        crate::gravity::torsion::link_reference(&frames[f], &frames[g], edge)
+    }
 }

@@ -72,12 +72,12 @@ pub fn wrap(x: f64) -> f64 {
 
 /// Complex product of 2D vectors read as complex numbers.
 #[inline]
-fn cmul(a: DVec2, b: DVec2) -> DVec2 {
+pub(crate) fn cmul(a: DVec2, b: DVec2) -> DVec2 {
     DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
 }
 
 #[inline]
-fn conj(a: DVec2) -> DVec2 {
+pub(crate) fn conj(a: DVec2) -> DVec2 {
     DVec2::new(a.x, -a.y)
 }
 
@@ -213,51 +213,7 @@ impl TorsionProblem {
     /// The closed form relative to references given as unit complex numbers `e^{i ref}`
     /// (the `reference` angles are not read). `None` when `u`, `v` or `w` vanishes.
     pub fn solve_closed_offsets(&self, reference: [DVec2; 2]) -> Option<ClosedOffsets> {
-        let (lu, lv, lw) = (self.u.length(), self.v.length(), self.w.length());
-        if !(lv > 0.0 && lw > 0.0 && lu > 0.0 && (lu + lv + lw).is_finite()) {
-            return None;
-        }
-        let c = (lu * lu - lw * lw - lv * lv) / (2.0 * lw * lv);
-        // Beyond rounding (a few ulps of c) there is no exact root.
-        let exact = c.abs() <= 1.0 + 1e-12;
-        let c = c.clamp(-1.0, 1.0);
-        let sin_alpha = (1.0 - c * c).max(0.0).sqrt();
-        // e^{i(φ_v − φ_w)}
-        let base = cmul(self.v / lv, conj(self.w / lw));
-        let (ref1, ref2) = (conj(reference[0]), conj(reference[1])); // e^{−i ref}
-                                                                     // The two candidate pairs, as unit complex numbers e^{iθ1} (unnormalised) and e^{iθ2}.
-        let candidate = |sign: f64| {
-            // θ2 = φ_v − φ_w + sign α; Rot(θ2) v = v e^{−iθ2}.
-            let e2 = cmul(base, DVec2::new(c, sign * sin_alpha));
-            let q = self.w + cmul(self.v, conj(e2));
-            // θ1 = φ_u − φ(q).
-            (cmul(self.u, conj(q)), e2)
-        };
-        let (a, b) = (candidate(-1.0), candidate(1.0));
-        let offsets = |(e1, e2): (DVec2, DVec2), angle: fn(DVec2) -> f64| {
-            [angle(cmul(e1, ref1)), angle(cmul(e2, ref2))]
-        };
-        let distance = |d: [f64; 2]| d[0] * d[0] + d[1] * d[1];
-        // Choose with a cheap arctangent (error < 3e-4 rad, so < 4e-3 in a distance d1² + d2²
-        // with |d| ≤ π); only a near tie needs the exact one.
-        let (da, db) = (
-            distance(offsets(a, fast_polar)),
-            distance(offsets(b, fast_polar)),
-        );
-        let first = if (da - db).abs() > 1e-2 {
-            da < db
-        } else {
-            distance(offsets(a, polar)) <= distance(offsets(b, polar))
-        };
-        let (e1, e2) = if first { a } else { b };
-        let d = offsets((e1, e2), polar);
-        let e1 = e1.normalize_or_zero();
-        let defect = cmul(self.u, conj(e1)) - cmul(self.v, conj(e2)) - self.w;
-        Some(ClosedOffsets {
-            offsets: d,
-            residual: defect.length(),
-            exact,
-        })
+        Sides::of(self.u, self.v, self.w).closed_offsets(reference)
     }
 
     /// Newton's method on the 2 × 2 system from the reference angles. `history`, when
@@ -313,6 +269,88 @@ impl TorsionProblem {
             converged,
             iterations,
         }
+    }
+}
+
+/// A torsion system's three vectors with their lengths and directions: what the closed
+/// form needs, and what the four solves of a face share (each edge vector serves two).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sides {
+    /// `u`, `|u|`.
+    pub u: (DVec2, f64),
+    /// `v`, `|v|`, `v / |v|`.
+    pub v: (DVec2, f64, DVec2),
+    /// `w`, `|w|`, `w / |w|`.
+    pub w: (DVec2, f64, DVec2),
+}
+
+impl Sides {
+    /// A vector with its length and direction (NaN or infinite where it vanishes).
+    #[inline]
+    pub fn measure(x: DVec2) -> (DVec2, f64, DVec2) {
+        let l = x.length();
+        (x, l, x / l)
+    }
+
+    /// The sides of `Rot(θ1) u = w + Rot(θ2) v`.
+    #[inline]
+    pub fn of(u: DVec2, v: DVec2, w: DVec2) -> Sides {
+        let (u, lu, _) = Sides::measure(u);
+        Sides {
+            u: (u, lu),
+            v: Sides::measure(v),
+            w: Sides::measure(w),
+        }
+    }
+
+    /// [`TorsionProblem::solve_closed_offsets`] on these sides.
+    #[inline]
+    pub fn closed_offsets(&self, reference: [DVec2; 2]) -> Option<ClosedOffsets> {
+        let ((u, lu), (v, lv, v_unit), (w, lw, w_unit)) = (self.u, self.v, self.w);
+        if !(lv > 0.0 && lw > 0.0 && lu > 0.0 && (lu + lv + lw).is_finite()) {
+            return None;
+        }
+        let c = (lu * lu - lw * lw - lv * lv) / (2.0 * lw * lv);
+        // Beyond rounding (a few ulps of c) there is no exact root.
+        let exact = c.abs() <= 1.0 + 1e-12;
+        let c = c.clamp(-1.0, 1.0);
+        let sin_alpha = (1.0 - c * c).max(0.0).sqrt();
+        // e^{i(φ_v − φ_w)}
+        let base = cmul(v_unit, conj(w_unit));
+        let (ref1, ref2) = (conj(reference[0]), conj(reference[1])); // e^{−i ref}
+                                                                     // The two candidate pairs, as unit complex numbers e^{iθ1} (unnormalised) and e^{iθ2}.
+        let candidate = |sign: f64| {
+            // θ2 = φ_v − φ_w + sign α; Rot(θ2) v = v e^{−iθ2}.
+            let e2 = cmul(base, DVec2::new(c, sign * sin_alpha));
+            let q = w + cmul(v, conj(e2));
+            // θ1 = φ_u − φ(q).
+            (cmul(u, conj(q)), e2)
+        };
+        let (a, b) = (candidate(-1.0), candidate(1.0));
+        let offsets = |(e1, e2): (DVec2, DVec2), angle: fn(DVec2) -> f64| {
+            [angle(cmul(e1, ref1)), angle(cmul(e2, ref2))]
+        };
+        let distance = |d: [f64; 2]| d[0] * d[0] + d[1] * d[1];
+        // Choose with a cheap arctangent (error < 3e-4 rad, so < 4e-3 in a distance d1² + d2²
+        // with |d| ≤ π); only a near tie needs the exact one.
+        let (da, db) = (
+            distance(offsets(a, fast_polar)),
+            distance(offsets(b, fast_polar)),
+        );
+        let first = if (da - db).abs() > 1e-2 {
+            da < db
+        } else {
+            distance(offsets(a, polar)) <= distance(offsets(b, polar))
+        };
+        let (e1, e2) = if first { a } else { b };
+        let d = offsets((e1, e2), polar);
+        let e1 = e1.normalize_or_zero();
+        let defect = cmul(u, conj(e1)) - cmul(v, conj(e2)) - w;
+        Some(ClosedOffsets {
+            offsets: d,
+            residual: defect.length(),
+            exact,
+        })
     }
 }
 
