@@ -18,14 +18,19 @@ pub fn corner_angle(at: DVec3, a: DVec3, b: DVec3) -> f64 {
     (a - at).angle_between(b - at)
 }
 
-/// Corner `k`'s piece of quad `p`'s centroid dual cell: the quadrilateral (corner, midpoint
-/// of the next edge, centroid, midpoint of the previous edge), as `½ |(c − p_k) × (m_next −
-/// m_prev)|`. The four pieces tile the quad when it is planar; a vertex's dual cell is the
-/// sum of its pieces around it.
+/// The pieces of quad `p`'s centroid dual cell, by corner k: the quadrilateral (corner,
+/// midpoint of the next edge, centroid, midpoint of the previous edge), as
+/// `½ |(c − p_k) × (m_next − m_prev)|`. The four pieces tile the quad when it is planar; a
+/// vertex's dual cell is the sum of its pieces around it.
 #[inline]
-pub fn quad_dual_piece(p: &[DVec3; 4], k: usize) -> f64 {
+pub fn quad_dual_pieces(p: &[DVec3; 4]) -> [f64; 4] {
+    let centroid = (p[0] + p[1] + p[2] + p[3]) * 0.25;
+    std::array::from_fn(|k| dual_piece_about(p, centroid, k))
+}
+
+#[inline]
+fn dual_piece_about(p: &[DVec3; 4], centroid: DVec3, k: usize) -> f64 {
     let q = |i: usize| p[i & 3];
-    let centroid = (q(0) + q(1) + q(2) + q(3)) * 0.25;
     let m_next = (q(k) + q(k + 1)) * 0.5;
     let m_prev = (q(k) + q(k + 3)) * 0.5;
     0.5 * (centroid - q(k)).cross(m_next - m_prev).length()
@@ -108,7 +113,7 @@ mod tests {
             DVec3::new(-0.5, 1.5, 0.0),
         ];
         let area = 0.5 * quad_normal(&p).length();
-        let pieces: f64 = (0..4).map(|k| quad_dual_piece(&p, k)).sum();
+        let pieces: f64 = quad_dual_pieces(&p).iter().sum();
         assert!((pieces - area).abs() < 1e-14 * area, "{pieces} vs {area}");
         let angles: f64 = (0..4)
             .map(|k| corner_angle(p[k], p[(k + 1) % 4], p[(k + 3) % 4]))

@@ -6,7 +6,9 @@ use std::f64::consts::TAU;
 
 use glam::DVec3;
 
-use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, VertexValue};
+use super::holonomy::{
+    dual_area, from_vertex_values, per_interior_vertex, DualPieces, VertexValue,
+};
 use super::{Curvature, Method};
 pub use crate::mesh::fit::QuadricFit;
 use crate::progress::{Cancelled, Progress};
@@ -162,9 +164,10 @@ pub fn quadric(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
+    let pieces = DualPieces::of(topo, positions, progress)?;
     let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
         let k = quadric_fit(topo, positions, v).map_or(f64::NAN, |q| q.gaussian());
-        let area = dual_area(topo, positions, v);
+        let area = dual_area(topo, &pieces, v);
         VertexValue {
             angle: k * area,
             k,

@@ -5,6 +5,7 @@
 //! `Σ_v Φ_v = 2π χ` exactly on closed meshes.
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 
 use super::labelling::{Direction, Labelling};
 use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
@@ -158,14 +159,38 @@ fn link_angles(
     )
 }
 
-/// Area of vertex `v`'s dual cell: in each incident quad the quadrilateral (v, midpoint of
-/// the next edge, centroid, midpoint of the previous edge), `½ |(c − v) × (m_next − m_prev)|`.
-pub fn dual_area(topo: &Topology, positions: &[DVec3], v: VertexId) -> f64 {
+/// Each vertex's share of each quad: per face, by corner, the quadrilateral (corner,
+/// midpoint of the next edge, centroid, midpoint of the previous edge),
+/// `½ |(c − v) × (m_next − m_prev)|` ([`crate::geometry::quad_dual_pieces`]), computed once
+/// per face for every vertex's [`dual_area`].
+#[derive(Clone, Debug)]
+pub struct DualPieces(FaceData<[f64; 4]>);
+
+impl DualPieces {
+    /// The pieces of every face.
+    pub fn of(
+        topo: &Topology,
+        positions: &[DVec3],
+        progress: &dyn Progress,
+    ) -> Result<DualPieces, Cancelled> {
+        par_map_ids(
+            topo.num_faces(),
+            [f64::NAN; 4],
+            Stage::Curvature,
+            progress,
+            |f: FaceId| {
+                crate::geometry::quad_dual_pieces(&topo.faces[f].map(|v| positions[v as usize]))
+            },
+        )
+        .map(DualPieces)
+    }
+}
+
+/// Area of vertex `v`'s dual cell: the sum of its pieces of the quads around it, in ring
+/// order.
+pub fn dual_area(topo: &Topology, pieces: &DualPieces, v: VertexId) -> f64 {
     topo.vertex_ring(v)
-        .map(|h| {
-            let p = topo.faces[h.face()].map(|v| positions[v as usize]);
-            crate::geometry::quad_dual_piece(&p, h.local())
-        })
+        .map(|h| pieces.0[h.face()][h.local()])
         .sum()
 }
 
@@ -239,8 +264,9 @@ pub(crate) fn vertex_curvature(
     progress: &dyn Progress,
     angle: impl Fn(VertexId) -> f64 + Sync,
 ) -> Result<Curvature, Cancelled> {
+    let pieces = DualPieces::of(topo, positions, progress)?;
     let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
-        VertexValue::of_angle(angle(v), dual_area(topo, positions, v))
+        VertexValue::of_angle(angle(v), dual_area(topo, &pieces, v))
     })?;
     Ok(from_vertex_values(method, topo, &per_vertex))
 }
@@ -254,22 +280,28 @@ pub(crate) fn from_vertex_values(
     per_vertex: &VertexData<VertexValue>,
 ) -> Curvature {
     let mut faces = FaceValues::undefined(topo.num_faces());
-    for f in topo.face_ids() {
-        let corners = topo.corners(f);
-        let kf = corners.iter().map(|&v| per_vertex[v].k).sum::<f64>() * 0.25;
-        let undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
-            Some(Undefined::Boundary)
-        } else if !kf.is_finite() {
-            Some(Undefined::SolverFailure)
-        } else {
-            None
-        };
-        if undefined.is_none() {
-            faces.k[f] = kf;
-            faces.r[f] = 2.0 * kf;
-        }
-        faces.undefined[f] = undefined;
-    }
+    (
+        faces.k.as_mut_slice(),
+        faces.r.as_mut_slice(),
+        faces.undefined.as_mut_slice(),
+        &topo.faces[..],
+    )
+        .into_par_iter()
+        .for_each(|(k, r, undefined, face)| {
+            let corners = face.map(VertexId);
+            let kf = corners.iter().map(|&v| per_vertex[v].k).sum::<f64>() * 0.25;
+            *undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
+                Some(Undefined::Boundary)
+            } else if !kf.is_finite() {
+                Some(Undefined::SolverFailure)
+            } else {
+                None
+            };
+            if undefined.is_none() {
+                *k = kf;
+                *r = 2.0 * kf;
+            }
+        });
     Curvature {
         method,
         faces,
@@ -335,11 +367,19 @@ pub fn curvature(
         wrap(topo.vertex_ring(v).map(|h| links.at(h.prev())).sum::<f64>())
     })?;
     let o = labelling.orientation;
-    for f in topo.face_ids() {
-        let s = labelling.cells[f].start_edge as usize;
-        result.faces.theta1[f] = links.at(HalfedgeId::of(f, o.edge(s, Direction::Right)));
-        result.faces.theta2[f] = links.at(HalfedgeId::of(f, o.edge(s, Direction::Top)));
-    }
+    let faces = &mut result.faces;
+    (
+        faces.theta1.as_mut_slice(),
+        faces.theta2.as_mut_slice(),
+        &labelling.cells[..],
+        &links.angle[..],
+    )
+        .into_par_iter()
+        .for_each(|(theta1, theta2, cell, angle)| {
+            let s = cell.start_edge as usize;
+            *theta1 = angle[o.edge(s, Direction::Right)];
+            *theta2 = angle[o.edge(s, Direction::Top)];
+        });
     result.faces.residual.clone_from(&links.residual);
     result.faces.iterations.clone_from(&links.iterations);
     Ok(result)

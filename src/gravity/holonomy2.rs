@@ -31,7 +31,9 @@
 use glam::{DMat2, DVec2, DVec3};
 
 use super::baseline::{quadric_fit, vertex_normal, QuadricFit};
-use super::holonomy::{dual_area, from_vertex_values, per_interior_vertex, per_link, VertexValue};
+use super::holonomy::{
+    dual_area, from_vertex_values, per_interior_vertex, per_link, DualPieces, VertexValue,
+};
 use super::torsion::{polar, wrap};
 use super::zweibein::Frame;
 use super::{Curvature, Method};
@@ -208,11 +210,12 @@ pub fn curvature(
     let at = |h: crate::topology::HalfedgeId| links[h.face()][h.local()];
     let fits = vertex_fits(topo, positions, progress)?;
     let points = normal_points(topo, positions, frames, &fits, progress)?;
+    let pieces = DualPieces::of(topo, positions, progress)?;
     let per_vertex = per_interior_vertex(topo, progress, (VertexValue::UNDEFINED, false), |v| {
         let phi = wrap(topo.vertex_ring(v).map(|h| at(h.prev())).sum::<f64>());
         let normal = fits[v].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
         let area = region_area(topo, positions, &points, v, normal);
-        let dual = dual_area(topo, positions, v);
+        let dual = dual_area(topo, &pieces, v);
         let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
         if conditioned {
             (VertexValue::of_angle(phi, area), false)
