@@ -215,6 +215,29 @@ fn non_manifold_edge_names_its_faces() {
     );
 }
 #[test]
+fn of_several_non_manifold_edges_the_one_at_the_lowest_vertex_is_named() {
+    // 120 × 120 quads: the pairing matches its buckets in parallel ranges of vertices, and
+    // fins on two interior edges far apart fall in different ranges; the fault named is
+    // the one at the lowest vertex, whichever face comes first in the file.
+    let mut mesh = square_grid(121);
+    let m = 121u32;
+    for (a, b) in [(100 * m + 5, 101 * m + 5), (1, 1 + m)] {
+        let top = mesh.positions.len() as u32;
+        mesh.positions.push(DVec3::new(0.0, 0.0, 1.0));
+        mesh.positions.push(DVec3::new(0.0, 1.0, 1.0));
+        mesh.faces.push([a, b, top + 1, top]);
+    }
+    match Topology::build(&mesh) {
+        Err(TopologyError::NonManifoldEdge { a, b, faces }) => {
+            assert_eq!((a, b), (1, 1 + m));
+            assert_eq!(faces.len(), 3);
+            assert!(faces.contains(&(mesh.faces.len() - 1)), "{faces:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
 fn repeated_vertex_zero_area_and_out_of_range_are_named() {
     let mut mesh = square_grid(3);
     mesh.faces[2] = [0, 1, 1, 3];

@@ -260,25 +260,25 @@ impl Topology {
         }
         self.vertex_halfedge = vh;
         self.num_isolated_vertices = outgoing.iter().filter(|&&n| n == 0).count();
-        for v in self.vertex_ids() {
-            if outgoing[v] == 0 {
-                continue;
-            }
-            if boundary_out[v] > 1 {
-                return Err(TopologyError::NonManifoldVertex {
-                    vertex: v.0,
-                    fans: boundary_out[v] as usize,
-                });
-            }
-            let ring = self.vertex_ring(v).count();
-            if ring != outgoing[v] as usize {
-                return Err(TopologyError::NonManifoldVertex {
-                    vertex: v.0,
-                    fans: 2,
-                });
-            }
+        // The first vertex (in order) whose faces form more than one fan.
+        let fault = (0..self.num_vertices as u32)
+            .into_par_iter()
+            .map(VertexId)
+            .find_first(|&v| {
+                outgoing[v] != 0
+                    && (boundary_out[v] > 1 || self.vertex_ring(v).count() != outgoing[v] as usize)
+            });
+        match fault {
+            None => Ok(()),
+            Some(v) => Err(TopologyError::NonManifoldVertex {
+                vertex: v.0,
+                fans: if boundary_out[v] > 1 {
+                    boundary_out[v] as usize
+                } else {
+                    2
+                },
+            }),
         }
-        Ok(())
     }
 
     fn build_components(&mut self) {
@@ -409,73 +409,111 @@ struct Pairing {
     same_direction: usize,
 }
 
-/// Pairs half-edges that join the same two vertices: a counting sort by the smaller vertex,
-/// then a match on the larger one within each (small) bucket. O(half-edges), no hashing.
+/// Pairs half-edges that join the same two vertices: a stable counting sort by the smaller
+/// vertex, then a match on the larger one within each (small) bucket. O(half-edges), no
+/// hashing. In parallel: each of a few contiguous runs of half-edges counts into its own
+/// histogram and scatters to its own offsets (so the buckets hold the half-edges in
+/// increasing order, as a serial sort would give them), and the buckets are matched in
+/// parallel ranges of vertices; a fault is the one at the lowest vertex, as serially.
 fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, TopologyError> {
+    use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
     let nh = faces.len() * 4;
     let ends = |h: usize| {
         let f = &faces[h / 4];
         (f[h % 4], f[(h + 1) % 4])
     };
+    // A histogram per run: few runs, so that they cost little memory beside the mesh.
+    let runs = rayon::current_num_threads()
+        .clamp(1, 4)
+        .min(nh.div_ceil(1 << 16));
+    let run_range = |r: usize| (r * nh / runs)..((r + 1) * nh / runs);
+    let mut offsets: Vec<Vec<u32>> = (0..runs)
+        .into_par_iter()
+        .map(|r| {
+            let mut count = vec![0u32; num_vertices];
+            for h in run_range(r) {
+                let (a, b) = ends(h);
+                count[a.min(b) as usize] += 1;
+            }
+            count
+        })
+        .collect();
+    // Exclusive prefix over (vertex, run): run r's first slot in vertex v's bucket.
     let mut start = vec![0u32; num_vertices + 1];
-    for h in 0..nh {
-        let (a, b) = ends(h);
-        start[a.min(b) as usize + 1] += 1;
-    }
+    let mut total = 0u32;
     for v in 0..num_vertices {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; nh];
-    for h in 0..nh {
-        let (a, b) = ends(h);
-        let lo = a.min(b) as usize;
-        sorted[fill[lo] as usize] = h as u32;
-        fill[lo] += 1;
-    }
-    drop(fill);
-
-    let mut partner = vec![NONE; nh];
-    let mut same_direction = 0;
-    let mut bucket: Vec<(u32, u32)> = Vec::new();
-    for v in 0..num_vertices {
-        let range = start[v] as usize..start[v + 1] as usize;
-        if range.len() < 2 {
-            continue;
+        start[v] = total;
+        for run in offsets.iter_mut() {
+            let n = run[v];
+            run[v] = total;
+            total += n;
         }
-        bucket.clear();
-        bucket.extend(sorted[range].iter().map(|&h| {
-            let (a, b) = ends(h as usize);
-            (a.max(b), h)
-        }));
-        bucket.sort_unstable();
-        // One run per edge from v to a higher vertex.
-        for run in bucket.chunk_by(|x, y| x.0 == y.0) {
-            match run.len() {
-                1 => {}
-                2 => {
-                    let (h1, h2) = (run[0].1, run[1].1);
-                    partner[h1 as usize] = h2;
-                    partner[h2 as usize] = h1;
-                    if ends(h1 as usize).0 == ends(h2 as usize).0 {
-                        same_direction += 1;
+    }
+    start[num_vertices] = total;
+    // Each slot: the larger vertex (high 32 bits) and the half-edge.
+    let sorted: Vec<AtomicU64> = (0..nh).map(|_| AtomicU64::new(0)).collect();
+    offsets.par_iter_mut().enumerate().for_each(|(r, fill)| {
+        for h in run_range(r) {
+            let (a, b) = ends(h);
+            let slot = &mut fill[a.min(b) as usize];
+            sorted[*slot as usize].store((a.max(b) as u64) << 32 | h as u64, Relaxed);
+            *slot += 1;
+        }
+    });
+    drop(offsets);
+    let sorted: Vec<u64> = sorted.into_iter().map(AtomicU64::into_inner).collect();
+
+    let partner: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NONE)).collect();
+    let chunk = num_vertices
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(4096);
+    let matched: Vec<Result<usize, TopologyError>> = (0..num_vertices.div_ceil(chunk))
+        .into_par_iter()
+        .map(|c| {
+            let mut same_direction = 0;
+            let mut bucket: Vec<u64> = Vec::new();
+            for v in c * chunk..((c + 1) * chunk).min(num_vertices) {
+                let range = start[v] as usize..start[v + 1] as usize;
+                if range.len() < 2 {
+                    continue;
+                }
+                bucket.clear();
+                bucket.extend_from_slice(&sorted[range]);
+                bucket.sort_unstable();
+                // One run per edge from v to a higher vertex.
+                for run in bucket.chunk_by(|x, y| x >> 32 == y >> 32) {
+                    let half = |i: usize| run[i] as u32;
+                    match run.len() {
+                        1 => {}
+                        2 => {
+                            let (h1, h2) = (half(0), half(1));
+                            partner[h1 as usize].store(h2, Relaxed);
+                            partner[h2 as usize].store(h1, Relaxed);
+                            if ends(h1 as usize).0 == ends(h2 as usize).0 {
+                                same_direction += 1;
+                            }
+                        }
+                        _ => {
+                            return Err(TopologyError::NonManifoldEdge {
+                                a: v as u32,
+                                b: (run[0] >> 32) as u32,
+                                faces: (0..run.len())
+                                    .map(|i| HalfedgeId(half(i)).face().index())
+                                    .collect(),
+                            })
+                        }
                     }
                 }
-                _ => {
-                    return Err(TopologyError::NonManifoldEdge {
-                        a: v as u32,
-                        b: run[0].0,
-                        faces: run
-                            .iter()
-                            .map(|&(_, h)| HalfedgeId(h).face().index())
-                            .collect(),
-                    })
-                }
             }
-        }
+            Ok(same_direction)
+        })
+        .collect();
+    let mut same_direction = 0;
+    for m in matched {
+        same_direction += m?;
     }
     Ok(Pairing {
-        partner,
+        partner: partner.into_iter().map(AtomicU32::into_inner).collect(),
         same_direction,
     })
 }
