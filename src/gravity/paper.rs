@@ -4,6 +4,7 @@
 //! First order; depends (at that order) on the seed and orientation.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::labelling::{Direction, Labelling};
 use super::torsion::{cell_system, wrap, CellAt, CellSystem, Solver, TorsionSolution};
@@ -142,10 +143,10 @@ pub fn curvature(
     let usable = |s: &CellSolve| s.solution.usable(solver);
     // A vertex where the lattice assumption holds: interior of valence 4 (the boundary is
     // the Boundary reason's business).
-    let lattice_vertex: VertexData<bool> = topo
-        .vertex_ids()
-        .map(|v| topo.is_boundary_vertex(v) || topo.valence(v) == 4)
-        .collect();
+    let lattice_vertex: VertexData<bool> =
+        par_map_ids(topo.num_vertices, false, Stage::Curvature, progress, |v| {
+            topo.is_boundary_vertex(v) || topo.valence(v) == 4
+        })?;
     let lattice_face = |g: FaceId| topo.corners(g).iter().all(|&v| lattice_vertex[v]);
     // No face (the boundary) passes: that is the Boundary reason's business.
     let lattice_across = |a: Option<Across>| a.is_none_or(|a| lattice_face(a.face));
@@ -200,15 +201,21 @@ pub fn curvature(
             }
         },
     )?;
+    fn each<T: Sync, U: Send>(
+        from: &FaceData<T>,
+        f: impl Fn(&T) -> U + Sync + Send,
+    ) -> FaceData<U> {
+        FaceData::from_vec(from.par_iter().map(f).collect())
+    }
     let faces = FaceValues {
-        theta1: solves.iter().map(|s| s.solution.theta[0]).collect(),
-        theta2: solves.iter().map(|s| s.solution.theta[1]).collect(),
-        residual: solves.iter().map(|s| s.solution.residual).collect(),
-        iterations: solves.iter().map(|s| s.solution.iterations).collect(),
-        phi: out.iter().map(|o| o.phi).collect(),
-        r: out.iter().map(|o| o.r).collect(),
-        k: out.iter().map(|o| 0.5 * o.r).collect(),
-        undefined: out.iter().map(|o| o.undefined).collect(),
+        theta1: each(solves, |s| s.solution.theta[0]),
+        theta2: each(solves, |s| s.solution.theta[1]),
+        residual: each(solves, |s| s.solution.residual),
+        iterations: each(solves, |s| s.solution.iterations),
+        phi: each(&out, |o| o.phi),
+        r: each(&out, |o| o.r),
+        k: each(&out, |o| 0.5 * o.r),
+        undefined: each(&out, |o| o.undefined),
     };
     Ok(Curvature {
         method: Method::Paper,
