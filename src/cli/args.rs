@@ -130,7 +130,7 @@ impl FormulaArgs {
         &self,
         resolution: Option<usize>,
     ) -> std::result::Result<Option<zweibein::generate::Surface>, String> {
-        use zweibein::generate::formula::{height_field, implicit, parametric, Periodic};
+        use zweibein::generate::formula::{Periodic, Spec, DEFAULT_BOX, DEFAULT_DOMAIN};
         if self.height.is_none() && self.parametric.is_none() && self.implicit.is_none() {
             return match self.given() {
                 true => Err(
@@ -154,14 +154,23 @@ impl FormulaArgs {
                 "--domain is for --height and --parametric; an implicit surface takes --box".into(),
             );
         }
-        let domain = self.domain.unwrap_or([-1.0, 1.0, -1.0, 1.0]);
+        let domain = self.domain.unwrap_or(DEFAULT_DOMAIN);
         let n = resolution.unwrap_or(FORMULA_RESOLUTION);
-        let (flag, surface) = match (&self.implicit, &self.height, &self.parametric) {
-            (Some(text), _, _) => {
-                let bbox = self.bbox.unwrap_or([-1.5, 1.5, -1.5, 1.5, -1.5, 1.5]);
-                ("--implicit", implicit(text, bbox, n))
-            }
-            (None, Some(h), _) => ("--height", height_field(h, domain, n)),
+        let (flag, spec) = match (&self.implicit, &self.height, &self.parametric) {
+            (Some(text), _, _) => (
+                "--implicit",
+                Spec::Implicit {
+                    phi: text.clone(),
+                    bbox: self.bbox.unwrap_or(DEFAULT_BOX),
+                },
+            ),
+            (None, Some(h), _) => (
+                "--height",
+                Spec::Height {
+                    f: h.clone(),
+                    domain,
+                },
+            ),
             (None, None, Some(p)) => {
                 let parts: Vec<&str> = p.split(';').map(str::trim).collect();
                 let [x, y, z] = parts[..] else {
@@ -174,10 +183,18 @@ impl FormulaArgs {
                     u: matches!(self.periodic, Some(PeriodicArg::U | PeriodicArg::Uv)),
                     v: matches!(self.periodic, Some(PeriodicArg::V | PeriodicArg::Uv)),
                 };
-                ("--parametric", parametric([x, y, z], domain, n, periodic))
+                (
+                    "--parametric",
+                    Spec::Parametric {
+                        r: [x, y, z].map(String::from),
+                        domain,
+                        periodic,
+                    },
+                )
             }
             (None, None, None) => return Ok(None),
         };
+        let surface = spec.generate(n);
         surface.map(Some).map_err(|e| format!("{flag} {e}"))
     }
 }

@@ -8,6 +8,7 @@
 pub mod baseline;
 pub mod holonomy;
 pub mod holonomy2;
+pub mod invariants;
 pub mod labelling;
 pub mod paper;
 pub mod reference;

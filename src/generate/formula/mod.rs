@@ -20,9 +20,11 @@ use crate::mesh::QuadMesh;
 mod expr;
 mod implicit;
 mod jet;
+mod spec;
 pub use expr::{Formula, FormulaError};
 pub use implicit::{implicit, MAX_CELLS};
 pub use jet::Jet;
+pub use spec::{presets, Field, Preset, Spec, DEFAULT_BOX, DEFAULT_DOMAIN};
 
 /// Why a surface could not be made from its formulas.
 #[derive(Clone, Debug, PartialEq)]
