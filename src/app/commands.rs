@@ -5,6 +5,7 @@ use crate::topology::FaceId;
 use std::path::PathBuf;
 
 use crate::colour;
+use crate::generate::formula::Spec;
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::Orientation;
 use crate::gravity::torsion::Solver;
@@ -32,6 +33,8 @@ pub enum Command {
     OpenDialog,
     /// Open a built-in surface at a resolution.
     OpenExample(BuiltIn, usize),
+    /// Make a surface from formulas at a resolution.
+    OpenFormula(Box<Spec>, usize),
     /// Select a face (inspector, stencil), or clear the selection.
     Pick(Option<usize>),
     /// Make a face the seed and re-run the labelling onward.
@@ -92,6 +95,9 @@ impl App {
             Command::OpenExample(kind, res) => self
                 .worker
                 .load(Source::Builtin(kind, res), self.settings.new_mesh_options()),
+            Command::OpenFormula(spec, res) => self
+                .worker
+                .load(Source::Formula(spec, res), self.settings.new_mesh_options()),
             Command::Recompute => self.recompute_cancelled(),
             Command::Quit => self.quit = true,
             Command::Reload => {
@@ -235,7 +241,7 @@ impl App {
         };
         let input = match &doc.loaded.source {
             Source::File(p) => Some(p.as_path()),
-            Source::Builtin(..) => None,
+            Source::Builtin(..) | Source::Formula(..) => None,
         };
         let run = crate::export::Computed {
             options: &r.options,

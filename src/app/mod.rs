@@ -17,6 +17,7 @@ pub mod bench;
 pub mod camera;
 mod commands;
 pub mod files;
+pub mod formula;
 pub mod help;
 pub mod learn;
 mod overlay;
@@ -48,11 +49,15 @@ use worker::{Loaded, Reply, Results, Source, Worker};
 pub use commands::{Command, Extreme};
 pub use settings::{Quantity, RangeChoice, ScaleChoice, Settings};
 
-/// A loaded surface's name for the title: a file's name without its folder.
-fn title_name(name: &str) -> String {
-    std::path::Path::new(name)
-        .file_name()
-        .map_or_else(|| name.to_string(), |n| n.to_string_lossy().into_owned())
+/// A loaded surface's name for the title: a file's name without its folder; a generated
+/// surface's name as it is (a formula's may hold a '/').
+fn title_name(loaded: &Loaded) -> String {
+    match &loaded.source {
+        Source::File(path) => path
+            .file_name()
+            .map_or_else(|| loaded.name.clone(), |n| n.to_string_lossy().into_owned()),
+        _ => loaded.name.clone(),
+    }
 }
 
 /// `path` made absolute (against the working folder), for messages that say where a file
@@ -140,6 +145,8 @@ pub struct App {
     pub learn: learn::Walkthrough,
     /// Help ▸ Reproduce the paper.
     pub paper: paper::PaperWindow,
+    /// File ▸ New surface from formula.
+    pub formula: formula::FormulaWindow,
     /// The Repairs window is open.
     pub repairs_open: bool,
     /// The help windows that are open.
@@ -261,6 +268,7 @@ impl App {
             glyph_labels: Vec::new(),
             learn: learn::Walkthrough::default(),
             paper: paper::PaperWindow::default(),
+            formula: formula::FormulaWindow::default(),
             repairs_open: false,
             cancelled: None,
             help: help::HelpWindows::default(),
@@ -411,7 +419,7 @@ impl eframe::App for App {
         }
         // The file name in the window title.
         let title = match &self.doc {
-            Some(d) => format!("zweibein — {}", title_name(&d.loaded.name)),
+            Some(d) => format!("zweibein — {}", title_name(&d.loaded)),
             None => "zweibein".to_string(),
         };
         if title != self.title {

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 
+use crate::generate::formula::Spec;
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::Labelling;
 use crate::gravity::torsion::{cell_system, Solver};
@@ -31,6 +32,8 @@ pub enum Source {
     File(PathBuf),
     /// A built-in surface at a resolution.
     Builtin(BuiltIn, usize),
+    /// A surface typed as formulas, at a resolution (File ▸ New surface from formula).
+    Formula(Box<Spec>, usize),
 }
 
 /// A loaded mesh and what every later stage needs of it.
@@ -41,8 +44,11 @@ pub struct Loaded {
     pub source: Source,
     /// The quad mesh.
     pub mesh: Arc<QuadMesh>,
-    /// Exact K per vertex (built-in surfaces).
+    /// Exact K per vertex (built-in and formula surfaces).
     pub exact: Option<Arc<Vec<f64>>>,
+    /// The exact K integrated over the vertices' dual cells, `Σ_v K(v) A_v` (where `exact`
+    /// is known): what Gauss–Bonnet compares with 2πχ.
+    pub exact_integral: Option<f64>,
     /// Its connectivity.
     pub topology: Arc<Topology>,
     /// The picking hierarchy.
@@ -319,21 +325,25 @@ fn load(
     };
     // The pipeline owns the topology (built once, here); for a file a topology fault names
     // the file's own vertex and face numbers.
+    // A generated surface: its quads as they are, and its exact curvature.
+    let generated = |s: crate::generate::Surface| {
+        let n = s.mesh.faces.len();
+        let exact = Arc::new(s.exact_gaussian);
+        Parts {
+            name: s.name.clone(),
+            pipeline: Pipeline::new(s.mesh).with_exact(exact.clone()),
+            exact: Some(exact),
+            notes: Vec::new(),
+            conversion: None,
+            repairs: None,
+            marks: vec![0; n],
+            input_faces: None,
+        }
+    };
     let parts = match source {
-        Source::Builtin(kind, res) => {
-            let s = kind.generate(*res);
-            let n = s.mesh.faces.len();
-            let exact = Arc::new(s.exact_gaussian);
-            Parts {
-                name: s.name.clone(),
-                pipeline: Pipeline::new(s.mesh).with_exact(exact.clone()),
-                exact: Some(exact),
-                notes: Vec::new(),
-                conversion: None,
-                repairs: None,
-                marks: vec![0; n],
-                input_faces: None,
-            }
+        Source::Builtin(kind, res) => generated(kind.generate(*res)),
+        Source::Formula(spec, res) => {
+            generated(spec.generate(*res).map_err(|e| Some(e.to_string()))?)
         }
         Source::File(path) => {
             let soup = mesh::read_with(path, &input.grid).map_err(|e| Some(e.to_string()))?;
@@ -375,6 +385,13 @@ fn load(
         .map_err(|e| Some(format!("{name}: {e}")))?;
     check()?;
     let mesh = pipeline.shared_mesh();
+    let exact_integral = match &exact {
+        Some(k) => Some(
+            crate::gravity::invariants::exact_integral(&topology, &mesh.positions, k, progress)
+                .map_err(|_| None)?,
+        ),
+        None => None,
+    };
     let mut notes = notes;
     notes.extend(topology.notes.iter().cloned());
     let (lo, hi) = mesh
@@ -403,6 +420,7 @@ fn load(
             source: source.clone(),
             mesh,
             exact,
+            exact_integral,
             topology,
             bvh,
             centre,

@@ -27,6 +27,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     super::paper::window(app, &ui.ctx().clone());
     super::repairs::window(app, &ui.ctx().clone());
     super::files::window(app, &ui.ctx().clone());
+    super::formula::window(app, &ui.ctx().clone());
     super::help::windows(app, &ui.ctx().clone());
     status_bar(app, ui);
     // Side panels are resizable and can be hidden (View menu); together they leave the 3D
@@ -113,6 +114,16 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                         });
                     }
                 });
+                if ui
+                    .button("New surface from formula…")
+                    .on_hover_text(
+                        "A height field, parametric patch or implicit surface typed as text, \
+                         with its exact curvature; a gallery of presets",
+                    )
+                    .clicked()
+                {
+                    app.formula.open = true;
+                }
                 ui.menu_button("Height-field import", |ui| {
                     ui.label("CSV/TSV matrices and PNG heightmaps (0 = default spacing)");
                     for (i, axis) in ["dx", "dy"].into_iter().enumerate() {
