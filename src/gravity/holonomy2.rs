@@ -208,14 +208,18 @@ pub fn curvature(
 ) -> Result<Curvature, Cancelled> {
     let links = levi_civita_links(topo, positions, frames, progress)?;
     let at = |h: crate::topology::HalfedgeId| links[h.face()][h.local()];
+    // The centroid dual areas first, so that the per-face pieces are gone before the fits.
+    let duals = {
+        let pieces = DualPieces::of(topo, positions, progress)?;
+        per_interior_vertex(topo, progress, f64::NAN, |v| dual_area(topo, &pieces, v))?
+    };
     let fits = vertex_fits(topo, positions, progress)?;
     let points = normal_points(topo, positions, frames, &fits, progress)?;
-    let pieces = DualPieces::of(topo, positions, progress)?;
     let per_vertex = per_interior_vertex(topo, progress, (VertexValue::UNDEFINED, false), |v| {
         let phi = wrap(topo.vertex_ring(v).map(|h| at(h.prev())).sum::<f64>());
         let normal = fits[v].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
         let area = region_area(topo, positions, &points, v, normal);
-        let dual = dual_area(topo, &pieces, v);
+        let dual = duals[v];
         let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
         if conditioned {
             (VertexValue::of_angle(phi, area), false)

@@ -18,6 +18,10 @@ enum Expr {
     Mul(Box<Expr>, Box<Expr>),
     Div(Box<Expr>, Box<Expr>),
     Pow(Box<Expr>, Box<Expr>),
+    /// A power whose exponent is a constant integer (after folding).
+    Powi(Box<Expr>, i32),
+    /// A power whose exponent is another constant.
+    Powf(Box<Expr>, f64),
     Call(Function, Box<Expr>),
 }
 
@@ -89,7 +93,7 @@ impl Formula {
             .map_err(|(name, message)| error(column_of(text, &name).unwrap_or(1), message))?;
         Ok(Formula {
             text: text.to_string(),
-            expr,
+            expr: fold(expr),
         })
     }
 
@@ -120,6 +124,8 @@ fn eval<const N: usize>(e: &Expr, vars: &[Jet<N>; N]) -> Jet<N> {
         Expr::Mul(a, b) => eval(a, vars).mul(eval(b, vars)),
         Expr::Div(a, b) => eval(a, vars).mul(eval(b, vars).recip()),
         Expr::Pow(a, b) => eval(a, vars).powf(eval(b, vars)),
+        Expr::Powi(a, n) => eval(a, vars).powf(Jet::constant(*n as f64)),
+        Expr::Powf(a, c) => eval(a, vars).powf(Jet::constant(*c)),
         Expr::Call(f, a) => eval(a, vars).unary(*f),
     }
 }
@@ -137,30 +143,57 @@ fn value<const N: usize>(e: &Expr, at: &[f64; N]) -> f64 {
         Expr::Sub(a, b) => value(a, at) - value(b, at),
         Expr::Mul(a, b) => value(a, at) * value(b, at),
         Expr::Div(a, b) => value(a, at) * (1.0 / value(b, at)),
-        Expr::Pow(a, b) => {
-            let (x, c) = (value(a, at), value(b, at));
-            if !has_variable(b) {
-                if c.fract() == 0.0 && c.abs() < 1e9 {
-                    x.powi(c as i32)
-                } else {
-                    x.powf(c)
-                }
-            } else {
-                (c * x.ln()).exp()
-            }
-        }
+        // After folding, an exponent that is not a constant holds a variable.
+        Expr::Pow(a, b) => (value(b, at) * value(a, at).ln()).exp(),
+        Expr::Powi(a, n) => value(a, at).powi(*n),
+        Expr::Powf(a, c) => value(a, at).powf(*c),
         Expr::Call(f, a) => f.value(value(a, at)),
     }
 }
 
-fn has_variable(e: &Expr) -> bool {
-    match e {
+/// The tree with every subtree that holds no variable replaced by its value (computed as
+/// [`value`] and the jets compute it, so neither result changes), and powers with a
+/// constant exponent marked as such: evaluated millions of times on a lattice, the tree
+/// no longer re-derives its constants at every point.
+fn fold(e: Expr) -> Expr {
+    let constant = |e: &Expr| match e {
+        Expr::Const(c) => Some(*c),
+        _ => None,
+    };
+    let folded = match e {
+        Expr::Const(_) | Expr::Var(_) => return e,
+        Expr::Neg(a) => Expr::Neg(Box::new(fold(*a))),
+        Expr::Add(a, b) => Expr::Add(Box::new(fold(*a)), Box::new(fold(*b))),
+        Expr::Sub(a, b) => Expr::Sub(Box::new(fold(*a)), Box::new(fold(*b))),
+        Expr::Mul(a, b) => Expr::Mul(Box::new(fold(*a)), Box::new(fold(*b))),
+        Expr::Div(a, b) => Expr::Div(Box::new(fold(*a)), Box::new(fold(*b))),
+        Expr::Pow(a, b) => {
+            let (a, b) = (fold(*a), fold(*b));
+            match constant(&b) {
+                // As the jets take a constant power: integers by powi (negative bases too).
+                Some(c) if c.fract() == 0.0 && c.abs() < 1e9 => Expr::Powi(Box::new(a), c as i32),
+                Some(c) => Expr::Powf(Box::new(a), c),
+                None => Expr::Pow(Box::new(a), Box::new(b)),
+            }
+        }
+        Expr::Powi(a, n) => Expr::Powi(Box::new(fold(*a)), n),
+        Expr::Powf(a, c) => Expr::Powf(Box::new(fold(*a)), c),
+        Expr::Call(f, a) => Expr::Call(f, Box::new(fold(*a))),
+    };
+    let has_variable = |e: &Expr| match e {
         Expr::Const(_) => false,
         Expr::Var(_) => true,
-        Expr::Neg(a) | Expr::Call(_, a) => has_variable(a),
-        Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Pow(a, b) => {
-            has_variable(a) || has_variable(b)
+        Expr::Neg(a) | Expr::Call(_, a) | Expr::Powi(a, _) | Expr::Powf(a, _) => {
+            !matches!(**a, Expr::Const(_))
         }
+        Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Pow(a, b) => {
+            !matches!(**a, Expr::Const(_)) || !matches!(**b, Expr::Const(_))
+        }
+    };
+    if has_variable(&folded) {
+        folded
+    } else {
+        Expr::Const(value(&folded, &[0.0f64; 0]))
     }
 }
 

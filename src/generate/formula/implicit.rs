@@ -5,6 +5,7 @@
 //! along ∇φ; its exact curvature is Goldman's `K = ∇φᵀ adj(H) ∇φ / |∇φ|⁴`.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::{Formula, Jet, SurfaceError};
 use crate::generate::Surface;
@@ -41,7 +42,6 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
     // φ at every lattice point (values only), slab by slab in parallel.
     let mut value = vec![0.0; m * m * m];
     {
-        use rayon::prelude::*;
         value
             .par_chunks_mut(m * m)
             .enumerate()
@@ -62,88 +62,102 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
         });
     }
     let outside = |i: usize, j: usize, k: usize| value[at(i, j, k)] >= 0.0;
-    // One vertex per cell the surface passes through.
+    // One vertex per cell the surface passes through, slab by slab in parallel; numbered
+    // in cell order (k, then j, then i), as a serial sweep would number them.
     const NONE: u32 = u32::MAX;
     let cell = |i: usize, j: usize, k: usize| (k * n + j) * n + i;
-    let mut vertex = vec![NONE; n * n * n];
-    let mut positions = Vec::new();
-    let mut exact = Vec::new();
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let corners: [(usize, usize, usize); 8] =
-                    std::array::from_fn(|c| (i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)));
-                let signs = corners.map(|(a, b, c)| outside(a, b, c));
-                if signs.iter().all(|&s| s) || signs.iter().all(|&s| !s) {
-                    continue;
-                }
-                // The mean of the crossings on the cell's twelve edges.
-                let (mut sum, mut count) = (DVec3::ZERO, 0.0);
-                for a in 0..8 {
-                    for bit in [1, 2, 4] {
-                        let b = a | bit;
-                        if b == a || signs[a] == signs[b] {
-                            continue;
-                        }
-                        let (pa, pb) = (corners[a], corners[b]);
-                        let (va, vb) = (value[at(pa.0, pa.1, pa.2)], value[at(pb.0, pb.1, pb.2)]);
-                        let t = va / (va - vb);
-                        let (qa, qb) = (point(pa.0, pa.1, pa.2), point(pb.0, pb.1, pb.2));
-                        sum += qa + (qb - qa) * t;
-                        count += 1.0;
+    let slabs: Vec<Vec<(usize, DVec3, f64)>> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let mut found = Vec::new();
+            for j in 0..n {
+                for i in 0..n {
+                    let corners: [(usize, usize, usize); 8] = std::array::from_fn(|c| {
+                        (i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))
+                    });
+                    let signs = corners.map(|(a, b, c)| outside(a, b, c));
+                    if signs.iter().all(|&s| s) || signs.iter().all(|&s| !s) {
+                        continue;
                     }
+                    // The mean of the crossings on the cell's twelve edges.
+                    let (mut sum, mut count) = (DVec3::ZERO, 0.0);
+                    for a in 0..8 {
+                        for bit in [1, 2, 4] {
+                            let b = a | bit;
+                            if b == a || signs[a] == signs[b] {
+                                continue;
+                            }
+                            let (pa, pb) = (corners[a], corners[b]);
+                            let (va, vb) =
+                                (value[at(pa.0, pa.1, pa.2)], value[at(pb.0, pb.1, pb.2)]);
+                            let t = va / (va - vb);
+                            let (qa, qb) = (point(pa.0, pa.1, pa.2), point(pb.0, pb.1, pb.2));
+                            sum += qa + (qb - qa) * t;
+                            count += 1.0;
+                        }
+                    }
+                    let (p, k_exact) = project(&phi, sum / count, step.length());
+                    found.push((cell(i, j, k), p, k_exact));
                 }
-                let start = sum / count;
-                let (p, k_exact) = project(&phi, start, step.length());
-                vertex[cell(i, j, k)] = positions.len() as u32;
-                positions.push(p);
-                exact.push(k_exact);
             }
-        }
+            found
+        })
+        .collect();
+    let mut vertex = vec![NONE; n * n * n];
+    let total: usize = slabs.iter().map(Vec::len).sum();
+    let mut positions = Vec::with_capacity(total);
+    let mut exact = Vec::with_capacity(total);
+    for (c, p, k_exact) in slabs.into_iter().flatten() {
+        vertex[c] = positions.len() as u32;
+        positions.push(p);
+        exact.push(k_exact);
     }
     // One quad per lattice edge that crosses the surface, around it through the four cells
-    // that share it, counter-clockwise about the direction from inside to outside.
-    let mut faces = Vec::new();
-    for k in 0..m {
-        for j in 0..m {
-            for i in 0..m {
-                let here = [i, j, k];
-                for axis in 0..3 {
-                    let mut there = here;
-                    there[axis] += 1;
-                    if there[axis] >= m {
-                        continue;
-                    }
-                    let (a, b) = (outside(i, j, k), outside(there[0], there[1], there[2]));
-                    if a == b {
-                        continue;
-                    }
-                    // The two other axes, in the cyclic order that makes (b, c, axis) right-handed.
-                    let (ab, ac) = ((axis + 1) % 3, (axis + 2) % 3);
-                    let around = [(-1i64, -1i64), (0, -1), (0, 0), (-1, 0)];
-                    let quad: Option<Vec<u32>> = around
-                        .iter()
-                        .map(|&(db, dc)| {
+    // that share it, counter-clockwise about the direction from inside to outside; slab by
+    // slab in parallel, concatenated in order.
+    let faces: Vec<[u32; 4]> = (0..m)
+        .into_par_iter()
+        .flat_map_iter(|k| {
+            let mut slab = Vec::new();
+            for j in 0..m {
+                for i in 0..m {
+                    let here = [i, j, k];
+                    for axis in 0..3 {
+                        let mut there = here;
+                        there[axis] += 1;
+                        if there[axis] >= m {
+                            continue;
+                        }
+                        let (a, b) = (outside(i, j, k), outside(there[0], there[1], there[2]));
+                        if a == b {
+                            continue;
+                        }
+                        // The two other axes, in the cyclic order that makes (b, c, axis)
+                        // right-handed.
+                        let (ab, ac) = ((axis + 1) % 3, (axis + 2) % 3);
+                        let around = [(-1i64, -1i64), (0, -1), (0, 0), (-1, 0)];
+                        let mut q = [NONE; 4];
+                        let all = around.iter().zip(&mut q).all(|(&(db, dc), slot)| {
                             let mut c = here.map(|x| x as i64);
                             c[ab] += db;
                             c[ac] += dc;
                             if c.iter().any(|&x| x < 0 || x >= n as i64) {
-                                return None;
+                                return false;
                             }
-                            let v = vertex[cell(c[0] as usize, c[1] as usize, c[2] as usize)];
-                            (v != NONE).then_some(v)
-                        })
-                        .collect();
-                    let Some(q) = quad else {
-                        continue; // the surface leaves the box here
-                    };
-                    let q = [q[0], q[1], q[2], q[3]];
-                    // Inside → outside along +axis: counter-clockwise about +axis.
-                    faces.push(if !a && b { q } else { [q[0], q[3], q[2], q[1]] });
+                            *slot = vertex[cell(c[0] as usize, c[1] as usize, c[2] as usize)];
+                            *slot != NONE
+                        });
+                        if !all {
+                            continue; // the surface leaves the box here
+                        }
+                        // Inside → outside along +axis: counter-clockwise about +axis.
+                        slab.push(if !a && b { q } else { [q[0], q[3], q[2], q[1]] });
+                    }
                 }
             }
-        }
-    }
+            slab
+        })
+        .collect();
     if faces.is_empty() {
         return Err(SurfaceError::Domain(format!(
             "{text:?} = 0 does not cross the box {x0},{x1},{y0},{y1},{z0},{z1} at this \

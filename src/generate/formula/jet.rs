@@ -106,42 +106,40 @@ impl<const N: usize> Jet<N> {
 
     pub(super) fn unary(self, f: Function) -> Self {
         let x = self.v;
-        let (_, f1, f2) = match f {
-            Function::Sin => (x.sin(), x.cos(), -x.sin()),
-            Function::Cos => (x.cos(), -x.sin(), -x.cos()),
+        // The value as the value-only evaluation takes it; the derivatives reuse it where
+        // they are it (each function evaluated once).
+        let v = f.value(x);
+        let (f1, f2) = match f {
+            Function::Sin => (x.cos(), -v),
+            Function::Cos => (-x.sin(), -v),
             Function::Tan => {
-                let t = x.tan();
-                let s = 1.0 + t * t;
-                (t, s, 2.0 * t * s)
+                let s = 1.0 + v * v;
+                (s, 2.0 * v * s)
             }
             Function::Asin => {
                 let q = 1.0 - x * x;
-                (x.asin(), 1.0 / q.sqrt(), x / (q * q.sqrt()))
+                (1.0 / q.sqrt(), x / (q * q.sqrt()))
             }
             Function::Acos => {
                 let q = 1.0 - x * x;
-                (x.acos(), -1.0 / q.sqrt(), -x / (q * q.sqrt()))
+                (-1.0 / q.sqrt(), -x / (q * q.sqrt()))
             }
             Function::Atan => {
                 let q = 1.0 + x * x;
-                (x.atan(), 1.0 / q, -2.0 * x / (q * q))
+                (1.0 / q, -2.0 * x / (q * q))
             }
-            Function::Sinh => (x.sinh(), x.cosh(), x.sinh()),
-            Function::Cosh => (x.cosh(), x.sinh(), x.cosh()),
+            Function::Sinh => (x.cosh(), v),
+            Function::Cosh => (x.sinh(), v),
             Function::Tanh => {
-                let t = x.tanh();
-                let s = 1.0 - t * t;
-                (t, s, -2.0 * t * s)
+                let s = 1.0 - v * v;
+                (s, -2.0 * v * s)
             }
-            Function::Exp => (x.exp(), x.exp(), x.exp()),
-            Function::Ln => (x.ln(), 1.0 / x, -1.0 / (x * x)),
-            Function::Sqrt => {
-                let r = x.sqrt();
-                (r, 0.5 / r, -0.25 / (r * x))
-            }
-            Function::Abs => (x.abs(), x.signum(), 0.0),
+            Function::Exp => (v, v),
+            Function::Ln => (1.0 / x, -1.0 / (x * x)),
+            Function::Sqrt => (0.5 / v, -0.25 / (v * x)),
+            Function::Abs => (x.signum(), 0.0),
         };
-        self.chain(f.value(x), f1, f2)
+        self.chain(v, f1, f2)
     }
 
     /// True when the value and every derivative are finite.
