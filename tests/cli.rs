@@ -786,6 +786,21 @@ fn implicit_surfaces_come_from_the_cubic_lattice() {
     };
     let (coarse, fine) = (e("20"), e("40"));
     assert!(fine < coarse / 3.0, "{coarse} → {fine}");
+    // Two spheres that overlap meet in a circle the lattice makes non-manifold: the
+    // surface goes through the repairs like any file, and the exact K follows its vertices
+    // there (it used to index past the end of the generated vertices).
+    let pinched = "(x^2+y^2+z^2-1)*((x-1.1)^2+y^2+z^2-0.2)";
+    let exact = run(pinched, "24", "exact");
+    assert_eq!(exact["rms_error_vs_exact"].as_f64(), Some(0.0));
+    let o = zweibein(&["info", "--implicit", pinched, "--resolution", "24"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("non-manifold edges (input vertices"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let fitted = run(pinched, "24", "holonomy-2");
+    assert!(fitted["rms_error_vs_exact"].as_f64().unwrap().is_finite());
     // --box belongs to --implicit; a surface outside the box is a clear error.
     let o = zweibein(&["compute", "--height", "x", "--box", "0,1,0,1,0,1"]);
     assert_eq!(o.status.code(), Some(2));

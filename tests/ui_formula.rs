@@ -13,18 +13,25 @@ use egui_kittest::Harness;
 use viewer::*;
 use zweibein::app::worker::Source;
 use zweibein::app::{App, Command, Quantity};
+use zweibein::generate::formula::{Spec, DEFAULT_BOX};
 use zweibein::generate::BuiltIn;
 use zweibein::gravity::Method;
 
-/// Opens File ▸ New surface from formula.
-fn open_window(h: &mut Harness<'_, App>) {
-    h.get_by_label("File").click();
+/// Clicks the menu or combo box `menu`, then its entry `entry` (a popup opens over a few
+/// frames).
+fn choose(h: &mut Harness<'_, App>, menu: &str, entry: &str) {
+    h.get_by_label(menu).click();
     for _ in 0..3 {
         h.step();
     }
-    h.get_by_label("New surface from formula…").click();
+    h.get_by_label(entry).click();
     h.step();
     h.step();
+}
+
+/// Opens File ▸ New surface from formula.
+fn open_window(h: &mut Harness<'_, App>) {
+    choose(h, "File", "New surface from formula…");
     assert!(h.state().formula.open);
 }
 
@@ -103,13 +110,7 @@ fn the_genus_two_preset_on_the_lattice_with_its_invariants() {
     };
     settle(&mut h, computed);
     open_window(&mut h);
-    h.get_by_label("Preset").click();
-    for _ in 0..3 {
-        h.step();
-    }
-    h.get_by_label("Genus 2").click();
-    h.step();
-    h.step();
+    choose(&mut h, "Preset", "Genus 2");
     assert!(h.state().formula.spec.texts()[0].contains("(x - 1)^2"));
     h.get_by_label("Create").click();
     settle_on(&mut h, "0.01 = 0 in");
@@ -138,4 +139,35 @@ fn the_genus_two_preset_on_the_lattice_with_its_invariants() {
     h.get_by_label_contains("Σ_v Φ_v / 2π = -2.000000000");
     h.get_by_label_contains("Closed: Gauss–Bonnet");
     save(&mut h, "formula-genus2-lattice");
+}
+
+#[test]
+fn a_non_manifold_lattice_surface_opens_repaired_with_its_exact_curvature() {
+    // Two overlapping spheres meet in a circle the lattice makes non-manifold.
+    let spec = Spec::Implicit {
+        phi: "(x^2+y^2+z^2-1)*((x-1.1)^2+y^2+z^2-0.2)".into(),
+        bbox: DEFAULT_BOX,
+    };
+    let mut h = harness(Source::Formula(Box::new(spec), 24), false).unwrap();
+    settle(&mut h, computed);
+    let app = h.state();
+    let doc = app.doc.as_ref().expect("it opens");
+    let repairs = doc.loaded.repairs.as_ref().unwrap();
+    assert!(
+        !repairs.is_empty(),
+        "the lattice's non-manifold places are repaired"
+    );
+    let exact = doc.loaded.exact.as_ref().unwrap();
+    assert_eq!(exact.len(), doc.loaded.mesh.positions.len());
+    // On the two spheres, away from their crossing, K is 1 and 1 / 0.2.
+    let near = |k: f64, want: f64| (k - want).abs() < 1e-9 * want;
+    let on_spheres = exact
+        .iter()
+        .filter(|&&k| near(k, 1.0) || near(k, 5.0))
+        .count();
+    assert!(
+        on_spheres * 10 > 9 * exact.len(),
+        "{on_spheres} of {}",
+        exact.len()
+    );
 }

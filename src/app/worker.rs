@@ -340,32 +340,45 @@ fn load(
             input_faces: None,
         }
     };
+    // A soup through the repairs and the conversion to quads, its topology built (a fault
+    // named as the file numbers its elements); `exact` at the soup's vertices carried to
+    // the quads'.
+    let prepared_parts = |soup, path: &std::path::Path, exact: Option<&[f64]>| {
+        let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
+            .map_err(|e| Some(e.to_string()))?;
+        check()?;
+        progress.report(Stage::Topology, 0.0);
+        let mut pipeline =
+            Pipeline::for_prepared(&prepared, path).map_err(|e| Some(e.to_string()))?;
+        progress.report(Stage::Topology, 1.0);
+        let exact = exact.map(|k| Arc::new(prepared.to_mesh_vertices(k)));
+        if let Some(k) = &exact {
+            pipeline = pipeline.with_exact(k.clone());
+        }
+        let input_faces = QuadOrigins::new(&prepared.numbering(), prepared.mesh.faces.len());
+        Ok::<_, Option<String>>(Parts {
+            name: path.display().to_string(),
+            pipeline,
+            exact,
+            marks: marks(&prepared),
+            conversion: prepared.quadified.map(|q| q.conversion),
+            notes: prepared.notes,
+            repairs: Some(prepared.repairs),
+            input_faces: Some(Arc::new(input_faces)),
+        })
+    };
     let parts = match source {
         Source::Builtin(kind, res) => generated(kind.generate(*res)),
         Source::Formula(spec, res) => {
-            generated(spec.generate(*res).map_err(|e| Some(e.to_string()))?)
+            // Through the repairs, as a file: the lattice may have non-manifold places.
+            let s = spec.generate(*res).map_err(|e| Some(e.to_string()))?;
+            let path = PathBuf::from(&s.name);
+            prepared_parts(s.mesh.to_soup(), &path, Some(&s.exact_gaussian))?
         }
         Source::File(path) => {
             let soup = mesh::read_with(path, &input.grid).map_err(|e| Some(e.to_string()))?;
             check()?;
-            let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
-                .map_err(|e| Some(e.to_string()))?;
-            check()?;
-            progress.report(Stage::Topology, 0.0);
-            let pipeline =
-                Pipeline::for_prepared(&prepared, path).map_err(|e| Some(e.to_string()))?;
-            progress.report(Stage::Topology, 1.0);
-            let input_faces = QuadOrigins::new(&prepared.numbering(), prepared.mesh.faces.len());
-            Parts {
-                name: path.display().to_string(),
-                pipeline,
-                exact: None,
-                marks: marks(&prepared),
-                conversion: prepared.quadified.map(|q| q.conversion),
-                notes: prepared.notes,
-                repairs: Some(prepared.repairs),
-                input_faces: Some(Arc::new(input_faces)),
-            }
+            prepared_parts(soup, path, None)?
         }
     };
     let Parts {

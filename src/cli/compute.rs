@@ -68,8 +68,14 @@ pub(crate) fn compute(
         }
     }
     let mut pipeline = Pipeline::for_prepared(&prepared, &loaded.path_or_name())?;
-    if let Some(s) = &loaded.surface {
-        pipeline = pipeline.with_exact(s.exact_gaussian.clone());
+    // The exact K at the generated vertices, carried through the repairs (a formula's
+    // lattice may have non-manifold places, which are split).
+    let exact = loaded
+        .surface
+        .as_ref()
+        .map(|s| std::sync::Arc::new(prepared.to_mesh_vertices(&s.exact_gaussian)));
+    if let Some(k) = &exact {
+        pipeline = pipeline.with_exact(k.clone());
     }
     let bar = Bar::for_faces(pipeline.mesh().faces.len());
     let progress: &dyn Progress = match &bar {
@@ -225,7 +231,8 @@ impl Report {
         seconds.insert("prepare", prepare);
         seconds.insert("total", total);
         let rms_error_vs_exact = loaded.surface.as_ref().map(|surface| {
-            let exact = zweibein::gravity::reference::exact(&out.topology, &surface.exact_gaussian);
+            let k = prepared.to_mesh_vertices(&surface.exact_gaussian);
+            let exact = zweibein::gravity::reference::exact(&out.topology, &k);
             validate::compare(&surface.name, &out.curvature, &exact).rms_k_error
         });
         Report {

@@ -318,7 +318,9 @@ pub(crate) fn from_vertex_values(
 /// reduced at once to link angles (the solves themselves are dropped to save memory).
 #[derive(Clone, Debug)]
 pub struct Links {
-    /// `θ_{f←g}` per half-edge `4 f + k`; see [`link_angles`].
+    /// `θ_{f←g}` per half-edge `4 f + k` (g across edge k): the link's Levi-Civita
+    /// reference plus the mean of its up to four torsion estimates relative to it (two from
+    /// each side); NaN on the boundary.
     pub angle: FaceData<[f64; 4]>,
     /// Largest residual of each face's solves.
     pub residual: FaceData<f64>,

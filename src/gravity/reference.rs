@@ -40,9 +40,10 @@ pub fn quad_angle_defect(
 pub fn exact(topo: &Topology, exact_gaussian: &[f64]) -> Curvature {
     let mut faces = FaceValues::undefined(topo.num_faces());
     for (f, corners) in topo.faces.enumerate() {
+        // A vertex the exact curvature does not cover (one a conversion added) is NaN.
         let k = corners
             .iter()
-            .map(|&v| exact_gaussian[v as usize])
+            .map(|&v| exact_gaussian.get(v as usize).copied().unwrap_or(f64::NAN))
             .sum::<f64>()
             * 0.25;
         faces.k[f] = k;

@@ -45,6 +45,23 @@ impl Prepared {
         }
     }
 
+    /// Values given at the input's vertices (an exact curvature) carried to the quad mesh's:
+    /// through the repairs' renumbering (a vertex split into one per fan takes its input
+    /// vertex's value); NaN at vertices the conversion to quads added (edge midpoints,
+    /// centroids), which no input vertex stands for.
+    pub fn to_mesh_vertices(&self, values: &[f64]) -> Vec<f64> {
+        let soup_vertices = self.soup.positions.len();
+        (0..self.mesh.positions.len())
+            .map(|v| {
+                if v >= soup_vertices {
+                    return f64::NAN;
+                }
+                let input = self.input_vertex.as_ref().map_or(v, |m| m[v] as usize);
+                values.get(input).copied().unwrap_or(f64::NAN)
+            })
+            .collect()
+    }
+
     /// Values on the quads carried back to the input faces (area-weighted means); the
     /// values themselves when no conversion was needed.
     pub fn to_input_faces(&self, values: &[f64]) -> Vec<f64> {
