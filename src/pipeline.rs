@@ -243,7 +243,7 @@ impl Pipeline {
                     &topo,
                     positions,
                     &labelling,
-                    &frames,
+                    frames,
                     &solves,
                     options.solver,
                     progress,
@@ -262,7 +262,7 @@ impl Pipeline {
                         let links = Arc::new(holonomy::links(
                             &topo,
                             positions,
-                            &frames,
+                            frames,
                             options.solver,
                             progress,
                         )?);

@@ -72,7 +72,7 @@ pub fn angle_defect(
         }
         VertexValue::of_angle(TAU - angles, area)
     })?;
-    Ok(from_vertex_values(Method::AngleDefect, topo, &per_vertex))
+    Ok(from_vertex_values(Method::AngleDefect, topo, per_vertex))
 }
 
 /// The most vertices a 2-ring may hold for a quadric fit: far beyond any real vertex (24 at
@@ -174,5 +174,5 @@ pub fn quadric(
             area,
         }
     })?;
-    Ok(from_vertex_values(Method::Quadric, topo, &per_vertex))
+    Ok(from_vertex_values(Method::Quadric, topo, per_vertex))
 }

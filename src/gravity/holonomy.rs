@@ -268,7 +268,9 @@ pub(crate) fn vertex_curvature(
     let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
         VertexValue::of_angle(angle(v), dual_area(topo, &pieces, v))
     })?;
-    Ok(from_vertex_values(method, topo, &per_vertex))
+    // Let go of the pieces before the result's columns are allocated (the peak of memory).
+    drop(pieces);
+    Ok(from_vertex_values(method, topo, per_vertex))
 }
 
 /// A vertex-based method's result from its per-vertex values (NaN at boundary and isolated
@@ -277,8 +279,18 @@ pub(crate) fn vertex_curvature(
 pub(crate) fn from_vertex_values(
     method: Method,
     topo: &Topology,
-    per_vertex: &VertexData<VertexValue>,
+    per_vertex: VertexData<VertexValue>,
 ) -> Curvature {
+    // The vertex columns first and the per-vertex records let go, before the face columns
+    // are allocated (the peak of memory otherwise holds both).
+    let vertices = VertexValues {
+        phi: per_vertex.iter().map(|x| x.angle).collect(),
+        k: per_vertex.iter().map(|x| x.k).collect(),
+        area: per_vertex.iter().map(|x| x.area).collect(),
+        fitted: VertexData::default(),
+    };
+    drop(per_vertex);
+    let vk = &vertices.k;
     let mut faces = FaceValues::undefined(topo.num_faces());
     (
         faces.k.as_mut_slice(),
@@ -289,7 +301,7 @@ pub(crate) fn from_vertex_values(
         .into_par_iter()
         .for_each(|(k, r, undefined, face)| {
             let corners = face.map(VertexId);
-            let kf = corners.iter().map(|&v| per_vertex[v].k).sum::<f64>() * 0.25;
+            let kf = corners.iter().map(|&v| vk[v]).sum::<f64>() * 0.25;
             *undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
                 Some(Undefined::Boundary)
             } else if !kf.is_finite() {
@@ -305,12 +317,7 @@ pub(crate) fn from_vertex_values(
     Curvature {
         method,
         faces,
-        vertices: Some(VertexValues {
-            phi: per_vertex.iter().map(|x| x.angle).collect(),
-            k: per_vertex.iter().map(|x| x.k).collect(),
-            area: per_vertex.iter().map(|x| x.area).collect(),
-            fitted: VertexData::default(),
-        }),
+        vertices: Some(vertices),
     }
 }
 
@@ -336,15 +343,17 @@ impl Links {
     }
 }
 
-/// Frames → four torsion solves per face → link angles.
+/// Frames → four torsion solves per face → link angles. The frames are taken, and let go
+/// as soon as the solves are done (the link angles are the peak of memory otherwise).
 pub fn links(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &FaceData<Frame>,
+    frames: FaceData<Frame>,
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Links, Cancelled> {
-    let sides = face_sides(topo, positions, frames, solver, progress)?;
+    let sides = face_sides(topo, positions, &frames, solver, progress)?;
+    drop(frames);
     let angle = link_angles(topo, &sides, progress)?;
     Ok(Links {
         angle,
@@ -406,7 +415,7 @@ mod tests {
         let p = &mesh.positions[..];
         let frames = quad_frames(&topo, p);
         for solver in [Solver::Closed, Solver::Newton] {
-            let links = links(&topo, p, &frames, solver, &Silent).unwrap();
+            let links = links(&topo, p, frames.clone(), solver, &Silent).unwrap();
             // Every estimate of θ_{f←g} (from f's solves, and minus g's of θ_{g←f}).
             let mut estimates = vec![[const { Vec::new() }; 4]; topo.num_faces()];
             for f in topo.face_ids() {

@@ -236,7 +236,7 @@ pub fn curvature(
         }
     })?;
     let values: VertexData<VertexValue> = per_vertex.iter().map(|x| x.0).collect();
-    let mut result = from_vertex_values(Method::Holonomy2, topo, &values);
+    let mut result = from_vertex_values(Method::Holonomy2, topo, values);
     if let Some(v) = &mut result.vertices {
         v.fitted = per_vertex.iter().map(|x| x.1).collect();
     }

@@ -106,12 +106,13 @@ pub fn torsion(
     )
 }
 
-/// Per-face paper curvature from the cells' own solves.
+/// Per-face paper curvature from the cells' own solves. The frames are taken, and let go
+/// once the plaquettes are done (before the result's columns are built).
 pub fn curvature(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    frames: &FaceData<Frame>,
+    frames: FaceData<Frame>,
     solves: &FaceData<CellSolve>,
     solver: Solver,
     progress: &dyn Progress,
@@ -136,7 +137,7 @@ pub fn curvature(
                 orientation,
                 start_edge: s,
             };
-            cell_system(topo, positions, frames, at)
+            cell_system(topo, positions, &frames, at)
                 .map(|system| CellSolve::from_system(&system, solver))
         }
     };
@@ -201,6 +202,7 @@ pub fn curvature(
             }
         },
     )?;
+    drop(frames);
     fn each<T: Sync, U: Send>(
         from: &FaceData<T>,
         f: impl Fn(&T) -> U + Sync + Send,
