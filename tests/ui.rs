@@ -1365,6 +1365,7 @@ fn ranges_belong_to_their_quantity_and_lessons_restore_the_view() {
 fn small_windows_keep_a_usable_3d_view() {
     for (size, name) in [
         ([1000.0, 700.0], Some("small-window-1000x700")),
+        ([800.0, 520.0], None),
         ([640.0, 420.0], None),
     ] {
         let build = move || {
@@ -1382,6 +1383,11 @@ fn small_windows_keep_a_usable_3d_view() {
         assert!(
             view.height() >= 0.25 * size[1],
             "{size:?}: 3D view {view:?}"
+        );
+        // The colour bar's labels ("undefined", the ticks, the title) fit its strip.
+        assert!(
+            h.state().colour_bar_fits,
+            "{size:?}: colour bar labels clipped"
         );
         if let Some(name) = name {
             if adapter_available() {

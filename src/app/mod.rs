@@ -187,6 +187,8 @@ pub struct App {
     pub viewport_rect: Option<egui::Rect>,
     /// The 3D view with its colour bar: what a screenshot of the view holds.
     pub capture_rect: Option<egui::Rect>,
+    /// Whether the colour bar's labels fitted its strip last frame.
+    pub colour_bar_fits: bool,
     screenshot: ScreenshotSlot,
     /// The file, and whether to save the whole window rather than the 3D view.
     pending_screenshot: Option<(PathBuf, bool)>,
@@ -283,6 +285,7 @@ impl App {
             histogram: ui::HistogramCache::default(),
             viewport_rect: None,
             capture_rect: None,
+            colour_bar_fits: true,
             screenshot: Arc::new(Mutex::new(None)),
             pending_screenshot: None,
             messages: Vec::new(),

@@ -109,23 +109,61 @@ pub(super) fn viewport(app: &mut App, ui: &mut egui::Ui) {
     overlay::face_labels(app, ui, rect, aspect);
     overlay::selection_marks(app, ui, rect, aspect);
     overlay::glyph_labels(app, ui, rect, aspect);
-    colour_bar(app, ui, bar_strip);
+    app.colour_bar_fits = colour_bar(app, ui, bar_strip);
 }
 
 /// Width of the strip beside the 3D view that holds the colour bar.
 pub(super) const COLOUR_BAR_STRIP: f32 = 110.0;
 
-/// The colour bar in its strip (`rect`) beside the 3D view.
-pub(super) fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
+/// The colour bar in its strip (`rect`) beside the 3D view. In a narrow strip (a small
+/// window) the bar moves to the strip's edge and its labels take a smaller font, down to
+/// [`SMALLEST_LABEL`], so that they fit; returns whether every label fits in the strip.
+pub(super) fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) -> bool {
     let scale = app.scale();
-    let bar = egui::Rect::from_min_size(
-        egui::pos2(rect.min.x + 14.0, rect.min.y + 40.0),
-        egui::vec2(18.0, (rect.height() * 0.55).max(60.0)),
-    );
+    let legend = app.legend();
     let p = ui.painter();
+    let narrow = rect.width() < COLOUR_BAR_STRIP;
+    let bar = egui::Rect::from_min_size(
+        egui::pos2(
+            rect.min.x + if narrow { 4.0 } else { 14.0 },
+            rect.min.y + 40.0,
+        ),
+        // Room below for the swatch of undefined faces, in a short window too.
+        egui::vec2(
+            if narrow { 12.0 } else { 18.0 },
+            (rect.height() * 0.55)
+                .max(60.0)
+                .min(rect.height() - 66.0)
+                .max(20.0),
+        ),
+    );
+    // The labels' font: 11 points where they fit, smaller where the strip is narrow.
+    let label_x = bar.max.x + 8.0;
+    let room = rect.max.x - label_x - 2.0;
+    let width_at = |text: &str, size: f32| {
+        p.layout_no_wrap(
+            text.to_string(),
+            egui::FontId::proportional(size),
+            Color32::WHITE,
+        )
+        .size()
+        .x
+    };
+    let widest = legend
+        .iter()
+        .map(|(_, label)| width_at(label, 11.0))
+        .fold(width_at(UNDEFINED, 11.0), f32::max);
+    let size = if widest <= room {
+        11.0
+    } else {
+        (11.0 * room / widest).floor().max(SMALLEST_LABEL)
+    };
+    let font = egui::FontId::proportional(size);
     p.rect_filled(
-        bar.expand2(egui::vec2(8.0, 30.0))
-            .translate(egui::vec2(18.0, 0.0)),
+        egui::Rect::from_min_max(
+            egui::pos2(bar.min.x - 4.0, bar.min.y - 30.0),
+            egui::pos2(rect.max.x - 2.0, bar.max.y + 30.0),
+        ),
         4.0,
         Color32::from_black_alpha(120),
     );
@@ -151,17 +189,17 @@ pub(super) fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
             Color32::from_rgb(r, g, b),
         );
     }
-    for (t, label) in app.legend() {
-        let y = bar.max.y - scale.normalise(t) as f32 * bar.height();
+    for (t, label) in &legend {
+        let y = bar.max.y - scale.normalise(*t) as f32 * bar.height();
         p.line_segment(
             [egui::pos2(bar.max.x, y), egui::pos2(bar.max.x + 5.0, y)],
             egui::Stroke::new(1.0, Color32::WHITE),
         );
         p.text(
-            egui::pos2(bar.max.x + 8.0, y),
+            egui::pos2(label_x, y),
             egui::Align2::LEFT_CENTER,
             label,
-            egui::FontId::proportional(11.0),
+            font.clone(),
             Color32::WHITE,
         );
     }
@@ -175,27 +213,40 @@ pub(super) fn colour_bar(app: &App, ui: &egui::Ui, rect: egui::Rect) {
             "labelling"
         }
     );
+    // The title over the strip's middle, in the labels' size (one point larger).
+    let title_width = width_at(&title, size + 1.0);
     p.text(
-        egui::pos2(bar.center().x + 10.0, bar.min.y - 6.0),
+        egui::pos2(rect.center().x, bar.min.y - 6.0),
         egui::Align2::CENTER_BOTTOM,
         title,
-        egui::FontId::proportional(12.0),
+        egui::FontId::proportional(size + 1.0),
         Color32::WHITE,
     );
     let [r, g, b] = scale.nan;
     let nan = egui::Rect::from_min_size(
         egui::pos2(bar.min.x, bar.max.y + 10.0),
-        egui::vec2(18.0, 10.0),
+        egui::vec2(bar.width(), 10.0),
     );
     p.rect_filled(nan, 0.0, Color32::from_rgb(r, g, b));
     p.text(
-        egui::pos2(nan.max.x + 8.0, nan.center().y),
+        egui::pos2(label_x, nan.center().y),
         egui::Align2::LEFT_CENTER,
-        "undefined",
-        egui::FontId::proportional(11.0),
+        UNDEFINED,
+        font,
         Color32::WHITE,
     );
+    let widest_now = legend
+        .iter()
+        .map(|(_, label)| width_at(label, size))
+        .fold(width_at(UNDEFINED, size), f32::max);
+    widest_now <= room && title_width <= rect.width() && nan.max.y <= rect.max.y
 }
+
+/// The label of the colour bar's swatch for faces without a value.
+const UNDEFINED: &str = "undefined";
+
+/// The smallest font the colour bar's labels shrink to in a narrow strip.
+pub(super) const SMALLEST_LABEL: f32 = 7.0;
 
 pub(super) fn short_quantity(q: Quantity) -> &'static str {
     match q {
