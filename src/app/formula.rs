@@ -3,13 +3,10 @@
 //! resolution), with the gallery of presets and the invariants of the surface shown (χ,
 //! the holonomy's total, the exact curvature's integral).
 
-use std::f64::consts::TAU;
-
 use eframe::egui;
 
 use super::{App, Command};
 use crate::generate::formula::{presets, Field, Periodic, Spec, DEFAULT_BOX, DEFAULT_DOMAIN};
-use crate::gravity::Method;
 
 /// The window's state: the surface being edited and the last one of each kind.
 #[derive(Clone, Debug)]
@@ -24,18 +21,6 @@ pub struct FormulaWindow {
     pub preset: Option<&'static str>,
     /// What each other kind held when the user switched away from it.
     stash: [Option<(Spec, usize)>; 3],
-    /// The invariants shown, and what they were computed from (document and results).
-    invariants: Option<((u64, u64), Invariants)>,
-}
-
-/// The numbers the window shows of the surface on screen.
-#[derive(Clone, Debug, PartialEq)]
-struct Invariants {
-    name: String,
-    euler: i64,
-    closed: bool,
-    holonomy_over_2pi: Option<f64>,
-    exact_over_2pi: Option<f64>,
 }
 
 impl Default for FormulaWindow {
@@ -47,7 +32,6 @@ impl Default for FormulaWindow {
             resolution: first.resolution,
             preset: Some(first.name),
             stash: Default::default(),
-            invariants: None,
         }
     }
 }
@@ -113,7 +97,6 @@ pub fn window(app: &mut App, ctx: &egui::Context) {
     if !app.formula.open {
         return;
     }
-    refresh_invariants(app);
     let mut open = true;
     egui::Window::new("New surface from formula")
         .open(&mut open)
@@ -276,47 +259,16 @@ fn bounds(ui: &mut egui::Ui, spec: &mut Spec) {
         });
 }
 
-/// Recomputes the invariants when the document or its results changed (once, not every
-/// frame: the totals are sums over the mesh).
-fn refresh_invariants(app: &mut App) {
-    let Some(doc) = &app.doc else {
-        app.formula.invariants = None;
-        return;
-    };
-    let key = (doc.generation, app.results_generation);
-    if app
-        .formula
-        .invariants
-        .as_ref()
-        .is_some_and(|(k, _)| *k == key)
-    {
-        return;
-    }
-    let holonomy = doc
-        .results
-        .as_ref()
-        .and_then(|r| r.curvature.get(&Method::Holonomy))
-        .and_then(|c| c.vertices.as_ref())
-        .map(|v| v.phi.iter().filter(|p| p.is_finite()).sum::<f64>() / TAU);
-    let topo = &doc.loaded.topology;
-    app.formula.invariants = Some((
-        key,
-        Invariants {
-            name: super::title_name(&doc.loaded),
-            euler: topo.euler_characteristic(),
-            closed: topo.is_closed(),
-            holonomy_over_2pi: holonomy,
-            exact_over_2pi: doc.loaded.exact_integral.map(|i| i / TAU),
-        },
-    ));
-}
-
+/// The invariants of the surface on screen (made once per result: [`App::invariants`]).
 fn invariants(app: &App, ui: &mut egui::Ui) {
-    let Some((_, inv)) = &app.formula.invariants else {
+    let (Some(doc), Some(inv)) = (&app.doc, app.invariants()) else {
         return;
     };
     ui.separator();
-    ui.strong(format!("The surface shown: {}", inv.name));
+    ui.strong(format!(
+        "The surface shown: {}",
+        super::title_name(&doc.loaded)
+    ));
     ui.label(format!("χ = V − E + F = {}", inv.euler));
     match inv.holonomy_over_2pi {
         Some(t) => ui.label(format!("Σ_v Φ_v / 2π = {t:.9} (holonomy)")),

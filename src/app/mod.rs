@@ -189,6 +189,10 @@ pub struct App {
     pub capture_rect: Option<egui::Rect>,
     /// Whether the colour bar's labels fitted its strip last frame.
     pub colour_bar_fits: bool,
+    /// χ and the Gauss–Bonnet totals of the surface shown, with what they were computed
+    /// from (document and results generations): sums over the mesh, so made once per
+    /// result, not per frame ([`App::refresh_invariants`]).
+    invariants: Option<((u64, u64), crate::gravity::invariants::Invariants)>,
     screenshot: ScreenshotSlot,
     /// The file, and whether to save the whole window rather than the 3D view.
     pending_screenshot: Option<(PathBuf, bool)>,
@@ -286,6 +290,7 @@ impl App {
             viewport_rect: None,
             capture_rect: None,
             colour_bar_fits: true,
+            invariants: None,
             screenshot: Arc::new(Mutex::new(None)),
             pending_screenshot: None,
             messages: Vec::new(),
@@ -307,6 +312,34 @@ impl App {
     /// The results shown, when computed.
     pub fn results(&self) -> Option<&Results> {
         self.doc.as_ref().and_then(|d| d.results.as_ref())
+    }
+
+    /// Brings [`App::invariants`] up to date with the document and its results (once per
+    /// new result; nothing on a frame where neither changed).
+    fn refresh_invariants(&mut self) {
+        let Some(doc) = &self.doc else {
+            self.invariants = None;
+            return;
+        };
+        let key = (doc.generation, self.results_generation);
+        if self.invariants.as_ref().is_some_and(|(k, _)| *k == key) {
+            return;
+        }
+        let holonomy = doc
+            .results
+            .as_ref()
+            .and_then(|r| r.curvature.get(&Method::Holonomy));
+        let invariants = crate::gravity::invariants::Invariants::of(
+            &doc.loaded.topology,
+            holonomy.map(|c| &**c),
+            doc.loaded.exact_integral,
+        );
+        self.invariants = Some((key, invariants));
+    }
+
+    /// χ and the Gauss–Bonnet totals of the surface shown (the holonomy's, once computed).
+    pub fn invariants(&self) -> Option<&crate::gravity::invariants::Invariants> {
+        self.invariants.as_ref().map(|(_, i)| i)
     }
 
     /// Handles the worker's replies.

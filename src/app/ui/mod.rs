@@ -20,9 +20,9 @@ use view3d::viewport;
 
 use crate::app::{App, Command};
 use crate::generate::BuiltIn;
-use crate::gravity::Method;
 
 pub fn show(app: &mut App, ui: &mut egui::Ui) {
+    app.refresh_invariants();
     menu_bar(app, ui);
     super::paper::window(app, &ui.ctx().clone());
     super::repairs::window(app, &ui.ctx().clone());
@@ -333,11 +333,7 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
                     .on_hover_text(c.summary());
             }
             if let Some(r) = &doc.results {
-                if let Some(total) = r
-                    .curvature
-                    .get(&Method::Holonomy)
-                    .and_then(|c| c.summary().total_over_2pi)
-                {
+                if let Some(total) = app.invariants().and_then(|i| i.holonomy_over_2pi) {
                     ui.separator();
                     // −0 prints as 0.
                     let total = total + 0.0;
