@@ -5,7 +5,7 @@ use std::fmt;
 
 use evalexpr::{DefaultNumericTypes, Node, Operator, Value};
 
-use super::jet::{Function, Jet};
+use super::jet::{integer_exponent, Function, Jet};
 
 /// The compiled expression.
 #[derive(Clone, Debug, PartialEq)]
@@ -169,10 +169,10 @@ fn fold(e: Expr) -> Expr {
         Expr::Div(a, b) => Expr::Div(Box::new(fold(*a)), Box::new(fold(*b))),
         Expr::Pow(a, b) => {
             let (a, b) = (fold(*a), fold(*b));
-            match constant(&b) {
-                // As the jets take a constant power: integers by powi (negative bases too).
-                Some(c) if c.fract() == 0.0 && c.abs() < 1e9 => Expr::Powi(Box::new(a), c as i32),
-                Some(c) => Expr::Powf(Box::new(a), c),
+            // As the jets take a constant power.
+            match constant(&b).map(|c| (c, integer_exponent(c))) {
+                Some((_, Some(n))) => Expr::Powi(Box::new(a), n),
+                Some((c, None)) => Expr::Powf(Box::new(a), c),
                 None => Expr::Pow(Box::new(a), Box::new(b)),
             }
         }

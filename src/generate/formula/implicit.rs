@@ -7,12 +7,17 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{Formula, Jet, SurfaceError};
+use std::ops::RangeInclusive;
+
+use super::{increasing_bounds, Formula, Jet, SurfaceError};
 use crate::generate::Surface;
 use crate::mesh::QuadMesh;
 
 /// The most lattice cells per side of the box.
 pub const MAX_CELLS: usize = 512;
+
+/// The lattice cells per side of the box an implicit surface may take.
+pub const CELLS: RangeInclusive<usize> = 2..=MAX_CELLS;
 
 /// The surface `φ = 0` of the formula `text` in x, y, z, in `bbox` = `[x0, x1, y0, y1, z0,
 /// z1]` divided into `cells` lattice cells per side. A lattice point exactly on the surface
@@ -22,12 +27,12 @@ pub const MAX_CELLS: usize = 512;
 /// goes through.
 pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, SurfaceError> {
     let [x0, x1, y0, y1, z0, z1] = bbox;
-    if !(bbox.iter().all(|x| x.is_finite()) && x1 > x0 && y1 > y0 && z1 > z0) {
+    if !increasing_bounds(&bbox) {
         return Err(SurfaceError::Domain(format!(
             "box {x0},{x1},{y0},{y1},{z0},{z1}: expected finite bounds, each low below its high"
         )));
     }
-    if !(2..=MAX_CELLS).contains(&cells) {
+    if !CELLS.contains(&cells) {
         return Err(SurfaceError::Domain(format!(
             "resolution {cells}: expected 2 to {MAX_CELLS} lattice cells per side"
         )));
@@ -41,19 +46,17 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
     let at = |i: usize, j: usize, k: usize| (k * m + j) * m + i;
     // φ at every lattice point (values only), slab by slab in parallel.
     let mut value = vec![0.0; m * m * m];
-    {
-        value
-            .par_chunks_mut(m * m)
-            .enumerate()
-            .for_each(|(k, slab)| {
-                for j in 0..m {
-                    for i in 0..m {
-                        let p = point(i, j, k);
-                        slab[j * m + i] = phi.eval([p.x, p.y, p.z]);
-                    }
+    value
+        .par_chunks_mut(m * m)
+        .enumerate()
+        .for_each(|(k, slab)| {
+            for j in 0..m {
+                for i in 0..m {
+                    let p = point(i, j, k);
+                    slab[j * m + i] = phi.eval([p.x, p.y, p.z]);
                 }
-            });
-    }
+            }
+        });
     if let Some(bad) = value.iter().position(|v| !v.is_finite()) {
         let p = point(bad % m, (bad / m) % m, bad / (m * m));
         return Err(SurfaceError::NotFinite {

@@ -84,9 +84,7 @@ impl<const N: usize> Jet<N> {
     pub(super) fn powf(self, e: Self) -> Self {
         if e.is_constant() {
             let c = e.v;
-            // Integer exponents keep negative bases (x^3 at x < 0).
-            if c.fract() == 0.0 && c.abs() < 1e9 {
-                let n = c as i32;
+            if let Some(n) = integer_exponent(c) {
                 let (p0, p1, p2) = (
                     self.v.powi(n),
                     c * self.v.powi(n - 1),
@@ -148,6 +146,13 @@ impl<const N: usize> Jet<N> {
             && self.d.iter().all(|x| x.is_finite())
             && self.h.iter().flatten().all(|x| x.is_finite())
     }
+}
+
+/// A constant exponent taken as an integer power (`powi`), which keeps negative bases
+/// (x^3 at x < 0); `None` for any other constant (`powf`). The jets and the folded
+/// expressions take constant powers by this one rule.
+pub(super) fn integer_exponent(c: f64) -> Option<i32> {
+    (c.fract() == 0.0 && c.abs() < 1e9).then_some(c as i32)
 }
 
 /// The functions a formula may call.

@@ -11,6 +11,7 @@
 //! `2^(3^2)` for a tower).
 
 use std::fmt;
+use std::ops::RangeInclusive;
 
 use glam::DVec3;
 
@@ -22,7 +23,7 @@ mod implicit;
 mod jet;
 mod spec;
 pub use expr::{Formula, FormulaError};
-pub use implicit::{implicit, MAX_CELLS};
+pub use implicit::{implicit, CELLS, MAX_CELLS};
 pub use jet::Jet;
 pub use spec::{presets, Field, Preset, Spec, DEFAULT_BOX, DEFAULT_DOMAIN};
 
@@ -68,14 +69,23 @@ impl From<FormulaError> for SurfaceError {
 /// The most samples per side of a formula's domain.
 pub const MAX_SAMPLES: usize = 4096;
 
+/// The samples per side of the domain a height field or patch may take.
+pub const SAMPLES: RangeInclusive<usize> = 3..=MAX_SAMPLES;
+
+/// Bounds in pairs (low, high), each finite and each low below its high: what a domain and
+/// a box must be.
+fn increasing_bounds(bounds: &[f64]) -> bool {
+    bounds.iter().all(|x| x.is_finite()) && bounds.chunks(2).all(|b| b[0] < b[1])
+}
+
 fn check_grid(domain: [f64; 4], samples: usize) -> Result<(), SurfaceError> {
     let [a0, a1, b0, b1] = domain;
-    if !(domain.iter().all(|x| x.is_finite()) && a1 > a0 && b1 > b0) {
+    if !increasing_bounds(&domain) {
         return Err(SurfaceError::Domain(format!(
             "domain {a0},{a1},{b0},{b1}: expected finite bounds with each low below its high"
         )));
     }
-    if !(3..=MAX_SAMPLES).contains(&samples) {
+    if !SAMPLES.contains(&samples) {
         return Err(SurfaceError::Domain(format!(
             "resolution {samples}: expected 3 to {MAX_SAMPLES} samples per side"
         )));

@@ -5,8 +5,8 @@
 use std::f64::consts::PI;
 use std::ops::RangeInclusive;
 
-use super::{height_field, implicit, parametric, Formula, Periodic, SurfaceError};
-use super::{MAX_CELLS, MAX_SAMPLES};
+use super::{height_field, implicit, increasing_bounds, parametric};
+use super::{Formula, Periodic, SurfaceError, CELLS, SAMPLES};
 use crate::generate::Surface;
 
 /// A surface given by formulas.
@@ -76,8 +76,8 @@ impl Spec {
     /// of the box.
     pub fn resolutions(&self) -> RangeInclusive<usize> {
         match self {
-            Spec::Implicit { .. } => 2..=MAX_CELLS,
-            _ => 3..=MAX_SAMPLES,
+            Spec::Implicit { .. } => CELLS,
+            _ => SAMPLES,
         }
     }
 
@@ -111,8 +111,7 @@ impl Spec {
             Spec::Height { domain, .. } | Spec::Parametric { domain, .. } => domain,
             Spec::Implicit { bbox, .. } => bbox,
         };
-        let increasing = bounds.chunks(2).all(|b| b[0] < b[1]);
-        if !(bounds.iter().all(|x| x.is_finite()) && increasing) {
+        if !increasing_bounds(bounds) {
             out.push((
                 Field::Domain,
                 "expected finite bounds with each low below its high".into(),
