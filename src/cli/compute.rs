@@ -109,7 +109,13 @@ pub(crate) fn compute(
         mesh::write_atomic(path, text.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let report = Report::new(&loaded, &prepared, &out, [load, prepare, total]);
+    let report = Report::new(
+        &loaded,
+        &prepared,
+        &out,
+        exact.as_deref().map(|k| &k[..]),
+        [load, prepare, total],
+    );
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -221,7 +227,14 @@ pub(crate) struct ReliabilityReport {
 impl Report {
     /// `[load, prepare, total]`: seconds reading the file, preparing it (repairs and the
     /// conversion to quads) and running the pipeline (topology onward).
-    fn new(loaded: &Loaded, prepared: &Prepared, out: &Output, times: [f64; 3]) -> Report {
+    /// `exact`: the exact K at the quad mesh's vertices, for generated surfaces.
+    fn new(
+        loaded: &Loaded,
+        prepared: &Prepared,
+        out: &Output,
+        exact: Option<&[f64]>,
+        times: [f64; 3],
+    ) -> Report {
         let vertices = prepared.mesh.positions.len();
         let s = out.curvature.summary();
         let mut seconds: BTreeMap<&'static str, f64> =
@@ -230,9 +243,8 @@ impl Report {
         seconds.insert("load", load);
         seconds.insert("prepare", prepare);
         seconds.insert("total", total);
-        let rms_error_vs_exact = loaded.surface.as_ref().map(|surface| {
-            let k = prepared.to_mesh_vertices(&surface.exact_gaussian);
-            let exact = zweibein::gravity::reference::exact(&out.topology, &k);
+        let rms_error_vs_exact = loaded.surface.as_ref().zip(exact).map(|(surface, k)| {
+            let exact = zweibein::gravity::reference::exact(&out.topology, k);
             validate::compare(&surface.name, &out.curvature, &exact).rms_k_error
         });
         Report {
