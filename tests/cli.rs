@@ -687,6 +687,48 @@ fn bench_prints_its_ratio_to_a_peer_and_refuses_a_bad_one() {
 }
 
 #[test]
+fn bench_times_an_implicit_surface_and_refuses_a_bad_one() {
+    let sphere = "x^2 + y^2 + z^2 - 1";
+    let want = zweibein::generate::formula::implicit(sphere, [-1.5, 1.5, -1.5, 1.5, -1.5, 1.5], 16)
+        .unwrap()
+        .mesh
+        .faces
+        .len();
+    let o = zweibein(&[
+        "bench",
+        "--implicit",
+        sphere,
+        "--cells",
+        "16",
+        "--runs",
+        "2",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains(&format!("16³ cells: {want} quads")), "{out}");
+    assert!(
+        out.contains("generation: median") && out.contains("vertices "),
+        "{out}"
+    );
+    for (bad, says) in [
+        (
+            vec!["--implicit", "x^2 +* y", "--cells", "8"],
+            "at character 6",
+        ),
+        (vec!["--implicit", sphere, "--cells", "1"], "resolution 1"),
+        (
+            vec!["--implicit", sphere, "--box", "1,-1,0,1,0,1"],
+            "box 1,-1",
+        ),
+    ] {
+        let o = zweibein(&[&["bench"][..], &bad].concat());
+        assert!(!o.status.success(), "{bad:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{bad:?}: {err}");
+    }
+}
+
+#[test]
 fn formulas_make_surfaces_with_their_exact_curvature() {
     // compute on a torus typed as a formula: closed, χ = 0, Gauss–Bonnet exact, and the
     // error against the formula's exact K small and shrinking with resolution.

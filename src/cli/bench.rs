@@ -172,6 +172,42 @@ pub(crate) fn bench(
     Ok(())
 }
 
+/// Times the generation of the implicit surface `text = 0` on a lattice of `cells` per side
+/// of `bbox`, stage by stage.
+pub(crate) fn bench_implicit(text: &str, bbox: [f64; 6], cells: usize, runs: usize) -> Result<()> {
+    use zweibein::generate::formula::implicit_timed;
+    let (mut total, mut values, mut vertices, mut quads) = (vec![], vec![], vec![], vec![]);
+    let mut faces = 0;
+    for _ in 0..runs.max(1) {
+        let t = Instant::now();
+        let (surface, s) = implicit_timed(text, bbox, cells)?;
+        total.push(t.elapsed().as_secs_f64());
+        values.push(s.values);
+        vertices.push(s.vertices);
+        quads.push(s.quads);
+        faces = surface.mesh.faces.len();
+        if total.len() == 1 {
+            println!(
+                "{}: {} quads, {} vertices; {} threads; {} runs",
+                surface.name,
+                faces,
+                surface.mesh.positions.len(),
+                rayon::current_num_threads(),
+                runs.max(1)
+            );
+        }
+    }
+    let total = median(&mut total);
+    println!(
+        "generation: median {total:.3} s = {:.0} ns/quad (values {:.3}, vertices {:.3}, quads {:.3})",
+        total * 1e9 / faces.max(1) as f64,
+        median(&mut values),
+        median(&mut vertices),
+        median(&mut quads)
+    );
+    Ok(())
+}
+
 /// Times the way in from a file: the mesh written as OBJ (a temporary file), read
 /// (`load`), repaired and checked (`prepare`), and its topology built — as `compute` does.
 pub(crate) fn bench_load(mesh: &QuadMesh, runs: usize, peers: &[(String, f64)]) -> Result<()> {

@@ -146,6 +146,17 @@ pub enum Command {
         /// load's ratio to.
         #[arg(long, value_name = "NAME=SECONDS", value_parser = parse_peer)]
         peer_load: Vec<(String, f64)>,
+        /// Time the generation of the implicit surface EXPR = 0 on a cubic lattice instead
+        /// (values, vertices with their Newton projections and exact K, quads), e.g. a
+        /// gyroid: "sin(8*x)*cos(8*y) + sin(8*y)*cos(8*z) + sin(8*z)*cos(8*x)".
+        #[arg(long, value_name = "EXPR")]
+        implicit: Option<String>,
+        /// The implicit surface's box X0,X1,Y0,Y1,Z0,Z1; default ±1.5 each way.
+        #[arg(long = "box", value_name = "X0,X1,Y0,Y1,Z0,Z1", allow_hyphen_values = true, value_parser = args::parse_box)]
+        bbox: Option<[f64; 6]>,
+        /// The implicit surface's lattice cells per side of the box.
+        #[arg(long, default_value_t = 256)]
+        cells: usize,
     },
 }
 
@@ -269,7 +280,14 @@ pub(crate) fn dispatch(cli: Cli) -> Result<()> {
             convert,
             peer,
             peer_load,
+            implicit,
+            bbox,
+            cells,
         }) => {
+            if let Some(text) = implicit {
+                let bbox = bbox.unwrap_or(zweibein::generate::formula::DEFAULT_BOX);
+                return bench::bench_implicit(&text, bbox, cells, runs);
+            }
             for &k in view.iter().chain([&resolution]) {
                 builtin_resolution(BuiltIn::Sphere, Some(k))?;
             }

@@ -1,15 +1,17 @@
-//! A formula's text, read by evalexpr and compiled into a small expression of our own that
-//! is evaluated over [`Jet`]s; errors name the character they are at.
+//! A formula's text, read by evalexpr and compiled into a small expression of our own, then
+//! into a [`Tape`] that is evaluated over numbers and [`Jet`]s; errors name the character
+//! they are at.
 
 use std::fmt;
 
 use evalexpr::{DefaultNumericTypes, Node, Operator, Value};
 
 use super::jet::{integer_exponent, Function, Jet};
+use super::tape::{Lanes, Number, Tape};
 
 /// The compiled expression.
 #[derive(Clone, Debug, PartialEq)]
-enum Expr {
+pub(super) enum Expr {
     Const(f64),
     Var(usize),
     Neg(Box<Expr>),
@@ -52,7 +54,7 @@ impl std::error::Error for FormulaError {}
 #[derive(Clone, Debug, PartialEq)]
 pub struct Formula {
     text: String,
-    expr: Expr,
+    tape: Tape,
 }
 
 impl Formula {
@@ -93,7 +95,7 @@ impl Formula {
             .map_err(|(name, message)| error(column_of(text, &name).unwrap_or(1), message))?;
         Ok(Formula {
             text: text.to_string(),
-            expr: fold(expr),
+            tape: Tape::new(&fold(expr)),
         })
     }
 
@@ -104,55 +106,40 @@ impl Formula {
 
     /// Its value at `at`, without derivatives (the jet's value, by the same operations).
     pub fn eval<const N: usize>(&self, at: [f64; N]) -> f64 {
-        value(&self.expr, &at)
+        self.tape.run(&at, &mut Vec::new())
     }
 
     /// Its value with first and second derivatives at `at`.
     pub fn jet<const N: usize>(&self, at: [f64; N]) -> Jet<N> {
-        let vars: [Jet<N>; N] = std::array::from_fn(|i| Jet::variable(i, at[i]));
-        eval(&self.expr, &vars)
+        self.jet_in(at, &mut Vec::new())
     }
-}
 
-fn eval<const N: usize>(e: &Expr, vars: &[Jet<N>; N]) -> Jet<N> {
-    match e {
-        Expr::Const(c) => Jet::constant(*c),
-        Expr::Var(i) => vars[*i],
-        Expr::Neg(a) => eval(a, vars).scale(-1.0),
-        Expr::Add(a, b) => eval(a, vars).add(eval(b, vars)),
-        Expr::Sub(a, b) => eval(a, vars).add(eval(b, vars).scale(-1.0)),
-        Expr::Mul(a, b) => eval(a, vars).mul(eval(b, vars)),
-        Expr::Div(a, b) => eval(a, vars).mul(eval(b, vars).recip()),
-        Expr::Pow(a, b) => eval(a, vars).powf(eval(b, vars)),
-        Expr::Powi(a, n) => eval(a, vars).powf(Jet::constant(*n as f64)),
-        Expr::Powf(a, c) => eval(a, vars).powf(Jet::constant(*c)),
-        Expr::Call(f, a) => eval(a, vars).unary(*f),
+    /// Its value with first derivatives and the second derivatives in the first `M`
+    /// variables at `at`, with `scratch` kept between calls (no allocation once it has
+    /// grown).
+    pub fn jet_in<const N: usize, const M: usize>(
+        &self,
+        at: [f64; N],
+        scratch: &mut Vec<Jet<N, M>>,
+    ) -> Jet<N, M> {
+        let vars: [Jet<N, M>; N] = std::array::from_fn(|i| Jet::variable(i, at[i]));
+        self.tape.run(&vars, scratch)
     }
-}
 
-/// The value alone, by the same operations as [`Jet`]'s value (a quotient as a product with
-/// the reciprocal, a constant integer power by `powi`), so both agree bit for bit — except
-/// where an exponent holds a variable yet is constant (`x^(y - y)`): the jet sees its zero
-/// derivatives and takes the constant power, this takes `exp(b ln a)`.
-fn value<const N: usize>(e: &Expr, at: &[f64; N]) -> f64 {
-    match e {
-        Expr::Const(c) => *c,
-        Expr::Var(i) => at[*i],
-        Expr::Neg(a) => -value(a, at),
-        Expr::Add(a, b) => value(a, at) + value(b, at),
-        Expr::Sub(a, b) => value(a, at) - value(b, at),
-        Expr::Mul(a, b) => value(a, at) * value(b, at),
-        Expr::Div(a, b) => value(a, at) * (1.0 / value(b, at)),
-        // After folding, an exponent that is not a constant holds a variable.
-        Expr::Pow(a, b) => (value(b, at) * value(a, at).ln()).exp(),
-        Expr::Powi(a, n) => value(a, at).powi(*n),
-        Expr::Powf(a, c) => value(a, at).powf(*c),
-        Expr::Call(f, a) => f.value(value(a, at)),
+    /// The formula set up to be evaluated on a lattice row by row along its first
+    /// variable, whose values along a row are `xs`.
+    pub(super) fn rows(&self, xs: &[f64]) -> Lanes<'_, f64> {
+        Lanes::rows(&self.tape, xs)
+    }
+
+    /// The formula set up to be evaluated over up to `width` points at a time.
+    pub(super) fn lanes<T: Number>(&self, width: usize) -> Lanes<'_, T> {
+        Lanes::batch(&self.tape, width)
     }
 }
 
 /// The tree with every subtree that holds no variable replaced by its value (computed as
-/// [`value`] and the jets compute it, so neither result changes), and powers with a
+/// the value and the jets compute it, so neither result changes), and powers with a
 /// constant exponent marked as such: evaluated millions of times on a lattice, the tree
 /// no longer re-derives its constants at every point.
 fn fold(e: Expr) -> Expr {
@@ -193,7 +180,7 @@ fn fold(e: Expr) -> Expr {
     if has_variable(&folded) {
         folded
     } else {
-        Expr::Const(value(&folded, &[0.0f64; 0]))
+        Expr::Const(Tape::new(&folded).run::<f64>(&[], &mut Vec::new()))
     }
 }
 

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use std::ops::RangeInclusive;
 
+use super::tape::{LaneScratch, Lanes};
 use super::{increasing_bounds, Formula, Jet, SurfaceError};
 use crate::generate::Surface;
 use crate::mesh::QuadMesh;
@@ -26,6 +27,33 @@ pub const CELLS: RangeInclusive<usize> = 2..=MAX_CELLS;
 /// boundary; the lattice's non-manifold configurations are left to the repairs every mesh
 /// goes through.
 pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, SurfaceError> {
+    implicit_timed(text, bbox, cells).map(|(surface, _)| surface)
+}
+
+/// Where the time of [`implicit`] goes, in seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LatticeSeconds {
+    /// φ at every lattice point, and each point's side.
+    pub values: f64,
+    /// The cells the surface passes through, their vertices projected onto it with their
+    /// exact K.
+    pub vertices: f64,
+    /// The quads around the crossing lattice edges.
+    pub quads: f64,
+}
+
+/// [`implicit`], with the time of each of its stages.
+pub fn implicit_timed(
+    text: &str,
+    bbox: [f64; 6],
+    cells: usize,
+) -> Result<(Surface, LatticeSeconds), SurfaceError> {
+    let mut seconds = LatticeSeconds::default();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |into: &mut f64| {
+        *into = clock.elapsed().as_secs_f64();
+        clock = std::time::Instant::now();
+    };
     let [x0, x1, y0, y1, z0, z1] = bbox;
     if !increasing_bounds(&bbox) {
         return Err(SurfaceError::Domain(format!(
@@ -44,19 +72,20 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
     let step = DVec3::new(x1 - x0, y1 - y0, z1 - z0) / n as f64;
     let point = |i: usize, j: usize, k: usize| lo + step * DVec3::new(i as f64, j as f64, k as f64);
     let at = |i: usize, j: usize, k: usize| (k * m + j) * m + i;
-    // φ at every lattice point (values only), slab by slab in parallel.
+    // φ at every lattice point (values only), slab by slab in parallel and row by row
+    // along x (what does not involve x once per row, what involves x alone once).
+    let xs: Vec<f64> = (0..m).map(|i| point(i, 0, 0).x).collect();
+    let rows = phi.rows(&xs);
     let mut value = vec![0.0; m * m * m];
-    value
-        .par_chunks_mut(m * m)
-        .enumerate()
-        .for_each(|(k, slab)| {
-            for j in 0..m {
-                for i in 0..m {
-                    let p = point(i, j, k);
-                    slab[j * m + i] = phi.eval([p.x, p.y, p.z]);
-                }
+    value.par_chunks_mut(m * m).enumerate().for_each_init(
+        || rows.scratch(),
+        |scratch, (k, slab)| {
+            for (j, row) in slab.chunks_mut(m).enumerate() {
+                let p = point(0, j, k);
+                rows.run(m, &[p.x, p.y, p.z], &[], scratch, row);
             }
-        });
+        },
+    );
     if let Some(bad) = value.iter().position(|v| !v.is_finite()) {
         let p = point(bad % m, (bad / m) % m, bad / (m * m));
         return Err(SurfaceError::NotFinite {
@@ -64,48 +93,79 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
             at: [p.x, p.y],
         });
     }
-    let outside = |i: usize, j: usize, k: usize| value[at(i, j, k)] >= 0.0;
+    // Which side each lattice point is on (1: outside, φ ≥ 0), a byte each.
+    let mut outside = vec![0u8; m * m * m];
+    outside
+        .par_chunks_mut(m * m)
+        .zip(value.par_chunks(m * m))
+        .for_each(|(o, v)| {
+            o.iter_mut()
+                .zip(v)
+                .for_each(|(o, &v)| *o = u8::from(v >= 0.0))
+        });
+    lap(&mut seconds.values);
+    // The sides of the points of the row (j, k).
+    let row = |j: usize, k: usize| &outside[at(0, j, k)..][..m];
     // One vertex per cell the surface passes through, slab by slab in parallel; numbered
     // in cell order (k, then j, then i), as a serial sweep would number them.
     const NONE: u32 = u32::MAX;
     let cell = |i: usize, j: usize, k: usize| (k * n + j) * n + i;
+    // Corner c of a cell is (i + c & 1, j + (c >> 1) & 1, k + c >> 2); its offset from the
+    // cell's first corner.
+    let corner: [usize; 8] = std::array::from_fn(|c| at(c & 1, (c >> 1) & 1, c >> 2));
+    let newton = Newton::new(&phi, step.length());
     let slabs: Vec<Vec<(usize, DVec3, f64)>> = (0..n)
         .into_par_iter()
-        .map(|k| {
-            let mut found = Vec::new();
-            for j in 0..n {
-                for i in 0..n {
-                    let corners: [(usize, usize, usize); 8] = std::array::from_fn(|c| {
-                        (i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))
-                    });
-                    let signs = corners.map(|(a, b, c)| outside(a, b, c));
-                    if signs.iter().all(|&s| s) || signs.iter().all(|&s| !s) {
-                        continue;
+        .map_init(
+            || newton.scratch(),
+            |scratch, k| {
+                let (mut cells, mut starts) = (Vec::new(), Vec::new());
+                // Per point of a row, the sides of its four corners at (j, k), (j + 1, k),
+                // (j, k + 1), (j + 1, k + 1) as the bits 0, 2, 4, 6 of a cell's corner code.
+                let mut column = vec![0u8; m];
+                for j in 0..n {
+                    let rows = [row(j, k), row(j + 1, k), row(j, k + 1), row(j + 1, k + 1)];
+                    for (i, c) in column.iter_mut().enumerate() {
+                        *c = rows[0][i] | rows[1][i] << 2 | rows[2][i] << 4 | rows[3][i] << 6;
                     }
-                    // The mean of the crossings on the cell's twelve edges.
-                    let (mut sum, mut count) = (DVec3::ZERO, 0.0);
-                    for a in 0..8 {
-                        for bit in [1, 2, 4] {
-                            let b = a | bit;
-                            if b == a || signs[a] == signs[b] {
-                                continue;
-                            }
-                            let (pa, pb) = (corners[a], corners[b]);
-                            let (va, vb) =
-                                (value[at(pa.0, pa.1, pa.2)], value[at(pb.0, pb.1, pb.2)]);
-                            let t = va / (va - vb);
-                            let (qa, qb) = (point(pa.0, pa.1, pa.2), point(pb.0, pb.1, pb.2));
-                            sum += qa + (qb - qa) * t;
-                            count += 1.0;
+                    for i in 0..n {
+                        let code = column[i] | column[i + 1] << 1;
+                        if code == 0 || code == 0xff {
+                            continue;
                         }
+                        let base = at(i, j, k);
+                        let sign = |c: usize| code >> c & 1;
+                        // The mean of the crossings on the cell's twelve edges.
+                        let (mut sum, mut count) = (DVec3::ZERO, 0.0);
+                        for a in 0..8 {
+                            for bit in [1, 2, 4] {
+                                let b = a | bit;
+                                if b == a || sign(a) == sign(b) {
+                                    continue;
+                                }
+                                let (va, vb) = (value[base + corner[a]], value[base + corner[b]]);
+                                let t = va / (va - vb);
+                                let q =
+                                    |c: usize| point(i + (c & 1), j + (c >> 1 & 1), k + (c >> 2));
+                                let (qa, qb) = (q(a), q(b));
+                                sum += qa + (qb - qa) * t;
+                                count += 1.0;
+                            }
+                        }
+                        cells.push(cell(i, j, k));
+                        starts.push(sum / count);
                     }
-                    let (p, k_exact) = project(&phi, sum / count, step.length());
-                    found.push((cell(i, j, k), p, k_exact));
                 }
-            }
-            found
-        })
+                let projected = newton.project(&starts, scratch);
+                cells
+                    .into_iter()
+                    .zip(projected)
+                    .map(|(c, (p, k))| (c, p, k))
+                    .collect()
+            },
+        )
         .collect();
+    drop(value); // the quads need only the sides
     let mut vertex = vec![NONE; n * n * n];
     let total: usize = slabs.iter().map(Vec::len).sum();
     let mut positions = Vec::with_capacity(total);
@@ -115,6 +175,7 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
         positions.push(p);
         exact.push(k_exact);
     }
+    lap(&mut seconds.vertices);
     // One quad per lattice edge that crosses the surface, around it through the four cells
     // that share it, counter-clockwise about the direction from inside to outside; slab by
     // slab in parallel, concatenated in order.
@@ -122,19 +183,34 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
         .into_par_iter()
         .flat_map_iter(|k| {
             let mut slab = Vec::new();
+            // Per point of a row, bit a: the lattice edge from it along axis a crosses.
+            let mut crossing = vec![0u8; m];
             for j in 0..m {
-                for i in 0..m {
+                let here = row(j, k);
+                crossing.fill(0);
+                for (c, w) in crossing.iter_mut().zip(here.windows(2)) {
+                    *c = u8::from(w[0] != w[1]);
+                }
+                for (axis, there) in [
+                    (1, (j + 1 < m).then(|| row(j + 1, k))),
+                    (2, (k + 1 < m).then(|| row(j, k + 1))),
+                ] {
+                    let Some(there) = there else { continue };
+                    for ((c, a), b) in crossing.iter_mut().zip(here).zip(there) {
+                        *c |= u8::from(a != b) << axis;
+                    }
+                }
+                for (i, &edges) in crossing.iter().enumerate() {
+                    if edges == 0 {
+                        continue;
+                    }
                     let here = [i, j, k];
                     for axis in 0..3 {
-                        let mut there = here;
-                        there[axis] += 1;
-                        if there[axis] >= m {
+                        if edges >> axis & 1 == 0 {
                             continue;
                         }
-                        let (a, b) = (outside(i, j, k), outside(there[0], there[1], there[2]));
-                        if a == b {
-                            continue;
-                        }
+                        let a = outside[at(i, j, k)] == 1;
+                        let b = !a;
                         // The two other axes, in the cyclic order that makes (b, c, axis)
                         // right-handed.
                         let (ab, ac) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -167,37 +243,108 @@ pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, Sur
              resolution"
         )));
     }
-    Ok(Surface {
+    lap(&mut seconds.quads);
+    let surface = Surface {
         name: format!("{text} = 0 in [{x0}, {x1}]×[{y0}, {y1}]×[{z0}, {z1}], {n}³ cells"),
         mesh: QuadMesh { positions, faces },
         exact_gaussian: exact,
-    })
+    };
+    Ok((surface, seconds))
 }
 
-/// `p` moved onto φ = 0 by Newton's method along ∇φ (at most a cell's diagonal `reach`
-/// away; where it does not converge, the start is kept), and Goldman's exact K there.
-fn project(phi: &Formula, start: DVec3, reach: f64) -> (DVec3, f64) {
-    let jet = |p: DVec3| phi.jet([p.x, p.y, p.z]);
-    let mut p = start;
-    let mut j: Jet<3> = jet(p);
-    for _ in 0..12 {
-        let g = DVec3::from_array(j.d);
-        let g2 = g.length_squared();
-        if !(g2 > 0.0) || !j.is_finite() {
-            break;
-        }
-        let next = p - g * (j.v / g2);
-        if next.distance(start) > reach {
-            break;
-        }
-        let done = (next - p).length() <= 1e-15 * (1.0 + p.length());
-        p = next;
-        j = jet(p);
-        if done {
-            break;
+/// How many points [`Newton`] takes at a time.
+const BATCH: usize = 128;
+
+/// Points moved onto φ = 0 by Newton's method along ∇φ, a batch at a time, with Goldman's
+/// exact K where they end. A point stops where a step would take it further than a cell's
+/// diagonal `reach` from its start, where the gradient vanishes or is not finite, after a
+/// step below 1e-15 of its distance from the origin (plus one), or after 12 steps. The steps take first derivatives only; the second
+/// are taken once, where the steps end. Every point takes the steps it would take alone.
+struct Newton<'f> {
+    first: Lanes<'f, Jet<3, 0>>,
+    full: Lanes<'f, Jet<3>>,
+    reach: f64,
+}
+
+/// One thread's scratch space for [`Newton`].
+struct NewtonScratch {
+    first: LaneScratch<Jet<3, 0>>,
+    full: LaneScratch<Jet<3>>,
+}
+
+impl<'f> Newton<'f> {
+    fn new(phi: &'f Formula, reach: f64) -> Self {
+        Newton {
+            first: phi.lanes(BATCH),
+            full: phi.lanes(BATCH),
+            reach,
         }
     }
-    (p, goldman(&j))
+
+    fn scratch(&self) -> NewtonScratch {
+        NewtonScratch {
+            first: self.first.scratch(),
+            full: self.full.scratch(),
+        }
+    }
+
+    /// Each start projected, with the exact K where it ends.
+    fn project(&self, starts: &[DVec3], scratch: &mut NewtonScratch) -> Vec<(DVec3, f64)> {
+        let mut out = Vec::with_capacity(starts.len());
+        for chunk in starts.chunks(BATCH) {
+            let mut p = chunk.to_vec();
+            let mut active: Vec<usize> = (0..chunk.len()).collect();
+            let mut j = vec![Jet::constant(0.0); BATCH];
+            // At most 12 steps, each from the jet where the point is.
+            for _ in 0..12 {
+                // The jets where the points still moving are, in the order of `active`.
+                jets_at(&self.first, &active, &p, &mut scratch.first, &mut j);
+                let mut n = 0;
+                active.retain(|&i| {
+                    let j = j[n];
+                    n += 1;
+                    let g = DVec3::from_array(j.d);
+                    let g2 = g.length_squared();
+                    if !(g2 > 0.0) || !j.is_finite() {
+                        return false;
+                    }
+                    let next = p[i] - g * (j.v / g2);
+                    if next.distance(chunk[i]) > self.reach {
+                        return false;
+                    }
+                    let done = (next - p[i]).length() <= 1e-15 * (1.0 + p[i].length());
+                    p[i] = next;
+                    !done
+                });
+                if active.is_empty() {
+                    break;
+                }
+            }
+            let all: Vec<usize> = (0..chunk.len()).collect();
+            let mut full = vec![Jet::constant(0.0); BATCH];
+            jets_at(&self.full, &all, &p, &mut scratch.full, &mut full);
+            out.extend(p.iter().zip(&full).map(|(&q, jet)| (q, goldman(jet))));
+        }
+        out
+    }
+}
+
+/// The jets of the formula at the points `p[i]` for the `i` in `which`, into `out`.
+fn jets_at<const M: usize>(
+    lanes: &Lanes<'_, Jet<3, M>>,
+    which: &[usize],
+    p: &[DVec3],
+    scratch: &mut LaneScratch<Jet<3, M>>,
+    out: &mut [Jet<3, M>],
+) {
+    let mut xyz = [[0.0; BATCH]; 3];
+    for (n, &i) in which.iter().enumerate() {
+        for (axis, lane) in xyz.iter_mut().enumerate() {
+            lane[n] = p[i][axis];
+        }
+    }
+    let [x, y, z] = &xyz;
+    lanes.run(which.len(), &[0.0; 3], &[x, y, z], scratch, out);
 }
 
 /// Goldman's Gaussian curvature of a level set: `∇φᵀ adj(H) ∇φ / |∇φ|⁴`.

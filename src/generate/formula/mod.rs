@@ -22,8 +22,9 @@ mod expr;
 mod implicit;
 mod jet;
 mod spec;
+mod tape;
 pub use expr::{Formula, FormulaError};
-pub use implicit::{implicit, CELLS, MAX_CELLS};
+pub use implicit::{implicit, implicit_timed, LatticeSeconds, CELLS, MAX_CELLS};
 pub use jet::Jet;
 pub use spec::{presets, Field, Preset, Spec, DEFAULT_BOX, DEFAULT_DOMAIN};
 
