@@ -8,10 +8,13 @@ use thiserror::Error;
 
 use crate::topology::ElementData;
 
-/// The stages of the pipeline, in order.
+/// The stages of the work on a surface, in order: a formula's surface sampled, then the
+/// pipeline's stages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
+    /// A surface typed as a formula, sampled (and, on a lattice, projected).
+    Sampling,
     /// Connectivity.
     Topology,
     /// The (n1, n2) labelling.
@@ -26,7 +29,8 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Stage; 5] = [
+    pub const ALL: [Stage; 6] = [
+        Stage::Sampling,
         Stage::Topology,
         Stage::Labelling,
         Stage::Frames,
@@ -36,6 +40,7 @@ impl Stage {
     /// Its name on screen.
     pub fn name(self) -> &'static str {
         match self {
+            Stage::Sampling => "sampling",
             Stage::Topology => "topology",
             Stage::Labelling => "labelling",
             Stage::Frames => "frames",

@@ -185,3 +185,65 @@ fn the_dialogs_checks_name_the_field_and_the_place() {
         assert!(p.spec.problems(p.resolution).is_empty(), "{}", p.name);
     }
 }
+
+/// Records the sampling's reports; cancels once it has been asked `cancel_after` times.
+struct Watch {
+    asked: std::sync::atomic::AtomicUsize,
+    cancel_after: usize,
+    reports: std::sync::Mutex<Vec<f64>>,
+}
+
+impl Watch {
+    fn new(cancel_after: usize) -> Self {
+        Watch {
+            asked: Default::default(),
+            cancel_after,
+            reports: Default::default(),
+        }
+    }
+}
+
+impl zweibein::progress::Progress for Watch {
+    fn report(&self, stage: zweibein::progress::Stage, fraction: f64) {
+        assert_eq!(stage, zweibein::progress::Stage::Sampling);
+        self.reports.lock().unwrap().push(fraction);
+    }
+    fn cancelled(&self) -> bool {
+        let n = self
+            .asked
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        n >= self.cancel_after
+    }
+}
+
+#[test]
+fn sampling_reports_its_progress_and_stops_when_cancelled() {
+    use zweibein::generate::formula::SurfaceError;
+    let specs = [
+        (preset("Gaussian bump").spec, 400),
+        (preset("Torus").spec, 400),
+        (preset("Genus 2").spec, 160),
+    ];
+    for (spec, resolution) in specs {
+        // Left to run: the reports stay in [0, 1] and end at 1; the surface is the one
+        // generated without a watcher.
+        let watch = Watch::new(usize::MAX);
+        let s = spec.generate_with(resolution, &watch).unwrap();
+        let alone = spec.generate(resolution).unwrap();
+        assert_eq!(s.mesh.positions, alone.mesh.positions, "{spec:?}");
+        assert_eq!(s.mesh.faces, alone.mesh.faces, "{spec:?}");
+        assert_eq!(s.exact_gaussian, alone.exact_gaussian, "{spec:?}");
+        let reports = watch.reports.lock().unwrap().clone();
+        assert!(reports.len() >= 100, "{spec:?}: {} reports", reports.len());
+        assert!(reports.iter().all(|f| (0.0..=1.0).contains(f)), "{spec:?}");
+        assert_eq!(reports.iter().cloned().fold(0.0, f64::max), 1.0, "{spec:?}");
+        // Cancelled once 20 pieces (rows or slabs, of 160 to 400) have started: it stops,
+        // finishing at most the pieces already under way (one per thread).
+        let watch = Watch::new(20);
+        let e = spec.generate_with(resolution, &watch).unwrap_err();
+        assert_eq!(e, SurfaceError::Cancelled, "{spec:?}");
+        let done = watch.reports.lock().unwrap().len();
+        let threads = rayon::current_num_threads();
+        assert!(done <= 20 + threads, "{spec:?}: {done} pieces done");
+    }
+}

@@ -16,6 +16,7 @@ use zweibein::app::{App, Command, Quantity};
 use zweibein::generate::formula::{Spec, DEFAULT_BOX};
 use zweibein::generate::BuiltIn;
 use zweibein::gravity::Method;
+use zweibein::progress::Stage;
 
 /// Clicks the menu or combo box `menu`, then its entry `entry` (a popup opens over a few
 /// frames).
@@ -170,4 +171,45 @@ fn a_non_manifold_lattice_surface_opens_repaired_with_its_exact_curvature() {
         "{on_spheres} of {}",
         exact.len()
     );
+}
+
+#[test]
+fn a_big_lattice_shows_its_sampling_and_cancel_stops_it() {
+    let mut h = harness(Source::Builtin(BuiltIn::Plane, 8), false).unwrap();
+    settle(&mut h, computed);
+    // The largest lattice of a gyroid: millions of quads, far longer than this test waits
+    // for unless the cancel stops it.
+    let gyroid = Spec::Implicit {
+        phi: "sin(10*x)*cos(10*y) + sin(10*y)*cos(10*z) + sin(10*z)*cos(10*x)".into(),
+        bbox: DEFAULT_BOX,
+    };
+    h.state_mut()
+        .commands
+        .push(Command::OpenFormula(Box::new(gyroid), 512));
+    // The sampling reports its progress (the panel's bar), then the panel's Cancel.
+    let start = std::time::Instant::now();
+    let sampled = |h: &Harness<'_, App>| {
+        let status = h.state().worker.status();
+        status.stages.get(&Stage::Sampling).copied().unwrap_or(0.0)
+    };
+    while sampled(&h) == 0.0 {
+        h.step();
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "no sampling progress reported"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    h.step();
+    let at_cancel = sampled(&h);
+    assert!(at_cancel < 1.0, "{at_cancel}");
+    h.get_by_label("Cancel").click();
+    settle(&mut h, |a| {
+        a.messages.iter().any(|m| m.contains("loading cancelled"))
+    });
+    // Stopped inside the sampling, not after it: its last report is short of the end.
+    let last = sampled(&h);
+    assert!(last < 1.0, "the sampling ran to {last}");
+    let doc = h.state().doc.as_ref().unwrap();
+    assert!(doc.loaded.name.contains("plane"), "{}", doc.loaded.name);
 }

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 
-use crate::generate::formula::Spec;
+use crate::generate::formula::{Spec, SurfaceError};
 use crate::generate::BuiltIn;
 use crate::gravity::labelling::Labelling;
 use crate::gravity::torsion::{cell_system, Solver};
@@ -371,7 +371,10 @@ fn load(
         Source::Builtin(kind, res) => generated(kind.generate(*res)),
         Source::Formula(spec, res) => {
             // Through the repairs, as a file: the lattice may have non-manifold places.
-            let s = spec.generate(*res).map_err(|e| Some(e.to_string()))?;
+            let s = spec.generate_with(*res, progress).map_err(|e| match e {
+                SurfaceError::Cancelled => None,
+                e => Some(e.to_string()),
+            })?;
             let path = PathBuf::from(&s.name);
             prepared_parts(s.mesh.to_soup(), &path, Some(&s.exact_gaussian))?
         }

@@ -180,7 +180,7 @@ pub(crate) fn bench_implicit(text: &str, bbox: [f64; 6], cells: usize, runs: usi
     let mut faces = 0;
     for _ in 0..runs.max(1) {
         let t = Instant::now();
-        let (surface, s) = implicit_timed(text, bbox, cells)?;
+        let (surface, s) = implicit_timed(text, bbox, cells, &zweibein::progress::Silent)?;
         total.push(t.elapsed().as_secs_f64());
         values.push(s.values);
         vertices.push(s.vertices);

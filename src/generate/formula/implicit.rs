@@ -10,9 +10,10 @@ use rayon::prelude::*;
 use std::ops::RangeInclusive;
 
 use super::tape::{LaneScratch, Lanes};
-use super::{increasing_bounds, Formula, Jet, SurfaceError};
+use super::{increasing_bounds, Formula, Jet, Portion, SurfaceError};
 use crate::generate::Surface;
 use crate::mesh::QuadMesh;
+use crate::progress::{Progress, Silent};
 
 /// The most lattice cells per side of the box.
 pub const MAX_CELLS: usize = 512;
@@ -27,7 +28,18 @@ pub const CELLS: RangeInclusive<usize> = 2..=MAX_CELLS;
 /// boundary; the lattice's non-manifold configurations are left to the repairs every mesh
 /// goes through.
 pub fn implicit(text: &str, bbox: [f64; 6], cells: usize) -> Result<Surface, SurfaceError> {
-    implicit_timed(text, bbox, cells).map(|(surface, _)| surface)
+    implicit_with(text, bbox, cells, &Silent)
+}
+
+/// [`implicit`], reporting [`Stage::Sampling`](crate::progress::Stage::Sampling) slab by
+/// slab of the lattice and stopping when cancelled.
+pub fn implicit_with(
+    text: &str,
+    bbox: [f64; 6],
+    cells: usize,
+    progress: &dyn Progress,
+) -> Result<Surface, SurfaceError> {
+    implicit_timed(text, bbox, cells, progress).map(|(surface, _)| surface)
 }
 
 /// Where the time of [`implicit`] goes, in seconds.
@@ -42,11 +54,12 @@ pub struct LatticeSeconds {
     pub quads: f64,
 }
 
-/// [`implicit`], with the time of each of its stages.
+/// [`implicit_with`], with the time of each of its stages.
 pub fn implicit_timed(
     text: &str,
     bbox: [f64; 6],
     cells: usize,
+    progress: &dyn Progress,
 ) -> Result<(Surface, LatticeSeconds), SurfaceError> {
     let mut seconds = LatticeSeconds::default();
     let mut clock = std::time::Instant::now();
@@ -77,15 +90,21 @@ pub fn implicit_timed(
     let xs: Vec<f64> = (0..m).map(|i| point(i, 0, 0).x).collect();
     let rows = phi.rows(&xs);
     let mut value = vec![0.0; m * m * m];
+    let portion = Portion::new(progress, m, 0.0, 0.25);
     value.par_chunks_mut(m * m).enumerate().for_each_init(
         || rows.scratch(),
         |scratch, (k, slab)| {
+            if portion.stop() {
+                return;
+            }
             for (j, row) in slab.chunks_mut(m).enumerate() {
                 let p = point(0, j, k);
                 rows.run(m, &[p.x, p.y, p.z], &[], scratch, row);
             }
+            portion.piece_done();
         },
     );
+    portion.finish()?;
     if let Some(bad) = value.iter().position(|v| !v.is_finite()) {
         let p = point(bad % m, (bad / m) % m, bad / (m * m));
         return Err(SurfaceError::NotFinite {
@@ -114,12 +133,16 @@ pub fn implicit_timed(
     // cell's first corner.
     let corner: [usize; 8] = std::array::from_fn(|c| at(c & 1, (c >> 1) & 1, c >> 2));
     let newton = Newton::new(&phi, step.length());
+    let portion = Portion::new(progress, n, 0.25, 0.9);
     let slabs: Vec<Vec<(usize, DVec3, f64)>> = (0..n)
         .into_par_iter()
         .map_init(
             || newton.scratch(),
             |scratch, k| {
                 let (mut cells, mut starts) = (Vec::new(), Vec::new());
+                if portion.stop() {
+                    return Vec::new();
+                }
                 // Per point of a row, the sides of its four corners at (j, k), (j + 1, k),
                 // (j, k + 1), (j + 1, k + 1) as the bits 0, 2, 4, 6 of a cell's corner code.
                 let mut column = vec![0u8; m];
@@ -157,6 +180,7 @@ pub fn implicit_timed(
                     }
                 }
                 let projected = newton.project(&starts, scratch);
+                portion.piece_done();
                 cells
                     .into_iter()
                     .zip(projected)
@@ -165,6 +189,7 @@ pub fn implicit_timed(
             },
         )
         .collect();
+    portion.finish()?;
     drop(value); // the quads need only the sides
     let mut vertex = vec![NONE; n * n * n];
     let total: usize = slabs.iter().map(Vec::len).sum();
@@ -179,10 +204,14 @@ pub fn implicit_timed(
     // One quad per lattice edge that crosses the surface, around it through the four cells
     // that share it, counter-clockwise about the direction from inside to outside; slab by
     // slab in parallel, concatenated in order.
+    let portion = Portion::new(progress, m, 0.9, 1.0);
     let faces: Vec<[u32; 4]> = (0..m)
         .into_par_iter()
         .flat_map_iter(|k| {
             let mut slab = Vec::new();
+            if portion.stop() {
+                return slab;
+            }
             // Per point of a row, bit a: the lattice edge from it along axis a crosses.
             let mut crossing = vec![0u8; m];
             for j in 0..m {
@@ -234,9 +263,11 @@ pub fn implicit_timed(
                     }
                 }
             }
+            portion.piece_done();
             slab
         })
         .collect();
+    portion.finish()?;
     if faces.is_empty() {
         return Err(SurfaceError::Domain(format!(
             "{text:?} = 0 does not cross the box {x0},{x1},{y0},{y1},{z0},{z1} at this \

@@ -12,11 +12,14 @@
 
 use std::fmt;
 use std::ops::RangeInclusive;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::{grid_faces, Surface};
 use crate::mesh::QuadMesh;
+use crate::progress::{Progress, Silent, Stage};
 
 mod expr;
 mod implicit;
@@ -24,7 +27,7 @@ mod jet;
 mod spec;
 mod tape;
 pub use expr::{Formula, FormulaError};
-pub use implicit::{implicit, implicit_timed, LatticeSeconds, CELLS, MAX_CELLS};
+pub use implicit::{implicit, implicit_timed, implicit_with, LatticeSeconds, CELLS, MAX_CELLS};
 pub use jet::Jet;
 pub use spec::{presets, Field, Preset, Spec, DEFAULT_BOX, DEFAULT_DOMAIN};
 
@@ -42,6 +45,8 @@ pub enum SurfaceError {
     },
     /// The domain or resolution is not usable.
     Domain(String),
+    /// The caller cancelled the sampling.
+    Cancelled,
 }
 
 impl fmt::Display for SurfaceError {
@@ -55,6 +60,7 @@ impl fmt::Display for SurfaceError {
                 at[0], at[1]
             ),
             SurfaceError::Domain(m) => f.write_str(m),
+            SurfaceError::Cancelled => f.write_str("cancelled"),
         }
     }
 }
@@ -79,6 +85,88 @@ fn increasing_bounds(bounds: &[f64]) -> bool {
     bounds.iter().all(|x| x.is_finite()) && bounds.chunks(2).all(|b| b[0] < b[1])
 }
 
+/// A part of the sampling, from `from` to `to` of the whole, made of `total` pieces: each
+/// piece done reports its share of [`Stage::Sampling`], and every piece asks first
+/// whether to stop.
+struct Portion<'p> {
+    progress: &'p dyn Progress,
+    done: AtomicUsize,
+    total: usize,
+    from: f64,
+    to: f64,
+}
+
+impl<'p> Portion<'p> {
+    fn new(progress: &'p dyn Progress, total: usize, from: f64, to: f64) -> Self {
+        Portion {
+            progress,
+            done: AtomicUsize::new(0),
+            total: total.max(1),
+            from,
+            to,
+        }
+    }
+
+    /// True when the caller wants the sampling abandoned.
+    fn stop(&self) -> bool {
+        self.progress.cancelled()
+    }
+
+    /// One more piece is done.
+    fn piece_done(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        let part = done.min(self.total) as f64 / self.total as f64;
+        self.progress
+            .report(Stage::Sampling, self.from + (self.to - self.from) * part);
+    }
+
+    /// `Err(Cancelled)` when the caller cancelled while it ran.
+    fn finish(&self) -> Result<(), SurfaceError> {
+        if self.stop() {
+            Err(SurfaceError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Samples a grid of `m × m` parameters row by row in parallel: `sample(i, j, scratch)`
+/// gives the point, its exact K, or `Err` with the formula at fault and the parameters.
+/// The first failing sample in row order is the one reported, as a serial sweep would.
+fn sample_grid<S: Default>(
+    m: usize,
+    progress: &dyn Progress,
+    sample: impl Fn(usize, usize, &mut S) -> Result<(DVec3, f64), SurfaceError> + Sync,
+) -> Result<(Vec<DVec3>, Vec<f64>), SurfaceError> {
+    let portion = Portion::new(progress, m, 0.0, 1.0);
+    let mut positions = vec![DVec3::ZERO; m * m];
+    let mut exact = vec![0.0; m * m];
+    let failures: Vec<SurfaceError> = positions
+        .par_chunks_mut(m)
+        .zip(exact.par_chunks_mut(m))
+        .enumerate()
+        .map_init(S::default, |scratch, (j, (row, k))| {
+            if portion.stop() {
+                return None;
+            }
+            for (i, (p, k)) in row.iter_mut().zip(k).enumerate() {
+                match sample(i, j, scratch) {
+                    Ok((q, kk)) => (*p, *k) = (q, kk),
+                    Err(e) => return Some(e),
+                }
+            }
+            portion.piece_done();
+            None
+        })
+        .flatten()
+        .collect();
+    portion.finish()?;
+    match failures.into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok((positions, exact)),
+    }
+}
+
 fn check_grid(domain: [f64; 4], samples: usize) -> Result<(), SurfaceError> {
     let [a0, a1, b0, b1] = domain;
     if !increasing_bounds(&domain) {
@@ -97,29 +185,35 @@ fn check_grid(domain: [f64; 4], samples: usize) -> Result<(), SurfaceError> {
 /// The height field `z = f(x, y)` sampled `samples × samples` times on `domain` =
 /// `[x0, x1, y0, y1]`, with the exact `K = (f_xx f_yy − f_xy²) / (1 + f_x² + f_y²)²`.
 pub fn height_field(text: &str, domain: [f64; 4], samples: usize) -> Result<Surface, SurfaceError> {
+    height_field_with(text, domain, samples, &Silent)
+}
+
+/// [`height_field`], reporting [`Stage::Sampling`] row by row and stopping when cancelled.
+pub fn height_field_with(
+    text: &str,
+    domain: [f64; 4],
+    samples: usize,
+    progress: &dyn Progress,
+) -> Result<Surface, SurfaceError> {
     check_grid(domain, samples)?;
     let f = Formula::parse(text, &["x", "y"])?;
     let [x0, x1, y0, y1] = domain;
     let m = samples;
     let at = |i: usize, lo: f64, hi: f64| lo + (hi - lo) * i as f64 / (m - 1) as f64;
-    let mut positions = Vec::with_capacity(m * m);
-    let mut exact = Vec::with_capacity(m * m);
-    for j in 0..m {
-        for i in 0..m {
-            let (x, y) = (at(i, x0, x1), at(j, y0, y1));
-            let z = f.jet([x, y]);
-            if !z.is_finite() {
-                return Err(SurfaceError::NotFinite {
-                    text: text.into(),
-                    at: [x, y],
-                });
-            }
-            let (fx, fy) = (z.d[0], z.d[1]);
-            let w = 1.0 + fx * fx + fy * fy;
-            positions.push(DVec3::new(x, y, z.v));
-            exact.push((z.h[0][0] * z.h[1][1] - z.h[0][1] * z.h[0][1]) / (w * w));
+    let (positions, exact) = sample_grid(m, progress, |i, j, scratch: &mut Vec<Jet<2>>| {
+        let (x, y) = (at(i, x0, x1), at(j, y0, y1));
+        let z = f.jet_in([x, y], scratch);
+        if !z.is_finite() {
+            return Err(SurfaceError::NotFinite {
+                text: text.into(),
+                at: [x, y],
+            });
         }
-    }
+        let (fx, fy) = (z.d[0], z.d[1]);
+        let w = 1.0 + fx * fx + fy * fy;
+        let k = (z.h[0][0] * z.h[1][1] - z.h[0][1] * z.h[0][1]) / (w * w);
+        Ok((DVec3::new(x, y, z.v), k))
+    })?;
     Ok(Surface {
         name: format!("z = {text} on [{x0}, {x1}]×[{y0}, {y1}], {m}×{m}"),
         mesh: QuadMesh {
@@ -148,6 +242,17 @@ pub fn parametric(
     samples: usize,
     periodic: Periodic,
 ) -> Result<Surface, SurfaceError> {
+    parametric_with(texts, domain, samples, periodic, &Silent)
+}
+
+/// [`parametric`], reporting [`Stage::Sampling`] row by row and stopping when cancelled.
+pub fn parametric_with(
+    texts: [&str; 3],
+    domain: [f64; 4],
+    samples: usize,
+    periodic: Periodic,
+    progress: &dyn Progress,
+) -> Result<Surface, SurfaceError> {
     check_grid(domain, samples)?;
     let r: Vec<Formula> = texts
         .iter()
@@ -155,42 +260,36 @@ pub fn parametric(
         .collect::<Result<_, _>>()?;
     let [u0, u1, v0, v1] = domain;
     let m = samples;
-    let (nu, nv) = (m, m);
     let step = |lo: f64, hi: f64, wrap: bool| (hi - lo) / if wrap { m } else { m - 1 } as f64;
     let (du, dv) = (step(u0, u1, periodic.u), step(v0, v1, periodic.v));
-    let mut positions = Vec::with_capacity(nu * nv);
-    let mut exact = Vec::with_capacity(nu * nv);
-    for j in 0..nv {
-        for i in 0..nu {
-            let (u, v) = (u0 + du * i as f64, v0 + dv * j as f64);
-            let c: [Jet<2>; 3] = std::array::from_fn(|k| r[k].jet([u, v]));
-            if let Some(k) = (0..3).find(|&k| !c[k].is_finite()) {
-                return Err(SurfaceError::NotFinite {
-                    text: texts[k].into(),
-                    at: [u, v],
-                });
-            }
-            let p = DVec3::new(c[0].v, c[1].v, c[2].v);
-            let d = |a: usize| DVec3::new(c[0].d[a], c[1].d[a], c[2].d[a]);
-            let dd = |a: usize, b: usize| DVec3::new(c[0].h[a][b], c[1].h[a][b], c[2].h[a][b]);
-            let (ru, rv) = (d(0), d(1));
-            let n = ru.cross(rv);
-            let (e, f, g) = (ru.dot(ru), ru.dot(rv), rv.dot(rv));
-            // With the unnormalised normal n, L N − M² carries |n|², and EG − F² = |n|².
-            let (l, mm, nn) = (dd(0, 0).dot(n), dd(0, 1).dot(n), dd(1, 1).dot(n));
-            let det = e * g - f * f;
-            positions.push(p);
-            exact.push((l * nn - mm * mm) / (det * det));
+    let (positions, exact) = sample_grid(m, progress, |i, j, scratch: &mut Vec<Jet<2>>| {
+        let (u, v) = (u0 + du * i as f64, v0 + dv * j as f64);
+        let c: [Jet<2>; 3] = std::array::from_fn(|k| r[k].jet_in([u, v], scratch));
+        if let Some(k) = (0..3).find(|&k| !c[k].is_finite()) {
+            return Err(SurfaceError::NotFinite {
+                text: texts[k].into(),
+                at: [u, v],
+            });
         }
-    }
+        let p = DVec3::new(c[0].v, c[1].v, c[2].v);
+        let d = |a: usize| DVec3::new(c[0].d[a], c[1].d[a], c[2].d[a]);
+        let dd = |a: usize, b: usize| DVec3::new(c[0].h[a][b], c[1].h[a][b], c[2].h[a][b]);
+        let (ru, rv) = (d(0), d(1));
+        let n = ru.cross(rv);
+        let (e, f, g) = (ru.dot(ru), ru.dot(rv), rv.dot(rv));
+        // With the unnormalised normal n, L N − M² carries |n|², and EG − F² = |n|².
+        let (l, mm, nn) = (dd(0, 0).dot(n), dd(0, 1).dot(n), dd(1, 1).dot(n));
+        let det = e * g - f * f;
+        Ok((p, (l * nn - mm * mm) / (det * det)))
+    })?;
     Ok(Surface {
         name: format!(
-            "r(u, v) = ({}; {}; {}) on [{u0}, {u1}]×[{v0}, {v1}], {nu}×{nv}",
+            "r(u, v) = ({}; {}; {}) on [{u0}, {u1}]×[{v0}, {v1}], {m}×{m}",
             texts[0], texts[1], texts[2]
         ),
         mesh: QuadMesh {
             positions,
-            faces: grid_faces(nu, nv, periodic.u, periodic.v),
+            faces: grid_faces(m, m, periodic.u, periodic.v),
         },
         exact_gaussian: exact,
     })

@@ -5,9 +5,10 @@
 use std::f64::consts::PI;
 use std::ops::RangeInclusive;
 
-use super::{height_field, implicit, increasing_bounds, parametric};
+use super::{height_field_with, implicit_with, increasing_bounds, parametric_with};
 use super::{Formula, Periodic, SurfaceError, CELLS, SAMPLES};
 use crate::generate::Surface;
+use crate::progress::{Progress, Silent};
 
 /// A surface given by formulas.
 #[derive(Clone, Debug, PartialEq)]
@@ -137,14 +138,30 @@ impl Spec {
 
     /// The surface at `resolution`, with its exact curvature.
     pub fn generate(&self, resolution: usize) -> Result<Surface, SurfaceError> {
+        self.generate_with(resolution, &Silent)
+    }
+
+    /// [`Spec::generate`], reporting [`Stage::Sampling`](crate::progress::Stage::Sampling)
+    /// and stopping when cancelled ([`SurfaceError::Cancelled`]).
+    pub fn generate_with(
+        &self,
+        resolution: usize,
+        progress: &dyn Progress,
+    ) -> Result<Surface, SurfaceError> {
         match self {
-            Spec::Height { f, domain } => height_field(f, *domain, resolution),
+            Spec::Height { f, domain } => height_field_with(f, *domain, resolution, progress),
             Spec::Parametric {
                 r,
                 domain,
                 periodic,
-            } => parametric([&r[0], &r[1], &r[2]], *domain, resolution, *periodic),
-            Spec::Implicit { phi, bbox } => implicit(phi, *bbox, resolution),
+            } => parametric_with(
+                [&r[0], &r[1], &r[2]],
+                *domain,
+                resolution,
+                *periodic,
+                progress,
+            ),
+            Spec::Implicit { phi, bbox } => implicit_with(phi, *bbox, resolution, progress),
         }
     }
 }
