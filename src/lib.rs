@@ -21,6 +21,7 @@
 
 #[cfg(feature = "gui")]
 pub mod app;
+mod buckets;
 pub mod colour;
 pub mod export;
 pub mod generate;

@@ -7,69 +7,126 @@ use super::PolygonSoup;
 /// Merges vertices whose positions are bitwise identical, keeping the first of each; faces
 /// are re-indexed. Returns the number of vertices removed.
 ///
-/// By a parallel sort of (fingerprint of the position's bits, index), not a hash map: as
-/// fast on millions of vertices (glTF and STL files repeat every vertex at each seam or
-/// triangle), and no file can make it slow by choosing positions that collide — positions
-/// that share a fingerprint are told apart by a sort of their full bits, so the worst case
-/// stays O(n log n).
+/// By fingerprints of the positions' bits grouped in buckets, not a hash map: a parallel
+/// counting sort by the fingerprint's top bits ([`crate::buckets`]), then a small sort per
+/// bucket by its low 32 bits and the index; positions that share a fingerprint are told
+/// apart by a sort of their full bits, so no file can make it slow by choosing positions
+/// that collide (the worst case stays O(n log n)). The new numbers are a prefix count over
+/// the first vertex of each position, in parallel chunks.
 pub fn weld_identical(soup: &mut PolygonSoup) -> usize {
     weld_by(soup, fingerprint)
 }
 
 fn weld_by(soup: &mut PolygonSoup, fingerprint: fn([u64; 3]) -> u64) -> usize {
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let positions = &soup.positions;
+    let n = positions.len();
     // +0.0 and -0.0 are the same point.
     let key = |i: u32| {
         let p = positions[i as usize];
         [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f64::to_bits)
     };
-    let mut sorted: Vec<(u64, u32)> = (0..positions.len() as u32)
+    // About 64 positions per bucket.
+    let bits = (n / 64).max(2).ilog2().clamp(1, 20);
+    let fingerprints: Vec<u64> = (0..n as u32)
         .into_par_iter()
-        .map(|i| (fingerprint(key(i)), i))
+        .map(|i| fingerprint(key(i)))
         .collect();
-    sorted.par_sort_unstable();
-    // The first vertex at each vertex's position.
-    let mut first = vec![0u32; positions.len()];
-    let mut group: Vec<([u64; 3], u32)> = Vec::new();
-    for run in sorted.chunk_by(|a, b| a.0 == b.0) {
-        if run.iter().all(|&(_, i)| key(i) == key(run[0].1)) {
-            // One position (the usual case): its lowest index comes first.
-            for &(_, i) in run {
-                first[i as usize] = run[0].1;
+    let Some(mut buckets) = crate::buckets::bucket_sort(
+        n,
+        1 << bits,
+        |i| (fingerprints[i] >> (64 - bits)) as u32,
+        |i| (fingerprints[i] as u32 as u64) << 32 | i as u64,
+    ) else {
+        return 0; // over u32::MAX vertices: more than faces can number; left as they are
+    };
+    drop(fingerprints);
+    // The first vertex at each vertex's position, bucket by bucket in parallel (each vertex
+    // is in one bucket).
+    let first: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
+    buckets.buckets_mut().into_par_iter().for_each_init(
+        Vec::new,
+        |group: &mut Vec<([u64; 3], u32)>, bucket| {
+            bucket.sort_unstable();
+            let index = |e: u64| e as u32;
+            for run in bucket.chunk_by(|a, b| a >> 32 == b >> 32) {
+                let lead = index(run[0]);
+                if run.iter().all(|&e| key(index(e)) == key(lead)) {
+                    // One position (the usual case): its lowest index comes first.
+                    for &e in run.iter() {
+                        first[index(e) as usize].store(lead, Relaxed);
+                    }
+                    continue;
+                }
+                group.clear();
+                group.extend(run.iter().map(|&e| (key(index(e)), index(e))));
+                group.sort_unstable();
+                for same in group.chunk_by(|a, b| a.0 == b.0) {
+                    for &(_, i) in same {
+                        first[i as usize].store(same[0].1, Relaxed);
+                    }
+                }
             }
-            continue;
-        }
-        group.clear();
-        group.extend(run.iter().map(|&(_, i)| (key(i), i)));
-        group.sort_unstable();
-        for same in group.chunk_by(|a, b| a.0 == b.0) {
-            for &(_, i) in same {
-                first[i as usize] = same[0].1;
-            }
-        }
+        },
+    );
+    drop(buckets);
+    let first: Vec<u32> = first.into_iter().map(AtomicU32::into_inner).collect();
+    debug_assert!(first.iter().enumerate().all(|(i, &f)| f as usize <= i));
+    // New numbers: the first vertices in order (a prefix count by chunks), then every other
+    // vertex takes its first's.
+    const CHUNK: usize = 1 << 16;
+    let counts: Vec<u32> = first
+        .par_chunks(CHUNK)
+        .enumerate()
+        .map(|(c, f)| {
+            let base = (c * CHUNK) as u32;
+            f.iter()
+                .enumerate()
+                .filter(|&(i, &g)| g == base + i as u32)
+                .count() as u32
+        })
+        .collect();
+    let mut base = Vec::with_capacity(counts.len());
+    let mut kept_count = 0u32;
+    for c in counts {
+        base.push(kept_count);
+        kept_count += c;
     }
-    drop(sorted);
-    let mut remap = vec![0u32; positions.len()];
-    let mut kept = Vec::new();
-    for (i, &f) in first.iter().enumerate() {
-        remap[i] = if f as usize == i {
-            kept.push(positions[i]);
-            kept.len() as u32 - 1
-        } else {
-            // f < i, so its new index is known.
-            remap[f as usize]
-        };
-    }
-    let removed = positions.len() - kept.len();
-    if removed > 0 {
-        // Out-of-range indices are left for validation to report.
-        soup.face_indices.par_iter_mut().for_each(|i| {
-            if let Some(&r) = remap.get(*i as usize) {
-                *i = r;
+    let mut remap = vec![0u32; n];
+    remap
+        .par_chunks_mut(CHUNK)
+        .zip(first.par_chunks(CHUNK))
+        .enumerate()
+        .for_each(|(c, (r, f))| {
+            let mut next = base[c];
+            for (i, (r, &g)) in r.iter_mut().zip(f).enumerate() {
+                if g as usize == c * CHUNK + i {
+                    *r = next;
+                    next += 1;
+                }
             }
         });
-        soup.positions = kept;
+    let removed = n - kept_count as usize;
+    if removed == 0 {
+        return 0;
     }
+    let kept: Vec<_> = first
+        .par_iter()
+        .enumerate()
+        .filter(|&(i, &f)| f as usize == i)
+        .map(|(i, _)| positions[i])
+        .collect();
+    // Every vertex's new number: its first's (a first's own is set above).
+    let mut first = first;
+    first.par_iter_mut().for_each(|f| *f = remap[*f as usize]);
+    let remap = first;
+    // Out-of-range indices are left for validation to report.
+    soup.face_indices.par_iter_mut().for_each(|i| {
+        if let Some(&r) = remap.get(*i as usize) {
+            *i = r;
+        }
+    });
+    soup.positions = kept;
     removed
 }
 

@@ -411,58 +411,35 @@ struct Pairing {
 
 /// Pairs half-edges that join the same two vertices: a stable counting sort by the smaller
 /// vertex, then a match on the larger one within each (small) bucket. O(half-edges), no
-/// hashing. In parallel: each of a few contiguous runs of half-edges counts into its own
-/// histogram and scatters to its own offsets (so the buckets hold the half-edges in
-/// increasing order, as a serial sort would give them), and the buckets are matched in
-/// parallel ranges of vertices; a fault is the one at the lowest vertex, as serially.
+/// hashing. In parallel ([`crate::buckets`]: the buckets hold the half-edges in increasing
+/// order, as a serial sort would give them), and the buckets are matched in parallel
+/// ranges of vertices; a fault is the one at the lowest vertex, as serially.
 fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, TopologyError> {
-    use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let nh = faces.len() * 4;
     let ends = |h: usize| {
         let f = &faces[h / 4];
         (f[h % 4], f[(h + 1) % 4])
     };
-    // A histogram per run: few runs, so that they cost little memory beside the mesh.
-    let runs = rayon::current_num_threads()
-        .clamp(1, 4)
-        .min(nh.div_ceil(1 << 16));
-    let run_range = |r: usize| (r * nh / runs)..((r + 1) * nh / runs);
-    let mut offsets: Vec<Vec<u32>> = (0..runs)
-        .into_par_iter()
-        .map(|r| {
-            let mut count = vec![0u32; num_vertices];
-            for h in run_range(r) {
-                let (a, b) = ends(h);
-                count[a.min(b) as usize] += 1;
-            }
-            count
-        })
-        .collect();
-    // Exclusive prefix over (vertex, run): run r's first slot in vertex v's bucket.
-    let mut start = vec![0u32; num_vertices + 1];
-    let mut total = 0u32;
-    for v in 0..num_vertices {
-        start[v] = total;
-        for run in offsets.iter_mut() {
-            let n = run[v];
-            run[v] = total;
-            total += n;
-        }
-    }
-    start[num_vertices] = total;
-    // Each slot: the larger vertex (high 32 bits) and the half-edge.
-    let sorted: Vec<AtomicU64> = (0..nh).map(|_| AtomicU64::new(0)).collect();
-    offsets.par_iter_mut().enumerate().for_each(|(r, fill)| {
-        for h in run_range(r) {
+    // Each item: the larger vertex (high 32 bits) and the half-edge, by the smaller vertex
+    // (`build` refused more than u32::MAX / 4 faces, so the half-edges fit).
+    let Some(buckets) = crate::buckets::bucket_sort(
+        nh,
+        num_vertices,
+        |h| {
             let (a, b) = ends(h);
-            let slot = &mut fill[a.min(b) as usize];
-            sorted[*slot as usize].store((a.max(b) as u64) << 32 | h as u64, Relaxed);
-            *slot += 1;
-        }
-    });
-    drop(offsets);
-    let sorted: Vec<u64> = sorted.into_iter().map(AtomicU64::into_inner).collect();
-
+            a.min(b)
+        },
+        |h| {
+            let (a, b) = ends(h);
+            (a.max(b) as u64) << 32 | h as u64
+        },
+    ) else {
+        return Err(TopologyError::TooLarge {
+            count: faces.len(),
+            limit: (u32::MAX / 4) as usize - 1,
+        });
+    };
     let partner: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NONE)).collect();
     let chunk = num_vertices
         .div_ceil(4 * rayon::current_num_threads())
@@ -473,12 +450,12 @@ fn pair_halfedges(faces: &[[u32; 4]], num_vertices: usize) -> Result<Pairing, To
             let mut same_direction = 0;
             let mut bucket: Vec<u64> = Vec::new();
             for v in c * chunk..((c + 1) * chunk).min(num_vertices) {
-                let range = start[v] as usize..start[v + 1] as usize;
-                if range.len() < 2 {
+                let here = buckets.bucket(v);
+                if here.len() < 2 {
                     continue;
                 }
                 bucket.clear();
-                bucket.extend_from_slice(&sorted[range]);
+                bucket.extend_from_slice(here);
                 bucket.sort_unstable();
                 // One run per edge from v to a higher vertex.
                 for run in bucket.chunk_by(|x, y| x >> 32 == y >> 32) {

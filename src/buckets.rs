@@ -1,0 +1,117 @@
+//! A stable counting sort in parallel: items grouped by a small integer key in O(items),
+//! with no hashing and no comparison sort. The topology pairs half-edges with it (by their
+//! smaller vertex), the weld groups positions (by the top bits of their fingerprint).
+
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+
+use rayon::prelude::*;
+
+/// Items grouped by key: bucket `k` is `values[start[k]..start[k + 1]]`, its items in
+/// increasing item order.
+pub(crate) struct Buckets {
+    pub start: Vec<u32>,
+    pub values: Vec<u64>,
+}
+
+impl Buckets {
+    /// The values of the items with key `k`.
+    pub fn bucket(&self, k: usize) -> &[u64] {
+        &self.values[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+
+    /// Every bucket, mutable, in key order.
+    pub fn buckets_mut(&mut self) -> Vec<&mut [u64]> {
+        let mut rest: &mut [u64] = &mut self.values;
+        let mut out = Vec::with_capacity(self.start.len() - 1);
+        for w in self.start.windows(2) {
+            let (bucket, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) as usize);
+            out.push(bucket);
+            rest = tail;
+        }
+        out
+    }
+}
+
+/// The items `0..n` in buckets by `key(i)` (below `keys`), each stored as `value(i)`. In
+/// parallel: each of a few contiguous runs of items counts into its own histogram and
+/// scatters to its own offsets, so that every bucket holds its items in increasing order,
+/// as a serial counting sort would. `None` when there are more than `u32::MAX` items.
+pub(crate) fn bucket_sort(
+    n: usize,
+    keys: usize,
+    key: impl Fn(usize) -> u32 + Sync,
+    value: impl Fn(usize) -> u64 + Sync,
+) -> Option<Buckets> {
+    if n > u32::MAX as usize {
+        return None;
+    }
+    // A histogram per run: few runs, so that they cost little memory beside the mesh.
+    let runs = rayon::current_num_threads()
+        .clamp(1, 4)
+        .min(n.div_ceil(1 << 16))
+        .max(1);
+    let run_range = |r: usize| (r * n / runs)..((r + 1) * n / runs);
+    let mut offsets: Vec<Vec<u32>> = (0..runs)
+        .into_par_iter()
+        .map(|r| {
+            let mut count = vec![0u32; keys];
+            for i in run_range(r) {
+                count[key(i) as usize] += 1;
+            }
+            count
+        })
+        .collect();
+    // Exclusive prefix over (key, run): run r's first slot in key k's bucket.
+    let mut start = vec![0u32; keys + 1];
+    let mut total = 0u32;
+    for k in 0..keys {
+        start[k] = total;
+        for run in offsets.iter_mut() {
+            let c = run[k];
+            run[k] = total;
+            total += c;
+        }
+    }
+    start[keys] = total;
+    let sorted: Vec<AtomicU64> = (0..n).map(|_| AtomicU64::new(0)).collect();
+    offsets.par_iter_mut().enumerate().for_each(|(r, fill)| {
+        for i in run_range(r) {
+            let slot = &mut fill[key(i) as usize];
+            sorted[*slot as usize].store(value(i), Relaxed);
+            *slot += 1;
+        }
+    });
+    drop(offsets);
+    Some(Buckets {
+        start,
+        values: sorted.into_iter().map(AtomicU64::into_inner).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn buckets_hold_their_items_in_order_as_a_serial_sort_would() {
+        // Enough items for several runs; keys repeat in a scrambled pattern.
+        let n = 300_000;
+        let keys = 1000;
+        let key = |i: usize| ((i * 7919) % keys) as u32;
+        let mut b = bucket_sort(n, keys, key, |i| i as u64 * 3).unwrap();
+        let mut serial: Vec<Vec<u64>> = vec![Vec::new(); keys];
+        for i in 0..n {
+            serial[key(i) as usize].push(i as u64 * 3);
+        }
+        assert_eq!(b.start.len(), keys + 1);
+        for (k, want) in serial.iter().enumerate() {
+            assert_eq!(b.bucket(k), &want[..], "key {k}");
+        }
+        let lengths: Vec<usize> = b.buckets_mut().iter().map(|s| s.len()).collect();
+        assert_eq!(lengths, serial.iter().map(Vec::len).collect::<Vec<_>>());
+        assert!(bucket_sort(0, 3, key, |i| i as u64)
+            .unwrap()
+            .bucket(2)
+            .is_empty());
+    }
+}
