@@ -8,7 +8,7 @@ use super::PolygonSoup;
 /// are re-indexed. Returns the number of vertices removed.
 ///
 /// By fingerprints of the positions' bits grouped in buckets, not a hash map: a parallel
-/// counting sort by the fingerprint's top bits ([`crate::buckets`]), then a small sort per
+/// counting sort by the fingerprint's top bits (`src/buckets.rs`), then a small sort per
 /// bucket by its low 32 bits and the index; positions that share a fingerprint are told
 /// apart by a sort of their full bits, so no file can make it slow by choosing positions
 /// that collide (the worst case stays O(n log n)). The new numbers are a prefix count over
