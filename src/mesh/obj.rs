@@ -118,7 +118,11 @@ fn read_text(path: &Path, text: &str) -> Result<PolygonSoup, MeshError> {
 
 /// A line without its comment: what both paths read of it.
 fn content(line: &str) -> &str {
-    line.split('#').next().unwrap_or("")
+    // '#' is one byte, so the cut is at a character boundary.
+    match line.bytes().position(|b| b == b'#') {
+        Some(i) => &line[..i],
+        None => line,
+    }
 }
 
 /// The bytes of text each parallel chunk of the fast path holds at least.
@@ -144,8 +148,10 @@ fn read_plain(text: &str) -> Option<PolygonSoup> {
         chunks.push(&text[start..end]);
         start = end;
     }
-    fn record(line: &str) -> (Option<&str>, std::str::SplitWhitespace<'_>) {
-        let mut tokens = content(line).split_whitespace();
+    // Split at ASCII whitespace only: a line with any other whitespace then holds a token
+    // that is neither a keyword nor a number, and the way of record reads the file.
+    fn record(line: &str) -> (Option<&str>, std::str::SplitAsciiWhitespace<'_>) {
+        let mut tokens = content(line).split_ascii_whitespace();
         (tokens.next(), tokens)
     }
     // First pass: each chunk's vertices, faces and corners, so that every size is known
@@ -504,6 +510,10 @@ mod tests {
                 "v nan 0 0\n",
                 "v 1 2 x\n",
                 "usemtl red\n",
+                // Whitespace other than ASCII: the fast path splits at ASCII only.
+                "v 1\u{a0}2 3\n",
+                "\u{2003}\n",
+                "f\u{3000}1 2 3\n",
             ] {
                 let t = format!("{text}{odd}");
                 assert!(
