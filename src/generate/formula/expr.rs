@@ -7,7 +7,8 @@ use std::fmt;
 use evalexpr::{DefaultNumericTypes, Node, Operator, Value};
 
 use super::jet::{integer_exponent, Function, Jet};
-use super::tape::{Lanes, Number, Tape};
+use super::lanes::Lanes;
+use super::tape::{Number, Tape};
 
 /// The compiled expression.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use std::ops::RangeInclusive;
 
-use super::tape::{LaneScratch, Lanes};
+use super::lanes::{LaneScratch, Lanes};
 use super::{increasing_bounds, Formula, Jet, Portion, SurfaceError};
 use crate::generate::Surface;
 use crate::mesh::QuadMesh;

@@ -24,6 +24,7 @@ use crate::progress::{Progress, Silent, Stage};
 mod expr;
 mod implicit;
 mod jet;
+mod lanes;
 mod spec;
 mod tape;
 pub use expr::{Formula, FormulaError};
