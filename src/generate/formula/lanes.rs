@@ -164,23 +164,16 @@ impl<'t, T: Number> Lanes<'t, T> {
         for (s, op) in self.tape.ops.iter().enumerate() {
             match self.places[s] {
                 Place::Const(_) | Place::Along(_) => {}
-                Place::Fixed => match *op {
-                    Op::SinCos { arg, sin, cos } => {
-                        let x = match self.places[arg as usize] {
-                            Place::Const(c) => T::constant(c),
-                            _ => one[arg as usize],
-                        };
-                        (one[sin as usize], one[cos as usize]) = x.sin_cos();
+                Place::Fixed => {
+                    let get = |a: u32| match self.places[a as usize] {
+                        Place::Const(c) => T::constant(c),
+                        _ => one[a as usize],
+                    };
+                    let results = step(op, s, get, |i| T::variable(i, fixed[i]));
+                    for (slot, v) in results.into_iter().flatten() {
+                        one[slot] = v;
                     }
-                    Op::Filled => {}
-                    _ => {
-                        let get = |a: u32| match self.places[a as usize] {
-                            Place::Const(c) => T::constant(c),
-                            _ => one[a as usize],
-                        };
-                        one[s] = step(op, get, |i| T::variable(i, fixed[i]));
-                    }
-                },
+                }
                 Place::Each(o) => {
                     let (before, rest) = each.split_at_mut(o);
                     let (out_s, later) = rest.split_at_mut(self.width);
@@ -241,28 +234,20 @@ impl<'t> Lanes<'t, f64> {
         }
         // The operations in variable 0 alone, lane by lane, in order.
         for (s, op) in tape.ops.iter().enumerate() {
-            let Place::Along(at) = places[s] else {
+            if !matches!(places[s], Place::Along(_)) {
                 continue;
-            };
+            }
             for (i, &x) in xs.iter().enumerate() {
                 let get = |a: u32| match places[a as usize] {
                     Place::Const(c) => c,
                     Place::Along(o) => along[o + i],
                     _ => unreachable!("an operand of an operation in x alone"),
                 };
-                match *op {
-                    Op::SinCos { arg, sin, cos } => {
-                        let (a, b) = get(arg).sin_cos();
-                        let (Place::Along(ps), Place::Along(pc)) =
-                            (places[sin as usize], places[cos as usize])
-                        else {
-                            unreachable!("a pair's slots share their place")
-                        };
-                        along[ps + i] = a;
-                        along[pc + i] = b;
-                    }
-                    Op::Filled => {}
-                    _ => along[at + i] = step(op, get, |_| x),
+                for (slot, v) in step(op, s, get, |_| x).into_iter().flatten() {
+                    let Place::Along(o) = places[slot] else {
+                        unreachable!("a pair's slots share their place")
+                    };
+                    along[o + i] = v;
                 }
             }
         }

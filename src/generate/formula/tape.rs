@@ -181,22 +181,33 @@ impl<const N: usize, const M: usize> Number for Jet<N, M> {
     }
 }
 
-/// One operation on numbers: `get` gives an operand's value, `var` a variable's. (Not the
-/// pair [`Op::SinCos`], which fills two slots.)
-pub(super) fn step<T: Number>(op: &Op, get: impl Fn(u32) -> T, var: impl Fn(usize) -> T) -> T {
+/// One operation at one point, `get` giving an operand's value and `var` a variable's:
+/// the values it gives with the slots they go to — its own slot `s`, both slots of a
+/// sine–cosine pair, none for a pair's second slot (filled with the first).
+pub(super) fn step<T: Number>(
+    op: &Op,
+    s: usize,
+    get: impl Fn(u32) -> T,
+    var: impl Fn(usize) -> T,
+) -> [Option<(usize, T)>; 2] {
+    let one = |v: T| [Some((s, v)), None];
     match *op {
-        Op::Const(c) => T::constant(c),
-        Op::Var(i) => var(i),
-        Op::Neg(a) => get(a).neg(),
-        Op::Add(a, b) => get(a).add(get(b)),
-        Op::Sub(a, b) => get(a).sub(get(b)),
-        Op::Mul(a, b) => get(a).mul(get(b)),
-        Op::Div(a, b) => get(a).div(get(b)),
-        Op::Pow(a, b) => get(a).pow(get(b)),
-        Op::Powi(a, n) => get(a).powi(n),
-        Op::Powf(a, c) => get(a).powf(c),
-        Op::Call(f, a) => get(a).call(f),
-        Op::SinCos { .. } | Op::Filled => unreachable!("filled by the caller"),
+        Op::Const(c) => one(T::constant(c)),
+        Op::Var(i) => one(var(i)),
+        Op::Neg(a) => one(get(a).neg()),
+        Op::Add(a, b) => one(get(a).add(get(b))),
+        Op::Sub(a, b) => one(get(a).sub(get(b))),
+        Op::Mul(a, b) => one(get(a).mul(get(b))),
+        Op::Div(a, b) => one(get(a).div(get(b))),
+        Op::Pow(a, b) => one(get(a).pow(get(b))),
+        Op::Powi(a, n) => one(get(a).powi(n)),
+        Op::Powf(a, c) => one(get(a).powf(c)),
+        Op::Call(f, a) => one(get(a).call(f)),
+        Op::SinCos { arg, sin, cos } => {
+            let (a, b) = get(arg).sin_cos();
+            [Some((sin as usize, a)), Some((cos as usize, b))]
+        }
+        Op::Filled => [None, None],
     }
 }
 
@@ -274,14 +285,11 @@ impl Tape {
         slots.clear();
         slots.resize(self.ops.len(), T::constant(0.0));
         for (s, op) in self.ops.iter().enumerate() {
-            match *op {
-                Op::SinCos { arg, sin, cos } => {
-                    let (a, b) = slots[arg as usize].sin_cos();
-                    slots[sin as usize] = a;
-                    slots[cos as usize] = b;
-                }
-                Op::Filled => {}
-                _ => slots[s] = step(op, |a| slots[a as usize], |i| vars[i]),
+            for (slot, v) in step(op, s, |a| slots[a as usize], |i| vars[i])
+                .into_iter()
+                .flatten()
+            {
+                slots[slot] = v;
             }
         }
         slots[self.ops.len() - 1]
