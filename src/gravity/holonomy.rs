@@ -7,6 +7,7 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+use super::four::{self, FaceSide, NO_SIDE};
 use super::labelling::{Direction, Labelling};
 use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
 use super::zweibein::Frame;
@@ -14,37 +15,12 @@ use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
 use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
-/// One face's side of its four links: per local edge k, the Levi-Civita reference angle
-/// of the link `θ_{f←g}` (g across edge k) and the face's own estimates of that link
-/// relative to it — from the solve with corner k−1 as bottom-left (as its θ1) and from
-/// the one with corner k−2 (as its θ2) — summed, with their number.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct FaceSide {
-    /// `θ_ref(f ← g)` per local edge; NaN on the boundary.
-    reference: [f64; 4],
-    /// Sum of the usable estimates' `wrap(θ − θ_ref)` per local edge.
-    offset: [f64; 4],
-    /// How many estimates the sum holds (0–2).
-    count: [u8; 4],
-    /// Largest residual of the face's (up to four) solves.
-    residual: f64,
-    /// Most Newton iterations of the face's solves.
-    iterations: u32,
-}
-
-const NO_SIDE: FaceSide = FaceSide {
-    reference: [f64::NAN; 4],
-    offset: [0.0; 4],
-    count: [0; 4],
-    residual: f64::NAN,
-    iterations: 0,
-};
-
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise),
 /// each link's reference alongside. The solves share the face's edge vectors: corner c's
 /// `u` is edge c+1 in the frame across it, `v` edge c+2 reversed in the frame across that,
 /// `w = p_{c+3} − p_{c+1}` in the face's own frame (`−w` of corner c+2's), and the
-/// references stay unit complex numbers (no trigonometry) for the closed form.
+/// references stay unit complex numbers (no trigonometry) for the closed form, which runs
+/// the four solves as four lanes ([`four`]).
 fn face_sides(
     topo: &Topology,
     positions: &[DVec3],
@@ -52,6 +28,7 @@ fn face_sides(
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<FaceData<FaceSide>, Cancelled> {
+    let lanes = four::kernel();
     par_map_ids(
         topo.num_faces(),
         NO_SIDE,
@@ -59,73 +36,86 @@ fn face_sides(
         progress,
         |f: FaceId| {
             let p = topo.faces[f].map(|v| positions[v as usize]);
-            let own = &frames[f];
-            let mut side = FaceSide {
-                residual: 0.0,
-                ..NO_SIDE
-            };
-            // Per local edge: its vector in the frame across it (measured), and the
-            // reference as a unit complex number and as an angle.
-            let mut across = [None; 4];
-            let mut unit = [DVec2::NAN; 4];
-            for k in 0..4 {
-                let Some((g, _)) = topo.across(f, k) else {
-                    continue;
-                };
-                let edge = p[(k + 1) & 3] - p[k];
-                let there = frames[g].project(edge);
-                unit[k] = cmul(there, conj(own.project(edge))).normalize_or(DVec2::NAN);
-                side.reference[k] = polar(unit[k]);
-                across[k] = Some(Sides::measure(there));
+            let across = std::array::from_fn(|k| topo.across(f, k).map(|(g, _)| &frames[g]));
+            match solver {
+                Solver::Closed => lanes(p, &frames[f], across),
+                Solver::Newton => face_side(p, &frames[f], across, solver),
             }
-            let diagonals =
-                [own.project(p[3] - p[1]), own.project(p[0] - p[2])].map(Sides::measure);
-            let negate = |(x, l, n): (DVec2, f64, DVec2)| (-x, l, -n);
-            for c in 0..4 {
-                let (right, top) = ((c + 1) & 3, (c + 2) & 3);
-                let (Some((u, lu, _)), Some(v)) = (across[right], across[top]) else {
-                    continue;
-                };
-                let w = diagonals[c & 1];
-                let sides = Sides {
-                    u: (u, lu),
-                    v: negate(v),
-                    w: if c < 2 { w } else { negate(w) },
-                };
-                let (offsets, residual, iterations) = match solver {
-                    Solver::Closed => match sides.closed_offsets([unit[right], unit[top]]) {
-                        Some(s) => (s.offsets, s.residual, 0),
-                        None => ([f64::NAN; 2], f64::NAN, 0),
-                    },
-                    Solver::Newton => {
-                        let reference = [side.reference[right], side.reference[top]];
-                        let problem = TorsionProblem {
-                            u: sides.u.0,
-                            v: sides.v.0,
-                            w: sides.w.0,
-                            reference,
-                        };
-                        let s = problem.solve_newton(None);
-                        let offsets = if s.usable(solver) {
-                            [0, 1].map(|i| wrap(s.theta[i] - reference[i]))
-                        } else {
-                            [f64::NAN; 2]
-                        };
-                        (offsets, s.residual, s.iterations)
-                    }
-                };
-                side.residual = side.residual.max(residual);
-                side.iterations = side.iterations.max(iterations);
-                for (k, d) in [(right, offsets[0]), (top, offsets[1])] {
-                    if d.is_finite() {
-                        side.offset[k] += wrap(d);
-                        side.count[k] += 1;
-                    }
-                }
-            }
-            side
         },
     )
+}
+
+/// One face's four solves one at a time (Newton's method; for the closed form, what the
+/// lanes compute, to within the arctangent's last bits).
+fn face_side(
+    p: [DVec3; 4],
+    own: &Frame,
+    frames_across: [Option<&Frame>; 4],
+    solver: Solver,
+) -> FaceSide {
+    let mut side = FaceSide {
+        residual: 0.0,
+        ..NO_SIDE
+    };
+    // Per local edge: its vector in the frame across it (measured), and the
+    // reference as a unit complex number and as an angle.
+    let mut across = [None; 4];
+    let mut unit = [DVec2::NAN; 4];
+    for k in 0..4 {
+        let Some(frame) = frames_across[k] else {
+            continue;
+        };
+        let edge = p[(k + 1) & 3] - p[k];
+        let there = frame.project(edge);
+        unit[k] = cmul(there, conj(own.project(edge))).normalize_or(DVec2::NAN);
+        side.reference[k] = polar(unit[k]);
+        across[k] = Some(Sides::measure(there));
+    }
+    let diagonals = [own.project(p[3] - p[1]), own.project(p[0] - p[2])].map(Sides::measure);
+    let negate = |(x, l, n): (DVec2, f64, DVec2)| (-x, l, -n);
+    for c in 0..4 {
+        let (right, top) = ((c + 1) & 3, (c + 2) & 3);
+        let (Some((u, lu, _)), Some(v)) = (across[right], across[top]) else {
+            continue;
+        };
+        let w = diagonals[c & 1];
+        let sides = Sides {
+            u: (u, lu),
+            v: negate(v),
+            w: if c < 2 { w } else { negate(w) },
+        };
+        let (offsets, residual, iterations) = match solver {
+            Solver::Closed => match sides.closed_offsets([unit[right], unit[top]]) {
+                Some(s) => (s.offsets, s.residual, 0),
+                None => ([f64::NAN; 2], f64::NAN, 0),
+            },
+            Solver::Newton => {
+                let reference = [side.reference[right], side.reference[top]];
+                let problem = TorsionProblem {
+                    u: sides.u.0,
+                    v: sides.v.0,
+                    w: sides.w.0,
+                    reference,
+                };
+                let s = problem.solve_newton(None);
+                let offsets = if s.usable(solver) {
+                    [0, 1].map(|i| wrap(s.theta[i] - reference[i]))
+                } else {
+                    [f64::NAN; 2]
+                };
+                (offsets, s.residual, s.iterations)
+            }
+        };
+        side.residual = side.residual.max(residual);
+        side.iterations = side.iterations.max(iterations);
+        for (k, d) in [(right, offsets[0]), (top, offsets[1])] {
+            if d.is_finite() {
+                side.offset[k] += wrap(d);
+                side.count[k] += 1;
+            }
+        }
+    }
+    side
 }
 
 /// Link angles `θ_{f←g}` per half-edge `4 f + k` (g across edge k): the reference plus the
@@ -448,6 +438,57 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The four solves as lanes against the same solves one at a time, on a jittered torus
+    /// and a Delaunay cap (boundary faces, valences 3–12): the residuals and counts the
+    /// same bits, the references and offsets within the arctangent's last bits; and the AVX2
+    /// build of the lanes the same bits as the plain one.
+    #[test]
+    fn lanes_match_the_solves_one_at_a_time() {
+        let meshes = [
+            crate::generate::irregular::jittered_torus(12, 0.25, 7).mesh,
+            crate::generate::BuiltIn::DelaunayCap.generate(300).mesh,
+        ];
+        let mut checked = 0;
+        for mesh in &meshes {
+            let topo = Topology::build(mesh).unwrap();
+            let p = &mesh.positions[..];
+            let frames = quad_frames(&topo, p);
+            let kernel = four::kernel();
+            for f in topo.face_ids() {
+                let corners = topo.faces[f].map(|v| p[v as usize]);
+                let across = std::array::from_fn(|k| topo.across(f, k).map(|(g, _)| &frames[g]));
+                let one = face_side(corners, &frames[f], across, Solver::Closed);
+                let lanes = four::face_side(corners, &frames[f], across);
+                assert_eq!(one.count, lanes.count, "face {f}");
+                assert_eq!(one.residual.to_bits(), lanes.residual.to_bits(), "face {f}");
+                for k in 0..4 {
+                    for (a, b) in [
+                        (one.reference[k], lanes.reference[k]),
+                        (one.offset[k], lanes.offset[k]),
+                    ] {
+                        assert!(
+                            a == b
+                                || (a - b).abs() <= 8.0 * f64::EPSILON
+                                || (a.is_nan() && b.is_nan()),
+                            "face {f} edge {k}: {a} against {b}"
+                        );
+                    }
+                }
+                let built = kernel(corners, &frames[f], across);
+                let bits = |s: &FaceSide| {
+                    (
+                        s.reference.map(f64::to_bits),
+                        s.offset.map(f64::to_bits),
+                        s.residual.to_bits(),
+                    )
+                };
+                assert_eq!(bits(&built), bits(&lanes), "face {f}");
+                checked += one.count.iter().filter(|&&n| n > 0).count();
+            }
+        }
+        assert!(checked > 3000, "{checked}");
     }
 
     fn system_reference(

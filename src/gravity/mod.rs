@@ -6,6 +6,7 @@
 //! defect and the exact curvature of built-in surfaces.
 
 pub mod baseline;
+mod four;
 pub mod holonomy;
 pub mod holonomy2;
 pub mod invariants;

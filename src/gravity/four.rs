@@ -1,0 +1,404 @@
+//! The holonomy method's four closed-form solves of a face as four lanes (issue 17).
+//!
+//! Corner c's solve is lane c: every quantity is a `[f64; 4]` and every step the same
+//! arithmetic in each lane, in the order the scalar closed form
+//! ([`super::torsion::Sides::closed_offsets`]) does it, so the compiler can keep the lanes
+//! in vector registers and the results are those of the scalar form. The polar angles come
+//! from [`atan2`], a four-lane arctangent within an ulp or two of the C library's; a lane
+//! it does not cover (a zero or non-finite vector) and a near tie between the two roots
+//! fall back to the scalar code.
+
+use glam::{DVec2, DVec3};
+
+use super::torsion::polar;
+use super::zweibein::Frame;
+
+/// Four values, one per lane.
+pub type Lanes = [f64; 4];
+
+#[inline(always)]
+fn map(f: impl Fn(usize) -> f64) -> Lanes {
+    std::array::from_fn(f)
+}
+
+/// A 2D vector in four lanes.
+#[derive(Clone, Copy)]
+struct V2 {
+    x: Lanes,
+    y: Lanes,
+}
+
+impl V2 {
+    #[inline(always)]
+    fn new(x: Lanes, y: Lanes) -> V2 {
+        V2 { x, y }
+    }
+    /// The complex product `a b̄` (as `cmul(a, conj(b))`).
+    #[inline(always)]
+    fn mul_conj(self, b: V2) -> V2 {
+        let (a, by) = (self, map(|i| -b.y[i]));
+        V2::new(
+            map(|i| a.x[i] * b.x[i] - a.y[i] * by[i]),
+            map(|i| a.x[i] * by[i] + a.y[i] * b.x[i]),
+        )
+    }
+    /// The complex product `a b`.
+    #[inline(always)]
+    fn mul(self, b: V2) -> V2 {
+        let a = self;
+        V2::new(
+            map(|i| a.x[i] * b.x[i] - a.y[i] * b.y[i]),
+            map(|i| a.x[i] * b.y[i] + a.y[i] * b.x[i]),
+        )
+    }
+    #[inline(always)]
+    fn length(self) -> Lanes {
+        map(|i| (self.x[i] * self.x[i] + self.y[i] * self.y[i]).sqrt())
+    }
+    /// As glam's `normalize_or(fallback)`, lane by lane.
+    #[inline(always)]
+    fn normalize_or(self, fallback: f64) -> V2 {
+        let l = self.length();
+        let rcp = map(|i| 1.0 / l[i]);
+        let ok = |i: usize| rcp[i].is_finite() && rcp[i] > 0.0;
+        V2::new(
+            map(|i| if ok(i) { self.x[i] * rcp[i] } else { fallback }),
+            map(|i| if ok(i) { self.y[i] * rcp[i] } else { fallback }),
+        )
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> DVec2 {
+        DVec2::new(self.x[i], self.y[i])
+    }
+}
+
+/// `a · b` for 3D vectors in lanes, in glam's order.
+#[inline(always)]
+fn dot(a: [Lanes; 3], b: [Lanes; 3]) -> Lanes {
+    map(|i| a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i])
+}
+
+/// `atan2(y, x)` in four lanes. On finite, not both zero, inputs it is within two ulps of
+/// the C library's; other lanes are passed to it. The octant symmetries bring the ratio to
+/// [0, tan π/8] (above it, `atan t = π/4 + atan((t − 1)/(t + 1))`), where
+/// `atan t = t + t³ P(t²)` with P a degree-10 Chebyshev fit (error 3e-17 on P).
+#[inline(always)]
+pub fn atan2(y: Lanes, x: Lanes) -> Lanes {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    const P: [f64; 11] = [
+        -0.01917688711906226,
+        0.03923165829558719,
+        -0.0508544973794026,
+        0.0585814891280221,
+        -0.06664511447381948,
+        0.07692183190826087,
+        -0.09090904578123903,
+        0.11111111015256361,
+        -0.14285714284666542,
+        0.1999999999999552,
+        -0.3333333333333333,
+    ];
+    const TAN_PI_8: f64 = 0.41421356237309503;
+    let ax = map(|i| x[i].abs());
+    let ay = map(|i| y[i].abs());
+    let steep = map(|i| if ay[i] > ax[i] { 1.0 } else { 0.0 });
+    let lo = map(|i| if steep[i] != 0.0 { ax[i] } else { ay[i] });
+    let hi = map(|i| if steep[i] != 0.0 { ay[i] } else { ax[i] });
+    let past = map(|i| if lo[i] > TAN_PI_8 * hi[i] { 1.0 } else { 0.0 });
+    let t = map(|i| {
+        if past[i] != 0.0 {
+            (lo[i] - hi[i]) / (lo[i] + hi[i])
+        } else {
+            lo[i] / hi[i]
+        }
+    });
+    let s = map(|i| t[i] * t[i]);
+    let mut p = [P[0]; 4];
+    for c in &P[1..] {
+        p = map(|i| p[i] * s[i] + c);
+    }
+    let r = map(|i| {
+        let a = t[i] + t[i] * s[i] * p[i];
+        let a = if past[i] != 0.0 { FRAC_PI_4 + a } else { a };
+        let a = if steep[i] != 0.0 { FRAC_PI_2 - a } else { a };
+        let a = if x[i] < 0.0 { PI - a } else { a };
+        a.copysign(y[i])
+    });
+    // Zero and non-finite vectors, and NaN, as the C library has them.
+    let plain = |i: usize| hi[i] > 0.0 && hi[i] < f64::INFINITY;
+    if (0..4).all(plain) {
+        r
+    } else {
+        map(|i| if plain(i) { r[i] } else { y[i].atan2(x[i]) })
+    }
+}
+
+/// [`super::torsion`]'s `fast_polar` in lanes: the polar angle to within 3e-4 rad, for
+/// choosing between the roots only.
+#[inline(always)]
+fn fast_polar(p: V2) -> Lanes {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    map(|i| {
+        let (ax, ay) = (p.x[i].abs(), p.y[i].abs());
+        let (lo, hi) = (ax.min(ay), ax.max(ay));
+        let a = lo / hi;
+        let s = a * a;
+        let mut r = (((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s) * a + a;
+        if ay > ax {
+            r = FRAC_PI_2 - r;
+        }
+        if p.x[i] < 0.0 {
+            r = PI - r;
+        }
+        let r = if p.y[i] < 0.0 { -r } else { r };
+        if hi == 0.0 {
+            0.0
+        } else {
+            r
+        }
+    })
+}
+
+/// One face's side of its four links: per local edge k, the Levi-Civita reference angle
+/// of the link `θ_{f←g}` (g across edge k) and the face's own estimates of that link
+/// relative to it — from the solve with corner k−1 as bottom-left (as its θ1) and from
+/// the one with corner k−2 (as its θ2) — summed, with their number.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FaceSide {
+    /// `θ_ref(f ← g)` per local edge; NaN on the boundary.
+    pub(super) reference: [f64; 4],
+    /// Sum of the usable estimates' `wrap(θ − θ_ref)` per local edge.
+    pub(super) offset: [f64; 4],
+    /// How many estimates the sum holds (0–2).
+    pub(super) count: [u8; 4],
+    /// Largest residual of the face's (up to four) solves.
+    pub(super) residual: f64,
+    /// Most Newton iterations of the face's solves.
+    pub(super) iterations: u32,
+}
+
+pub(super) const NO_SIDE: FaceSide = FaceSide {
+    reference: [f64::NAN; 4],
+    offset: [0.0; 4],
+    count: [0; 4],
+    residual: f64::NAN,
+    iterations: 0,
+};
+
+/// The lanes' kernel: [`face_side`] for this processor — compiled for AVX2 where it has
+/// it (the same operations in wider registers: the same bits; no fused multiply-add).
+pub(super) type Kernel = for<'a> fn([DVec3; 4], &'a Frame, [Option<&'a Frame>; 4]) -> FaceSide;
+
+/// [`face_side`] for this processor.
+pub(super) fn kernel() -> Kernel {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2.
+        return |p, own, across| unsafe { face_side_avx2(p, own, across) };
+    }
+    face_side
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn face_side_avx2(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4]) -> FaceSide {
+    face_side(p, own, across)
+}
+
+/// A face's four closed-form solves (corner c as bottom-left in lane c) with its links'
+/// references: `p` the corners, `own` its frame, `across[k]` the frame across edge k (None
+/// on the boundary). The same numbers as the scalar solves, the arctangents aside.
+#[inline(always)]
+pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4]) -> FaceSide {
+    let nan = Frame::NAN;
+    let f = across.map(|a| a.unwrap_or(&nan));
+    let present = across.map(|a| a.is_some());
+    // Edge k = p[k+1] − p[k] in lane k.
+    let edge = [0, 1, 2].map(|a| map(|k| p[(k + 1) & 3][a] - p[k][a]));
+    let frame_lanes = |t: fn(&Frame) -> DVec3| [0, 1, 2].map(|a| map(|k| t(f[k])[a]));
+    let there = V2::new(
+        dot(edge, frame_lanes(|f| f.t1)),
+        dot(edge, frame_lanes(|f| f.t2)),
+    );
+    let splat = |v: DVec3| [v.x, v.y, v.z].map(|c| [c; 4]);
+    let here = V2::new(dot(edge, splat(own.t1)), dot(edge, splat(own.t2)));
+    let unit = there.mul_conj(here).normalize_or(f64::NAN);
+    let angle = atan2(unit.y, unit.x);
+    let reference = map(|k| if present[k] { angle[k] } else { f64::NAN });
+    // Each edge measured in the frame across it.
+    let l_there = there.length();
+    let n_there = V2::new(
+        map(|k| there.x[k] / l_there[k]),
+        map(|k| there.y[k] / l_there[k]),
+    );
+    // The diagonals p3 − p1, p0 − p2 in the face's frame, measured; lane c's w is
+    // diagonal c & 1, negated for c ≥ 2.
+    let diagonal = [p[3] - p[1], p[0] - p[2]].map(|d| own.project(d));
+    let d_len = diagonal.map(|d| d.length());
+    let d_unit = [0, 1].map(|j| diagonal[j] / d_len[j]);
+    let sign = |c: usize| if c < 2 { 1.0 } else { -1.0 };
+    let w = V2::new(
+        map(|c| sign(c) * diagonal[c & 1].x),
+        map(|c| sign(c) * diagonal[c & 1].y),
+    );
+    let lw = map(|c| d_len[c & 1]);
+    let w_unit = V2::new(
+        map(|c| sign(c) * d_unit[c & 1].x),
+        map(|c| sign(c) * d_unit[c & 1].y),
+    );
+    // Lane c: u = edge c+1 across, v = −(edge c+2 across), references of those links.
+    let right = |c: usize| (c + 1) & 3;
+    let top = |c: usize| (c + 2) & 3;
+    let u = V2::new(map(|c| there.x[right(c)]), map(|c| there.y[right(c)]));
+    let lu = map(|c| l_there[right(c)]);
+    let v = V2::new(map(|c| -there.x[top(c)]), map(|c| -there.y[top(c)]));
+    let lv = map(|c| l_there[top(c)]);
+    let v_unit = V2::new(map(|c| -n_there.x[top(c)]), map(|c| -n_there.y[top(c)]));
+    let ref1 = V2::new(map(|c| unit.x[right(c)]), map(|c| -unit.y[right(c)]));
+    let ref2 = V2::new(map(|c| unit.x[top(c)]), map(|c| -unit.y[top(c)]));
+
+    // The closed form, as `Sides::closed_offsets`.
+    let valid = map(|c| {
+        let ok = lv[c] > 0.0 && lw[c] > 0.0 && lu[c] > 0.0 && (lu[c] + lv[c] + lw[c]).is_finite();
+        if ok && present[right(c)] && present[top(c)] {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let cos = map(|c| {
+        ((lu[c] * lu[c] - lw[c] * lw[c] - lv[c] * lv[c]) / (2.0 * lw[c] * lv[c])).clamp(-1.0, 1.0)
+    });
+    let sin = map(|c| (1.0 - cos[c] * cos[c]).max(0.0).sqrt());
+    let base = v_unit.mul_conj(w_unit);
+    let sines = [map(|c| -sin[c]), sin];
+    let [a, b] = sines.map(
+        #[inline(always)]
+        |sin| {
+            let e2 = base.mul(V2::new(cos, sin));
+            let turned = v.mul_conj(e2);
+            let q = V2::new(map(|c| w.x[c] + turned.x[c]), map(|c| w.y[c] + turned.y[c]));
+            (u.mul_conj(q), e2)
+        },
+    );
+    let [da, db] = [a, b].map(
+        #[inline(always)]
+        |(e1, e2): (V2, V2)| {
+            let (d1, d2) = (fast_polar(e1.mul(ref1)), fast_polar(e2.mul(ref2)));
+            map(|c| d1[c] * d1[c] + d2[c] * d2[c])
+        },
+    );
+    let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
+    for c in 0..4 {
+        if valid[c] != 0.0 && !((da[c] - db[c]).abs() > 1e-2) {
+            // A near tie: the exact angles choose, as the scalar form does.
+            let exact = |(e1, e2): (V2, V2)| {
+                let d = [
+                    polar(crate::gravity::torsion::cmul(e1.lane(c), ref1.lane(c))),
+                    polar(crate::gravity::torsion::cmul(e2.lane(c), ref2.lane(c))),
+                ];
+                d[0] * d[0] + d[1] * d[1]
+            };
+            first[c] = if exact(a) <= exact(b) { 1.0 } else { 0.0 };
+        }
+    }
+    let pick = |x: Lanes, y: Lanes| map(|c| if first[c] != 0.0 { x[c] } else { y[c] });
+    let e1 = V2::new(pick(a.0.x, b.0.x), pick(a.0.y, b.0.y));
+    let e2 = V2::new(pick(a.1.x, b.1.x), pick(a.1.y, b.1.y));
+    let (o1, o2) = (e1.mul(ref1), e2.mul(ref2));
+    let d1 = atan2(o1.y, o1.x);
+    let d2 = atan2(o2.y, o2.x);
+    let e1 = e1.normalize_or(0.0);
+    let (x1, x2) = (u.mul_conj(e1), v.mul_conj(e2));
+    let defect = V2::new(
+        map(|c| x1.x[c] - x2.x[c] - w.x[c]),
+        map(|c| x1.y[c] - x2.y[c] - w.y[c]),
+    );
+    let residual = defect.length();
+
+    let mut side = FaceSide {
+        reference,
+        offset: [0.0; 4],
+        count: [0; 4],
+        residual: 0.0,
+        iterations: 0,
+    };
+    for c in 0..4 {
+        if valid[c] == 0.0 {
+            continue;
+        }
+        side.residual = side.residual.max(residual[c]);
+        for (k, d) in [(right(c), d1[c]), (top(c), d2[c])] {
+            if d.is_finite() {
+                side.offset[k] += super::torsion::wrap(d);
+                side.count[k] += 1;
+            }
+        }
+    }
+    side
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Within two ulps of the C library's atan2 on every octant and near its edges, and the
+    /// library's own answer on zeros, infinities and NaN.
+    #[test]
+    fn atan2_matches_the_c_library() {
+        let mut worst = 0.0f64;
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let tan8 = (std::f64::consts::PI / 8.0).tan();
+        for n in 0..400_000 {
+            let angle = (next() - 0.5) * std::f64::consts::TAU;
+            let r = 10f64.powf(next() * 40.0 - 20.0);
+            let (mut y, mut x) = (r * angle.sin(), r * angle.cos());
+            if n % 4 == 1 {
+                // Near the reduction's switch, t = tan π/8.
+                x = 1.0;
+                y = tan8 * (1.0 + (next() - 0.5) * 1e-12);
+            } else if n % 4 == 2 {
+                // Tiny angles.
+                y = x * 1e-10 * (next() - 0.5);
+            }
+            let got = atan2([y; 4], [x; 4])[0];
+            let want = y.atan2(x);
+            let ulp = want.abs().max(f64::MIN_POSITIVE) * f64::EPSILON;
+            worst = worst.max((got - want).abs() / ulp);
+        }
+        assert!(worst <= 2.0, "{worst} ulps");
+        // Special lanes beside ordinary ones: each lane gets its own answer.
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for &y in &special {
+            for &x in &special {
+                let got = atan2([y, 1.0, -0.5, y], [x, 2.0, -3.0, x]);
+                let want = y.atan2(x);
+                for lane in [0, 3] {
+                    assert!(
+                        got[lane].to_bits() == want.to_bits()
+                            || (got[lane].is_nan() && want.is_nan()),
+                        "atan2({y}, {x}): {} against {want}",
+                        got[lane]
+                    );
+                }
+                for (lane, (y, x)) in [(1, (1.0f64, 2.0)), (2, (-0.5, -3.0))] {
+                    assert!((got[lane] - y.atan2(x)).abs() <= 4.0 * f64::EPSILON);
+                }
+            }
+        }
+    }
+}
