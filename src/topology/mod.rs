@@ -388,11 +388,23 @@ fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
     let p = f.map(|v| mesh.positions[v as usize]);
     // Measured at a unit scale, so that coordinates of extreme magnitude neither overflow
     // nor underflow (exact: a power of two).
-    let s = crate::mesh::unit_scale(&p);
-    let p = p.map(|x| x * s);
+    let m = p.iter().fold(0.0f64, |m, x| m.max(x.abs().max_element()));
+    let s = if m > 2f64.powi(-100) && m < 2f64.powi(100) {
+        1.0
+    } else {
+        crate::mesh::unit_scale(&p)
+    };
+    let p = if s == 1.0 { p } else { p.map(|x| x * s) };
     let scale = (0..4)
         .map(|i| (p[(i + 1) % 4] - p[i]).length_squared())
         .fold(0.0f64, f64::max);
+    // Clearly not degenerate, without a square root: one triangle alone more than twice the
+    // bound below (at this scale its square neither overflows nor loses precision).
+    if scale > 1e-120
+        && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale
+    {
+        return false;
+    }
     let area =
         (p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length();
     let area2 =
