@@ -281,7 +281,7 @@ impl Pipeline {
                 let frames = quad_frames(&topo, positions);
                 timed(Stage::Frames, &mut seconds, t0);
                 let t0 = Instant::now();
-                let c = holonomy2::curvature(&topo, positions, &frames, progress)?;
+                let c = holonomy2::curvature(&topo, positions, frames, progress)?;
                 timed(Stage::Curvature, &mut seconds, t0);
                 c
             }

@@ -280,6 +280,15 @@ pub(crate) fn from_vertex_values(
         fitted: VertexData::default(),
     };
     drop(per_vertex);
+    from_vertex_columns(method, topo, vertices)
+}
+
+/// [`from_vertex_values`] from the vertex columns themselves.
+pub(crate) fn from_vertex_columns(
+    method: Method,
+    topo: &Topology,
+    vertices: VertexValues,
+) -> Curvature {
     let vk = &vertices.k;
     let mut faces = FaceValues::undefined(topo.num_faces());
     (

@@ -31,12 +31,11 @@
 use glam::{DMat2, DVec2, DVec3};
 
 use super::baseline::{quadric_fit, vertex_normal, QuadricFit};
-use super::holonomy::{
-    dual_area, from_vertex_values, per_interior_vertex, per_link, DualPieces, VertexValue,
-};
+use super::holonomy::{dual_area, from_vertex_columns, per_interior_vertex, per_link, DualPieces};
 use super::torsion::{polar, wrap};
 use super::zweibein::Frame;
-use super::{Curvature, Method};
+use super::{Curvature, Method, VertexValues};
+use crate::mesh::fit::hessian_3d;
 
 use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, Topology, VertexData, VertexId};
@@ -73,14 +72,13 @@ pub fn levi_civita_links(
 }
 
 /// Each face's normal point (see the module docs) as a 3D point in the face's plane
-/// through its centroid; `fits` gives H at the vertices (the mean of a face's corners,
-/// carried into its frame). Where H is unknown or the two conditions are degenerate
+/// through its centroid (the plane of its frame, [`Frame::of_quad`]); `fits` gives H at the
+/// vertices (the mean of a face's corners, carried into its frame). Where H is unknown or the two conditions are degenerate
 /// (parabolic or flat surface, K ≈ 0) the point falls back towards the centroid.
 pub fn normal_points(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &FaceData<Frame>,
-    fits: &VertexData<Option<QuadricFit>>,
+    fits: &VertexData<Fitted>,
     progress: &dyn Progress,
 ) -> Result<FaceData<DVec3>, Cancelled> {
     par_map_ids(
@@ -92,15 +90,17 @@ pub fn normal_points(
             let face = &topo.faces[f];
             let p = face.map(|v| positions[v as usize]);
             let centroid = (p[0] + p[1] + p[2] + p[3]) * 0.25;
-            let frame = &frames[f];
+            // The face's frame, as `quad_frames` makes it.
+            let frame = &Frame::of_quad(p).unwrap_or(Frame::NAN);
             let x = p.map(|q| frame.project(q - centroid));
             // H in the face's frame: the corners' fitted tensors, averaged.
             let mut h = DMat2::ZERO;
             let mut count = 0;
             for v in topo.corners(f) {
-                if let Some(fit) = &fits[v] {
-                    let [h1, h2] = fit.hessian_3d();
-                    let apply = |t: DVec3| h1 * fit.t1.dot(t) + h2 * fit.t2.dot(t);
+                if let Some(fit) = fits[v].get() {
+                    let (t1, t2) = fit.tangents();
+                    let [h1, h2] = hessian_3d(t1, t2, fit.second);
+                    let apply = |t: DVec3| h1 * t1.dot(t) + h2 * t2.dot(t);
                     let (a1, a2) = (apply(frame.t1), apply(frame.t2));
                     h += DMat2::from_cols(
                         DVec2::new(frame.t1.dot(a1), frame.t2.dot(a1)),
@@ -187,58 +187,112 @@ fn region_area(
         * 0.5
 }
 
-/// The quadric fit at every vertex (None at the boundary and where it fails).
+/// What the method keeps of a vertex's quadric fit ([`QuadricFit`], 144 bytes): its normal
+/// (the tangents follow from it, as the fit chose them), its second-order coefficients and
+/// its Gaussian curvature — 56 bytes; [`Fitted::NONE`] (a NaN normal) where there is no fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fitted {
+    /// The normal the quadric is a height over.
+    pub n: DVec3,
+    /// The coefficients (a, b, c) of x², xy, y².
+    pub second: [f64; 3],
+    /// The fit's Gaussian curvature at the vertex.
+    pub gaussian: f64,
+}
+
+impl Fitted {
+    /// No fit (at the boundary, or where it failed).
+    pub const NONE: Fitted = Fitted {
+        n: DVec3::NAN,
+        second: [f64::NAN; 3],
+        gaussian: f64::NAN,
+    };
+
+    /// The fit, unless [`Fitted::NONE`].
+    pub fn get(&self) -> Option<&Fitted> {
+        (!self.n.is_nan()).then_some(self)
+    }
+
+    /// The summary of `fit` (a fit's normal is finite).
+    pub fn of(fit: &QuadricFit) -> Fitted {
+        let [a, b, c, ..] = fit.coefficients;
+        Fitted {
+            n: fit.n,
+            second: [a, b, c],
+            gaussian: fit.gaussian(),
+        }
+    }
+
+    /// The fit's tangent directions (t1, t2), from its normal as [`QuadricFit::new`] makes
+    /// them.
+    pub fn tangents(&self) -> (DVec3, DVec3) {
+        self.n.any_orthonormal_pair()
+    }
+}
+
+/// The quadric fit at every vertex ([`Fitted::NONE`] at the boundary and where it fails),
+/// summarised.
 pub fn vertex_fits(
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
-) -> Result<VertexData<Option<QuadricFit>>, Cancelled> {
-    par_map_ids(topo.num_vertices, None, Stage::Curvature, progress, |v| {
-        quadric_fit(topo, positions, v)
-    })
+) -> Result<VertexData<Fitted>, Cancelled> {
+    par_map_ids(
+        topo.num_vertices,
+        Fitted::NONE,
+        Stage::Curvature,
+        progress,
+        |v| quadric_fit(topo, positions, v).map_or(Fitted::NONE, |fit| Fitted::of(&fit)),
+    )
 }
 
 /// `holonomy-2` from the face frames: Levi-Civita link angles, normal points from the
-/// quadric fits, `K_v = Φ_v / |D_v|` or the fit where that is ill-conditioned.
+/// quadric fits, `K_v = Φ_v / |D_v|` or the fit where that is ill-conditioned. The frames
+/// are taken and let go once the links are summed, and every intermediate is let go as
+/// soon as the next no longer needs it (the peak of memory is the fits beside the normal
+/// points).
 pub fn curvature(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &FaceData<Frame>,
+    frames: FaceData<Frame>,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let links = levi_civita_links(topo, positions, frames, progress)?;
-    let at = |h: crate::topology::HalfedgeId| links[h.face()][h.local()];
-    // The centroid dual areas first, so that the per-face pieces are gone before the fits.
+    let phi = {
+        let links = levi_civita_links(topo, positions, &frames, progress)?;
+        drop(frames);
+        let at = |h: crate::topology::HalfedgeId| links[h.face()][h.local()];
+        per_interior_vertex(topo, progress, f64::NAN, |v| {
+            wrap(topo.vertex_ring(v).map(|h| at(h.prev())).sum::<f64>())
+        })?
+    };
+    // The centroid dual areas next, so that the per-face pieces are gone before the fits.
     let duals = {
         let pieces = DualPieces::of(topo, positions, progress)?;
         per_interior_vertex(topo, progress, f64::NAN, |v| dual_area(topo, &pieces, v))?
     };
     let fits = vertex_fits(topo, positions, progress)?;
-    let points = normal_points(topo, positions, frames, &fits, progress)?;
-    let per_vertex = per_interior_vertex(topo, progress, (VertexValue::UNDEFINED, false), |v| {
-        let phi = wrap(topo.vertex_ring(v).map(|h| at(h.prev())).sum::<f64>());
-        let normal = fits[v].map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
+    let points = normal_points(topo, positions, &fits, progress)?;
+    // Per vertex: K_v, the area it divides by, and whether K_v is the fit's.
+    let per_vertex = per_interior_vertex(topo, progress, (f64::NAN, f64::NAN, false), |v| {
+        let fit = fits[v].get();
+        let normal = fit.map_or_else(|| vertex_normal(topo, positions, v), |f| f.n);
         let area = region_area(topo, positions, &points, v, normal);
         let dual = duals[v];
         let conditioned = area * CONDITION >= dual && area <= dual * CONDITION;
         if conditioned {
-            (VertexValue::of_angle(phi, area), false)
+            (phi[v] / area, area, false)
         } else {
-            let k = fits[v].map_or(f64::NAN, |f| f.gaussian());
-            (
-                VertexValue {
-                    angle: phi,
-                    k,
-                    area,
-                },
-                true,
-            )
+            (fit.map_or(f64::NAN, |f| f.gaussian), area, true)
         }
     })?;
-    let values: VertexData<VertexValue> = per_vertex.iter().map(|x| x.0).collect();
-    let mut result = from_vertex_values(Method::Holonomy2, topo, values);
-    if let Some(v) = &mut result.vertices {
-        v.fitted = per_vertex.iter().map(|x| x.1).collect();
-    }
+    drop((duals, fits, points));
+    let vertices = VertexValues {
+        phi,
+        k: per_vertex.iter().map(|x| x.0).collect(),
+        area: per_vertex.iter().map(|x| x.1).collect(),
+        fitted: per_vertex.iter().map(|x| x.2).collect(),
+    };
+    drop(per_vertex);
+    let result = from_vertex_columns(Method::Holonomy2, topo, vertices);
     Ok(result)
 }

@@ -84,10 +84,7 @@ impl QuadricFit {
     /// shape is used).
     pub fn hessian_3d(&self) -> [DVec3; 2] {
         let [a, b, c, ..] = self.coefficients;
-        [
-            self.t1 * (2.0 * a) + self.t2 * b,
-            self.t1 * b + self.t2 * (2.0 * c),
-        ]
+        hessian_3d(self.t1, self.t2, [a, b, c])
     }
 
     /// The point of the fitted surface above (or below) `x`: `x` moved along n onto it.
@@ -98,6 +95,11 @@ impl QuadricFit {
         let z = a * u * u + b * u * w + c * w * w + e1 * u + e2 * w;
         self.origin + self.t1 * u + self.t2 * w + self.n * z
     }
+}
+
+/// [`QuadricFit::hessian_3d`] from the tangent directions and the coefficients (a, b, c).
+pub fn hessian_3d(t1: DVec3, t2: DVec3, [a, b, c]: [f64; 3]) -> [DVec3; 2] {
+    [t1 * (2.0 * a) + t2 * b, t1 * b + t2 * (2.0 * c)]
 }
 
 /// Gaussian elimination with partial pivoting; `None` when (nearly) singular.

@@ -400,9 +400,7 @@ fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
         .fold(0.0f64, f64::max);
     // Clearly not degenerate, without a square root: one triangle alone more than twice the
     // bound below (at this scale its square neither overflows nor loses precision).
-    if scale > 1e-120
-        && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale
-    {
+    if scale > 1e-120 && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale {
         return false;
     }
     let area =
