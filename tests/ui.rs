@@ -1465,3 +1465,64 @@ fn hovering_a_control_shows_its_tooltip() {
         h.get_by_label_contains(tip);
     }
 }
+
+/// On a software renderer (lavapipe, as in CI) a mesh of over 200 000 faces is drawn as its
+/// coarse stand-in while the camera is dragged, and whole again once the drag ends; the
+/// frame drawn while moving shows the surface.
+#[test]
+fn a_large_mesh_is_drawn_coarse_while_orbiting_on_a_software_renderer() {
+    let Some(mut h) = harness(Source::Builtin(BuiltIn::Sphere, 190), true) else {
+        return;
+    };
+    settle(&mut h, computed);
+    h.step();
+    let app = h.state();
+    assert!(
+        app.coarse_while_moving,
+        "lavapipe is a software renderer: the coarse stand-in is drawn while moving"
+    );
+    let upload = &app.doc.as_ref().unwrap().loaded.upload;
+    assert!(upload.vertices.len() / 4 >= 200_000);
+    assert!(!upload.coarse.is_empty() && upload.coarse.len() * 4 < upload.triangles.len());
+    assert!(
+        !app.frame_data([640, 480]).unwrap().coarse,
+        "still: drawn whole"
+    );
+    let centre = app.viewport_rect.unwrap().center();
+    let yaw = app.camera.yaw;
+    let input = |h: &mut Harness<'_, App>, e: eframe::egui::Event| h.input_mut().events.push(e);
+    let button = |pos, pressed| eframe::egui::Event::PointerButton {
+        pos,
+        button: eframe::egui::PointerButton::Primary,
+        pressed,
+        modifiers: eframe::egui::Modifiers::NONE,
+    };
+    input(&mut h, eframe::egui::Event::PointerMoved(centre));
+    h.step();
+    input(&mut h, button(centre, true));
+    h.step();
+    for i in 1..=4 {
+        input(
+            &mut h,
+            eframe::egui::Event::PointerMoved(centre + eframe::egui::vec2(12.0 * i as f32, 0.0)),
+        );
+        h.step();
+    }
+    assert!(h.state().camera.yaw != yaw, "the drag orbits");
+    assert!(h.state().moving);
+    assert!(h.state().frame_data([640, 480]).unwrap().coarse);
+    let img = h.render().expect("render while moving");
+    let colours: std::collections::HashSet<[u8; 4]> = img.pixels().map(|p| p.0).collect();
+    assert!(colours.len() > 50, "{} colours while moving", colours.len());
+    input(
+        &mut h,
+        button(centre + eframe::egui::vec2(48.0, 0.0), false),
+    );
+    h.step();
+    h.step();
+    assert!(!h.state().moving);
+    assert!(
+        !h.state().frame_data([640, 480]).unwrap().coarse,
+        "still again: whole"
+    );
+}

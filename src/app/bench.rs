@@ -24,6 +24,14 @@ pub struct RenderBench {
     /// Milliseconds of CPU per frame before the submit (bringing the GPU copies up to date
     /// and encoding): what an unchanged frame costs the app, in order.
     pub encode_ms: Vec<f64>,
+    /// Milliseconds per frame of the same orbit drawing the coarse stand-in (what the
+    /// viewer draws while the camera moves on a software renderer), in order; empty when
+    /// the mesh is too small to have one.
+    pub coarse_ms: Vec<f64>,
+    /// Triangles of the coarse stand-in.
+    pub coarse_triangles: usize,
+    /// Seconds to build the GPU upload (the coarse stand-in included), in the worker.
+    pub upload_seconds: f64,
 }
 
 /// Renders `frames` frames of a `resolution` cube-sphere at `size` pixels, the camera
@@ -55,7 +63,9 @@ pub fn frame_times(
         .iter()
         .map(|p| p.as_vec3().to_array())
         .collect();
+    let t = Instant::now();
     let upload = Arc::new(MeshUpload::new(&rel, &surface.mesh.faces));
+    let upload_seconds = t.elapsed().as_secs_f64();
     let faces = surface.mesh.faces.len();
     let values: Vec<f32> = (0..faces).map(|f| ((f % 97) as f32 / 48.0) - 1.0).collect();
     let mut gpu = Gpu::new(&device, None);
@@ -79,13 +89,18 @@ pub fn frame_times(
         lines: None,
         colormap: (3, Arc::new(Colormap::CoolWarm.table(TABLE_SIZE))),
         show_edges: false,
+        coarse: false,
         background: [0.02, 0.02, 0.02],
         size,
     };
     let aspect = size[0] as f64 / size[1] as f64;
     let mut frame_ms = Vec::with_capacity(frames);
     let mut encode_ms = Vec::with_capacity(frames);
-    for i in 0..frames + 2 {
+    let mut coarse_ms = Vec::new();
+    let passes = if upload.coarse.is_empty() { 1 } else { 2 };
+    for i in 0..passes * (frames + 2) {
+        let coarse = i >= frames + 2;
+        frame.coarse = coarse;
         camera.orbit(7.0, 0.0);
         frame.uniforms.view_proj = camera.view_projection(aspect).as_mat4().to_cols_array_2d();
         let t = Instant::now();
@@ -97,9 +112,13 @@ pub fn frame_times(
             submission_index: None,
             timeout: None,
         })?;
-        // The first two frames upload the mesh; they are not orbiting frames.
-        if i >= 2 {
-            frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        // The first two frames upload the mesh; they are not orbiting frames (nor the
+        // first two coarse ones).
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        if coarse && i >= frames + 4 {
+            coarse_ms.push(ms);
+        } else if !coarse && i >= 2 {
+            frame_ms.push(ms);
             encode_ms.push(encoded);
         }
     }
@@ -109,5 +128,8 @@ pub fn frame_times(
         gpu_bytes_per_face: upload.gpu_bytes() as f64 / faces as f64,
         frame_ms,
         encode_ms,
+        coarse_ms,
+        coarse_triangles: upload.coarse.len() / 3,
+        upload_seconds,
     })
 }

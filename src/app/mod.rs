@@ -133,6 +133,12 @@ pub struct App {
     pub error: Option<String>,
     /// True when eframe gave us a wgpu device (false in GPU-less UI tests).
     pub has_gpu: bool,
+    /// Draw a large mesh's coarse stand-in while the camera moves: the adapter is a
+    /// software renderer (lavapipe, llvmpipe, WARP), where a million faces take a quarter
+    /// of a second a frame.
+    pub coarse_while_moving: bool,
+    /// The camera moved this frame (drag or zoom); the next still frame is drawn whole.
+    pub moving: bool,
     /// BFS animation: faces past this step are drawn blank; `None` shows all.
     pub bfs_step: Option<usize>,
     /// The BFS animation is running.
@@ -238,6 +244,9 @@ impl App {
             }
             None => false,
         };
+        let coarse_while_moving = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
+            rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
+        });
         install_fonts(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         let worker = Worker::spawn(move || ctx.request_repaint());
@@ -257,6 +266,8 @@ impl App {
             picked: None,
             error: None,
             has_gpu,
+            coarse_while_moving,
+            moving: false,
             bfs_step: None,
             playing: false,
             range: (-1.0, 1.0),

@@ -341,6 +341,7 @@ impl App {
             lines: Some(self.lines.clone()),
             colormap: (self.colormap_table.1, self.colormap_table.2.clone()),
             show_edges: self.settings.show_edges,
+            coarse: self.moving && self.coarse_while_moving,
             // Linear light: about sRGB (42, 44, 48).
             background: [0.023, 0.025, 0.03],
             size,

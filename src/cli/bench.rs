@@ -66,6 +66,17 @@ pub(crate) fn bench_view(resolutions: &[usize], runs: usize) -> Result<()> {
             median(&mut b.encode_ms),
             b.gpu_bytes_per_face
         );
+        if !b.coarse_ms.is_empty() {
+            let n = b.coarse_ms.len();
+            println!(
+                "  while moving (the coarse stand-in, {} triangles): median {:.1} ms/frame (min {:.1}, max {:.1}); the upload with it built in {:.2} s",
+                b.coarse_triangles,
+                median(&mut b.coarse_ms),
+                b.coarse_ms[0],
+                b.coarse_ms[n - 1],
+                b.upload_seconds
+            );
+        }
     }
     Ok(())
 }

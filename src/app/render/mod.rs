@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use eframe::egui_wgpu::{self, wgpu};
 
+pub mod coarse;
 mod gpu;
 pub use gpu::Gpu;
 
@@ -94,6 +95,9 @@ pub struct MeshUpload {
     pub triangles: Vec<u32>,
     /// Four edges per quad, as line-list indices.
     pub edges: Vec<u32>,
+    /// The coarse stand-in drawn while the camera moves ([`coarse`]): triangles over the
+    /// same vertices; empty for a small mesh.
+    pub coarse: Vec<u32>,
 }
 
 impl MeshUpload {
@@ -127,15 +131,16 @@ impl MeshUpload {
             vertices,
             triangles,
             edges,
+            coarse: coarse::coarse_triangles(positions, faces),
         }
     }
 
-    /// Bytes of GPU memory the mesh takes (vertices, indices, and the per-face value, flag
-    /// and rank buffers).
+    /// Bytes of GPU memory the mesh takes (vertices, indices — the coarse ones too — and the
+    /// per-face value, flag and rank buffers).
     pub fn gpu_bytes(&self) -> usize {
         let faces = self.vertices.len() / 4;
         self.vertices.len() * std::mem::size_of::<MeshVertex>()
-            + (self.triangles.len() + self.edges.len()) * 4
+            + (self.triangles.len() + self.edges.len() + self.coarse.len()) * 4
             + faces * 12
     }
 }
@@ -160,6 +165,9 @@ pub struct Frame {
     pub colormap: (u64, Arc<Vec<[u8; 3]>>),
     /// Draw the edges.
     pub show_edges: bool,
+    /// Draw the coarse stand-in instead (when the mesh has one), without edges: the camera
+    /// is moving and the renderer is slow.
+    pub coarse: bool,
     /// Background colour (linear RGB).
     pub background: [f64; 3],
     /// Size of the target in physical pixels.

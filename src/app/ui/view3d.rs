@@ -39,6 +39,8 @@ pub(super) fn viewport(app: &mut App, ui: &mut egui::Ui) {
     // Camera: drag orbits, right/middle drag or shift-drag pans, scroll/pinch zooms.
     let shift = ui.input(|i| i.modifiers.shift);
     let delta = response.drag_delta();
+    let was_moving = app.moving;
+    app.moving = response.dragged() && delta != egui::Vec2::ZERO;
     if response.dragged_by(egui::PointerButton::Primary) && !shift {
         app.camera.orbit(delta.x as f64, delta.y as f64);
     } else if response.dragged_by(egui::PointerButton::Secondary)
@@ -58,6 +60,7 @@ pub(super) fn viewport(app: &mut App, ui: &mut egui::Ui) {
         });
         let factor = (scroll as f64 * 0.002).exp() * zoom as f64;
         if factor != 1.0 {
+            app.moving = true;
             match cursor {
                 Some(ndc) => app.zoom_at(ndc, aspect, factor),
                 None => app.camera.zoom(factor),
@@ -88,6 +91,10 @@ pub(super) fn viewport(app: &mut App, ui: &mut egui::Ui) {
         }
     }
 
+    if app.moving || was_moving {
+        // One more frame after the camera stops, drawn whole.
+        ui.ctx().request_repaint();
+    }
     if app.has_gpu {
         if let Some(frame) = app.frame_data(size) {
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(

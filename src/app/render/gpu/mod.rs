@@ -15,6 +15,7 @@ struct MeshBuffers {
     vertex: wgpu::Buffer,
     triangles: wgpu::Buffer,
     edges: wgpu::Buffer,
+    coarse: Option<(wgpu::Buffer, u32)>,
     n_triangles: u32,
     n_edges: u32,
     faces: usize,
@@ -105,6 +106,11 @@ impl Gpu {
                         bytemuck::cast_slice(&mesh.edges),
                         wgpu::BufferUsages::INDEX,
                     ),
+                    coarse: (!mesh.coarse.is_empty()).then(|| {
+                        let indices = bytemuck::cast_slice(&mesh.coarse);
+                        let buffer = init("coarse", indices, wgpu::BufferUsages::INDEX);
+                        (buffer, mesh.coarse.len() as u32)
+                    }),
                     n_triangles: mesh.triangles.len() as u32,
                     n_edges: mesh.edges.len() as u32,
                     faces: mesh.vertices.len() / 4,
@@ -322,9 +328,14 @@ impl Gpu {
         if let Some(mesh) = &self.mesh {
             pass.set_pipeline(&self.mesh_pipeline);
             pass.set_vertex_buffer(0, mesh.vertex.slice(..));
-            pass.set_index_buffer(mesh.triangles.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.n_triangles, 0, 0..1);
-            if frame.show_edges {
+            let coarse = mesh.coarse.as_ref().filter(|_| frame.coarse);
+            let (indices, n) = match coarse {
+                Some((buffer, n)) => (buffer, *n),
+                None => (&mesh.triangles, mesh.n_triangles),
+            };
+            pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..n, 0, 0..1);
+            if frame.show_edges && coarse.is_none() {
                 pass.set_pipeline(&self.edge_pipeline);
                 pass.set_index_buffer(mesh.edges.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..mesh.n_edges, 0, 0..1);
