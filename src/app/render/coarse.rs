@@ -105,13 +105,14 @@ mod tests {
     /// triangles covering the sphere (their area within 3 % of 4π).
     #[test]
     fn a_large_sphere_becomes_a_coarse_closed_cover() {
+        let in_f32 = |mesh: &crate::mesh::QuadMesh| -> Vec<[f32; 3]> {
+            mesh.positions
+                .iter()
+                .map(|p| p.as_vec3().to_array())
+                .collect()
+        };
         let surface = crate::generate::cube_sphere(200);
-        let positions: Vec<[f32; 3]> = surface
-            .mesh
-            .positions
-            .iter()
-            .map(|p| p.as_vec3().to_array())
-            .collect();
+        let positions = in_f32(&surface.mesh);
         let faces = &surface.mesh.faces;
         let coarse = coarse_triangles(&positions, faces);
         let n = coarse.len() / 3;
@@ -142,12 +143,6 @@ mod tests {
         );
         // A small mesh is drawn whole.
         let small = crate::generate::cube_sphere(20);
-        let p: Vec<[f32; 3]> = small
-            .mesh
-            .positions
-            .iter()
-            .map(|p| p.as_vec3().to_array())
-            .collect();
-        assert!(coarse_triangles(&p, &small.mesh.faces).is_empty());
+        assert!(coarse_triangles(&in_f32(&small.mesh), &small.mesh.faces).is_empty());
     }
 }
