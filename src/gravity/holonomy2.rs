@@ -72,9 +72,10 @@ pub fn levi_civita_links(
 }
 
 /// Each face's normal point (see the module docs) as a 3D point in the face's plane
-/// through its centroid (the plane of its frame, [`Frame::of_quad`]); `fits` gives H at the
-/// vertices (the mean of a face's corners, carried into its frame). Where H is unknown or the two conditions are degenerate
-/// (parabolic or flat surface, K ≈ 0) the point falls back towards the centroid.
+/// through its centroid (the plane of its frame, [`Frame::of_quad`]); `fits` gives H at
+/// the vertices (the mean of a face's corners, carried into its frame). Where H is unknown
+/// or the two conditions are degenerate (parabolic or flat surface, K ≈ 0) the point falls
+/// back towards the centroid.
 pub fn normal_points(
     topo: &Topology,
     positions: &[DVec3],
