@@ -10,7 +10,7 @@
 //! (the values, range and GPU inputs derived from them; zoom and picking), `screenshot`,
 //! `ui` (the panels), `overlay` (glyphs and marks drawn over the 3D view), `learn` (the
 //! walkthrough and lessons), `repairs`, `files`, `paper`, `help`, `render` (wgpu), `camera`,
-//! `worker` (the thread).
+//! `worker` (the thread), `launch` (the window opened from the command line, the fonts).
 
 pub mod background;
 pub mod bench;
@@ -19,6 +19,7 @@ mod commands;
 pub mod files;
 pub mod formula;
 pub mod help;
+mod launch;
 pub mod learn;
 mod overlay;
 pub mod paper;
@@ -47,6 +48,7 @@ use render::LineVertex;
 use worker::{Loaded, Reply, Results, Source, Worker};
 
 pub use commands::{Command, Extreme};
+pub use launch::{run, Launch};
 pub use settings::{Quantity, RangeChoice, ScaleChoice, Settings};
 
 /// A loaded surface's name for the title: a file's name without its folder; a generated
@@ -247,7 +249,7 @@ impl App {
         let coarse_while_moving = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
             rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
         });
-        install_fonts(&cc.egui_ctx);
+        launch::install_fonts(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         let worker = Worker::spawn(move || ctx.request_repaint());
         worker.set_input_options(settings.input_options());
@@ -521,82 +523,4 @@ impl eframe::App for App {
         self.settings.orthographic = self.camera.orthographic;
         eframe::set_value(storage, SETTINGS_KEY, &self.settings);
     }
-}
-
-/// What the command line asks of the viewer at start.
-#[derive(Default)]
-pub struct Launch {
-    /// Save the 3D view with its colour bar here once computed, then quit.
-    pub screenshot: Option<PathBuf>,
-    /// Show this method.
-    pub method: Option<Method>,
-    /// Colour by vertex values, interpolated.
-    pub smooth: bool,
-    /// The colour scale.
-    pub scale: Option<ScaleChoice>,
-    /// Inner size in points (default 1600 × 1000).
-    pub window_size: Option<[f32; 2]>,
-}
-
-/// Opens the viewer's window on `source` (or the default surface) and runs until it
-/// closes; with `launch.screenshot`, saves the 3D view once the curvature is computed and
-/// quits.
-pub fn run(source: Option<Source>, launch: Launch) -> anyhow::Result<()> {
-    let started = Instant::now();
-    let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_inner_size(launch.window_size.unwrap_or([1600.0, 1000.0]))
-            .with_title("zweibein")
-            .with_drag_and_drop(true),
-        renderer: eframe::Renderer::Wgpu,
-        // A size asked for on the command line is for this run: it is not saved as the
-        // window's size for the next session.
-        persist_window: launch.window_size.is_none(),
-        ..Default::default()
-    };
-    eframe::run_native(
-        "zweibein",
-        options,
-        Box::new(move |cc| {
-            let mut app = App::new(cc, source);
-            app.started = started;
-            app.screenshot_and_quit = launch.screenshot.map(|p| (p, false));
-            app.window_size = launch.window_size;
-            if let Some(m) = launch.method {
-                app.settings.method = m;
-            }
-            if let Some(s) = launch.scale {
-                app.settings.scale = s;
-            }
-            app.settings.smooth_colours |= launch.smooth;
-            Ok(Box::new(app))
-        }),
-    )
-    .map_err(|e| anyhow::anyhow!("the viewer failed: {e}"))
-}
-
-/// egui's default fonts, with DejaVu Sans (assets/fonts, Bitstream Vera licence) as the
-/// fallback for the mathematics they lack: arrows, operators, sub- and superscripts; and its
-/// Greek block (a subset, `DejaVuSans-Greek.ttf`) ahead of the default font, whose χ is
-/// drawn like an x.
-fn install_fonts(ctx: &egui::Context) {
-    let mut fonts = egui::FontDefinitions::default();
-    fonts.font_data.insert(
-        "DejaVuSans".to_owned(),
-        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
-            "../../assets/fonts/DejaVuSans.ttf"
-        ))),
-    );
-    fonts.font_data.insert(
-        "DejaVuSansGreek".to_owned(),
-        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
-            "../../assets/fonts/DejaVuSans-Greek.ttf"
-        ))),
-    );
-    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
-        let list = fonts.families.entry(family).or_default();
-        list.insert(0, "DejaVuSansGreek".to_owned());
-        list.push("DejaVuSans".to_owned());
-    }
-    ctx.set_fonts(fonts);
 }
