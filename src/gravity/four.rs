@@ -10,7 +10,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::torsion::polar;
+use super::torsion::{cmul, polar};
 use super::zweibein::Frame;
 
 /// Four values, one per lane.
@@ -134,7 +134,9 @@ pub fn atan2(y: Lanes, x: Lanes) -> Lanes {
 }
 
 /// [`super::torsion`]'s `fast_polar` in lanes: the polar angle to within 3e-4 rad, for
-/// choosing between the roots only.
+/// choosing between the roots only. Written out here rather than called lane by lane: the
+/// scalar one's early return keeps the lanes apart (the torsion stage 0.44 → 0.49–0.60 s,
+/// measured).
 #[inline(always)]
 fn fast_polar(p: V2) -> Lanes {
     use std::f64::consts::{FRAC_PI_2, PI};
@@ -294,8 +296,8 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
             // A near tie: the exact angles choose, as the scalar form does.
             let exact = |(e1, e2): (V2, V2)| {
                 let d = [
-                    polar(crate::gravity::torsion::cmul(e1.lane(c), ref1.lane(c))),
-                    polar(crate::gravity::torsion::cmul(e2.lane(c), ref2.lane(c))),
+                    polar(cmul(e1.lane(c), ref1.lane(c))),
+                    polar(cmul(e2.lane(c), ref2.lane(c))),
                 ];
                 d[0] * d[0] + d[1] * d[1]
             };
