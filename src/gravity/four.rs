@@ -16,9 +16,19 @@ use super::zweibein::Frame;
 /// Four values, one per lane.
 pub type Lanes = [f64; 4];
 
+/// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` and arrays' `map` go
+/// through closures the compiler does not always inline, and one left out of line is
+/// compiled without AVX2 (the kernel spent most of its time in three such, two lanes at a
+/// time).
 #[inline(always)]
 fn map(f: impl Fn(usize) -> f64) -> Lanes {
-    std::array::from_fn(f)
+    [f(0), f(1), f(2), f(3)]
+}
+
+/// `[f(0), f(1), f(2)]`: the three coordinates, as [`map`] does the lanes.
+#[inline(always)]
+fn xyz<T>(f: impl Fn(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
 }
 
 /// A 2D vector in four lanes.
@@ -213,16 +223,20 @@ fn face_side_avx2(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4]) -> Fa
 #[inline(always)]
 pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4]) -> FaceSide {
     let nan = Frame::NAN;
-    let f = across.map(|a| a.unwrap_or(&nan));
-    let present = across.map(|a| a.is_some());
+    let frame = |k: usize| across[k].unwrap_or(&nan);
+    let f = [frame(0), frame(1), frame(2), frame(3)];
+    let present = [
+        across[0].is_some(),
+        across[1].is_some(),
+        across[2].is_some(),
+        across[3].is_some(),
+    ];
     // Edge k = p[k+1] − p[k] in lane k.
-    let edge = [0, 1, 2].map(|a| map(|k| p[(k + 1) & 3][a] - p[k][a]));
-    let frame_lanes = |t: fn(&Frame) -> DVec3| [0, 1, 2].map(|a| map(|k| t(f[k])[a]));
-    let there = V2::new(
-        dot(edge, frame_lanes(|f| f.t1)),
-        dot(edge, frame_lanes(|f| f.t2)),
-    );
-    let splat = |v: DVec3| [v.x, v.y, v.z].map(|c| [c; 4]);
+    let edge = xyz(|a| map(|k| p[(k + 1) & 3][a] - p[k][a]));
+    let t1 = xyz(|a| map(|k| f[k].t1[a]));
+    let t2 = xyz(|a| map(|k| f[k].t2[a]));
+    let there = V2::new(dot(edge, t1), dot(edge, t2));
+    let splat = |v: DVec3| [[v.x; 4], [v.y; 4], [v.z; 4]];
     let here = V2::new(dot(edge, splat(own.t1)), dot(edge, splat(own.t2)));
     let unit = there.mul_conj(here).normalize_or(f64::NAN);
     let angle = atan2(unit.y, unit.x);
@@ -235,9 +249,9 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     );
     // The diagonals p3 − p1, p0 − p2 in the face's frame, measured; lane c's w is
     // diagonal c & 1, negated for c ≥ 2.
-    let diagonal = [p[3] - p[1], p[0] - p[2]].map(|d| own.project(d));
-    let d_len = diagonal.map(|d| d.length());
-    let d_unit = [0, 1].map(|j| diagonal[j] / d_len[j]);
+    let diagonal = [own.project(p[3] - p[1]), own.project(p[0] - p[2])];
+    let d_len = [diagonal[0].length(), diagonal[1].length()];
+    let d_unit = [diagonal[0] / d_len[0], diagonal[1] / d_len[1]];
     let sign = |c: usize| if c < 2 { 1.0 } else { -1.0 };
     let w = V2::new(
         map(|c| sign(c) * diagonal[c & 1].x),
@@ -274,22 +288,23 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     let sin = map(|c| (1.0 - cos[c] * cos[c]).max(0.0).sqrt());
     let base = v_unit.mul_conj(w_unit);
     let sines = [map(|c| -sin[c]), sin];
-    let [a, b] = sines.map(
-        #[inline(always)]
-        |sin| {
-            let e2 = base.mul(V2::new(cos, sin));
-            let turned = v.mul_conj(e2);
-            let q = V2::new(map(|c| w.x[c] + turned.x[c]), map(|c| w.y[c] + turned.y[c]));
-            (u.mul_conj(q), e2)
-        },
-    );
-    let [da, db] = [a, b].map(
-        #[inline(always)]
-        |(e1, e2): (V2, V2)| {
-            let (d1, d2) = (fast_polar(e1.mul(ref1)), fast_polar(e2.mul(ref2)));
-            map(|c| d1[c] * d1[c] + d2[c] * d2[c])
-        },
-    );
+    // Each root by a function always inlined (a closure, or an array's `map` over the
+    // two, could be left out of line).
+    #[inline(always)]
+    fn root([u, v, w, base]: [V2; 4], cos: Lanes, sin: Lanes) -> (V2, V2) {
+        let e2 = base.mul(V2::new(cos, sin));
+        let turned = v.mul_conj(e2);
+        let q = V2::new(map(|c| w.x[c] + turned.x[c]), map(|c| w.y[c] + turned.y[c]));
+        (u.mul_conj(q), e2)
+    }
+    #[inline(always)]
+    fn distance((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> Lanes {
+        let (d1, d2) = (fast_polar(e1.mul(ref1)), fast_polar(e2.mul(ref2)));
+        map(|c| d1[c] * d1[c] + d2[c] * d2[c])
+    }
+    let a = root([u, v, w, base], cos, sines[0]);
+    let b = root([u, v, w, base], cos, sines[1]);
+    let (da, db) = (distance(a, ref1, ref2), distance(b, ref1, ref2));
     let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
     for c in 0..4 {
         if valid[c] != 0.0 && !((da[c] - db[c]).abs() > 1e-2) {
