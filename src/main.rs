@@ -5,6 +5,10 @@ use clap::Parser;
 
 mod cli;
 
+#[cfg(target_os = "linux")]
+#[global_allocator]
+static ALLOCATOR: cli::pages::HugePages = cli::pages::HugePages;
+
 fn main() -> std::process::ExitCode {
     cli::run(cli::Cli::parse())
 }

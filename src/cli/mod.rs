@@ -8,6 +8,8 @@ mod choices;
 mod compute;
 mod info;
 mod input;
+#[cfg(target_os = "linux")]
+pub(crate) mod pages;
 mod paper;
 mod validate;
 mod view;
