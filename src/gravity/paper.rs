@@ -52,7 +52,7 @@ impl CellSolve {
 
     fn from_system(system: &CellSystem, solver: Solver) -> CellSolve {
         CellSolve {
-            solution: system.problem.solve(solver),
+            solution: system.solve(solver),
             right: Some(Across::of(system.right)),
             top: Some(Across::of(system.top)),
         }

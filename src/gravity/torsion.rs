@@ -46,6 +46,13 @@ pub fn rot(theta: f64, x: DVec2) -> DVec2 {
     DVec2::new(c * x.x + s * x.y, -s * x.x + c * x.y)
 }
 
+/// `e^{iθ}` as a 2D vector.
+#[inline]
+fn unit(theta: f64) -> DVec2 {
+    let (s, c) = theta.sin_cos();
+    DVec2::new(c, s)
+}
+
 /// `d/dθ Rot(θ) x`.
 #[inline]
 fn rot_derivative(theta: f64, x: DVec2) -> DVec2 {
@@ -188,10 +195,12 @@ impl TorsionProblem {
     /// Computed in unit complex numbers (`Rot(θ) x` is `x e^{−iθ}`); the chosen pair costs
     /// two `atan2`, the choice a cheap approximation (exact on near ties).
     pub fn solve_closed(&self) -> TorsionSolution {
-        let units = self.reference.map(|r| {
-            let (s, c) = r.sin_cos();
-            DVec2::new(c, s)
-        });
+        self.solve_closed_from(self.reference.map(unit))
+    }
+
+    /// [`TorsionProblem::solve_closed`] with the references also given as the unit complex
+    /// numbers `e^{i ref}` they were measured as (no sine and cosine of the angles).
+    pub fn solve_closed_from(&self, units: [DVec2; 2]) -> TorsionSolution {
         match self.solve_closed_offsets(units) {
             Some(ClosedOffsets {
                 offsets: d,
@@ -387,6 +396,19 @@ pub struct CellSystem {
     pub right: (FaceId, usize),
     /// The face across the top edge (n+2) and its local index of that edge.
     pub top: (FaceId, usize),
+    /// The references as unit complex numbers `e^{i ref}`, as measured (the angles in
+    /// `problem` are their polar angles).
+    pub reference_unit: [DVec2; 2],
+}
+
+impl CellSystem {
+    /// The solution by `solver`: the closed form from the measured unit references.
+    pub fn solve(&self, solver: Solver) -> TorsionSolution {
+        match solver {
+            Solver::Closed => self.problem.solve_closed_from(self.reference_unit),
+            Solver::Newton => self.problem.solve_newton(None),
+        }
+    }
 }
 
 /// Assembles the torsion system of the cell `at`: `u` is the right edge D − B in the right
@@ -438,16 +460,21 @@ pub fn cell_system_with(
     let u = fr.project(right_edge);
     let v = ft.project(top_edge);
     let w = own.project(cell.c - cell.b);
-    let reference = reference.unwrap_or_else(|| {
-        [
-            link_reference(own, fr, right_edge),
-            link_reference(own, ft, top_edge),
-        ]
-    });
+    let (reference, reference_unit) = match reference {
+        Some(angles) => (angles, angles.map(unit)),
+        None => {
+            let units = [
+                link_reference_unit(own, fr, right_edge),
+                link_reference_unit(own, ft, top_edge),
+            ];
+            (units.map(polar), units)
+        }
+    };
     Some(CellSystem {
         problem: TorsionProblem { u, v, w, reference },
         right,
         top,
+        reference_unit,
     })
 }
 
