@@ -8,7 +8,9 @@ use glam::{DVec2, DVec3};
 
 use super::labelling::{CellLabel, Direction, Labelling};
 use super::paper::{plaquette_holonomy, scalar_curvature};
-use super::torsion::{cell_system, rot, CellAt, Solver, TorsionProblem, TorsionSolution};
+use super::torsion::{
+    cell_system, rot, CellAt, CellSystem, Solver, TorsionProblem, TorsionSolution,
+};
 use super::zweibein::{Cell, Frame, Zweibein};
 use crate::topology::{FaceData, FaceId, Topology, VertexId};
 
@@ -81,7 +83,7 @@ fn neighbour(
     // The frame the engine uses for g: from g's own labelling (the propagated one differs
     // only across a labelling clash).
     let frame = own_frame(topo, positions, labelling, g, labelling.cells[g])?;
-    let solution = system(topo, positions, labelling, g, s).map(|p| p.solve(solver));
+    let solution = system(topo, positions, labelling, g, s).map(|c| c.solve(solver));
     Some(Neighbour {
         face: g,
         label,
@@ -115,7 +117,7 @@ fn system(
     labelling: &Labelling,
     g: FaceId,
     s: usize,
-) -> Option<TorsionProblem> {
+) -> Option<CellSystem> {
     let o = labelling.orientation;
     let right = topo.across(g, o.edge(s, Direction::Right))?.0;
     let top = topo.across(g, o.edge(s, Direction::Top))?.0;
@@ -129,7 +131,7 @@ fn system(
         orientation: o,
         start_edge: s,
     };
-    cell_system(topo, positions, &frames, at).map(|c| c.problem)
+    cell_system(topo, positions, &frames, at)
 }
 
 impl CellStory {
@@ -160,8 +162,10 @@ impl CellStory {
         let diagonal_from_top = top.as_ref().and_then(|n| across(n, Direction::Right));
         let diagonal_frame =
             diagonal.and_then(|h| own_frame(topo, positions, labelling, h, labelling.cells[h]));
-        let problem = system(topo, positions, labelling, f, s);
-        let solution = problem.map(|p| p.solve(solver));
+        let own_system = system(topo, positions, labelling, f, s);
+        // As the engine solves it (from the references as measured).
+        let solution = own_system.as_ref().map(|c| c.solve(solver));
+        let problem = own_system.map(|c| c.problem);
         let closes = diagonal.is_some() && diagonal == diagonal_from_top;
         // The engine's lattice rule (paper method): every face of the stencil — n, n+1,
         // n+2 and the faces their torsion cells reach — has only valence-4 interior corners.
