@@ -81,14 +81,48 @@ pub fn angle_defect(
 /// points.
 pub const MAX_RING: usize = 1024;
 
+/// The vertices of a ring so far while it is small: open addressing in a table of 128
+/// slots (at most [`SMALL_RING`] + 1 of them filled), which answers "met before?" in a probe
+/// or two where a search of the ring took up to 64 comparisons (a regular vertex's two-ring
+/// has 24 vertices, met 136 times: that search was most of the quadric fit's time).
+struct SmallSet([u32; 128]);
+
+/// Past this many vertices a ring's membership is kept in a hash set.
+const SMALL_RING: usize = 64;
+
+impl SmallSet {
+    const EMPTY: u32 = u32::MAX;
+
+    fn new() -> SmallSet {
+        SmallSet([SmallSet::EMPTY; 128])
+    }
+
+    /// Adds `w`; true when it was not there.
+    #[inline]
+    fn insert(&mut self, w: VertexId) -> bool {
+        let mut slot = (w.0.wrapping_mul(0x9e37_79b1) >> 25) as usize;
+        loop {
+            match self.0[slot] {
+                SmallSet::EMPTY => {
+                    self.0[slot] = w.0;
+                    return true;
+                }
+                x if x == w.0 => return false,
+                _ => slot = (slot + 1) & 127,
+            }
+        }
+    }
+}
+
 /// The vertices sharing a face with `v` (its face 1-ring; 8 at a regular quad vertex),
 /// appended to `out` without duplicates and without `v`, in the order first met; false when
-/// `out` would grow past [`MAX_RING`]. `seen` takes over from a linear search once the ring
-/// is large (the order, hence every result, is the same either way).
+/// `out` would grow past [`MAX_RING`]. `small` holds what `out` holds until the ring is
+/// large, then `seen` takes over (the order, hence every result, is the same either way).
 fn face_ring(
     topo: &Topology,
     v: VertexId,
     out: &mut Vec<VertexId>,
+    small: &mut SmallSet,
     seen: &mut Option<std::collections::HashSet<VertexId>>,
 ) -> bool {
     for h in topo.vertex_ring(v) {
@@ -98,14 +132,14 @@ fn face_ring(
             }
             let new = match seen {
                 Some(s) => s.insert(w),
-                None => !out.contains(&w),
+                None => small.insert(w),
             };
             if new {
                 out.push(w);
                 if out.len() > MAX_RING {
                     return false;
                 }
-                if seen.is_none() && out.len() > 64 {
+                if seen.is_none() && out.len() > SMALL_RING {
                     *seen = Some(out.iter().copied().collect());
                 }
             }
@@ -118,13 +152,13 @@ fn face_ring(
 /// None past [`MAX_RING`] vertices.
 pub fn two_ring(topo: &Topology, v: VertexId) -> Option<Vec<VertexId>> {
     let mut ring = Vec::with_capacity(32);
-    let mut seen = None;
-    if !face_ring(topo, v, &mut ring, &mut seen) {
+    let (mut small, mut seen) = (SmallSet::new(), None);
+    if !face_ring(topo, v, &mut ring, &mut small, &mut seen) {
         return None;
     }
     let first = ring.len();
     for i in 0..first {
-        if !face_ring(topo, ring[i], &mut ring, &mut seen) {
+        if !face_ring(topo, ring[i], &mut ring, &mut small, &mut seen) {
             return None;
         }
     }
@@ -175,4 +209,80 @@ pub fn quadric(
         }
     })?;
     Ok(from_vertex_values(Method::Quadric, topo, per_vertex))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::QuadMesh;
+
+    /// The two face rings as first written: a search of the ring for every vertex met.
+    fn two_ring_by_search(topo: &Topology, v: VertexId) -> Option<Vec<VertexId>> {
+        let mut ring: Vec<VertexId> = Vec::new();
+        let add = |centre: VertexId, ring: &mut Vec<VertexId>| {
+            for h in topo.vertex_ring(centre) {
+                for w in topo.corners(h.face()) {
+                    if w != centre && !ring.contains(&w) {
+                        ring.push(w);
+                    }
+                }
+            }
+            ring.len() <= MAX_RING
+        };
+        if !add(v, &mut ring) {
+            return None;
+        }
+        for i in 0..ring.len() {
+            if !add(ring[i], &mut ring) {
+                return None;
+            }
+        }
+        ring.retain(|&w| w != v);
+        Some(ring)
+    }
+
+    /// A star of `n` quads around vertex 0: (0, r_i, o_i, r_{i+1}).
+    fn star(n: usize) -> QuadMesh {
+        let mut positions = vec![DVec3::ZERO];
+        let mut faces = Vec::new();
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let b = a + std::f64::consts::PI / n as f64;
+            positions.push(DVec3::new(a.cos(), a.sin(), 0.1 * (i % 3) as f64));
+            positions.push(DVec3::new(2.0 * b.cos(), 2.0 * b.sin(), 0.0));
+        }
+        for i in 0..n {
+            let r = |i: usize| 1 + 2 * (i % n) as u32;
+            faces.push([0, r(i), r(i) + 1, r(i + 1)]);
+        }
+        QuadMesh { positions, faces }
+    }
+
+    /// The same vertices in the same order as the search gave, on an irregular mesh (valences
+    /// 3–11), and around vertices whose rings pass the small table's 64 (the hash set takes
+    /// over) and [`MAX_RING`] (no ring).
+    #[test]
+    fn two_rings_are_those_the_search_found() {
+        let cap = crate::generate::irregular::delaunay_cap(2.0, 400, 3);
+        let topo = Topology::build(&cap.mesh).unwrap();
+        let mut sizes = std::collections::BTreeSet::new();
+        for v in topo.vertex_ids() {
+            let ring = two_ring(&topo, v);
+            assert_eq!(ring, two_ring_by_search(&topo, v), "vertex {v:?}");
+            sizes.insert(ring.map_or(0, |r| r.len()));
+        }
+        assert!(sizes.len() > 5, "{sizes:?}");
+        for n in [20, 40, 600] {
+            let mesh = star(n);
+            let topo = Topology::build(&mesh).unwrap();
+            for v in [0, 1, 2].map(VertexId::new) {
+                assert_eq!(two_ring(&topo, v), two_ring_by_search(&topo, v), "star {n}");
+            }
+            let centre = two_ring(&topo, VertexId::new(0));
+            assert_eq!(
+                centre.map(|r| r.len()),
+                (2 * n <= MAX_RING).then_some(2 * n)
+            );
+        }
+    }
 }
