@@ -148,7 +148,13 @@ pub fn curvature(
         par_map_ids(topo.num_vertices, false, Stage::Curvature, progress, |v| {
             topo.is_boundary_vertex(v) || topo.valence(v) == 4
         })?;
-    let lattice_face = |g: FaceId| topo.corners(g).iter().all(|&v| lattice_vertex[v]);
+    // Once per face (each face is asked about by six stencils).
+    let lattice: FaceData<bool> =
+        par_map_ids(topo.num_faces(), false, Stage::Curvature, progress, |g| {
+            topo.corners(g).iter().all(|&v| lattice_vertex[v])
+        })?;
+    drop(lattice_vertex);
+    let lattice_face = |g: FaceId| lattice[g];
     // No face (the boundary) passes: that is the Boundary reason's business.
     let lattice_across = |a: Option<Across>| a.is_none_or(|a| lattice_face(a.face));
     let face_of = |a: Option<Across>| a.map(|a| a.face);
