@@ -177,9 +177,7 @@ impl Pipeline {
         Ok(topo)
     }
 
-    /// Runs every stage whose inputs changed since the last run. A labelling built anew
-    /// runs beside the stages that do not read it (every method's but the paper's, whose
-    /// frames follow it), and the holonomy method's last step reads it.
+    /// Runs every stage whose inputs changed since the last run.
     pub fn run(
         &mut self,
         options: Options,
@@ -196,78 +194,37 @@ impl Pipeline {
                 && o.orientation == options.orientation
                 && o.start_edge == options.start_edge
         };
-        let cached = match &self.labelling {
-            Some((o, l)) if same_labelling(o) => Some(l.clone()),
-            _ => None,
-        };
-        if cached.is_none() {
-            // A bad seed is refused before any work starts beside the labelling.
-            Labelling::check(topo.num_faces(), options.seed, options.start_edge)?;
-        }
-        let label = || -> Result<(Arc<Labelling>, f64), LabellingError> {
-            let t0 = Instant::now();
-            progress.report(Stage::Labelling, 0.0);
-            let l = Labelling::build(&topo, options.seed, options.orientation, options.start_edge)?;
-            progress.report(Stage::Labelling, 1.0);
-            Ok((Arc::new(l), t0.elapsed().as_secs_f64()))
-        };
-
-        let unit = self.unit.clone();
-        let positions = match &unit {
-            Some((_, p)) => &p[..],
-            None => &self.mesh.positions[..],
-        };
-        let holonomy_cache = &mut self.holonomy;
-        let exact = self.exact_gaussian.as_ref();
-        let topo_ref = &topo;
-        let mut independent = |seconds: &mut BTreeMap<Stage, f64>| {
-            without_labelling(
-                options,
-                topo_ref,
-                positions,
-                exact,
-                holonomy_cache,
-                progress,
-                seconds,
-            )
-        };
-        let (labelling, partial) = match cached {
-            Some(l) => (l, independent(&mut seconds)?),
-            None if options.method == Method::Paper => {
-                let (l, s) = label()?;
-                seconds.insert(Stage::Labelling, s);
+        let labelling = match &self.labelling {
+            Some((o, l)) if same_labelling(o) => l.clone(),
+            _ => {
+                let t0 = Instant::now();
+                progress.report(Stage::Labelling, 0.0);
+                let l = Arc::new(Labelling::build(
+                    &topo,
+                    options.seed,
+                    options.orientation,
+                    options.start_edge,
+                )?);
+                progress.report(Stage::Labelling, 1.0);
+                seconds.insert(Stage::Labelling, t0.elapsed().as_secs_f64());
                 self.labelling = Some((options, l.clone()));
-                (l, Partial::Paper)
-            }
-            None => {
-                let mut beside = BTreeMap::new();
-                let (l, partial) = rayon::join(label, || independent(&mut beside));
-                let (l, s) = l?;
-                seconds.insert(Stage::Labelling, s);
-                // Kept even when the other side failed or was cancelled (as before the two
-                // ran side by side).
-                self.labelling = Some((options, l.clone()));
-                let partial = partial?;
-                seconds.extend(beside);
-                (l, partial)
+                l
             }
         };
         if progress.cancelled() {
             return Err(PipelineError::Cancelled);
         }
 
+        let unit = self.unit.clone();
+        let positions = match &unit {
+            Some((_, p)) => &p[..],
+            None => &self.mesh.positions[..],
+        };
         let timed = |stage: Stage, seconds: &mut BTreeMap<Stage, f64>, t0: Instant| {
             seconds.insert(stage, t0.elapsed().as_secs_f64());
         };
-        let mut curvature = match partial {
-            Partial::Done(c) => c,
-            Partial::Links(links) => {
-                let t0 = Instant::now();
-                let c = holonomy::curvature(&topo, positions, &links, &labelling, progress)?;
-                timed(Stage::Curvature, &mut seconds, t0);
-                c
-            }
-            Partial::Paper => {
+        let curvature = match options.method {
+            Method::Paper => {
                 let t0 = Instant::now();
                 let frames = paper_frames(&topo, positions, &labelling);
                 timed(Stage::Frames, &mut seconds, t0);
@@ -294,7 +251,64 @@ impl Pipeline {
                 timed(Stage::Curvature, &mut seconds, t0);
                 c
             }
+            Method::Holonomy => {
+                let links = match &self.holonomy {
+                    Some((solver, links)) if *solver == options.solver => links.clone(),
+                    _ => {
+                        let t0 = Instant::now();
+                        let frames = quad_frames(&topo, positions);
+                        timed(Stage::Frames, &mut seconds, t0);
+                        let t0 = Instant::now();
+                        let links = Arc::new(holonomy::links(
+                            &topo,
+                            positions,
+                            frames,
+                            options.solver,
+                            progress,
+                        )?);
+                        timed(Stage::Torsion, &mut seconds, t0);
+                        self.holonomy = Some((options.solver, links.clone()));
+                        links
+                    }
+                };
+                let t0 = Instant::now();
+                let c = holonomy::curvature(&topo, positions, &links, &labelling, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::Holonomy2 => {
+                let t0 = Instant::now();
+                let frames = quad_frames(&topo, positions);
+                timed(Stage::Frames, &mut seconds, t0);
+                let t0 = Instant::now();
+                let c = holonomy2::curvature(&topo, positions, frames, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::AngleDefect => {
+                let t0 = Instant::now();
+                let c = baseline::angle_defect(&topo, positions, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::Quadric => {
+                let t0 = Instant::now();
+                let c = baseline::quadric(&topo, positions, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::QuadAngleDefect => {
+                let t0 = Instant::now();
+                let c = reference::quad_angle_defect(&topo, positions, progress)?;
+                timed(Stage::Curvature, &mut seconds, t0);
+                c
+            }
+            Method::Exact => {
+                let exact = self.exact_gaussian.as_ref().ok_or(PipelineError::NoExact)?;
+                reference::exact(&topo, exact)
+            }
         };
+        let mut curvature = curvature;
         if let (Some((s, _)), false) = (&unit, options.method == Method::Exact) {
             curvature.to_units(*s);
         }
@@ -306,71 +320,4 @@ impl Pipeline {
             seconds,
         })
     }
-}
-
-/// What a method computes before it needs the labelling.
-enum Partial {
-    /// The whole result (every method but these two).
-    Done(Curvature),
-    /// The holonomy method's link angles; its θ1, θ2 per face follow the labelling.
-    Links(Arc<Links>),
-    /// The paper's method, whose frames follow the labelling: nothing yet.
-    Paper,
-}
-
-/// The part of `options.method`'s work that does not read the labelling, timed into
-/// `seconds`; the holonomy method's links are taken from, or put into, `cache`.
-fn without_labelling(
-    options: Options,
-    topo: &Topology,
-    positions: &[glam::DVec3],
-    exact: Option<&Arc<Vec<f64>>>,
-    cache: &mut Option<(Solver, Arc<Links>)>,
-    progress: &dyn Progress,
-    seconds: &mut BTreeMap<Stage, f64>,
-) -> Result<Partial, PipelineError> {
-    let timed = |stage: Stage, seconds: &mut BTreeMap<Stage, f64>, t0: Instant| {
-        seconds.insert(stage, t0.elapsed().as_secs_f64());
-    };
-    let t0 = Instant::now();
-    let done = match options.method {
-        Method::Paper => return Ok(Partial::Paper),
-        Method::Holonomy => {
-            if let Some((solver, links)) = cache.as_ref() {
-                if *solver == options.solver {
-                    return Ok(Partial::Links(links.clone()));
-                }
-            }
-            let frames = quad_frames(topo, positions);
-            timed(Stage::Frames, seconds, t0);
-            let t0 = Instant::now();
-            let links = Arc::new(holonomy::links(
-                topo,
-                positions,
-                frames,
-                options.solver,
-                progress,
-            )?);
-            timed(Stage::Torsion, seconds, t0);
-            *cache = Some((options.solver, links.clone()));
-            return Ok(Partial::Links(links));
-        }
-        Method::Holonomy2 => {
-            let frames = quad_frames(topo, positions);
-            timed(Stage::Frames, seconds, t0);
-            let t0 = Instant::now();
-            let c = holonomy2::curvature(topo, positions, frames, progress)?;
-            timed(Stage::Curvature, seconds, t0);
-            return Ok(Partial::Done(c));
-        }
-        Method::AngleDefect => baseline::angle_defect(topo, positions, progress)?,
-        Method::Quadric => baseline::quadric(topo, positions, progress)?,
-        Method::QuadAngleDefect => reference::quad_angle_defect(topo, positions, progress)?,
-        Method::Exact => {
-            let exact = exact.ok_or(PipelineError::NoExact)?;
-            return Ok(Partial::Done(reference::exact(topo, exact)));
-        }
-    };
-    timed(Stage::Curvature, seconds, t0);
-    Ok(Partial::Done(done))
 }

@@ -183,7 +183,12 @@ impl Labelling {
         start_edge: usize,
     ) -> Result<Labelling, LabellingError> {
         let n = topo.num_faces();
-        Labelling::check(n, seed, start_edge)?;
+        if seed >= n {
+            return Err(LabellingError::InvalidSeed { seed, num_faces: n });
+        }
+        if start_edge > 3 {
+            return Err(LabellingError::InvalidStartEdge { start_edge });
+        }
         const UNSET: CellLabel = CellLabel {
             start_edge: u8::MAX,
             n1: 0,
@@ -253,18 +258,6 @@ impl Labelling {
             clashes,
             frame_clashes,
         })
-    }
-
-    /// Whether `seed` is one of `num_faces` faces and `start_edge` a local edge, as
-    /// [`Labelling::build`] requires.
-    pub fn check(num_faces: usize, seed: usize, start_edge: usize) -> Result<(), LabellingError> {
-        if seed >= num_faces {
-            return Err(LabellingError::InvalidSeed { seed, num_faces });
-        }
-        if start_edge > 3 {
-            return Err(LabellingError::InvalidStartEdge { start_edge });
-        }
-        Ok(())
     }
 
     /// The face across `f`'s edge in direction `d` (under `f`'s own labelling), and the
