@@ -274,9 +274,9 @@ pub(crate) fn from_vertex_values(
     // The vertex columns first and the per-vertex records let go, before the face columns
     // are allocated (the peak of memory otherwise holds both).
     let vertices = VertexValues {
-        phi: per_vertex.iter().map(|x| x.angle).collect(),
-        k: per_vertex.iter().map(|x| x.k).collect(),
-        area: per_vertex.iter().map(|x| x.area).collect(),
+        phi: per_vertex.par_column(|x| x.angle),
+        k: per_vertex.par_column(|x| x.k),
+        area: per_vertex.par_column(|x| x.area),
         fitted: VertexData::default(),
     };
     drop(per_vertex);
@@ -356,8 +356,8 @@ pub fn links(
     let angle = link_angles(topo, &sides, progress)?;
     Ok(Links {
         angle,
-        residual: sides.iter().map(|s| s.residual).collect(),
-        iterations: sides.iter().map(|s| s.iterations).collect(),
+        residual: sides.par_column(|s| s.residual),
+        iterations: sides.par_column(|s| s.iterations),
     })
 }
 

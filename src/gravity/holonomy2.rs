@@ -289,9 +289,9 @@ pub fn curvature(
     drop((duals, fits, points));
     let vertices = VertexValues {
         phi,
-        k: per_vertex.iter().map(|x| x.0).collect(),
-        area: per_vertex.iter().map(|x| x.1).collect(),
-        fitted: per_vertex.iter().map(|x| x.2).collect(),
+        k: per_vertex.par_column(|x| x.0),
+        area: per_vertex.par_column(|x| x.1),
+        fitted: per_vertex.par_column(|x| x.2),
     };
     drop(per_vertex);
     let result = from_vertex_columns(Method::Holonomy2, topo, vertices);

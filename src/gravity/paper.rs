@@ -4,7 +4,6 @@
 //! First order; depends (at that order) on the seed and orientation.
 
 use glam::DVec3;
-use rayon::prelude::*;
 
 use super::labelling::{Direction, Labelling};
 use super::torsion::{cell_system, wrap, CellAt, CellSystem, Solver, TorsionSolution};
@@ -209,21 +208,15 @@ pub fn curvature(
         },
     )?;
     drop(frames);
-    fn each<T: Sync, U: Send>(
-        from: &FaceData<T>,
-        f: impl Fn(&T) -> U + Sync + Send,
-    ) -> FaceData<U> {
-        FaceData::from_vec(from.par_iter().map(f).collect())
-    }
     let faces = FaceValues {
-        theta1: each(solves, |s| s.solution.theta[0]),
-        theta2: each(solves, |s| s.solution.theta[1]),
-        residual: each(solves, |s| s.solution.residual),
-        iterations: each(solves, |s| s.solution.iterations),
-        phi: each(&out, |o| o.phi),
-        r: each(&out, |o| o.r),
-        k: each(&out, |o| 0.5 * o.r),
-        undefined: each(&out, |o| o.undefined),
+        theta1: solves.par_column(|s| s.solution.theta[0]),
+        theta2: solves.par_column(|s| s.solution.theta[1]),
+        residual: solves.par_column(|s| s.solution.residual),
+        iterations: solves.par_column(|s| s.solution.iterations),
+        phi: out.par_column(|o| o.phi),
+        r: out.par_column(|o| o.r),
+        k: out.par_column(|o| 0.5 * o.r),
+        undefined: out.par_column(|o| o.undefined),
     };
     Ok(Curvature {
         method: Method::Paper,

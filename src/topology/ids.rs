@@ -132,6 +132,15 @@ impl<I, T> ElementData<I, T> {
         Self::from_vec(vec![value; n])
     }
 
+    /// `f` of every value, in parallel, as a column of the same elements.
+    pub fn par_column<U: Send>(&self, f: impl Fn(&T) -> U + Sync + Send) -> ElementData<I, U>
+    where
+        T: Sync,
+    {
+        use rayon::prelude::*;
+        ElementData::from_vec(self.values.par_iter().map(f).collect())
+    }
+
     /// The values as a plain vector, in the elements' order.
     pub fn into_vec(self) -> Vec<T> {
         self.values
