@@ -53,6 +53,7 @@ impl Frame {
     /// The labelling-independent frame of a quad (holonomy method, METHOD §6): normal =
     /// unit of the cross product of the diagonals, `t1` = local edge 0 projected onto the
     /// plane, `t2 = N × t1`.
+    #[inline]
     pub fn of_quad(p: [DVec3; 4]) -> Option<Frame> {
         let n = crate::geometry::quad_normal(&p).try_normalize()?;
         let e0 = p[1] - p[0];
