@@ -101,8 +101,13 @@ impl Topology {
             reoriented_faces: reoriented,
             notes,
         };
-        topo.build_vertex_rings()?;
-        topo.build_components();
+        // The rings' serial pass and the components' search read only the twins: they run
+        // side by side.
+        let (rings, (face_component, num_components)) =
+            rayon::join(|| topo.ring_starts(), || components(&topo.twin));
+        topo.face_component = face_component;
+        topo.num_components = num_components;
+        topo.check_vertex_rings(rings)?;
         topo.num_boundary_loops = topo.count_boundary_loops();
         if topo.num_isolated_vertices > 0 {
             topo.notes.push(format!(
@@ -244,8 +249,10 @@ impl Topology {
             .collect()
     }
 
-    fn build_vertex_rings(&mut self) -> Result<(), TopologyError> {
-        let mut vh = VertexData::filled(self.num_vertices, NONE);
+    /// Each vertex's outgoing half-edge to start its ring at (the boundary one where there
+    /// is one), with the counts of its outgoing and outgoing boundary half-edges.
+    fn ring_starts(&self) -> RingStarts {
+        let mut start = VertexData::filled(self.num_vertices, NONE);
         let mut outgoing: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
         let mut boundary_out: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
         for h in HalfedgeId::all(self.num_halfedges()) {
@@ -253,12 +260,26 @@ impl Topology {
             outgoing[v] += 1;
             if self.twin[h] == NONE {
                 boundary_out[v] += 1;
-                vh[v] = h.0;
-            } else if vh[v] == NONE {
-                vh[v] = h.0;
+                start[v] = h.0;
+            } else if start[v] == NONE {
+                start[v] = h.0;
             }
         }
-        self.vertex_halfedge = vh;
+        RingStarts {
+            start,
+            outgoing,
+            boundary_out,
+        }
+    }
+
+    /// Takes the rings' starts; refuses a vertex whose faces form more than one fan.
+    fn check_vertex_rings(&mut self, rings: RingStarts) -> Result<(), TopologyError> {
+        let RingStarts {
+            start,
+            outgoing,
+            boundary_out,
+        } = rings;
+        self.vertex_halfedge = start;
         self.num_isolated_vertices = outgoing.iter().filter(|&&n| n == 0).count();
         // The first vertex (in order) whose faces form more than one fan.
         let fault = (0..self.num_vertices as u32)
@@ -279,32 +300,6 @@ impl Topology {
                 },
             }),
         }
-    }
-
-    fn build_components(&mut self) {
-        let mut comp = FaceData::filled(self.num_faces(), NONE);
-        let mut queue = VecDeque::new();
-        let mut count = 0u32;
-        for seed in self.face_ids() {
-            if comp[seed] != NONE {
-                continue;
-            }
-            comp[seed] = count;
-            queue.push_back(seed);
-            while let Some(f) = queue.pop_front() {
-                for k in 0..4 {
-                    if let Some((g, _)) = self.across(f, k) {
-                        if comp[g] == NONE {
-                            comp[g] = count;
-                            queue.push_back(g);
-                        }
-                    }
-                }
-            }
-            count += 1;
-        }
-        self.face_component = comp;
-        self.num_components = count as usize;
     }
 
     fn count_boundary_loops(&self) -> usize {
@@ -332,6 +327,43 @@ impl Topology {
         }
         loops
     }
+}
+
+/// What [`Topology::ring_starts`] finds.
+struct RingStarts {
+    start: VertexData<u32>,
+    outgoing: VertexData<u32>,
+    boundary_out: VertexData<u32>,
+}
+
+/// The connected component of each face (through shared edges), numbered in the order of
+/// their lowest faces, and their number.
+fn components(twin: &HalfedgeData<u32>) -> (FaceData<u32>, usize) {
+    let num_faces = twin.len() / 4;
+    let mut comp = FaceData::filled(num_faces, NONE);
+    let mut stack = Vec::new();
+    let mut count = 0u32;
+    for seed in FaceId::all(num_faces) {
+        if comp[seed] != NONE {
+            continue;
+        }
+        comp[seed] = count;
+        stack.push(seed);
+        while let Some(f) = stack.pop() {
+            for k in 0..4 {
+                let t = twin[HalfedgeId::of(f, k)];
+                if t != NONE {
+                    let g = HalfedgeId(t).face();
+                    if comp[g] == NONE {
+                        comp[g] = count;
+                        stack.push(g);
+                    }
+                }
+            }
+        }
+        count += 1;
+    }
+    (comp, count as usize)
 }
 
 /// Iterator over a vertex's outgoing half-edges, anticlockwise; see [`Topology::vertex_ring`].
