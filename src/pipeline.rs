@@ -238,12 +238,12 @@ impl Pipeline {
                     progress,
                 )?;
                 timed(Stage::Torsion, &mut seconds, t0);
+                drop(frames);
                 let t0 = Instant::now();
                 let c = paper::curvature(
                     &topo,
                     positions,
                     &labelling,
-                    frames,
                     &solves,
                     options.solver,
                     progress,

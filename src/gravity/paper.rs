@@ -6,8 +6,10 @@
 use glam::DVec3;
 
 use super::labelling::{Direction, Labelling};
-use super::torsion::{cell_system, wrap, CellAt, CellSystem, Solver, TorsionSolution};
-use super::zweibein::{Cell, Frame};
+use super::torsion::{
+    cell_system, cell_system_with, wrap, CellAt, CellSystem, Solver, TorsionSolution,
+};
+use super::zweibein::{paper_frame, Cell, Frame};
 use super::{Curvature, FaceValues, Method, Undefined};
 use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, Topology, VertexData};
@@ -30,35 +32,26 @@ impl Across {
     }
 }
 
-/// One cell's own torsion solve, with the faces it links to.
+/// One cell's torsion solve under a start edge, with the faces it links to (the
+/// curvature's view of a solve: the stored solves keep only their solutions, the faces
+/// across being the topology's).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CellSolve {
+struct CellSolve {
     /// The solve's angles, residual and convergence.
-    pub solution: TorsionSolution,
-    /// The face across the right edge (n+1); `None` for a cell with no solve (on the
-    /// boundary).
-    pub right: Option<Across>,
+    solution: TorsionSolution,
+    /// The face across the right edge (n+1).
+    right: Across,
     /// The face across the top edge (n+2).
-    pub top: Option<Across>,
+    top: Across,
 }
 
 impl CellSolve {
-    const MISSING: CellSolve = CellSolve {
-        solution: TorsionSolution::FAILED,
-        right: None,
-        top: None,
-    };
-
     fn from_system(system: &CellSystem, solver: Solver) -> CellSolve {
         CellSolve {
             solution: system.solve(solver),
-            right: Some(Across::of(system.right)),
-            top: Some(Across::of(system.top)),
+            right: Across::of(system.right),
+            top: Across::of(system.top),
         }
-    }
-
-    fn exists(&self) -> bool {
-        self.right.is_some() && self.top.is_some()
     }
 }
 
@@ -76,7 +69,8 @@ pub fn scalar_curvature(phi: f64, area: f64) -> f64 {
     4.0 * (0.5 * phi).sin() / area
 }
 
-/// The torsion solve of every cell in its own labelling (`MISSING` where a neighbour is).
+/// The torsion solve of every cell in its own labelling ([`TorsionSolution::FAILED`]
+/// where a neighbour is missing).
 pub fn torsion(
     topo: &Topology,
     positions: &[DVec3],
@@ -84,10 +78,10 @@ pub fn torsion(
     frames: &FaceData<Frame>,
     solver: Solver,
     progress: &dyn Progress,
-) -> Result<FaceData<CellSolve>, Cancelled> {
+) -> Result<FaceData<TorsionSolution>, Cancelled> {
     par_map_ids(
         topo.num_faces(),
-        CellSolve::MISSING,
+        TorsionSolution::FAILED,
         Stage::Torsion,
         progress,
         |f: FaceId| {
@@ -98,21 +92,21 @@ pub fn torsion(
                 start_edge: s,
             };
             match cell_system(topo, positions, frames, at) {
-                Some(system) => CellSolve::from_system(&system, solver),
-                None => CellSolve::MISSING,
+                Some(system) => system.solve(solver),
+                None => TorsionSolution::FAILED,
             }
         },
     )
 }
 
-/// Per-face paper curvature from the cells' own solves. The frames are taken, and let go
-/// once the plaquettes are done (before the result's columns are built).
+/// Per-face paper curvature from the cells' own solves. The frames are not needed: the few
+/// solves a labelling clash asks for anew make their own (so the frames can go before this
+/// stage, which is the method's peak of memory).
 pub fn curvature(
     topo: &Topology,
     positions: &[DVec3],
     labelling: &Labelling,
-    frames: FaceData<Frame>,
-    solves: &FaceData<CellSolve>,
+    solves: &FaceData<TorsionSolution>,
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
@@ -123,20 +117,36 @@ pub fn curvature(
         undefined: Option<Undefined>,
     }
     let orientation = labelling.orientation;
+    // Cell g's own solve (in its own labelling), with the faces across its right and top
+    // edges; none on the boundary.
+    let own_solve = |g: FaceId| -> Option<CellSolve> {
+        let s = labelling.cells[g].start_edge as usize;
+        let across = |d| topo.across(g, orientation.edge(s, d)).map(Across::of);
+        Some(CellSolve {
+            solution: solves[g],
+            right: across(Direction::Right)?,
+            top: across(Direction::Top)?,
+        })
+    };
     // The solve at a neighbour under the labelling propagated from n: its own solve when
     // the labellings agree (everywhere but across a labelling clash), else a fresh one.
-    let neighbour_solve = |across: Option<Across>, from: Direction| -> Option<CellSolve> {
-        let Across { face: g, edge } = across?;
+    let neighbour_solve = |across: Across, from: Direction| -> Option<CellSolve> {
+        let Across { face: g, edge } = across;
         let s = orientation.start_edge_across(edge as usize, from);
         if s == labelling.cells[g].start_edge as usize {
-            Some(solves[g]).filter(CellSolve::exists)
+            own_solve(g)
         } else {
             let at = CellAt {
                 face: g,
                 orientation,
                 start_edge: s,
             };
-            cell_system(topo, positions, &frames, at)
+            // Each face's frame from its own labelling, as `paper_frames` made it.
+            let frame = |h: FaceId| {
+                let s = labelling.cells[h].start_edge as usize;
+                paper_frame(positions, &topo.faces[h], orientation, s)
+            };
+            cell_system_with(topo, positions, frame, at)
                 .map(|system| CellSolve::from_system(&system, solver))
         }
     };
@@ -154,9 +164,7 @@ pub fn curvature(
         })?;
     drop(lattice_vertex);
     let lattice_face = |g: FaceId| lattice[g];
-    // No face (the boundary) passes: that is the Boundary reason's business.
-    let lattice_across = |a: Option<Across>| a.is_none_or(|a| lattice_face(a.face));
-    let face_of = |a: Option<Across>| a.map(|a| a.face);
+    let lattice_across = |a: Across| lattice_face(a.face);
     let out: FaceData<Out> = par_map_ids(
         topo.num_faces(),
         Out {
@@ -172,10 +180,9 @@ pub fn curvature(
                 r: f64::NAN,
                 undefined: Some(reason),
             };
-            let own = solves[f];
-            if !own.exists() {
+            let Some(own) = own_solve(f) else {
                 return undefined(Undefined::Boundary);
-            }
+            };
             let (Some(right), Some(top)) = (
                 neighbour_solve(own.right, Direction::Right),
                 neighbour_solve(own.top, Direction::Top),
@@ -183,7 +190,7 @@ pub fn curvature(
                 return undefined(Undefined::Boundary);
             };
             // The plaquette closes when n+1's top neighbour is n+2's right neighbour.
-            if face_of(right.top) != face_of(top.right) {
+            if right.top.face != top.right.face {
                 return undefined(Undefined::IrregularPlaquette);
             }
             // Issue 12: the three torsion cells (n, n+1, n+2) and the cells they reach must
@@ -207,16 +214,23 @@ pub fn curvature(
             }
         },
     )?;
-    drop(frames);
+    // The plaquettes' columns first, so that they go before the solves' are built.
+    let (phi, r, k, undefined) = (
+        out.par_column(|o| o.phi),
+        out.par_column(|o| o.r),
+        out.par_column(|o| 0.5 * o.r),
+        out.par_column(|o| o.undefined),
+    );
+    drop(out);
     let faces = FaceValues {
-        theta1: solves.par_column(|s| s.solution.theta[0]),
-        theta2: solves.par_column(|s| s.solution.theta[1]),
-        residual: solves.par_column(|s| s.solution.residual),
-        iterations: solves.par_column(|s| s.solution.iterations),
-        phi: out.par_column(|o| o.phi),
-        r: out.par_column(|o| o.r),
-        k: out.par_column(|o| 0.5 * o.r),
-        undefined: out.par_column(|o| o.undefined),
+        theta1: solves.par_column(|s| s.theta[0]),
+        theta2: solves.par_column(|s| s.theta[1]),
+        residual: solves.par_column(|s| s.residual),
+        iterations: solves.par_column(|s| s.iterations),
+        phi,
+        r,
+        k,
+        undefined,
     };
     Ok(Curvature {
         method: Method::Paper,

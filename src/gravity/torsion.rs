@@ -420,7 +420,7 @@ pub fn cell_system(
     frames: &FaceData<Frame>,
     at: CellAt,
 ) -> Option<CellSystem> {
-    cell_system_with(topo, positions, frames, at, None)
+    cell_system_with(topo, positions, |g| &frames[g], at)
 }
 
 /// The Levi-Civita reference angle of the link f ← g for a vector `edge` along their
@@ -438,13 +438,13 @@ pub fn link_reference_unit(own: &Frame, other: &Frame, edge: DVec3) -> DVec2 {
     cmul(other.project(edge), conj(own.project(edge))).normalize_or(DVec2::NAN)
 }
 
-/// As [`cell_system`], with the two reference angles given when the caller has them.
-pub fn cell_system_with(
+/// As [`cell_system`], each face's frame given by `frame` (made when asked, where only a
+/// few cells need them).
+pub fn cell_system_with<F: std::borrow::Borrow<Frame>>(
     topo: &Topology,
     positions: &[DVec3],
-    frames: &FaceData<Frame>,
+    frame: impl Fn(FaceId) -> F,
     at: CellAt,
-    reference: Option<[f64; 2]>,
 ) -> Option<CellSystem> {
     let CellAt {
         face: f,
@@ -454,24 +454,24 @@ pub fn cell_system_with(
     let right = topo.across(f, orientation.edge(s, Direction::Right))?;
     let top = topo.across(f, orientation.edge(s, Direction::Top))?;
     let cell = Cell::new(positions, &topo.faces[f], orientation, s);
-    let (own, fr, ft) = (&frames[f], &frames[right.0], &frames[top.0]);
+    let (own, fr, ft) = (frame(f), frame(right.0), frame(top.0));
+    let (own, fr, ft) = (own.borrow(), fr.borrow(), ft.borrow());
     let right_edge = cell.d - cell.b;
     let top_edge = cell.d - cell.c;
     let u = fr.project(right_edge);
     let v = ft.project(top_edge);
     let w = own.project(cell.c - cell.b);
-    let (reference, reference_unit) = match reference {
-        Some(angles) => (angles, angles.map(unit)),
-        None => {
-            let units = [
-                link_reference_unit(own, fr, right_edge),
-                link_reference_unit(own, ft, top_edge),
-            ];
-            (units.map(polar), units)
-        }
-    };
+    let reference_unit = [
+        link_reference_unit(own, fr, right_edge),
+        link_reference_unit(own, ft, top_edge),
+    ];
     Some(CellSystem {
-        problem: TorsionProblem { u, v, w, reference },
+        problem: TorsionProblem {
+            u,
+            v,
+            w,
+            reference: reference_unit.map(polar),
+        },
         right,
         top,
         reference_unit,

@@ -170,16 +170,28 @@ pub fn paper_frames(
         .par_iter()
         .zip(labelling.cells.par_iter())
         .map(|(face, label)| {
-            let cell = Cell::new(
+            paper_frame(
                 positions,
                 face,
                 labelling.orientation,
                 label.start_edge as usize,
-            );
-            Frame::triangular_gauge(cell.e1(), cell.e2()).unwrap_or(Frame::NAN)
+            )
         })
         .collect();
     frames.into()
+}
+
+/// One face's triangular-gauge frame for start edge `s` ([`paper_frames`]' entry for a
+/// face labelled so).
+#[inline]
+pub fn paper_frame(
+    positions: &[DVec3],
+    face: &[u32; 4],
+    orientation: Orientation,
+    s: usize,
+) -> Frame {
+    let cell = Cell::new(positions, face, orientation, s);
+    Frame::triangular_gauge(cell.e1(), cell.e2()).unwrap_or(Frame::NAN)
 }
 
 /// Each face's labelling-independent frame (holonomy method).
