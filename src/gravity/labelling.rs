@@ -11,8 +11,6 @@
 //! | `+2` top     | `s + 2`       | `s - 2`   |
 //! | `-1` left    | `s + 3`       | `s - 3`   |
 
-use std::collections::VecDeque;
-
 use thiserror::Error;
 
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology};
@@ -197,7 +195,9 @@ impl Labelling {
         let mut cells = FaceData::filled(n, UNSET);
         let mut bfs_order = Vec::with_capacity(n);
         let mut seeds = Vec::with_capacity(topo.num_components);
-        let mut queue = VecDeque::new();
+        // The order the search reaches the faces is its queue: faces are appended when
+        // labelled and taken from `head` on.
+        let mut head = 0;
         let mut next_unlabelled = 0usize;
         let mut current = Some((FaceId::new(seed), start_edge));
         while let Some((s_face, s_edge)) = current {
@@ -207,16 +207,16 @@ impl Labelling {
                 n1: 1,
                 n2: 1,
             };
-            queue.push_back(s_face);
-            while let Some(f) = queue.pop_front() {
-                bfs_order.push(f);
+            bfs_order.push(s_face);
+            while let Some(&f) = bfs_order.get(head) {
+                head += 1;
                 let here = cells[f];
                 for d in Direction::PAPER_ORDER {
                     let k = orientation.edge(here.start_edge as usize, d);
                     if let Some((g, kg)) = topo.across(f, k) {
                         if cells[g].start_edge == u8::MAX {
                             cells[g] = propagate(orientation, here, d, kg);
-                            queue.push_back(g);
+                            bfs_order.push(g);
                         }
                     }
                 }
