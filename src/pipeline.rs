@@ -104,14 +104,16 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
-    /// The pipeline of `mesh`; nothing is computed until [`Pipeline::run`].
-    pub fn new(mesh: QuadMesh) -> Pipeline {
+    /// The pipeline of `mesh` (given as an `Arc`, it is shared, not copied); nothing is
+    /// computed until [`Pipeline::run`].
+    pub fn new(mesh: impl Into<Arc<QuadMesh>>) -> Pipeline {
+        let mesh: Arc<QuadMesh> = mesh.into();
         let s = crate::mesh::unit_scale(&mesh.positions);
         let unit =
             (s != 1.0).then(|| (s, Arc::new(mesh.positions.iter().map(|p| *p * s).collect())));
         Pipeline {
             unit,
-            mesh: Arc::new(mesh),
+            mesh,
             exact_gaussian: None,
             topology: None,
             pending_seconds: BTreeMap::new(),

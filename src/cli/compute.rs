@@ -51,8 +51,9 @@ pub(crate) fn compute(
     json: bool,
 ) -> Result<()> {
     let t0 = Instant::now();
-    let loaded = input.load()?;
+    let mut loaded = input.load()?;
     let load = t0.elapsed().as_secs_f64();
+    let input_faces = loaded.soup.num_faces();
     let t0 = Instant::now();
     let prepared = loaded.prepare()?;
     let prepare = t0.elapsed().as_secs_f64();
@@ -115,6 +116,7 @@ pub(crate) fn compute(
         &out,
         exact.as_deref().map(|k| &k[..]),
         [load, prepare, total],
+        input_faces,
     );
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -227,13 +229,15 @@ pub(crate) struct ReliabilityReport {
 impl Report {
     /// `[load, prepare, total]`: seconds reading the file, preparing it (repairs and the
     /// conversion to quads) and running the pipeline (topology onward).
-    /// `exact`: the exact K at the quad mesh's vertices, for generated surfaces.
+    /// `exact`: the exact K at the quad mesh's vertices, for generated surfaces;
+    /// `input_faces`: how many faces the file has.
     fn new(
         loaded: &Loaded,
         prepared: &Prepared,
         out: &Output,
         exact: Option<&[f64]>,
         times: [f64; 3],
+        input_faces: usize,
     ) -> Report {
         let vertices = prepared.mesh.positions.len();
         let s = out.curvature.summary();
@@ -251,7 +255,7 @@ impl Report {
             file: loaded.name.clone(),
             vertices,
             faces: out.topology.num_faces(),
-            input_faces: loaded.soup.num_faces(),
+            input_faces,
             conversion: prepared.quadified.as_ref().map(|q| q.conversion.clone()),
             euler_characteristic: out.topology.euler_characteristic(),
             boundary_loops: out.topology.num_boundary_loops,

@@ -91,9 +91,20 @@ impl Loaded {
     }
 
     /// The quad mesh the method runs on (converted when the input is not all quads).
-    pub fn prepare(&self) -> Result<Prepared> {
+    ///
+    /// The soup moves into the preparation, and `soup` is left empty (no faces; read nothing
+    /// from it afterwards): `compute` would otherwise hold the file's polygons twice beside
+    /// the quads (44 bytes a quad).
+    pub fn prepare(&mut self) -> Result<Prepared> {
+        let soup = std::mem::replace(
+            &mut self.soup,
+            PolygonSoup {
+                face_offsets: vec![0],
+                ..PolygonSoup::default()
+            },
+        );
         Ok(mesh::prepare::prepare_with(
-            self.soup.clone(),
+            soup,
             &self.path_or_name(),
             &self.repair,
         )?)

@@ -4,6 +4,7 @@
 //! all quads.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::DVec3;
 
@@ -18,8 +19,9 @@ use crate::geometry::SortedEdges;
 pub struct Prepared {
     /// The input faces (after the clean-ups), which values can be carried back to.
     pub soup: PolygonSoup,
-    /// The quads the method runs on.
-    pub mesh: QuadMesh,
+    /// The quads the method runs on (shared: a [`crate::pipeline::Pipeline`] made from
+    /// this holds the same copy).
+    pub mesh: Arc<QuadMesh>,
     /// How the quads were made, when the input was not all quads.
     pub quadified: Option<Quadified>,
     /// What was done on the way: the reader's notes, then these.
@@ -182,7 +184,7 @@ pub fn prepare_with(
     }
     Ok(Prepared {
         soup,
-        mesh,
+        mesh: Arc::new(mesh),
         quadified,
         notes,
         repairs,
