@@ -312,9 +312,10 @@ impl Sides {
         }
     }
 
-    /// [`TorsionProblem::solve_closed_offsets`] on these sides.
+    /// The closed form's root nearest the references (given as unit complex numbers
+    /// `e^{i ref}`), as complex numbers; `None` when `u`, `v` or `w` vanishes.
     #[inline]
-    pub fn closed_offsets(&self, reference: [DVec2; 2]) -> Option<ClosedOffsets> {
+    pub fn closed_choice(&self, reference: [DVec2; 2]) -> Option<ClosedChoice> {
         let ((u, lu), (v, lv, v_unit), (w, lw, w_unit)) = (self.u, self.v, self.w);
         if !(lv > 0.0 && lw > 0.0 && lu > 0.0 && (lu + lv + lw).is_finite()) {
             return None;
@@ -352,15 +353,38 @@ impl Sides {
             distance(offsets(a, polar)) <= distance(offsets(b, polar))
         };
         let (e1, e2) = if first { a } else { b };
-        let d = offsets((e1, e2), polar);
+        let offsets = [cmul(e1, ref1), cmul(e2, ref2)];
         let e1 = e1.normalize_or_zero();
         let defect = cmul(u, conj(e1)) - cmul(v, conj(e2)) - w;
-        Some(ClosedOffsets {
-            offsets: d,
+        Some(ClosedChoice {
+            offsets,
             residual: defect.length(),
             exact,
         })
     }
+
+    /// [`TorsionProblem::solve_closed_offsets`] on these sides.
+    #[inline]
+    pub fn closed_offsets(&self, reference: [DVec2; 2]) -> Option<ClosedOffsets> {
+        let c = self.closed_choice(reference)?;
+        Some(ClosedOffsets {
+            offsets: c.offsets.map(polar),
+            residual: c.residual,
+            exact: c.exact,
+        })
+    }
+}
+
+/// The closed form's chosen root before any angle is taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosedChoice {
+    /// `e^{i(θ − ref)}` of each link angle, unnormalised: their polar angles are the
+    /// offsets from the references.
+    pub offsets: [DVec2; 2],
+    /// `|Rot(θ1) u − Rot(θ2) v − w|`.
+    pub residual: f64,
+    /// Whether the root is exact (else the least-squares pair).
+    pub exact: bool,
 }
 
 /// The closed form's answer relative to the reference angles.
@@ -399,13 +423,18 @@ pub struct CellSystem {
     /// The references as unit complex numbers `e^{i ref}`, as measured (the angles in
     /// `problem` are their polar angles).
     pub reference_unit: [DVec2; 2],
+    /// The closed form's solution, found with the system: its two references and two
+    /// offsets are the four lanes of one arctangent ([`super::four::atan2`], within two
+    /// ulps of the C library's).
+    pub closed: TorsionSolution,
 }
 
 impl CellSystem {
-    /// The solution by `solver`: the closed form from the measured unit references.
+    /// The solution by `solver`: the closed form's from the measured unit references, or
+    /// Newton's from the reference angles.
     pub fn solve(&self, solver: Solver) -> TorsionSolution {
         match solver {
-            Solver::Closed => self.problem.solve_closed_from(self.reference_unit),
+            Solver::Closed => self.closed,
             Solver::Newton => self.problem.solve_newton(None),
         }
     }
@@ -465,16 +494,27 @@ pub fn cell_system_with<F: std::borrow::Borrow<Frame>>(
         link_reference_unit(own, fr, right_edge),
         link_reference_unit(own, ft, top_edge),
     ];
-    Some(CellSystem {
-        problem: TorsionProblem {
-            u,
-            v,
-            w,
-            reference: reference_unit.map(polar),
+    let choice = Sides::of(u, v, w).closed_choice(reference_unit);
+    let [o1, o2] = choice.map_or([DVec2::NAN; 2], |c| c.offsets);
+    let [r1, r2] = reference_unit;
+    // The references' angles and the offsets', in one four-lane arctangent.
+    let angle = super::four::atan2([r1.y, r2.y, o1.y, o2.y], [r1.x, r2.x, o1.x, o2.x]);
+    let reference = [angle[0], angle[1]];
+    let closed = match choice {
+        Some(c) => TorsionSolution {
+            theta: [wrap(angle[0] + angle[2]), wrap(angle[1] + angle[3])],
+            residual: c.residual,
+            converged: c.exact,
+            iterations: 0,
         },
+        None => TorsionSolution::FAILED,
+    };
+    Some(CellSystem {
+        problem: TorsionProblem { u, v, w, reference },
         right,
         top,
         reference_unit,
+        closed,
     })
 }
 
