@@ -424,8 +424,8 @@ pub struct CellSystem {
     /// `problem` are their polar angles).
     pub reference_unit: [DVec2; 2],
     /// The closed form's solution, found with the system: its two references and two
-    /// offsets are the four lanes of one arctangent ([`super::four::atan2`], within two
-    /// ulps of the C library's).
+    /// offsets are the four lanes of one arctangent (the holonomy method's four-lane one,
+    /// within two ulps of the C library's).
     pub closed: TorsionSolution,
 }
 
