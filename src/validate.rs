@@ -254,7 +254,7 @@ pub fn converted_sphere(n: usize, seed: u64) -> Surface {
     let exact_gaussian = vec![1.0; q.mesh.positions.len()];
     Surface {
         name: format!("converted delaunay-sphere N={n} seed={seed}"),
-        mesh: q.mesh,
+        mesh: std::sync::Arc::unwrap_or_clone(q.mesh),
         exact_gaussian,
     }
 }

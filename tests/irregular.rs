@@ -335,7 +335,7 @@ fn converted(positions: Vec<DVec3>, triangles: &[[u32; 3]]) -> QuadMesh {
     assert!(q.conversion.split);
     // Sharp features: the new points stay on the flat faces.
     assert_eq!(q.conversion.new_points.as_ref().unwrap().on_fit, 0);
-    q.mesh
+    std::sync::Arc::unwrap_or_clone(q.mesh)
 }
 
 #[test]

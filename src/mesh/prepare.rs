@@ -165,26 +165,31 @@ pub fn prepare_with(
         None if copied_from.is_empty() => None,
         None => Some((0..input_vertices as u32).chain(copied_from).collect()),
     };
-    let (mut mesh, mut quadified) = match soup.to_quad_mesh() {
-        Ok(mesh) => (mesh, None),
-        Err(_) => {
-            let edges = edges.unwrap_or_else(|| soup.sorted_edges());
-            let q = quadify_with(&soup, &edges);
-            notes.push(format!("converted to quads: {}", q.conversion.summary()));
-            (q.mesh.clone(), Some(q))
-        }
-    };
+    // The quads as they are, or as the conversion made them.
+    let mut converted: Result<QuadMesh, Quadified> = soup.to_quad_mesh().map_err(|_| {
+        let edges = edges.unwrap_or_else(|| soup.sorted_edges());
+        let q = quadify_with(&soup, &edges);
+        notes.push(format!("converted to quads: {}", q.conversion.summary()));
+        q
+    });
     if scale != 1.0 {
         let back = 1.0 / scale;
         soup.positions.iter_mut().for_each(|p| *p *= back);
-        mesh.positions.iter_mut().for_each(|p| *p *= back);
-        if let Some(q) = &mut quadified {
-            q.mesh.positions.iter_mut().for_each(|p| *p *= back);
-        }
+        let positions = match &mut converted {
+            Ok(mesh) => &mut mesh.positions,
+            // Not shared yet: no copy.
+            Err(q) => &mut Arc::make_mut(&mut q.mesh).positions,
+        };
+        positions.iter_mut().for_each(|p| *p *= back);
     }
+    // A converted mesh is held once, by the conversion's record and the result alike.
+    let (mesh, quadified) = match converted {
+        Ok(mesh) => (Arc::new(mesh), None),
+        Err(q) => (q.mesh.clone(), Some(q)),
+    };
     Ok(Prepared {
         soup,
-        mesh: Arc::new(mesh),
+        mesh,
         quadified,
         notes,
         repairs,

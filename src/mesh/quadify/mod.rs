@@ -11,6 +11,8 @@ mod pair;
 pub use pair::candidate_pairs;
 mod split;
 
+use std::sync::Arc;
+
 use glam::DVec3;
 
 use super::{PolygonSoup, QuadMesh};
@@ -114,8 +116,8 @@ impl Conversion {
 /// A quad mesh made from a polygon soup, with where each quad came from.
 #[derive(Clone, Debug)]
 pub struct Quadified {
-    /// The quads.
-    pub mesh: QuadMesh,
+    /// The quads (shared: [`crate::mesh::prepare`]'s mesh is this one).
+    pub mesh: Arc<QuadMesh>,
     /// For each output quad, the input faces it covers and the area it covers of each
     /// (the second entry has weight 0 when the quad lies in one input face).
     pub origin: Vec<[(u32, f64); 2]>,
@@ -170,13 +172,72 @@ pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
         ..Default::default()
     };
 
-    // The polygon mesh after pairing: (loop, owners of its edges, origin faces).
-    let mut polys: Vec<Poly> = Vec::with_capacity(nf);
     let mut partner = vec![u32::MAX; nf];
     for &(a, b) in &pairs {
         partner[a as usize] = b;
         partner[b as usize] = a;
     }
+    let mut from_non_quad = Vec::new();
+    let (mesh, origin) = if partner
+        .iter()
+        .enumerate()
+        .all(|(f, &p)| p != u32::MAX || soup.face(f).len() == 4)
+    {
+        // Every face pairs or is a quad (a triangle mesh split from quads): the quads
+        // straight away, in the order the polygons below would give them, without a
+        // polygon record (two small vectors) per quad.
+        let mut faces = Vec::with_capacity(nf - pairs.len());
+        let mut origin = Vec::with_capacity(nf - pairs.len());
+        for (f, &p) in partner.iter().enumerate() {
+            let f = f as u32;
+            if p != u32::MAX {
+                if p < f {
+                    continue; // emitted with its partner
+                }
+                faces.push(join_corners(soup, f, p));
+                origin.push(whole_origin_of(soup, &[f, f, p, p]));
+                conversion.paired += 1;
+            } else {
+                let c = soup.face(f as usize);
+                faces.push([c[0], c[1], c[2], c[3]]);
+                origin.push(whole_origin_of(soup, &[f; 4]));
+                conversion.kept_quads += 1;
+            }
+        }
+        (
+            QuadMesh {
+                positions: soup.positions.clone(),
+                faces,
+            },
+            origin,
+        )
+    } else {
+        converted_polygons(soup, &partner, &mut conversion, &mut from_non_quad)
+    };
+    if !conversion.split {
+        conversion.unchanged_quads = conversion.kept_quads;
+        from_non_quad = vec![false; mesh.faces.len()];
+    }
+    debug_assert_eq!(from_non_quad.len(), mesh.faces.len());
+    conversion.output_faces = mesh.faces.len();
+    conversion.irregular_vertices = irregular_vertices(&mesh);
+    Quadified {
+        mesh: Arc::new(mesh),
+        origin,
+        conversion,
+        from_non_quad,
+    }
+}
+
+/// [`quadify_with`]'s polygons after pairing (each with the owners of its edges) when some
+/// are not quads (an unpaired triangle, an n-gon): split into quads ([`split`]).
+fn converted_polygons(
+    soup: &PolygonSoup,
+    partner: &[u32],
+    conversion: &mut Conversion,
+    from_non_quad: &mut Vec<bool>,
+) -> (QuadMesh, Vec<[(u32, f64); 2]>) {
+    let mut polys: Vec<Poly> = Vec::with_capacity(partner.len());
     for (f, &p) in partner.iter().enumerate() {
         let corners = soup.face(f);
         if p != u32::MAX {
@@ -199,50 +260,20 @@ pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
         }
     }
 
-    let all_quads = polys.iter().all(|p| p.corners.len() == 4);
-    let mut from_non_quad = Vec::new();
-    let (mesh, origin) = if all_quads {
-        let origin = polys.iter().map(|p| whole_origin(soup, p)).collect();
-        let faces = polys
-            .iter()
-            .map(|p| [p.corners[0], p.corners[1], p.corners[2], p.corners[3]])
-            .collect();
-        (
-            QuadMesh {
-                positions: soup.positions.clone(),
-                faces,
-            },
-            origin,
-        )
-    } else {
-        conversion.split = true;
-        conversion.irregular_introduced = polys.iter().filter(|p| p.corners.len() != 4).count();
-        let mut cut = split(soup, &polys);
-        conversion.split_faces = cut.through_centre + cut.in_two;
-        conversion.strip_quads = cut.in_two;
-        conversion.crossed_quads = cut.in_four;
-        conversion.unchanged_quads = polys
-            .iter()
-            .zip(&cut.whole_polys)
-            .filter(|(p, &w)| w && p.edge_owner.iter().all(|&o| o == p.edge_owner[0]))
-            .count();
-        conversion.new_points = Some(place_on_fit(soup, &mut cut.mesh.positions, &cut.sources));
-        from_non_quad = cut.from_non_quad;
-        (cut.mesh, cut.origin)
-    };
-    if !conversion.split {
-        conversion.unchanged_quads = conversion.kept_quads;
-        from_non_quad = vec![false; mesh.faces.len()];
-    }
-    debug_assert_eq!(from_non_quad.len(), mesh.faces.len());
-    conversion.output_faces = mesh.faces.len();
-    conversion.irregular_vertices = irregular_vertices(&mesh);
-    Quadified {
-        mesh,
-        origin,
-        conversion,
-        from_non_quad,
-    }
+    conversion.split = true;
+    conversion.irregular_introduced = polys.iter().filter(|p| p.corners.len() != 4).count();
+    let mut cut = split(soup, &polys);
+    conversion.split_faces = cut.through_centre + cut.in_two;
+    conversion.strip_quads = cut.in_two;
+    conversion.crossed_quads = cut.in_four;
+    conversion.unchanged_quads = polys
+        .iter()
+        .zip(&cut.whole_polys)
+        .filter(|(p, &w)| w && p.edge_owner.iter().all(|&o| o == p.edge_owner[0]))
+        .count();
+    conversion.new_points = Some(place_on_fit(soup, &mut cut.mesh.positions, &cut.sources));
+    *from_non_quad = cut.from_non_quad;
+    (cut.mesh, cut.origin)
 }
 
 /// Interior vertices of valence ≠ 4 and boundary vertices of valence ≠ 2.
@@ -303,8 +334,13 @@ fn polygon_area(p: &[DVec3]) -> f64 {
 }
 
 fn whole_origin(soup: &PolygonSoup, p: &Poly) -> [(u32, f64); 2] {
-    let first = p.edge_owner[0];
-    match p.edge_owner.iter().find(|&&o| o != first) {
+    whole_origin_of(soup, &p.edge_owner)
+}
+
+/// The input faces a quad whose edges are owned by `owners` covers whole, with their areas.
+fn whole_origin_of(soup: &PolygonSoup, owners: &[u32]) -> [(u32, f64); 2] {
+    let first = owners[0];
+    match owners.iter().find(|&&o| o != first) {
         None => [(first, 1.0), (first, 0.0)],
         Some(&second) => {
             let a = |f: u32| {
