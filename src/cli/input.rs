@@ -96,13 +96,7 @@ impl Loaded {
     /// from it afterwards): `compute` would otherwise hold the file's polygons twice beside
     /// the quads (44 bytes a quad).
     pub fn prepare(&mut self) -> Result<Prepared> {
-        let soup = std::mem::replace(
-            &mut self.soup,
-            PolygonSoup {
-                face_offsets: vec![0],
-                ..PolygonSoup::default()
-            },
-        );
+        let soup = std::mem::replace(&mut self.soup, PolygonSoup::new());
         Ok(mesh::prepare::prepare_with(
             soup,
             &self.path_or_name(),
