@@ -104,7 +104,7 @@ impl Topology {
         // The rings' serial pass and the components' search read only the twins: they run
         // side by side.
         let (rings, (face_component, num_components)) =
-            rayon::join(|| topo.ring_starts(), || components(&topo.twin));
+            rayon::join(|| topo.ring_starts(), || topo.components());
         topo.face_component = face_component;
         topo.num_components = num_components;
         topo.check_vertex_rings(rings)?;
@@ -302,6 +302,33 @@ impl Topology {
         }
     }
 
+    /// The connected component of each face (through shared edges), numbered in the order
+    /// of their lowest faces, and their number.
+    fn components(&self) -> (FaceData<u32>, usize) {
+        let mut comp = FaceData::filled(self.num_faces(), NONE);
+        let mut stack = Vec::new();
+        let mut count = 0u32;
+        for seed in self.face_ids() {
+            if comp[seed] != NONE {
+                continue;
+            }
+            comp[seed] = count;
+            stack.push(seed);
+            while let Some(f) = stack.pop() {
+                for k in 0..4 {
+                    if let Some((g, _)) = self.across(f, k) {
+                        if comp[g] == NONE {
+                            comp[g] = count;
+                            stack.push(g);
+                        }
+                    }
+                }
+            }
+            count += 1;
+        }
+        (comp, count as usize)
+    }
+
     fn count_boundary_loops(&self) -> usize {
         let mut seen: HalfedgeData<bool> = HalfedgeData::filled(self.num_halfedges(), false);
         let mut loops = 0;
@@ -334,36 +361,6 @@ struct RingStarts {
     start: VertexData<u32>,
     outgoing: VertexData<u32>,
     boundary_out: VertexData<u32>,
-}
-
-/// The connected component of each face (through shared edges), numbered in the order of
-/// their lowest faces, and their number.
-fn components(twin: &HalfedgeData<u32>) -> (FaceData<u32>, usize) {
-    let num_faces = twin.len() / 4;
-    let mut comp = FaceData::filled(num_faces, NONE);
-    let mut stack = Vec::new();
-    let mut count = 0u32;
-    for seed in FaceId::all(num_faces) {
-        if comp[seed] != NONE {
-            continue;
-        }
-        comp[seed] = count;
-        stack.push(seed);
-        while let Some(f) = stack.pop() {
-            for k in 0..4 {
-                let t = twin[HalfedgeId::of(f, k)];
-                if t != NONE {
-                    let g = HalfedgeId(t).face();
-                    if comp[g] == NONE {
-                        comp[g] = count;
-                        stack.push(g);
-                    }
-                }
-            }
-        }
-        count += 1;
-    }
-    (comp, count as usize)
 }
 
 /// Iterator over a vertex's outgoing half-edges, anticlockwise; see [`Topology::vertex_ring`].
