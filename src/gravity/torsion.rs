@@ -449,7 +449,7 @@ pub fn cell_system(
     frames: &FaceData<Frame>,
     at: CellAt,
 ) -> Option<CellSystem> {
-    cell_system_with(topo, positions, |g| &frames[g], at)
+    cell_system_with(topo, positions, |g| frames[g], at)
 }
 
 /// The Levi-Civita reference angle of the link f ← g for a vector `edge` along their
@@ -469,10 +469,10 @@ pub fn link_reference_unit(own: &Frame, other: &Frame, edge: DVec3) -> DVec2 {
 
 /// As [`cell_system`], each face's frame given by `frame` (made when asked, where only a
 /// few cells need them).
-pub fn cell_system_with<F: std::borrow::Borrow<Frame>>(
+pub fn cell_system_with(
     topo: &Topology,
     positions: &[DVec3],
-    frame: impl Fn(FaceId) -> F,
+    frame: impl Fn(FaceId) -> Frame,
     at: CellAt,
 ) -> Option<CellSystem> {
     let CellAt {
@@ -483,8 +483,7 @@ pub fn cell_system_with<F: std::borrow::Borrow<Frame>>(
     let right = topo.across(f, orientation.edge(s, Direction::Right))?;
     let top = topo.across(f, orientation.edge(s, Direction::Top))?;
     let cell = Cell::new(positions, &topo.faces[f], orientation, s);
-    let (own, fr, ft) = (frame(f), frame(right.0), frame(top.0));
-    let (own, fr, ft) = (own.borrow(), fr.borrow(), ft.borrow());
+    let (own, fr, ft) = (&frame(f), &frame(right.0), &frame(top.0));
     let right_edge = cell.d - cell.b;
     let top_edge = cell.d - cell.c;
     let u = fr.project(right_edge);
