@@ -1,7 +1,7 @@
 //! Progress reports and cancellation for long stages, shared by the library's stages, the
 //! command line (a progress bar) and the viewer's worker thread.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use thiserror::Error;
@@ -107,24 +107,58 @@ where
     T: Send + Sync + Copy,
     F: Fn(usize) -> T + Sync,
 {
-    let mut out = vec![fill; n];
+    par_fill(n, fill, stage, progress, |start, chunk| {
+        for (i, slot) in chunk.iter_mut().enumerate() {
+            *slot = f(start + i);
+        }
+    })
+}
+
+/// As [`par_map`], `f` filling each chunk of slots at once, given the index of its first
+/// (for loops that do several elements together). The chunks' lengths are multiples of
+/// 8 but for the last.
+pub fn par_fill<T, F>(
+    n: usize,
+    fill: T,
+    stage: Stage,
+    progress: &dyn Progress,
+    f: F,
+) -> Result<Vec<T>, Cancelled>
+where
+    T: Send + Sync + Copy,
+    F: Fn(usize, &mut [T]) + Sync,
+{
+    use std::mem::MaybeUninit;
+    // Each chunk is filled where it is computed, in parallel: no serial pass over the
+    // whole output first (on a million faces that pass, and its page faults, cost as much
+    // as some stages).
+    let mut out: Vec<T> = Vec::with_capacity(n);
     let done = AtomicUsize::new(0);
+    let skipped = AtomicBool::new(false);
     let chunks = n.div_ceil(CHUNK).max(1) as f64;
-    out.par_chunks_mut(CHUNK)
+    out.spare_capacity_mut()[..n]
+        .par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, chunk)| {
             if progress.cancelled() {
+                skipped.store(true, Ordering::Relaxed);
                 return;
             }
-            let start = c * CHUNK;
-            for (i, slot) in chunk.iter_mut().enumerate() {
-                *slot = f(start + i);
+            for slot in chunk.iter_mut() {
+                slot.write(fill);
             }
+            // SAFETY: every slot of the chunk was just written, and MaybeUninit<T> has T's
+            // layout.
+            let chunk = unsafe { &mut *(chunk as *mut [MaybeUninit<T>] as *mut [T]) };
+            f(c * CHUNK, chunk);
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress.report(stage, d as f64 / chunks);
         });
-    if progress.cancelled() {
+    if skipped.into_inner() || progress.cancelled() {
         return Err(Cancelled);
     }
+    // SAFETY: no chunk was skipped, so all n slots were written (T is Copy: nothing to
+    // drop on the way).
+    unsafe { out.set_len(n) };
     Ok(out)
 }

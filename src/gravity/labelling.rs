@@ -110,7 +110,12 @@ impl Orientation {
             Orientation::Anticlockwise => [0, 1, 2, 3],
             Orientation::Clockwise => [1, 0, 3, 2],
         };
-        o.map(|k| (s + k) & 3)
+        [
+            (s + o[0]) & 3,
+            (s + o[1]) & 3,
+            (s + o[2]) & 3,
+            (s + o[3]) & 3,
+        ]
     }
 
     /// The start edge a neighbour gets when it is reached across its local edge `k` from

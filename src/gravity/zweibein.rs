@@ -82,8 +82,15 @@ impl Cell {
     /// The corners of quad `face` for start edge `s` and the given orientation.
     #[inline]
     pub fn new(positions: &[DVec3], face: &[u32; 4], orientation: Orientation, s: usize) -> Cell {
-        let [a, b, d, c] = orientation.corners(s).map(|k| positions[face[k] as usize]);
-        Cell { a, b, d, c }
+        // Written out: an array's `map` here is left out of line in hot loops (measured).
+        let [a, b, d, c] = orientation.corners(s);
+        let at = |k: usize| positions[face[k] as usize];
+        Cell {
+            a: at(a),
+            b: at(b),
+            d: at(d),
+            c: at(c),
+        }
     }
     /// `E1 = B − A`, along n1.
     pub fn e1(&self) -> DVec3 {
