@@ -21,31 +21,31 @@ pub type Lanes = [f64; 4];
 /// compiled without AVX2 (the kernel spent most of its time in three such, two lanes at a
 /// time).
 #[inline(always)]
-fn map(f: impl Fn(usize) -> f64) -> Lanes {
+pub(super) fn map(f: impl Fn(usize) -> f64) -> Lanes {
     [f(0), f(1), f(2), f(3)]
 }
 
 /// `[f(0), f(1), f(2)]`: the three coordinates, as [`map`] does the lanes.
 #[inline(always)]
-fn xyz<T>(f: impl Fn(usize) -> T) -> [T; 3] {
+pub(super) fn xyz<T>(f: impl Fn(usize) -> T) -> [T; 3] {
     [f(0), f(1), f(2)]
 }
 
 /// A 2D vector in four lanes.
 #[derive(Clone, Copy)]
-struct V2 {
-    x: Lanes,
-    y: Lanes,
+pub(super) struct V2 {
+    pub(super) x: Lanes,
+    pub(super) y: Lanes,
 }
 
 impl V2 {
     #[inline(always)]
-    fn new(x: Lanes, y: Lanes) -> V2 {
+    pub(super) fn new(x: Lanes, y: Lanes) -> V2 {
         V2 { x, y }
     }
     /// The complex product `a b̄` (as `cmul(a, conj(b))`).
     #[inline(always)]
-    fn mul_conj(self, b: V2) -> V2 {
+    pub(super) fn mul_conj(self, b: V2) -> V2 {
         let (a, by) = (self, map(|i| -b.y[i]));
         V2::new(
             map(|i| a.x[i] * b.x[i] - a.y[i] * by[i]),
@@ -54,7 +54,7 @@ impl V2 {
     }
     /// The complex product `a b`.
     #[inline(always)]
-    fn mul(self, b: V2) -> V2 {
+    pub(super) fn mul(self, b: V2) -> V2 {
         let a = self;
         V2::new(
             map(|i| a.x[i] * b.x[i] - a.y[i] * b.y[i]),
@@ -62,12 +62,12 @@ impl V2 {
         )
     }
     #[inline(always)]
-    fn length(self) -> Lanes {
+    pub(super) fn length(self) -> Lanes {
         map(|i| (self.x[i] * self.x[i] + self.y[i] * self.y[i]).sqrt())
     }
     /// As glam's `normalize_or(fallback)`, lane by lane.
     #[inline(always)]
-    fn normalize_or(self, fallback: f64) -> V2 {
+    pub(super) fn normalize_or(self, fallback: f64) -> V2 {
         let l = self.length();
         let rcp = map(|i| 1.0 / l[i]);
         let ok = |i: usize| rcp[i].is_finite() && rcp[i] > 0.0;
@@ -77,14 +77,14 @@ impl V2 {
         )
     }
     #[inline(always)]
-    fn lane(self, i: usize) -> DVec2 {
+    pub(super) fn lane(self, i: usize) -> DVec2 {
         DVec2::new(self.x[i], self.y[i])
     }
 }
 
 /// `a · b` for 3D vectors in lanes, in glam's order.
 #[inline(always)]
-fn dot(a: [Lanes; 3], b: [Lanes; 3]) -> Lanes {
+pub(super) fn dot(a: [Lanes; 3], b: [Lanes; 3]) -> Lanes {
     map(|i| a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i])
 }
 
@@ -148,7 +148,7 @@ pub fn atan2(y: Lanes, x: Lanes) -> Lanes {
 /// scalar one's early return keeps the lanes apart (the torsion stage 0.44 → 0.49–0.60 s,
 /// measured).
 #[inline(always)]
-fn fast_polar(p: V2) -> Lanes {
+pub(super) fn fast_polar(p: V2) -> Lanes {
     use std::f64::consts::{FRAC_PI_2, PI};
     map(|i| {
         let (ax, ay) = (p.x[i].abs(), p.y[i].abs());
@@ -169,6 +169,59 @@ fn fast_polar(p: V2) -> Lanes {
             r
         }
     })
+}
+
+/// The closed form's root `(e^{iθ1}` unnormalised, `e^{iθ2})` for the sines `±sin α`
+/// (each root by a function always inlined: a closure, or an array's `map` over the two,
+/// could be left out of line).
+#[inline(always)]
+fn root([u, v, w, base]: [V2; 4], cos: Lanes, sin: Lanes) -> (V2, V2) {
+    let e2 = base.mul(V2::new(cos, sin));
+    let turned = v.mul_conj(e2);
+    let q = V2::new(map(|c| w.x[c] + turned.x[c]), map(|c| w.y[c] + turned.y[c]));
+    (u.mul_conj(q), e2)
+}
+
+/// A root's squared distance from the references `ref = e^{−i ref}`, by [`fast_polar`].
+#[inline(always)]
+fn distance((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> Lanes {
+    let (d1, d2) = (fast_polar(e1.mul(ref1)), fast_polar(e2.mul(ref2)));
+    map(|c| d1[c] * d1[c] + d2[c] * d2[c])
+}
+
+/// Of the closed form's two roots (sines `−sin α`, `sin α`), the one nearest the references
+/// (`e^{−i ref}`), as [`super::torsion::Sides::closed_choice`] chooses: by the cheap
+/// arctangent, a near tie in a `valid` lane by the exact one.
+#[inline(always)]
+pub(super) fn choose_root(
+    sides: [V2; 4],
+    cos: Lanes,
+    sines: [Lanes; 2],
+    [ref1, ref2]: [V2; 2],
+    valid: Lanes,
+) -> (V2, V2) {
+    let a = root(sides, cos, sines[0]);
+    let b = root(sides, cos, sines[1]);
+    let (da, db) = (distance(a, ref1, ref2), distance(b, ref1, ref2));
+    let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
+    for c in 0..4 {
+        if valid[c] != 0.0 && !((da[c] - db[c]).abs() > 1e-2) {
+            // A near tie: the exact angles choose, as the scalar form does.
+            let exact = |(e1, e2): (V2, V2)| {
+                let d = [
+                    polar(cmul(e1.lane(c), ref1.lane(c))),
+                    polar(cmul(e2.lane(c), ref2.lane(c))),
+                ];
+                d[0] * d[0] + d[1] * d[1]
+            };
+            first[c] = if exact(a) <= exact(b) { 1.0 } else { 0.0 };
+        }
+    }
+    let pick = |x: Lanes, y: Lanes| map(|c| if first[c] != 0.0 { x[c] } else { y[c] });
+    (
+        V2::new(pick(a.0.x, b.0.x), pick(a.0.y, b.0.y)),
+        V2::new(pick(a.1.x, b.1.x), pick(a.1.y, b.1.y)),
+    )
 }
 
 /// One face's side of its four links: per local edge k, the Levi-Civita reference angle
@@ -288,40 +341,7 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     let sin = map(|c| (1.0 - cos[c] * cos[c]).max(0.0).sqrt());
     let base = v_unit.mul_conj(w_unit);
     let sines = [map(|c| -sin[c]), sin];
-    // Each root by a function always inlined (a closure, or an array's `map` over the
-    // two, could be left out of line).
-    #[inline(always)]
-    fn root([u, v, w, base]: [V2; 4], cos: Lanes, sin: Lanes) -> (V2, V2) {
-        let e2 = base.mul(V2::new(cos, sin));
-        let turned = v.mul_conj(e2);
-        let q = V2::new(map(|c| w.x[c] + turned.x[c]), map(|c| w.y[c] + turned.y[c]));
-        (u.mul_conj(q), e2)
-    }
-    #[inline(always)]
-    fn distance((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> Lanes {
-        let (d1, d2) = (fast_polar(e1.mul(ref1)), fast_polar(e2.mul(ref2)));
-        map(|c| d1[c] * d1[c] + d2[c] * d2[c])
-    }
-    let a = root([u, v, w, base], cos, sines[0]);
-    let b = root([u, v, w, base], cos, sines[1]);
-    let (da, db) = (distance(a, ref1, ref2), distance(b, ref1, ref2));
-    let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
-    for c in 0..4 {
-        if valid[c] != 0.0 && !((da[c] - db[c]).abs() > 1e-2) {
-            // A near tie: the exact angles choose, as the scalar form does.
-            let exact = |(e1, e2): (V2, V2)| {
-                let d = [
-                    polar(cmul(e1.lane(c), ref1.lane(c))),
-                    polar(cmul(e2.lane(c), ref2.lane(c))),
-                ];
-                d[0] * d[0] + d[1] * d[1]
-            };
-            first[c] = if exact(a) <= exact(b) { 1.0 } else { 0.0 };
-        }
-    }
-    let pick = |x: Lanes, y: Lanes| map(|c| if first[c] != 0.0 { x[c] } else { y[c] });
-    let e1 = V2::new(pick(a.0.x, b.0.x), pick(a.0.y, b.0.y));
-    let e2 = V2::new(pick(a.1.x, b.1.x), pick(a.1.y, b.1.y));
+    let (e1, e2) = choose_root([u, v, w, base], cos, sines, [ref1, ref2], valid);
     let (o1, o2) = (e1.mul(ref1), e2.mul(ref2));
     let d1 = atan2(o1.y, o1.x);
     let d2 = atan2(o2.y, o2.x);

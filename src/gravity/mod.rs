@@ -12,6 +12,7 @@ pub mod holonomy2;
 pub mod invariants;
 pub mod labelling;
 pub mod paper;
+mod paper_lanes;
 pub mod reference;
 pub mod reliability;
 pub mod story;

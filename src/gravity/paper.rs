@@ -6,12 +6,13 @@
 use glam::DVec3;
 
 use super::labelling::{Direction, Labelling};
+use super::paper_lanes::{self, CellInput};
 use super::torsion::{
     cell_system, cell_system_with, wrap, CellAt, CellSystem, Solver, TorsionSolution,
 };
 use super::zweibein::{paper_frame, Cell, Frame};
 use super::{Curvature, FaceValues, Method, Undefined};
-use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
+use crate::progress::{par_fill, par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, Topology, VertexData};
 
 /// A neighbouring face and the local index there of the edge it shares.
@@ -70,7 +71,8 @@ pub fn scalar_curvature(phi: f64, area: f64) -> f64 {
 }
 
 /// The torsion solve of every cell in its own labelling ([`TorsionSolution::FAILED`]
-/// where a neighbour is missing).
+/// where a neighbour is missing); the closed form four cells at a time
+/// ([`super::paper_lanes`]: the same bits as one at a time).
 pub fn torsion(
     topo: &Topology,
     positions: &[DVec3],
@@ -79,6 +81,50 @@ pub fn torsion(
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<FaceData<TorsionSolution>, Cancelled> {
+    if solver == Solver::Closed {
+        let orientation = labelling.orientation;
+        // What cell f's solve reads; None on the boundary.
+        let input = |f: FaceId| -> Option<CellInput> {
+            let s = labelling.cells[f].start_edge as usize;
+            let (right, _) = topo.across(f, orientation.edge(s, Direction::Right))?;
+            let (top, _) = topo.across(f, orientation.edge(s, Direction::Top))?;
+            let cell = Cell::new(positions, &topo.faces[f], orientation, s);
+            Some(CellInput {
+                b: cell.b,
+                c: cell.c,
+                d: cell.d,
+                own: frames[f],
+                right: frames[right],
+                top: frames[top],
+            })
+        };
+        let lanes = paper_lanes::kernel();
+        return par_fill(
+            topo.num_faces(),
+            TorsionSolution::FAILED,
+            Stage::Torsion,
+            progress,
+            |start, slots| {
+                for (g, group) in slots.chunks_mut(4).enumerate() {
+                    let first = start + 4 * g;
+                    let mut cells = [CellInput::NAN; 4];
+                    let mut present = [false; 4];
+                    for i in 0..group.len() {
+                        if let Some(c) = input(FaceId((first + i) as u32)) {
+                            (cells[i], present[i]) = (c, true);
+                        }
+                    }
+                    let solved = lanes(&cells);
+                    for (i, slot) in group.iter_mut().enumerate() {
+                        if present[i] {
+                            *slot = solved[i];
+                        }
+                    }
+                }
+            },
+        )
+        .map(FaceData::from_vec);
+    }
     par_map_ids(
         topo.num_faces(),
         TorsionSolution::FAILED,
@@ -237,4 +283,48 @@ pub fn curvature(
         faces,
         vertices: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gravity::labelling::Orientation;
+    use crate::gravity::zweibein::paper_frames;
+    use crate::progress::Silent;
+
+    /// The lanes' closed-form solves are the scalar system's, bit for bit, on irregular
+    /// meshes (boundaries, valences 3–7, skewed cells) in both orientations.
+    #[test]
+    fn four_cells_at_a_time_match_one_at_a_time() {
+        let meshes = [
+            crate::generate::irregular::jittered_torus(12, 0.25, 7).mesh,
+            crate::generate::BuiltIn::DelaunayCap.generate(300).mesh,
+        ];
+        let mut solved = 0;
+        for mesh in &meshes {
+            let topo = Topology::build(mesh).unwrap();
+            let p = &mesh.positions[..];
+            for orientation in [Orientation::Anticlockwise, Orientation::Clockwise] {
+                let labelling = Labelling::build(&topo, 0, orientation, 1).unwrap();
+                let frames = paper_frames(&topo, p, &labelling);
+                let lanes =
+                    torsion(&topo, p, &labelling, &frames, Solver::Closed, &Silent).unwrap();
+                for f in topo.face_ids() {
+                    let at = CellAt {
+                        face: f,
+                        orientation,
+                        start_edge: labelling.cells[f].start_edge as usize,
+                    };
+                    let one = cell_system(&topo, p, &frames, at)
+                        .map_or(TorsionSolution::FAILED, |s| s.solve(Solver::Closed));
+                    let bits = |s: &TorsionSolution| {
+                        (s.theta.map(f64::to_bits), s.residual.to_bits(), s.converged)
+                    };
+                    assert_eq!(bits(&lanes[f]), bits(&one), "face {f}, {orientation:?}");
+                    solved += one.theta[0].is_finite() as usize;
+                }
+            }
+        }
+        assert!(solved > 1500, "{solved}");
+    }
 }
