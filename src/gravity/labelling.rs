@@ -197,7 +197,7 @@ impl Labelling {
             n1: 0,
             n2: 0,
         };
-        let mut cells = FaceData::filled(n, UNSET);
+        let mut cells = FaceData::par_filled(n, UNSET);
         let mut bfs_order = Vec::with_capacity(n);
         let mut seeds = Vec::with_capacity(topo.num_components);
         // The order the search reaches the faces is its queue: faces are appended when

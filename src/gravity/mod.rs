@@ -166,16 +166,16 @@ impl FaceValues {
     /// `n` faces with every value NaN (iterations 0) and none yet marked undefined: what a
     /// method starts from before it fills in the faces it defines.
     pub fn undefined(n: usize) -> FaceValues {
-        let nan = || FaceData::filled(n, f64::NAN);
+        let nan = || FaceData::par_filled(n, f64::NAN);
         FaceValues {
             theta1: nan(),
             theta2: nan(),
             residual: nan(),
-            iterations: FaceData::filled(n, 0),
+            iterations: FaceData::par_filled(n, 0),
             phi: nan(),
             r: nan(),
             k: nan(),
-            undefined: FaceData::filled(n, None),
+            undefined: FaceData::par_filled(n, None),
         }
     }
 }

@@ -132,6 +132,18 @@ impl<I, T> ElementData<I, T> {
         Self::from_vec(vec![value; n])
     }
 
+    /// As [`ElementData::filled`], written in parallel: a serial fill of a large column
+    /// faults in every page on one thread (measured: as long as some stages).
+    pub fn par_filled(n: usize, value: T) -> Self
+    where
+        T: Clone + Send,
+    {
+        use rayon::prelude::*;
+        let mut values = Vec::with_capacity(n);
+        values.par_extend(rayon::iter::repeat_n(value, n));
+        Self::from_vec(values)
+    }
+
     /// `f` of every value, in parallel, as a column of the same elements.
     pub fn par_column<U: Send>(&self, f: impl Fn(&T) -> U + Sync + Send) -> ElementData<I, U>
     where

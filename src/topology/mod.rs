@@ -252,7 +252,7 @@ impl Topology {
     /// Each vertex's outgoing half-edge to start its ring at (the boundary one where there
     /// is one), with the counts of its outgoing and outgoing boundary half-edges.
     fn ring_starts(&self) -> RingStarts {
-        let mut start = VertexData::filled(self.num_vertices, NONE);
+        let mut start = VertexData::par_filled(self.num_vertices, NONE);
         let mut outgoing: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
         let mut boundary_out: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
         for h in HalfedgeId::all(self.num_halfedges()) {
@@ -305,7 +305,7 @@ impl Topology {
     /// The connected component of each face (through shared edges), numbered in the order
     /// of their lowest faces, and their number.
     fn components(&self) -> (FaceData<u32>, usize) {
-        let mut comp = FaceData::filled(self.num_faces(), NONE);
+        let mut comp = FaceData::par_filled(self.num_faces(), NONE);
         let mut stack = Vec::new();
         let mut count = 0u32;
         for seed in self.face_ids() {
