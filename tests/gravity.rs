@@ -576,6 +576,50 @@ fn labelling_clashes_on_closed_surfaces() {
     }
 }
 
+/// The clashes the search records as it goes are exactly the links (each from its lower
+/// half-edge) whose propagated label differs from the far face's, found by looking at every
+/// link after the search — on irregular meshes, several seeds and both orientations.
+#[test]
+fn labelling_clashes_are_every_disagreeing_link() {
+    let meshes = [
+        BuiltIn::JitteredTorus.generate(12).mesh,
+        BuiltIn::DelaunaySphere.generate(400).mesh,
+        BuiltIn::QuadRemesh.generate(8).mesh,
+        cube_sphere(6).mesh,
+    ];
+    let mut total = 0;
+    for mesh in &meshes {
+        let topo = Topology::build(mesh).unwrap();
+        for (seed, orientation, start) in [
+            (0, Orientation::Anticlockwise, 0),
+            (topo.num_faces() / 2, Orientation::Clockwise, 3),
+        ] {
+            let l = Labelling::build(&topo, seed, orientation, start).unwrap();
+            let mut clashes = Vec::new();
+            let mut frame_clashes = 0;
+            for f in topo.face_ids() {
+                for d in Direction::PAPER_ORDER {
+                    let Some((g, kg)) = l.neighbour(&topo, f, d) else {
+                        continue;
+                    };
+                    let k = orientation.edge(l.cells[f].start_edge as usize, d);
+                    let h = zweibein::topology::HalfedgeId::of(f, k);
+                    let t = topo.twin(h).unwrap();
+                    if t > h && kg != l.cells[g] {
+                        clashes.push(h);
+                        frame_clashes += (kg.start_edge != l.cells[g].start_edge) as usize;
+                    }
+                }
+            }
+            clashes.sort_unstable();
+            assert_eq!(l.clashes, clashes);
+            assert_eq!(l.frame_clashes, frame_clashes);
+            total += clashes.len();
+        }
+    }
+    assert!(total > 50, "{total}");
+}
+
 #[test]
 fn every_component_gets_its_own_seed() {
     let a = cube_sphere(3).mesh;
