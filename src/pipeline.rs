@@ -16,7 +16,7 @@ use crate::gravity::zweibein::{paper_frames, quad_frames};
 use crate::gravity::{baseline, holonomy2, paper, reference, Curvature, Method};
 use crate::mesh::prepare::Prepared;
 use crate::mesh::{MeshError, QuadMesh};
-use crate::progress::{Cancelled, Progress, Stage};
+use crate::progress::{Cancelled, Progress, Silent, Stage};
 use crate::topology::{Topology, TopologyError};
 
 /// What to compute.
@@ -139,6 +139,27 @@ impl Pipeline {
         Ok(pipeline)
     }
 
+    /// [`Pipeline::for_prepared`] with the labelling of `options` built beside the topology's
+    /// vertex rings and components ([`Topology::build_beside`]): what a run with those
+    /// options needs first.
+    pub fn for_prepared_labelled(
+        prepared: &Prepared,
+        path: &Path,
+        options: Options,
+    ) -> Result<Pipeline, PipelineError> {
+        let mut pipeline = Pipeline::new(prepared.mesh.clone());
+        let mut seconds = BTreeMap::new();
+        pipeline.topology_with_labelling(options, &Silent, &mut seconds, |e| {
+            MeshError::Unsupported {
+                path: path.to_path_buf(),
+                message: e.in_file_numbers(&prepared.numbering()),
+            }
+            .into()
+        })?;
+        pipeline.pending_seconds = seconds;
+        Ok(pipeline)
+    }
+
     /// Attaches the exact Gaussian curvature per vertex (built-in surfaces), which enables
     /// [`Method::Exact`]. Given as an `Arc`, it is shared, not copied.
     pub fn with_exact(mut self, exact_gaussian: impl Into<Arc<Vec<f64>>>) -> Pipeline {
@@ -179,6 +200,37 @@ impl Pipeline {
         Ok(topo)
     }
 
+    /// The topology and the labelling of `options` together: the labelling's search (serial)
+    /// runs beside the topology's vertex rings and components, once the twins are known
+    /// ([`Topology::build_beside`]). Each stage's seconds are its own, so they overlap. A
+    /// topology fault is given as `fault` makes it; a labelling that fails (a seed out of
+    /// range) is left to the run, which reports it.
+    fn topology_with_labelling(
+        &mut self,
+        options: Options,
+        progress: &dyn Progress,
+        seconds: &mut BTreeMap<Stage, f64>,
+        fault: impl FnOnce(TopologyError) -> PipelineError,
+    ) -> Result<(), PipelineError> {
+        let t0 = Instant::now();
+        progress.report(Stage::Topology, 0.0);
+        let (topo, (labelling, labelling_seconds)) = Topology::build_beside(&self.mesh, |t| {
+            let t1 = Instant::now();
+            let l = Labelling::build(t, options.seed, options.orientation, options.start_edge);
+            (l, t1.elapsed().as_secs_f64())
+        })
+        .map_err(fault)?;
+        progress.report(Stage::Topology, 1.0);
+        seconds.insert(Stage::Topology, t0.elapsed().as_secs_f64());
+        self.topology = Some(Arc::new(topo));
+        if let Ok(labelling) = labelling {
+            progress.report(Stage::Labelling, 1.0);
+            seconds.insert(Stage::Labelling, labelling_seconds);
+            self.labelling = Some((options, Arc::new(labelling)));
+        }
+        Ok(())
+    }
+
     /// Runs every stage whose inputs changed since the last run.
     pub fn run(
         &mut self,
@@ -186,16 +238,20 @@ impl Pipeline {
         progress: &dyn Progress,
     ) -> Result<Output, PipelineError> {
         let mut seconds = std::mem::take(&mut self.pending_seconds);
-        let topo = self.topology(progress, &mut seconds)?;
-        if progress.cancelled() {
-            return Err(PipelineError::Cancelled);
-        }
-
         let same_labelling = |o: &Options| {
             o.seed == options.seed
                 && o.orientation == options.orientation
                 && o.start_edge == options.start_edge
         };
+        if self.topology.is_none() && !matches!(&self.labelling, Some((o, _)) if same_labelling(o))
+        {
+            self.topology_with_labelling(options, progress, &mut seconds, PipelineError::from)?;
+        }
+        let topo = self.topology(progress, &mut seconds)?;
+        if progress.cancelled() {
+            return Err(PipelineError::Cancelled);
+        }
+
         let labelling = match &self.labelling {
             Some((o, l)) if same_labelling(o) => l.clone(),
             _ => {

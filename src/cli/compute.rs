@@ -68,7 +68,11 @@ pub(crate) fn compute(
             export::refuse_input(&out.with_extension("bin"), &inputs)?;
         }
     }
-    let mut pipeline = Pipeline::for_prepared(&prepared, &loaded.path_or_name())?;
+    // The topology (with the labelling beside it) is built here, so that a fault is named
+    // as the file numbers its elements; `total` counts it.
+    let t0 = Instant::now();
+    let mut pipeline = Pipeline::for_prepared_labelled(&prepared, &loaded.path_or_name(), options)?;
+    let topology = t0.elapsed().as_secs_f64();
     // The exact K at the generated vertices, carried through the repairs (a formula's
     // lattice may have non-manifold places, which are split).
     let exact = loaded
@@ -87,7 +91,7 @@ pub(crate) fn compute(
     let out = pipeline
         .run(options, progress)
         .with_context(|| loaded.name.clone())?;
-    let total = t0.elapsed().as_secs_f64();
+    let total = topology + t0.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.0.finish_and_clear();
     }

@@ -199,7 +199,10 @@ impl Labelling {
         };
         let mut cells = FaceData::par_filled(n, UNSET);
         let mut bfs_order = Vec::with_capacity(n);
-        let mut seeds = Vec::with_capacity(topo.num_components);
+        // (The topology's twins are all the search reads: it may run while the topology's
+        // components are still being found — `Topology::build_beside` — so it finds the
+        // components' seeds itself.)
+        let mut seeds = Vec::new();
         // The order the search reaches the faces is its queue: faces are appended when
         // labelled and taken from `head` on.
         let mut head = 0;

@@ -59,6 +59,18 @@ impl Topology {
     /// vertices, reorients faces when the mesh is orientable but inconsistently wound,
     /// then finds vertex rings, boundary loops and components.
     pub fn build(mesh: &QuadMesh) -> Result<Topology, TopologyError> {
+        Topology::build_beside(mesh, |_| ()).map(|(topo, ())| topo)
+    }
+
+    /// [`Topology::build`], running `beside` while the vertex rings, components and boundary
+    /// loops are found, on the topology as it is then: faces and twins known (`across`,
+    /// `twin`, `num_faces`, `face_ids`), nothing about vertices or components yet. The
+    /// labelling's search needs only the twins: it and the serial ring and component passes
+    /// run side by side. `beside`'s result is dropped when the build fails.
+    pub(crate) fn build_beside<R: Send>(
+        mesh: &QuadMesh,
+        beside: impl FnOnce(&Topology) -> R + Send,
+    ) -> Result<(Topology, R), TopologyError> {
         let num_faces = mesh.faces.len();
         if num_faces == 0 {
             return Err(TopologyError::Empty);
@@ -101,21 +113,43 @@ impl Topology {
             reoriented_faces: reoriented,
             notes,
         };
-        // The rings' serial pass and the components' search read only the twins: they run
-        // side by side.
-        let (rings, (face_component, num_components)) =
-            rayon::join(|| topo.ring_starts(), || topo.components());
+        let (rest, beside) = rayon::join(|| topo.vertices_and_components(), || beside(&topo));
+        let Rest {
+            vertex_halfedge,
+            num_isolated_vertices,
+            face_component,
+            num_components,
+            num_boundary_loops,
+        } = rest?;
+        topo.vertex_halfedge = vertex_halfedge;
+        topo.num_isolated_vertices = num_isolated_vertices;
         topo.face_component = face_component;
         topo.num_components = num_components;
-        topo.check_vertex_rings(rings)?;
-        topo.num_boundary_loops = topo.count_boundary_loops();
+        topo.num_boundary_loops = num_boundary_loops;
         if topo.num_isolated_vertices > 0 {
             topo.notes.push(format!(
                 "{} vertices are used by no face and are ignored",
                 topo.num_isolated_vertices
             ));
         }
-        Ok(topo)
+        Ok((topo, beside))
+    }
+
+    /// What the build finds once the twins are known: the vertex rings (refusing a vertex
+    /// whose faces form more than one fan), the components and the boundary loops.
+    fn vertices_and_components(&self) -> Result<Rest, TopologyError> {
+        // The rings' serial pass and the components' search read only the twins: they run
+        // side by side.
+        let (rings, (face_component, num_components)) =
+            rayon::join(|| self.ring_starts(), || self.components());
+        let num_isolated_vertices = self.check_vertex_rings(&rings)?;
+        Ok(Rest {
+            vertex_halfedge: rings.start,
+            num_isolated_vertices,
+            face_component,
+            num_components,
+            num_boundary_loops: self.count_boundary_loops(),
+        })
     }
 
     /// Number of faces.
@@ -272,25 +306,29 @@ impl Topology {
         }
     }
 
-    /// Takes the rings' starts; refuses a vertex whose faces form more than one fan.
-    fn check_vertex_rings(&mut self, rings: RingStarts) -> Result<(), TopologyError> {
+    /// The number of vertices no face uses; refuses a vertex whose faces form more than one
+    /// fan (walking each ring from its start in `rings`).
+    fn check_vertex_rings(&self, rings: &RingStarts) -> Result<usize, TopologyError> {
         let RingStarts {
             start,
             outgoing,
             boundary_out,
         } = rings;
-        self.vertex_halfedge = start;
-        self.num_isolated_vertices = outgoing.iter().filter(|&&n| n == 0).count();
+        let num_isolated = outgoing.iter().filter(|&&n| n == 0).count();
+        let ring = |v: VertexId| VertexRing {
+            topo: self,
+            start: start[v],
+            current: start[v],
+        };
         // The first vertex (in order) whose faces form more than one fan.
         let fault = (0..self.num_vertices as u32)
             .into_par_iter()
             .map(VertexId)
             .find_first(|&v| {
-                outgoing[v] != 0
-                    && (boundary_out[v] > 1 || self.vertex_ring(v).count() != outgoing[v] as usize)
+                outgoing[v] != 0 && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
             });
         match fault {
-            None => Ok(()),
+            None => Ok(num_isolated),
             Some(v) => Err(TopologyError::NonManifoldVertex {
                 vertex: v.0,
                 fans: if boundary_out[v] > 1 {
@@ -354,6 +392,15 @@ impl Topology {
         }
         loops
     }
+}
+
+/// What [`Topology::vertices_and_components`] finds.
+struct Rest {
+    vertex_halfedge: VertexData<u32>,
+    num_isolated_vertices: usize,
+    face_component: FaceData<u32>,
+    num_components: usize,
+    num_boundary_loops: usize,
 }
 
 /// What [`Topology::ring_starts`] finds.
