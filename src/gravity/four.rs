@@ -224,6 +224,19 @@ pub(super) fn choose_root(
     )
 }
 
+/// The torsion residual `|Rot(θ1) u − Rot(θ2) v − w|` of a root (`e1` unnormalised), as the
+/// scalar closed form measures it.
+#[inline(always)]
+pub(super) fn root_residual([u, v, w]: [V2; 3], e1: V2, e2: V2) -> Lanes {
+    let e1 = e1.normalize_or(0.0);
+    let (x1, x2) = (u.mul_conj(e1), v.mul_conj(e2));
+    let defect = V2::new(
+        map(|c| x1.x[c] - x2.x[c] - w.x[c]),
+        map(|c| x1.y[c] - x2.y[c] - w.y[c]),
+    );
+    defect.length()
+}
+
 /// One face's side of its four links: per local edge k, the Levi-Civita reference angle
 /// of the link `θ_{f←g}` (g across edge k) and the face's own estimates of that link
 /// relative to it — from the solve with corner k−1 as bottom-left (as its θ1) and from
@@ -345,13 +358,7 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     let (o1, o2) = (e1.mul(ref1), e2.mul(ref2));
     let d1 = atan2(o1.y, o1.x);
     let d2 = atan2(o2.y, o2.x);
-    let e1 = e1.normalize_or(0.0);
-    let (x1, x2) = (u.mul_conj(e1), v.mul_conj(e2));
-    let defect = V2::new(
-        map(|c| x1.x[c] - x2.x[c] - w.x[c]),
-        map(|c| x1.y[c] - x2.y[c] - w.y[c]),
-    );
-    let residual = defect.length();
+    let residual = root_residual([u, v, w], e1, e2);
 
     let mut side = FaceSide {
         reference,

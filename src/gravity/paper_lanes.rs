@@ -7,7 +7,7 @@
 
 use glam::DVec3;
 
-use super::four::{atan2, choose_root, dot, map, xyz, Lanes, V2};
+use super::four::{atan2, choose_root, dot, map, root_residual, xyz, Lanes, V2};
 use super::torsion::{wrap, TorsionSolution};
 use super::zweibein::Frame;
 
@@ -113,13 +113,7 @@ pub(super) fn cells_closed(x: &[CellInput; 4]) -> [TorsionSolution; 4] {
     let sines = [map(|i| -sin[i]), sin];
     let (e1, e2) = choose_root([u, v, w, base], cos, sines, [ref1, ref2], valid);
     let (o1, o2) = (e1.mul(ref1), e2.mul(ref2));
-    let e1 = e1.normalize_or(0.0);
-    let (x1, x2) = (u.mul_conj(e1), v.mul_conj(e2));
-    let defect = V2::new(
-        map(|i| x1.x[i] - x2.x[i] - w.x[i]),
-        map(|i| x1.y[i] - x2.y[i] - w.y[i]),
-    );
-    let residual = defect.length();
+    let residual = root_residual([u, v, w], e1, e2);
     // θ = ref + offset, each angle from the four-lane arctangent.
     let (a1, a2) = (atan2(r1.y, r1.x), atan2(r2.y, r2.x));
     let (d1, d2) = (atan2(o1.y, o1.x), atan2(o2.y, o2.x));
