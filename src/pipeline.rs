@@ -140,7 +140,7 @@ impl Pipeline {
     }
 
     /// [`Pipeline::for_prepared`] with the labelling of `options` built beside the topology's
-    /// vertex rings and components ([`Topology::build_beside`]): what a run with those
+    /// vertex rings and components (`Topology::build_beside`): what a run with those
     /// options needs first.
     pub fn for_prepared_labelled(
         prepared: &Prepared,

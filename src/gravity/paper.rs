@@ -72,7 +72,7 @@ pub fn scalar_curvature(phi: f64, area: f64) -> f64 {
 
 /// The torsion solve of every cell in its own labelling ([`TorsionSolution::FAILED`]
 /// where a neighbour is missing); the closed form four cells at a time
-/// ([`super::paper_lanes`]: the same bits as one at a time).
+/// (`paper_lanes`: the same bits as one at a time).
 pub fn torsion(
     topo: &Topology,
     positions: &[DVec3],
