@@ -87,6 +87,21 @@ pub struct Output {
     pub seconds: BTreeMap<Stage, f64>,
 }
 
+/// A topology fault of a file's prepared mesh, named as the file at `path` numbers its
+/// vertices and faces.
+fn in_file<'a>(
+    prepared: &'a Prepared,
+    path: &'a Path,
+) -> impl FnOnce(TopologyError) -> PipelineError + 'a {
+    move |e| {
+        MeshError::Unsupported {
+            path: path.to_path_buf(),
+            message: e.in_file_numbers(&prepared.numbering()),
+        }
+        .into()
+    }
+}
+
 /// A mesh and the cached results of its stages.
 pub struct Pipeline {
     mesh: Arc<QuadMesh>,
@@ -128,10 +143,7 @@ impl Pipeline {
     pub fn for_prepared(prepared: &Prepared, path: &Path) -> Result<Pipeline, PipelineError> {
         let mut pipeline = Pipeline::new(prepared.mesh.clone());
         let t0 = Instant::now();
-        let topology = Topology::build(&prepared.mesh).map_err(|e| MeshError::Unsupported {
-            path: path.to_path_buf(),
-            message: e.in_file_numbers(&prepared.numbering()),
-        })?;
+        let topology = Topology::build(&prepared.mesh).map_err(in_file(prepared, path))?;
         pipeline
             .pending_seconds
             .insert(Stage::Topology, t0.elapsed().as_secs_f64());
@@ -149,13 +161,12 @@ impl Pipeline {
     ) -> Result<Pipeline, PipelineError> {
         let mut pipeline = Pipeline::new(prepared.mesh.clone());
         let mut seconds = BTreeMap::new();
-        pipeline.topology_with_labelling(options, &Silent, &mut seconds, |e| {
-            MeshError::Unsupported {
-                path: path.to_path_buf(),
-                message: e.in_file_numbers(&prepared.numbering()),
-            }
-            .into()
-        })?;
+        pipeline.topology_with_labelling(
+            options,
+            &Silent,
+            &mut seconds,
+            in_file(prepared, path),
+        )?;
         pipeline.pending_seconds = seconds;
         Ok(pipeline)
     }

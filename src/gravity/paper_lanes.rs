@@ -65,15 +65,14 @@ pub(super) fn cells_closed(x: &[CellInput; 4]) -> [TorsionSolution; 4] {
     let (b, c, d) = (lanes(|x| x.b), lanes(|x| x.c), lanes(|x| x.d));
     let minus = |p: [Lanes; 3], q: [Lanes; 3]| xyz(|a| map(|i| p[a][i] - q[a][i]));
     let (right_edge, top_edge, cb) = (minus(d, b), minus(d, c), minus(c, b));
-    let frame = |t: fn(&CellInput) -> DVec3| lanes(t);
-    let (own1, own2) = (frame(|x| x.own.t1), frame(|x| x.own.t2));
+    let (own1, own2) = (lanes(|x| x.own.t1), lanes(|x| x.own.t2));
     let u = V2::new(
-        dot(right_edge, frame(|x| x.right.t1)),
-        dot(right_edge, frame(|x| x.right.t2)),
+        dot(right_edge, lanes(|x| x.right.t1)),
+        dot(right_edge, lanes(|x| x.right.t2)),
     );
     let v = V2::new(
-        dot(top_edge, frame(|x| x.top.t1)),
-        dot(top_edge, frame(|x| x.top.t2)),
+        dot(top_edge, lanes(|x| x.top.t1)),
+        dot(top_edge, lanes(|x| x.top.t2)),
     );
     let w = V2::new(dot(cb, own1), dot(cb, own2));
     // The references e^{i ref}: each shared edge in the neighbour's frame against the own.
