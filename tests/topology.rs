@@ -272,6 +272,40 @@ fn repeated_vertex_zero_area_and_out_of_range_are_named() {
     );
 }
 
+/// The zero-area test gives the same verdict at every power-of-two scale of the
+/// coordinates, from far below 1 to far above (its quick path at the mesh's own scale and
+/// its careful path at a unit scale agree): a collinear quad is refused, a needle of aspect
+/// 1e-9 is kept.
+#[test]
+fn zero_area_is_judged_alike_at_every_scale() {
+    for k in (-1000..=1000).step_by(50) {
+        let s = 2f64.powi(k);
+        let mut mesh = square_grid(3);
+        let n = mesh.positions.len() as u32;
+        let line = [DVec3::ZERO, DVec3::X, DVec3::X * 2.0, DVec3::X * 3.0];
+        let needle = [
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(1.0, 1e-9, 0.0),
+            DVec3::new(0.0, 1e-9, 0.0),
+        ];
+        mesh.positions.extend(line.iter().chain(&needle));
+        mesh.faces.push([n, n + 1, n + 2, n + 3]);
+        mesh.faces.push([n + 4, n + 5, n + 6, n + 7]);
+        let scaled = |mesh: &QuadMesh| QuadMesh {
+            positions: mesh.positions.iter().map(|p| *p * s).collect(),
+            faces: mesh.faces.clone(),
+        };
+        assert_eq!(
+            Topology::build(&scaled(&mesh)).unwrap_err(),
+            TopologyError::ZeroArea { face: 4 },
+            "2^{k}"
+        );
+        mesh.faces.remove(4);
+        assert!(Topology::build(&scaled(&mesh)).is_ok(), "2^{k}");
+    }
+}
+
 #[test]
 fn bowtie_vertex_is_refused() {
     // Two quads touching at one vertex only.

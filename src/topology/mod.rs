@@ -35,6 +35,9 @@ pub struct Topology {
     /// the boundary, so that walking the ring anticlockwise from it meets every face.
     /// `NONE` for a vertex no face uses.
     vertex_halfedge: VertexData<u32>,
+    /// Number of faces around each vertex (0 for a vertex no face uses): its outgoing
+    /// half-edges, counted once by the build (the ring check confirms they form one fan).
+    valence: VertexData<u32>,
     /// Connected component of each face (0-based, numbered by lowest face index).
     pub face_component: FaceData<u32>,
     /// Number of connected components (through shared edges).
@@ -82,6 +85,7 @@ impl Topology {
             });
         }
         check_faces(mesh)?;
+
         let num_vertices = mesh.positions.len();
         let mut faces = mesh.faces.clone();
         let mut pairing = pair_halfedges(&faces, num_vertices)?;
@@ -104,6 +108,7 @@ impl Topology {
             num_vertices,
             twin,
             vertex_halfedge: VertexData::default(),
+            valence: VertexData::default(),
             face_component: FaceData::default(),
             num_components: 0,
             num_edges,
@@ -116,12 +121,14 @@ impl Topology {
         let (rest, beside) = rayon::join(|| topo.vertices_and_components(), || beside(&topo));
         let Rest {
             vertex_halfedge,
+            valence,
             num_isolated_vertices,
             face_component,
             num_components,
             num_boundary_loops,
         } = rest?;
         topo.vertex_halfedge = vertex_halfedge;
+        topo.valence = valence;
         topo.num_isolated_vertices = num_isolated_vertices;
         topo.face_component = face_component;
         topo.num_components = num_components;
@@ -145,6 +152,7 @@ impl Topology {
         let num_isolated_vertices = self.check_vertex_rings(&rings)?;
         Ok(Rest {
             vertex_halfedge: rings.start,
+            valence: rings.outgoing,
             num_isolated_vertices,
             face_component,
             num_components,
@@ -245,8 +253,9 @@ impl Topology {
     }
 
     /// Number of faces around vertex `v` (0 for an isolated vertex).
+    #[inline]
     pub fn valence(&self, v: VertexId) -> usize {
-        self.vertex_ring(v).count()
+        self.valence[v] as usize
     }
 
     /// Histograms of vertex valence (number of faces): (valence, count) for interior
@@ -368,6 +377,9 @@ impl Topology {
     }
 
     fn count_boundary_loops(&self) -> usize {
+        if self.num_boundary_edges == 0 {
+            return 0;
+        }
         let mut seen: HalfedgeData<bool> = HalfedgeData::filled(self.num_halfedges(), false);
         let mut loops = 0;
         for start in HalfedgeId::all(self.num_halfedges()) {
@@ -397,6 +409,7 @@ impl Topology {
 /// What [`Topology::vertices_and_components`] finds.
 struct Rest {
     vertex_halfedge: VertexData<u32>,
+    valence: VertexData<u32>,
     num_isolated_vertices: usize,
     face_component: FaceData<u32>,
     num_components: usize,
@@ -434,14 +447,27 @@ impl Iterator for VertexRing<'_> {
 
 fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
     let n = mesh.positions.len();
-    let bad = mesh.faces.par_iter().enumerate().find_first(|(_, f)| {
-        f.iter().any(|&v| v as usize >= n)
-            || (0..4).any(|i| (i + 1..4).any(|j| f[i] == f[j]))
-            || quad_is_degenerate(mesh, f)
-    });
-    let Some((face, f)) = bad else {
+    // Chunk by chunk, each face's index test and repeat test without branches.
+    const CHUNK: usize = 4096;
+    let bad_face = |f: &[u32; 4]| {
+        let out_of_range = f.iter().fold(false, |a, &v| a | (v as usize >= n));
+        let repeated = (f[0] == f[1])
+            | (f[0] == f[2])
+            | (f[0] == f[3])
+            | (f[1] == f[2])
+            | (f[1] == f[3])
+            | (f[2] == f[3]);
+        out_of_range || repeated || quad_is_degenerate(mesh, f)
+    };
+    let bad = mesh
+        .faces
+        .par_chunks(CHUNK)
+        .enumerate()
+        .find_map_first(|(c, chunk)| chunk.iter().position(bad_face).map(|i| c * CHUNK + i));
+    let Some(face) = bad else {
         return Ok(());
     };
+    let f = &mesh.faces[face];
     if let Some(&v) = f.iter().find(|&&v| v as usize >= n) {
         return Err(TopologyError::VertexOutOfRange {
             face,
@@ -461,7 +487,19 @@ fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
 
 /// A quad is degenerate when both of its triangulations have (relative) zero area.
 fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
-    let p = f.map(|v| mesh.positions[v as usize]);
+    let at = |k: usize| mesh.positions[f[k] as usize];
+    let p = [at(0), at(1), at(2), at(3)];
+    // Nearly every face: clearly not degenerate at the mesh's own scale, where its edges'
+    // squares neither overflow nor underflow — the answer of the test below at any power
+    // of two scale, without finding one.
+    let edge = |i: usize| (p[(i + 1) % 4] - p[i]).length_squared();
+    let scale = edge(0).max(edge(1)).max(edge(2).max(edge(3)));
+    if scale > 1e-120
+        && scale < 1e120
+        && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale
+    {
+        return false;
+    }
     // Measured at a unit scale, so that coordinates of extreme magnitude neither overflow
     // nor underflow (exact: a power of two).
     let m = p.iter().fold(0.0f64, |m, x| m.max(x.abs().max_element()));
