@@ -145,6 +145,76 @@ pub fn torsion(
     )
 }
 
+/// What a face's plaquette reads: the cells' solves and the faces across their edges.
+struct Stencil<'a> {
+    topo: &'a Topology,
+    positions: &'a [DVec3],
+    labelling: &'a Labelling,
+    solves: &'a FaceData<TorsionSolution>,
+    solver: Solver,
+}
+
+impl Stencil<'_> {
+    /// Cell g's own solve (in its own labelling), with the faces across its right and top
+    /// edges; none on the boundary. Inlined, as `neighbour`: out of line, their results
+    /// went through the stack, where the loads stalled on the stores (measured).
+    #[inline(always)]
+    fn own(&self, g: FaceId) -> Option<CellSolve> {
+        let orientation = self.labelling.orientation;
+        let s = self.labelling.cells[g].start_edge as usize;
+        let across = |d| self.topo.across(g, orientation.edge(s, d)).map(Across::of);
+        Some(CellSolve {
+            solution: self.solves[g],
+            right: across(Direction::Right)?,
+            top: across(Direction::Top)?,
+        })
+    }
+
+    /// The solve at a neighbour under the labelling propagated from n: its own solve when
+    /// the labellings agree (everywhere but across a labelling clash), else a fresh one.
+    #[inline(always)]
+    fn neighbour(&self, across: Across, from: Direction) -> Option<CellSolve> {
+        let Across { face: g, edge } = across;
+        let s = self
+            .labelling
+            .orientation
+            .start_edge_across(edge as usize, from);
+        if s == self.labelling.cells[g].start_edge as usize {
+            self.own(g)
+        } else {
+            clash_solve(self.topo, self.positions, self.labelling, self.solver, g, s)
+        }
+    }
+}
+
+/// Cell `g`'s solve under start edge `s`, which is not its own (across a labelling clash):
+/// a fresh one, each face's frame from its own labelling as `paper_frames` made it. Out of
+/// line and cold: rare, and its size kept the common path from being inlined (the
+/// solves were then passed through the stack, where their loads stalled).
+#[cold]
+#[inline(never)]
+fn clash_solve(
+    topo: &Topology,
+    positions: &[DVec3],
+    labelling: &Labelling,
+    solver: Solver,
+    g: FaceId,
+    s: usize,
+) -> Option<CellSolve> {
+    let orientation = labelling.orientation;
+    let at = CellAt {
+        face: g,
+        orientation,
+        start_edge: s,
+    };
+    let frame = |h: FaceId| {
+        let s = labelling.cells[h].start_edge as usize;
+        paper_frame(positions, &topo.faces[h], orientation, s)
+    };
+    cell_system_with(topo, positions, frame, at)
+        .map(|system| CellSolve::from_system(&system, solver))
+}
+
 /// Per-face paper curvature from the cells' own solves. The frames are not needed: the few
 /// solves a labelling clash asks for anew make their own (so the frames can go before this
 /// stage, which is the method's peak of memory).
@@ -162,40 +232,15 @@ pub fn curvature(
         r: f64,
         undefined: Option<Undefined>,
     }
-    let orientation = labelling.orientation;
-    // Cell g's own solve (in its own labelling), with the faces across its right and top
-    // edges; none on the boundary.
-    let own_solve = |g: FaceId| -> Option<CellSolve> {
-        let s = labelling.cells[g].start_edge as usize;
-        let across = |d| topo.across(g, orientation.edge(s, d)).map(Across::of);
-        Some(CellSolve {
-            solution: solves[g],
-            right: across(Direction::Right)?,
-            top: across(Direction::Top)?,
-        })
+    let stencil = Stencil {
+        topo,
+        positions,
+        labelling,
+        solves,
+        solver,
     };
-    // The solve at a neighbour under the labelling propagated from n: its own solve when
-    // the labellings agree (everywhere but across a labelling clash), else a fresh one.
-    let neighbour_solve = |across: Across, from: Direction| -> Option<CellSolve> {
-        let Across { face: g, edge } = across;
-        let s = orientation.start_edge_across(edge as usize, from);
-        if s == labelling.cells[g].start_edge as usize {
-            own_solve(g)
-        } else {
-            let at = CellAt {
-                face: g,
-                orientation,
-                start_edge: s,
-            };
-            // Each face's frame from its own labelling, as `paper_frames` made it.
-            let frame = |h: FaceId| {
-                let s = labelling.cells[h].start_edge as usize;
-                paper_frame(positions, &topo.faces[h], orientation, s)
-            };
-            cell_system_with(topo, positions, frame, at)
-                .map(|system| CellSolve::from_system(&system, solver))
-        }
-    };
+    let own_solve = |g: FaceId| stencil.own(g);
+    let neighbour_solve = |across: Across, from: Direction| stencil.neighbour(across, from);
     let usable = |s: &CellSolve| s.solution.usable(solver);
     // A vertex where the lattice assumption holds: interior of valence 4 (the boundary is
     // the Boundary reason's business).
@@ -252,7 +297,7 @@ pub fn curvature(
             let phi =
                 plaquette_holonomy(own.solution.theta, right.solution.theta, top.solution.theta);
             let s = labelling.cells[f].start_edge as usize;
-            let area = Cell::new(positions, &topo.faces[f], orientation, s).area();
+            let area = Cell::new(positions, &topo.faces[f], labelling.orientation, s).area();
             Out {
                 phi,
                 r: scalar_curvature(phi, area),
