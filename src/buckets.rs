@@ -73,7 +73,8 @@ pub(crate) fn bucket_sort(
         }
     }
     start[keys] = total;
-    let sorted: Vec<AtomicU64> = (0..n).map(|_| AtomicU64::new(0)).collect();
+    // Initialised in parallel: a serial pass would fault in every page on one thread.
+    let sorted: Vec<AtomicU64> = (0..n).into_par_iter().map(|_| AtomicU64::new(0)).collect();
     offsets.par_iter_mut().enumerate().for_each(|(r, fill)| {
         for i in run_range(r) {
             let slot = &mut fill[key(i) as usize];

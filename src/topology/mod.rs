@@ -100,7 +100,7 @@ impl Topology {
             debug_assert_eq!(pairing.same_direction, 0);
         }
         let twin = HalfedgeData::from_vec(pairing.partner);
-        let num_boundary_edges = twin.iter().filter(|&&t| t == NONE).count();
+        let num_boundary_edges = twin.par_iter().filter(|&&t| t == NONE).count();
         let num_edges = (twin.len() - num_boundary_edges) / 2 + num_boundary_edges;
 
         let mut topo = Topology {

@@ -49,7 +49,10 @@ pub(super) fn pair_halfedges(
             limit: (u32::MAX / 4) as usize - 1,
         });
     };
-    let partner: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NONE)).collect();
+    let partner: Vec<AtomicU32> = (0..nh)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(NONE))
+        .collect();
     let chunk = num_vertices
         .div_ceil(4 * rayon::current_num_threads())
         .max(4096);
