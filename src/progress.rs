@@ -162,3 +162,109 @@ where
     unsafe { out.set_len(n) };
     Ok(out)
 }
+
+/// Three columns of values, one per element each.
+pub type Columns3<A, B, C> = (Vec<A>, Vec<B>, Vec<C>);
+
+/// As [`par_map`], `f` giving three values per element, each kind in its own column: the
+/// columns are written where they are computed, with no array of triples first and no
+/// passes splitting one up.
+pub fn par_map3<A, B, C, F>(
+    n: usize,
+    stage: Stage,
+    progress: &dyn Progress,
+    f: F,
+) -> Result<Columns3<A, B, C>, Cancelled>
+where
+    A: Send + Copy,
+    B: Send + Copy,
+    C: Send + Copy,
+    F: Fn(usize) -> (A, B, C) + Sync,
+{
+    let (mut a, mut b, mut c) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let done = AtomicUsize::new(0);
+    let skipped = AtomicBool::new(false);
+    let chunks = n.div_ceil(CHUNK).max(1) as f64;
+    a.spare_capacity_mut()[..n]
+        .par_chunks_mut(CHUNK)
+        .zip(b.spare_capacity_mut()[..n].par_chunks_mut(CHUNK))
+        .zip(c.spare_capacity_mut()[..n].par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(k, ((ca, cb), cc))| {
+            if progress.cancelled() {
+                skipped.store(true, Ordering::Relaxed);
+                return;
+            }
+            for (i, ((sa, sb), sc)) in ca.iter_mut().zip(cb).zip(cc).enumerate() {
+                let (x, y, z) = f(k * CHUNK + i);
+                sa.write(x);
+                sb.write(y);
+                sc.write(z);
+            }
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.report(stage, d as f64 / chunks);
+        });
+    if skipped.into_inner() || progress.cancelled() {
+        return Err(Cancelled);
+    }
+    // SAFETY: no chunk was skipped, so all n slots of each column were written (the types
+    // are Copy: nothing to drop on the way).
+    unsafe {
+        a.set_len(n);
+        b.set_len(n);
+        c.set_len(n);
+    }
+    Ok((a, b, c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cancels once `after` chunks have reported.
+    struct CancelAfter {
+        after: usize,
+        reports: AtomicUsize,
+    }
+    impl Progress for CancelAfter {
+        fn report(&self, _: Stage, _: f64) {
+            self.reports.fetch_add(1, Ordering::Relaxed);
+        }
+        fn cancelled(&self) -> bool {
+            self.reports.load(Ordering::Relaxed) >= self.after
+        }
+    }
+
+    /// The three columns are the serial map's, over several chunks and a partial last
+    /// one; a cancelled map gives nothing back.
+    #[test]
+    fn three_columns_are_the_serial_maps() {
+        let n = 5 * CHUNK + 123;
+        let f = |i: usize| (i as f64 * 0.5, i as u32 ^ 0x5555, i.is_multiple_of(3));
+        let (a, b, c) = par_map3(n, Stage::Curvature, &Silent, f).unwrap();
+        let (sa, sb, sc): (Vec<_>, Vec<_>, Vec<_>) = (0..n).map(f).fold(
+            (vec![], vec![], vec![]),
+            |(mut a, mut b, mut c), (x, y, z)| {
+                a.push(x);
+                b.push(y);
+                c.push(z);
+                (a, b, c)
+            },
+        );
+        assert_eq!((a, b, c), (sa, sb, sc));
+        let (a, ..) = par_map3(0, Stage::Curvature, &Silent, f).unwrap();
+        assert!(a.is_empty());
+        let cancel = CancelAfter {
+            after: 2,
+            reports: AtomicUsize::new(0),
+        };
+        assert_eq!(
+            par_map3(n, Stage::Curvature, &cancel, f).unwrap_err(),
+            Cancelled
+        );
+    }
+}

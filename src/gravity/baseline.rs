@@ -7,7 +7,7 @@ use std::f64::consts::TAU;
 use glam::DVec3;
 
 use super::holonomy::{
-    dual_area, from_vertex_values, per_interior_vertex, DualPieces, VertexValue,
+    dual_area, from_vertex_columns, interior_vertex_values, DualPieces, VertexValue,
 };
 use super::{Curvature, Method};
 pub use crate::mesh::fit::QuadricFit;
@@ -56,7 +56,7 @@ pub fn angle_defect(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
+    let vertices = interior_vertex_values(topo, progress, |v| {
         let (mut angles, mut area) = (0.0, 0.0);
         for h in topo.vertex_ring(v) {
             let face = &topo.faces[h.face()];
@@ -72,7 +72,7 @@ pub fn angle_defect(
         }
         VertexValue::of_angle(TAU - angles, area)
     })?;
-    Ok(from_vertex_values(Method::AngleDefect, topo, per_vertex))
+    Ok(from_vertex_columns(Method::AngleDefect, topo, vertices))
 }
 
 /// The most vertices a 2-ring may hold for a quadric fit: far beyond any real vertex (24 at
@@ -199,7 +199,7 @@ pub fn quadric(
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
     let pieces = DualPieces::of(topo, positions, progress)?;
-    let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
+    let vertices = interior_vertex_values(topo, progress, |v| {
         let k = quadric_fit(topo, positions, v).map_or(f64::NAN, |q| q.gaussian());
         let area = dual_area(topo, &pieces, v);
         VertexValue {
@@ -208,7 +208,8 @@ pub fn quadric(
             area,
         }
     })?;
-    Ok(from_vertex_values(Method::Quadric, topo, per_vertex))
+    drop(pieces);
+    Ok(from_vertex_columns(Method::Quadric, topo, vertices))
 }
 
 #[cfg(test)]

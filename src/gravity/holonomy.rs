@@ -12,7 +12,7 @@ use super::labelling::{Direction, Labelling};
 use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
-use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
+use crate::progress::{par_map3, par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise),
@@ -246,7 +246,7 @@ impl VertexValue {
 }
 
 /// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`
-/// with the centroid dual areas ([`dual_area`]); see [`from_vertex_values`].
+/// with the centroid dual areas ([`dual_area`]); see [`from_vertex_columns`].
 pub(crate) fn vertex_curvature(
     method: Method,
     topo: &Topology,
@@ -255,35 +255,42 @@ pub(crate) fn vertex_curvature(
     angle: impl Fn(VertexId) -> f64 + Sync,
 ) -> Result<Curvature, Cancelled> {
     let pieces = DualPieces::of(topo, positions, progress)?;
-    let per_vertex = per_interior_vertex(topo, progress, VertexValue::UNDEFINED, |v| {
+    let vertices = interior_vertex_values(topo, progress, |v| {
         VertexValue::of_angle(angle(v), dual_area(topo, &pieces, v))
     })?;
-    // Let go of the pieces before the result's columns are allocated (the peak of memory).
+    // Let go of the pieces before the face columns are allocated (the peak of memory).
     drop(pieces);
-    Ok(from_vertex_values(method, topo, per_vertex))
+    Ok(from_vertex_columns(method, topo, vertices))
 }
 
-/// A vertex-based method's result from its per-vertex values (NaN at boundary and isolated
+/// `f(v)` at every interior vertex as the vertex columns, in parallel with progress
+/// (each value written to its column where it is computed); NaN at boundary and isolated
+/// vertices (whose curvature no method defines).
+pub(crate) fn interior_vertex_values(
+    topo: &Topology,
+    progress: &dyn Progress,
+    f: impl Fn(VertexId) -> VertexValue + Sync,
+) -> Result<VertexValues, Cancelled> {
+    let (phi, k, area) = par_map3(topo.num_vertices, Stage::Curvature, progress, |i| {
+        let v = VertexId(i as u32);
+        let x = if topo.is_boundary_vertex(v) || topo.is_isolated(v) {
+            VertexValue::UNDEFINED
+        } else {
+            f(v)
+        };
+        (x.angle, x.k, x.area)
+    })?;
+    Ok(VertexValues {
+        phi: phi.into(),
+        k: k.into(),
+        area: area.into(),
+        fitted: VertexData::default(),
+    })
+}
+
+/// A vertex-based method's result from its vertex columns (NaN at boundary and isolated
 /// vertices): per face `K_f` = mean of its corners, `R = 2K`; faces touching the boundary
 /// are undefined.
-pub(crate) fn from_vertex_values(
-    method: Method,
-    topo: &Topology,
-    per_vertex: VertexData<VertexValue>,
-) -> Curvature {
-    // The vertex columns first and the per-vertex records let go, before the face columns
-    // are allocated (the peak of memory otherwise holds both).
-    let vertices = VertexValues {
-        phi: per_vertex.par_column(|x| x.angle),
-        k: per_vertex.par_column(|x| x.k),
-        area: per_vertex.par_column(|x| x.area),
-        fitted: VertexData::default(),
-    };
-    drop(per_vertex);
-    from_vertex_columns(method, topo, vertices)
-}
-
-/// [`from_vertex_values`] from the vertex columns themselves.
 pub(crate) fn from_vertex_columns(
     method: Method,
     topo: &Topology,

@@ -12,7 +12,7 @@ use super::torsion::{
 };
 use super::zweibein::{paper_frame, Cell, Frame};
 use super::{Curvature, FaceValues, Method, Undefined};
-use crate::progress::{par_fill, par_map_ids, Cancelled, Progress, Stage};
+use crate::progress::{par_fill, par_map3, par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, Topology, VertexData};
 
 /// A neighbouring face and the local index there of the edge it shares.
@@ -256,16 +256,9 @@ pub fn curvature(
     drop(lattice_vertex);
     let lattice_face = |g: FaceId| lattice[g];
     let lattice_across = |a: Across| lattice_face(a.face);
-    let out: FaceData<Out> = par_map_ids(
-        topo.num_faces(),
-        Out {
-            phi: f64::NAN,
-            r: f64::NAN,
-            undefined: None,
-        },
-        Stage::Curvature,
-        progress,
-        |f: FaceId| {
+    // Each face's plaquette written to its three columns where it is computed.
+    let (phi, r, undefined) = par_map3(topo.num_faces(), Stage::Curvature, progress, |i| {
+        let plaquette = |f: FaceId| {
             let undefined = |reason| Out {
                 phi: f64::NAN,
                 r: f64::NAN,
@@ -303,25 +296,21 @@ pub fn curvature(
                 r: scalar_curvature(phi, area),
                 undefined: None,
             }
-        },
-    )?;
-    // The plaquettes' columns first, so that they go before the solves' are built.
-    let (phi, r, k, undefined) = (
-        out.par_column(|o| o.phi),
-        out.par_column(|o| o.r),
-        out.par_column(|o| 0.5 * o.r),
-        out.par_column(|o| o.undefined),
-    );
-    drop(out);
+        };
+        let o = plaquette(FaceId(i as u32));
+        (o.phi, o.r, o.undefined)
+    })?;
+    let r = FaceData::from_vec(r);
+    let k = r.par_column(|r| 0.5 * r);
     let faces = FaceValues {
         theta1: solves.par_column(|s| s.theta[0]),
         theta2: solves.par_column(|s| s.theta[1]),
         residual: solves.par_column(|s| s.residual),
         iterations: solves.par_column(|s| s.iterations),
-        phi,
+        phi: phi.into(),
         r,
         k,
-        undefined,
+        undefined: undefined.into(),
     };
     Ok(Curvature {
         method: Method::Paper,
