@@ -163,6 +163,39 @@ where
     Ok(out)
 }
 
+/// `f(i, &mut values[i])` for every element, in parallel, reporting progress of `stage`
+/// per chunk and stopping early when cancelled (some elements are then left as they were).
+pub fn par_update<T, F>(
+    values: &mut [T],
+    stage: Stage,
+    progress: &dyn Progress,
+    f: F,
+) -> Result<(), Cancelled>
+where
+    T: Send,
+    F: Fn(usize, &mut T) + Sync,
+{
+    let done = AtomicUsize::new(0);
+    let chunks = values.len().div_ceil(CHUNK).max(1) as f64;
+    values
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            if progress.cancelled() {
+                return;
+            }
+            for (i, value) in chunk.iter_mut().enumerate() {
+                f(c * CHUNK + i, value);
+            }
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.report(stage, d as f64 / chunks);
+        });
+    if progress.cancelled() {
+        return Err(Cancelled);
+    }
+    Ok(())
+}
+
 /// Three columns of values, one per element each.
 pub type Columns3<A, B, C> = (Vec<A>, Vec<B>, Vec<C>);
 
@@ -237,6 +270,26 @@ mod tests {
         fn cancelled(&self) -> bool {
             self.reports.load(Ordering::Relaxed) >= self.after
         }
+    }
+
+    /// Every element is updated once with its own index; a cancelled update says so.
+    #[test]
+    fn updates_reach_every_element_once() {
+        let n = 3 * CHUNK + 7;
+        let mut values: Vec<u64> = (0..n as u64).collect();
+        par_update(&mut values, Stage::Torsion, &Silent, |i, v| {
+            *v = *v * 3 + i as u64
+        })
+        .unwrap();
+        assert!(values.iter().enumerate().all(|(i, &v)| v == 4 * i as u64));
+        let cancel = CancelAfter {
+            after: 1,
+            reports: AtomicUsize::new(0),
+        };
+        assert_eq!(
+            par_update(&mut values, Stage::Torsion, &cancel, |_, v| *v += 1),
+            Err(Cancelled)
+        );
     }
 
     /// The three columns are the serial map's, over several chunks and a partial last

@@ -12,7 +12,7 @@ use super::labelling::{Direction, Labelling};
 use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
-use crate::progress::{par_map3, par_map_ids, Cancelled, Progress, Stage};
+use crate::progress::{par_map3, par_map_ids, par_update, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise),
@@ -27,22 +27,50 @@ fn face_sides(
     frames: &FaceData<Frame>,
     solver: Solver,
     progress: &dyn Progress,
-) -> Result<FaceData<FaceSide>, Cancelled> {
+) -> Result<Sides4, Cancelled> {
     let lanes = four::kernel();
-    par_map_ids(
-        topo.num_faces(),
-        NO_SIDE,
-        Stage::Torsion,
-        progress,
-        |f: FaceId| {
+    // Each part of a face's side written to its column where it is computed: the
+    // references become the link angles in place, the residuals are the result's column.
+    let (reference, estimates, residual) =
+        par_map3(topo.num_faces(), Stage::Torsion, progress, |i| {
+            let f = FaceId(i as u32);
             let p = topo.faces[f].map(|v| positions[v as usize]);
             let across = std::array::from_fn(|k| topo.across(f, k).map(|(g, _)| &frames[g]));
-            match solver {
+            let side = match solver {
                 Solver::Closed => lanes(p, &frames[f], across),
                 Solver::Newton => face_side(p, &frames[f], across, solver),
-            }
-        },
-    )
+            };
+            let estimates = Estimates {
+                offset: side.offset,
+                count: side.count,
+                iterations: side.iterations,
+            };
+            (side.reference, estimates, side.residual)
+        })?;
+    Ok(Sides4 {
+        reference: reference.into(),
+        estimates: estimates.into(),
+        residual: residual.into(),
+    })
+}
+
+/// Every face's side of its four links ([`FaceSide`]), as columns.
+struct Sides4 {
+    /// `θ_ref(f ← g)` per half-edge.
+    reference: FaceData<[f64; 4]>,
+    /// The face's own estimates relative to the references.
+    estimates: FaceData<Estimates>,
+    /// Largest residual of each face's solves.
+    residual: FaceData<f64>,
+}
+
+/// A face's own estimates of its four links relative to their references, what the face
+/// across reads of it ([`FaceSide`]'s offsets and counts), and its Newton iterations.
+#[derive(Clone, Copy)]
+struct Estimates {
+    offset: [f64; 4],
+    count: [u8; 4],
+    iterations: u32,
 }
 
 /// One face's four solves one at a time (Newton's method; for the closed form, what the
@@ -124,27 +152,31 @@ fn face_side(
 /// wrapping cannot split them. NaN on the boundary.
 fn link_angles(
     topo: &Topology,
-    sides: &FaceData<FaceSide>,
+    reference: &mut FaceData<[f64; 4]>,
+    estimates: &FaceData<Estimates>,
     progress: &dyn Progress,
-) -> Result<FaceData<[f64; 4]>, Cancelled> {
-    par_map_ids(
-        topo.num_faces(),
-        [f64::NAN; 4],
+) -> Result<(), Cancelled> {
+    par_update(
+        reference.as_mut_slice(),
         Stage::Curvature,
         progress,
-        |f: FaceId| {
-            let mine = &sides[f];
-            std::array::from_fn(|k| {
-                let Some((g, kg)) = topo.across(f, k) else {
-                    return f64::NAN;
+        |i, angle| {
+            let f = FaceId(i as u32);
+            let mine = &estimates[f];
+            for (k, a) in angle.iter_mut().enumerate() {
+                *a = match topo.across(f, k) {
+                    None => f64::NAN,
+                    Some((g, kg)) => {
+                        let theirs = &estimates[g];
+                        let n = mine.count[k] + theirs.count[kg];
+                        if n == 0 {
+                            f64::NAN
+                        } else {
+                            *a + (mine.offset[k] - theirs.offset[kg]) / n as f64
+                        }
+                    }
                 };
-                let theirs = &sides[g];
-                let n = mine.count[k] + theirs.count[kg];
-                if n == 0 {
-                    return f64::NAN;
-                }
-                mine.reference[k] + (mine.offset[k] - theirs.offset[kg]) / n as f64
-            })
+            }
         },
     )
 }
@@ -358,13 +390,17 @@ pub fn links(
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Links, Cancelled> {
-    let sides = face_sides(topo, positions, &frames, solver, progress)?;
+    let Sides4 {
+        reference: mut angle,
+        estimates,
+        residual,
+    } = face_sides(topo, positions, &frames, solver, progress)?;
     drop(frames);
-    let angle = link_angles(topo, &sides, progress)?;
+    link_angles(topo, &mut angle, &estimates, progress)?;
     Ok(Links {
         angle,
-        residual: sides.par_column(|s| s.residual),
-        iterations: sides.par_column(|s| s.iterations),
+        residual,
+        iterations: estimates.par_column(|e| e.iterations),
     })
 }
 
