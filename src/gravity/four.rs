@@ -70,7 +70,8 @@ impl V2 {
     pub(super) fn normalize_or(self, fallback: f64) -> V2 {
         let l = self.length();
         let rcp = map(|i| 1.0 / l[i]);
-        let ok = |i: usize| rcp[i].is_finite() && rcp[i] > 0.0;
+        // `rcp` finite and positive, as two comparisons (NaN fails both) that stay in lanes.
+        let ok = |i: usize| rcp[i] > 0.0 && rcp[i] < f64::INFINITY;
         V2::new(
             map(|i| if ok(i) { self.x[i] * rcp[i] } else { fallback }),
             map(|i| if ok(i) { self.y[i] * rcp[i] } else { fallback }),
@@ -152,7 +153,9 @@ pub(super) fn fast_polar(p: V2) -> Lanes {
     use std::f64::consts::{FRAC_PI_2, PI};
     map(|i| {
         let (ax, ay) = (p.x[i].abs(), p.y[i].abs());
-        let (lo, hi) = (ax.min(ay), ax.max(ay));
+        // As `min` and `max` on anything but NaN (a NaN lane's choice is never used: it
+        // is not a valid lane), in lanes.
+        let (lo, hi) = if ax < ay { (ax, ay) } else { (ay, ax) };
         let a = lo / hi;
         let s = a * a;
         let mut r = (((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s) * a + a;
