@@ -85,7 +85,6 @@ impl Topology {
             });
         }
         check_faces(mesh)?;
-
         let num_vertices = mesh.positions.len();
         let mut faces = mesh.faces.clone();
         let mut pairing = pair_halfedges(&faces, num_vertices)?;
