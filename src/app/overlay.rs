@@ -9,7 +9,7 @@ use super::render::LineVertex;
 use super::worker::Loaded;
 use super::App;
 use crate::gravity::labelling::{Direction, Labelling};
-use crate::topology::FaceId;
+use crate::topology::{FaceId, Topology};
 
 /// The unit normal of face `f` (cross product of its diagonals).
 pub fn face_normal(d: &Loaded, f: FaceId) -> DVec3 {
@@ -17,13 +17,36 @@ pub fn face_normal(d: &Loaded, f: FaceId) -> DVec3 {
     crate::geometry::quad_normal(&p).normalize_or_zero()
 }
 
+/// The most clashes, and the most irregular vertices, the overlay marks (each kind is left
+/// out beyond it; the panel's numbers still count them).
+pub const MARKS_AT_MOST: usize = 20_000;
+
 /// Overlay lines drawn by the GPU (depth-tested): when asked, the labelling clashes (orange,
 /// along the shared edges) and the irregular vertices (yellow crosses). The seed's arrows
 /// are drawn in screen space ([`selection_marks`]) so that they keep a legible size.
 pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex> {
+    if !clashes {
+        return Vec::new();
+    }
+    marks(&d.topology, &d.mesh.positions, d.centre, d.radius, l)
+}
+
+/// The clash and irregular-vertex lines of a surface of bounding sphere (`centre`,
+/// `radius`), relative to the centre.
+fn marks(
+    topo: &Topology,
+    positions: &[DVec3],
+    centre: DVec3,
+    radius: f64,
+    l: &Labelling,
+) -> Vec<LineVertex> {
     let mut out = Vec::new();
-    let lift = d.radius * 3e-3;
-    let rel = |p: DVec3| (p - d.centre).as_vec3().to_array();
+    let lift = radius * 3e-3;
+    let normal = |f: FaceId| {
+        let at = |k: usize| positions[topo.faces[f][k] as usize];
+        crate::geometry::quad_normal(&[at(0), at(1), at(2), at(3)]).normalize_or_zero()
+    };
+    let rel = |p: DVec3| (p - centre).as_vec3().to_array();
     let mut push = |a: DVec3, b: DVec3, colour: [f32; 4]| {
         out.push(LineVertex {
             pos: rel(a),
@@ -34,30 +57,45 @@ pub fn overlay_lines(d: &Loaded, l: &Labelling, clashes: bool) -> Vec<LineVertex
             colour,
         });
     };
-    if clashes {
+    // Each kind of mark only while there are few enough to read: on a fine irregular mesh
+    // (a converted scan, half its vertices irregular) every face is under a pixel and the
+    // marks covered the whole surface.
+    if l.clashes.len() <= MARKS_AT_MOST {
         for &h in &l.clashes {
-            let a = d.mesh.positions[d.topology.tail(h).index()];
-            let b = d.mesh.positions[d.topology.head(h).index()];
-            let n = face_normal(d, h.face()) * lift;
-            push(a + n, b + n, [1.0, 0.55, 0.0, 1.0]);
+            let a = positions[topo.tail(h).index()];
+            let b = positions[topo.head(h).index()];
+            let n = normal(h.face()) * lift;
+            push(a + n, b + n, CLASH);
         }
-        let size = d.radius * 0.02;
-        for v in d.topology.irregular_interior_vertices() {
-            let p = d.mesh.positions[v.index()];
-            let Some(h) = d.topology.vertex_ring(v).next() else {
+    }
+    let irregular = topo.irregular_interior_vertices();
+    if irregular.len() <= MARKS_AT_MOST {
+        // A cross at most 2 % of the surface's radius, and at most a third of the vertex's
+        // first edge, so that the crosses of neighbouring vertices stay apart.
+        let largest = radius * 0.02;
+        for v in irregular {
+            let p = positions[v.index()];
+            let Some(h) = topo.vertex_ring(v).next() else {
                 continue;
             };
-            let n = face_normal(d, h.face());
-            let t = (d.mesh.positions[d.topology.head(h).index()] - p).normalize_or_zero();
+            let n = normal(h.face());
+            let edge = positions[topo.head(h).index()] - p;
+            let size = largest.min(edge.length() / 3.0);
+            let t = edge.normalize_or_zero();
             let b = n.cross(t);
             let p = p + n * lift;
             for axis in [t, b, n] {
-                push(p - axis * size, p + axis * size, [1.0, 1.0, 0.0, 1.0]);
+                push(p - axis * size, p + axis * size, IRREGULAR);
             }
         }
     }
     out
 }
+
+/// The clash lines' colour (orange).
+const CLASH: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
+/// The irregular vertices' colour (yellow).
+const IRREGULAR: [f32; 4] = [1.0, 1.0, 0.0, 1.0];
 
 /// Points of the 3D view in screen coordinates.
 struct Screen<'a> {
@@ -321,6 +359,62 @@ pub fn face_labels(app: &App, ui: &egui::Ui, rect: egui::Rect, aspect: f64) {
         drawn.push(area);
         if drawn.len() >= 400 {
             break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::BuiltIn;
+    use crate::gravity::labelling::Orientation;
+
+    /// Every clash and irregular vertex is marked on a coarse irregular mesh, its crosses
+    /// within a third of an edge; on a fine one, whose irregular vertices are past the
+    /// budget, none of them is.
+    #[test]
+    fn marks_stay_readable_on_fine_irregular_meshes() {
+        let count = |lines: &[LineVertex], colour: [f32; 4]| {
+            lines.iter().filter(|x| x.colour == colour).count()
+        };
+        for (n, crosses_drawn) in [(300, true), (20_000, false)] {
+            let mesh = BuiltIn::DelaunayCap.generate(n).mesh;
+            let topo = Topology::build(&mesh).unwrap();
+            let l = Labelling::build(&topo, 0, Orientation::Anticlockwise, 0).unwrap();
+            let irregular = topo.irregular_interior_vertices().len();
+            assert_eq!(
+                irregular <= MARKS_AT_MOST,
+                crosses_drawn,
+                "{n}: {irregular}"
+            );
+            let lines = marks(&topo, &mesh.positions, DVec3::ZERO, 2.0, &l);
+            let clashes = if l.clashes.len() <= MARKS_AT_MOST {
+                l.clashes.len()
+            } else {
+                0
+            };
+            assert_eq!(count(&lines, CLASH), 2 * clashes, "{n}");
+            let expected = if crosses_drawn { 6 * irregular } else { 0 };
+            assert_eq!(count(&lines, IRREGULAR), expected, "{n}");
+            // Each cross's three arms are at most two thirds of its vertex's first edge
+            // long (and 4 % of the radius), to the f32 coordinates' rounding.
+            let crosses: Vec<&LineVertex> =
+                lines.iter().filter(|x| x.colour == IRREGULAR).collect();
+            for (v, cross) in topo
+                .irregular_interior_vertices()
+                .into_iter()
+                .zip(crosses.chunks(6))
+            {
+                let h = topo.vertex_ring(v).next().unwrap();
+                let edge =
+                    (mesh.positions[topo.head(h).index()] - mesh.positions[v.index()]).length();
+                for arm in cross.chunks(2) {
+                    let [a, b] = [arm[0].pos, arm[1].pos].map(glam::Vec3::from_array);
+                    let length = f64::from((a - b).length());
+                    assert!(length <= edge * (2.0 / 3.0) + 1e-5, "{n}: vertex {v:?}");
+                    assert!(length <= 2.0 * 0.02 * 2.0 + 1e-5);
+                }
+            }
         }
     }
 }

@@ -213,9 +213,11 @@ fn menu_bar(app: &mut App, ui: &mut egui::Ui) {
                     &mut app.settings.show_clashes,
                     "Clashes and irregular vertices",
                 )
-                .on_hover_text(
-                    "Orange: edges where the labelling clashes; yellow crosses: valence ≠ 4",
-                );
+                .on_hover_text(format!(
+                    "Orange: edges where the labelling clashes; yellow crosses: valence ≠ 4 \
+                     (each kind only while there are at most {} of it)",
+                    crate::app::overlay::MARKS_AT_MOST
+                ));
                 ui.checkbox(
                     &mut app.settings.show_label_text,
                     "Labels on faces when zoomed in",
