@@ -13,8 +13,13 @@ use crate::topology::{FaceId, Topology};
 
 /// The unit normal of face `f` (cross product of its diagonals).
 pub fn face_normal(d: &Loaded, f: FaceId) -> DVec3 {
-    let p = d.topology.faces[f].map(|v| d.mesh.positions[v as usize]);
-    crate::geometry::quad_normal(&p).normalize_or_zero()
+    unit_normal(&d.topology, &d.mesh.positions, f)
+}
+
+/// [`face_normal`] from the topology and positions.
+fn unit_normal(topo: &Topology, positions: &[DVec3], f: FaceId) -> DVec3 {
+    let at = |k: usize| positions[topo.faces[f][k] as usize];
+    crate::geometry::quad_normal(&[at(0), at(1), at(2), at(3)]).normalize_or_zero()
 }
 
 /// The most clashes, and the most irregular vertices, the overlay marks (each kind is left
@@ -42,10 +47,7 @@ fn marks(
 ) -> Vec<LineVertex> {
     let mut out = Vec::new();
     let lift = radius * 3e-3;
-    let normal = |f: FaceId| {
-        let at = |k: usize| positions[topo.faces[f][k] as usize];
-        crate::geometry::quad_normal(&[at(0), at(1), at(2), at(3)]).normalize_or_zero()
-    };
+    let normal = |f: FaceId| unit_normal(topo, positions, f);
     let rel = |p: DVec3| (p - centre).as_vec3().to_array();
     let mut push = |a: DVec3, b: DVec3, colour: [f32; 4]| {
         out.push(LineVertex {
