@@ -4,6 +4,7 @@
 //! `k + 1 (mod 4)`. Faces are consistently oriented after [`Topology::build`]: every
 //! interior edge is used once in each direction, so `twin(h)` runs the other way.
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::mesh::QuadMesh;
@@ -484,19 +485,28 @@ fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
     Err(TopologyError::ZeroArea { face })
 }
 
+/// The largest squared edge length of a quad.
+fn edge_scale(p: &[DVec3; 4]) -> f64 {
+    let edge = |i: usize| (p[(i + 1) % 4] - p[i]).length_squared();
+    edge(0).max(edge(1)).max(edge(2).max(edge(3)))
+}
+
+/// Clearly not degenerate, without a square root: one triangle alone more than twice the
+/// bound of [`quad_is_degenerate`], where the edges' squares neither overflow nor underflow
+/// (the answer of the careful test at any power-of-two scale).
+fn clearly_not_degenerate(p: &[DVec3; 4]) -> bool {
+    let scale = edge_scale(p);
+    scale > 1e-120
+        && scale < 1e120
+        && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale
+}
+
 /// A quad is degenerate when both of its triangulations have (relative) zero area.
 fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
     let at = |k: usize| mesh.positions[f[k] as usize];
     let p = [at(0), at(1), at(2), at(3)];
-    // Nearly every face: clearly not degenerate at the mesh's own scale, where its edges'
-    // squares neither overflow nor underflow — the answer of the test below at any power
-    // of two scale, without finding one.
-    let edge = |i: usize| (p[(i + 1) % 4] - p[i]).length_squared();
-    let scale = edge(0).max(edge(1)).max(edge(2).max(edge(3)));
-    if scale > 1e-120
-        && scale < 1e120
-        && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale
-    {
+    // Nearly every face is clearly not degenerate at the mesh's own scale.
+    if clearly_not_degenerate(&p) {
         return false;
     }
     // Measured at a unit scale, so that coordinates of extreme magnitude neither overflow
@@ -507,15 +517,17 @@ fn quad_is_degenerate(mesh: &QuadMesh, f: &[u32; 4]) -> bool {
     } else {
         crate::mesh::unit_scale(&p)
     };
-    let p = if s == 1.0 { p } else { p.map(|x| x * s) };
-    let scale = (0..4)
-        .map(|i| (p[(i + 1) % 4] - p[i]).length_squared())
-        .fold(0.0f64, f64::max);
-    // Clearly not degenerate, without a square root: one triangle alone more than twice the
-    // bound below (at this scale its square neither overflows nor loses precision).
-    if scale > 1e-120 && (p[1] - p[0]).cross(p[2] - p[0]).length_squared() > 4e-24 * scale * scale {
-        return false;
-    }
+    // At s = 1 the quick test was just made on these very corners.
+    let p = if s == 1.0 {
+        p
+    } else {
+        let q = p.map(|x| x * s);
+        if clearly_not_degenerate(&q) {
+            return false;
+        }
+        q
+    };
+    let scale = edge_scale(&p);
     let area =
         (p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length();
     let area2 =
