@@ -77,6 +77,50 @@ pub struct Cancelled;
 /// enough for smooth progress and quick cancellation on a million faces.
 const CHUNK: usize = 8192;
 
+/// The chunked loops' protocol: each chunk checks for cancellation before it starts (and is
+/// skipped when asked to stop), reports the fraction done when it ends; the loop fails when
+/// any chunk was skipped or the caller cancelled.
+struct Chunks<'a> {
+    stage: Stage,
+    progress: &'a dyn Progress,
+    total: f64,
+    done: AtomicUsize,
+    skipped: AtomicBool,
+}
+
+impl<'a> Chunks<'a> {
+    /// The protocol of a loop over `n` elements in chunks of [`CHUNK`].
+    fn new(n: usize, stage: Stage, progress: &'a dyn Progress) -> Chunks<'a> {
+        Chunks {
+            stage,
+            progress,
+            total: n.div_ceil(CHUNK).max(1) as f64,
+            done: AtomicUsize::new(0),
+            skipped: AtomicBool::new(false),
+        }
+    }
+
+    /// Runs `work` for one chunk unless the caller has cancelled.
+    fn run(&self, work: impl FnOnce()) {
+        if self.progress.cancelled() {
+            self.skipped.store(true, Ordering::Relaxed);
+            return;
+        }
+        work();
+        let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        self.progress.report(self.stage, d as f64 / self.total);
+    }
+
+    /// Whether every chunk ran and the caller did not cancel.
+    fn finished(self) -> Result<(), Cancelled> {
+        if self.skipped.into_inner() || self.progress.cancelled() {
+            Err(Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
 /// [`par_map`] over the elements of one kind (faces, vertices, half-edges), `f` given each
 /// element's id; the values come back as that kind's [`ElementData`].
 pub fn par_map_ids<I, T, F>(
@@ -133,30 +177,22 @@ where
     // whole output first (on a million faces that pass, and its page faults, cost as much
     // as some stages).
     let mut out: Vec<T> = Vec::with_capacity(n);
-    let done = AtomicUsize::new(0);
-    let skipped = AtomicBool::new(false);
-    let chunks = n.div_ceil(CHUNK).max(1) as f64;
+    let chunks = Chunks::new(n, stage, progress);
     out.spare_capacity_mut()[..n]
         .par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, chunk)| {
-            if progress.cancelled() {
-                skipped.store(true, Ordering::Relaxed);
-                return;
-            }
-            for slot in chunk.iter_mut() {
-                slot.write(fill);
-            }
-            // SAFETY: every slot of the chunk was just written, and MaybeUninit<T> has T's
-            // layout.
-            let chunk = unsafe { &mut *(chunk as *mut [MaybeUninit<T>] as *mut [T]) };
-            f(c * CHUNK, chunk);
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            progress.report(stage, d as f64 / chunks);
+            chunks.run(|| {
+                for slot in chunk.iter_mut() {
+                    slot.write(fill);
+                }
+                // SAFETY: every slot of the chunk was just written, and MaybeUninit<T> has
+                // T's layout.
+                let chunk = unsafe { &mut *(chunk as *mut [MaybeUninit<T>] as *mut [T]) };
+                f(c * CHUNK, chunk);
+            })
         });
-    if skipped.into_inner() || progress.cancelled() {
-        return Err(Cancelled);
-    }
+    chunks.finished()?;
     // SAFETY: no chunk was skipped, so all n slots were written (T is Copy: nothing to
     // drop on the way).
     unsafe { out.set_len(n) };
@@ -175,25 +211,18 @@ where
     T: Send,
     F: Fn(usize, &mut T) + Sync,
 {
-    let done = AtomicUsize::new(0);
-    let chunks = values.len().div_ceil(CHUNK).max(1) as f64;
+    let chunks = Chunks::new(values.len(), stage, progress);
     values
         .par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, chunk)| {
-            if progress.cancelled() {
-                return;
-            }
-            for (i, value) in chunk.iter_mut().enumerate() {
-                f(c * CHUNK + i, value);
-            }
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            progress.report(stage, d as f64 / chunks);
+            chunks.run(|| {
+                for (i, value) in chunk.iter_mut().enumerate() {
+                    f(c * CHUNK + i, value);
+                }
+            })
         });
-    if progress.cancelled() {
-        return Err(Cancelled);
-    }
-    Ok(())
+    chunks.finished()
 }
 
 /// Three columns of values, one per element each.
@@ -219,31 +248,23 @@ where
         Vec::with_capacity(n),
         Vec::with_capacity(n),
     );
-    let done = AtomicUsize::new(0);
-    let skipped = AtomicBool::new(false);
-    let chunks = n.div_ceil(CHUNK).max(1) as f64;
+    let chunks = Chunks::new(n, stage, progress);
     a.spare_capacity_mut()[..n]
         .par_chunks_mut(CHUNK)
         .zip(b.spare_capacity_mut()[..n].par_chunks_mut(CHUNK))
         .zip(c.spare_capacity_mut()[..n].par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(k, ((ca, cb), cc))| {
-            if progress.cancelled() {
-                skipped.store(true, Ordering::Relaxed);
-                return;
-            }
-            for (i, ((sa, sb), sc)) in ca.iter_mut().zip(cb).zip(cc).enumerate() {
-                let (x, y, z) = f(k * CHUNK + i);
-                sa.write(x);
-                sb.write(y);
-                sc.write(z);
-            }
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            progress.report(stage, d as f64 / chunks);
+            chunks.run(|| {
+                for (i, ((sa, sb), sc)) in ca.iter_mut().zip(cb).zip(cc).enumerate() {
+                    let (x, y, z) = f(k * CHUNK + i);
+                    sa.write(x);
+                    sb.write(y);
+                    sc.write(z);
+                }
+            })
         });
-    if skipped.into_inner() || progress.cancelled() {
-        return Err(Cancelled);
-    }
+    chunks.finished()?;
     // SAFETY: no chunk was skipped, so all n slots of each column were written (the types
     // are Copy: nothing to drop on the way).
     unsafe {
