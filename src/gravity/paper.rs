@@ -232,15 +232,13 @@ pub fn curvature(
         r: f64,
         undefined: Option<Undefined>,
     }
-    let stencil = Stencil {
+    let reads = Stencil {
         topo,
         positions,
         labelling,
         solves,
         solver,
     };
-    let own_solve = |g: FaceId| stencil.own(g);
-    let neighbour_solve = |across: Across, from: Direction| stencil.neighbour(across, from);
     let usable = |s: &CellSolve| s.solution.usable(solver);
     // A vertex where the lattice assumption holds: interior of valence 4 (the boundary is
     // the Boundary reason's business).
@@ -264,12 +262,12 @@ pub fn curvature(
                 r: f64::NAN,
                 undefined: Some(reason),
             };
-            let Some(own) = own_solve(f) else {
+            let Some(own) = reads.own(f) else {
                 return undefined(Undefined::Boundary);
             };
             let (Some(right), Some(top)) = (
-                neighbour_solve(own.right, Direction::Right),
-                neighbour_solve(own.top, Direction::Top),
+                reads.neighbour(own.right, Direction::Right),
+                reads.neighbour(own.top, Direction::Top),
             ) else {
                 return undefined(Undefined::Boundary);
             };
