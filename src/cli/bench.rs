@@ -130,11 +130,12 @@ pub(crate) fn bench(
         let mut totals = Vec::new();
         let mut peak_extra = 0u64;
         let mut peak_total = 0u64;
+        let (mut cpu, mut steal) = (Vec::new(), Vec::new());
         for _ in 0..runs {
             let before = current_rss();
             let resettable = reset_peak_rss();
             let mut pipeline = Pipeline::new(surface.mesh.clone());
-            let t = Instant::now();
+            let (t, clocks) = (Instant::now(), super::cpu::sample());
             let out = pipeline.run(
                 Options {
                     method,
@@ -143,6 +144,9 @@ pub(crate) fn bench(
                 &Silent,
             )?;
             totals.push(t.elapsed().as_secs_f64());
+            let used = clocks.until(&super::cpu::sample());
+            cpu.push(used.cpu);
+            steal.push(used.steal);
             for (stage, s) in &out.seconds {
                 per_stage.entry(*stage).or_default().push(*s);
             }
@@ -163,6 +167,13 @@ pub(crate) fn bench(
             method.name(),
             total,
             stages.join(", ")
+        );
+        println!(
+            "{:>12}  CPU {:.3} s a run (median, all threads); the host took {:.0} % of this \
+             machine's time (steal, median)",
+            "",
+            median(&mut cpu),
+            100.0 * median(&mut steal)
         );
         for (name, seconds) in &peers.pipeline {
             println!("{:>12}  {}", "", ratio_line(total, name, *seconds));

@@ -6,6 +6,7 @@ mod args;
 mod bench;
 mod choices;
 mod compute;
+mod cpu;
 mod info;
 mod input;
 #[cfg(target_os = "linux")]
