@@ -325,6 +325,57 @@ fn bowtie_vertex_is_refused() {
     ));
 }
 
+/// Of several vertices with more than one fan, the lowest is named, wherever the faces
+/// that reach it stand: two closed spheres sharing vertex 5 (two closed fans there, no
+/// boundary edge to tell), and a bow-tie at a higher vertex whose faces come first.
+#[test]
+fn lowest_non_manifold_vertex_is_named() {
+    let a = cube_sphere(3).mesh;
+    let shared = 5u32;
+    let b = cube_sphere(3).mesh;
+    let shift = a.positions[shared as usize] - b.positions[0];
+    let n = a.positions.len() as u32;
+    let mut positions = a.positions.clone();
+    positions.extend(b.positions.iter().skip(1).map(|p| *p + shift));
+    // The bow-tie's seven vertices, far away, after both spheres'.
+    let tie = positions.len() as u32;
+    let far = DVec3::splat(10.0);
+    positions.extend(
+        [
+            (0., 0.),
+            (1., 0.),
+            (1., 1.),
+            (0., 1.),
+            (2., 1.),
+            (2., 2.),
+            (1., 2.),
+        ]
+        .map(|(x, y)| far + DVec3::new(x, y, 0.0)),
+    );
+    let mut faces = vec![
+        [tie, tie + 1, tie + 2, tie + 3],
+        [tie + 2, tie + 4, tie + 5, tie + 6],
+    ];
+    faces.extend(&a.faces);
+    let other = |v: u32| if v == 0 { shared } else { n + v - 1 };
+    faces.extend(b.faces.iter().map(|f| f.map(other)));
+    let mesh = QuadMesh { positions, faces };
+    assert!(matches!(
+        Topology::build(&mesh),
+        Err(TopologyError::NonManifoldVertex { vertex, fans: 2 }) if vertex == shared
+    ));
+    // Without the second sphere's faces (its vertices left unused), the bow-tie's vertex
+    // is named.
+    let apart = QuadMesh {
+        positions: mesh.positions.clone(),
+        faces: mesh.faces[..2 + a.faces.len()].to_vec(),
+    };
+    assert!(matches!(
+        Topology::build(&apart),
+        Err(TopologyError::NonManifoldVertex { vertex, .. }) if vertex == tie + 2
+    ));
+}
+
 #[test]
 fn components_and_isolated_vertices_are_counted() {
     let a = cube_sphere(3).mesh;

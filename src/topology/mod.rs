@@ -246,6 +246,14 @@ impl Topology {
         }
     }
 
+    /// The vertices whose rings start in face `f` (whose start half-edge, the first of
+    /// [`Topology::vertex_ring`], is one of `f`'s): every vertex a face uses is among one
+    /// face's, so going through the faces reaches each once.
+    #[inline]
+    pub fn ring_starts_in(&self, f: FaceId) -> impl Iterator<Item = VertexId> + '_ {
+        starts_in(self.faces[f], &self.vertex_halfedge, f)
+    }
+
     /// True when vertex `v` is on the boundary (some edge at it has a face on one side only).
     pub fn is_boundary_vertex(&self, v: VertexId) -> bool {
         let h = self.vertex_halfedge[v];
@@ -329,13 +337,22 @@ impl Topology {
             start: start[v],
             current: start[v],
         };
-        // The first vertex (in order) whose faces form more than one fan.
-        let fault = (0..self.num_vertices as u32)
+        // The lowest vertex whose faces form more than one fan. Each ring is walked when
+        // the faces are, from the face its start half-edge is in: the faces a walk reads
+        // are then near those just read however the vertices are numbered (in vertex order
+        // the walks on a randomly numbered mesh of 617k quads read faces all over it: 0.06
+        // s against 0.02 s for a regular one of 1M).
+        let fans = |v: VertexId| boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize;
+        let fault = (0..self.num_faces() as u32)
             .into_par_iter()
-            .map(VertexId)
-            .find_first(|&v| {
-                outgoing[v] != 0 && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
-            });
+            .with_min_len(4096)
+            .filter_map(|f| {
+                let f = FaceId(f);
+                starts_in(self.faces[f], start, f)
+                    .filter(|&v| fans(v))
+                    .min()
+            })
+            .min();
         match fault {
             None => Ok(num_isolated),
             Some(v) => Err(TopologyError::NonManifoldVertex {
@@ -483,6 +500,19 @@ fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
         }
     }
     Err(TopologyError::ZeroArea { face })
+}
+
+/// The corners of face `f` whose ring starts in it (`start[v]`, v's start half-edge, is
+/// one of f's).
+#[inline]
+fn starts_in(
+    corners: [u32; 4],
+    start: &VertexData<u32>,
+    f: FaceId,
+) -> impl Iterator<Item = VertexId> + '_ {
+    (0..4)
+        .filter(move |&k| start[corners[k] as usize] == HalfedgeId::of(f, k).0)
+        .map(move |k| VertexId(corners[k]))
 }
 
 /// The largest squared edge length of a quad.
