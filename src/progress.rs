@@ -1,7 +1,7 @@
 //! Progress reports and cancellation for long stages, shared by the library's stages, the
 //! command line (a progress bar) and the viewer's worker thread.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use thiserror::Error;
@@ -275,6 +275,63 @@ where
     Ok((a, b, c))
 }
 
+/// Where [`par_put3`]'s work stores an element's three values.
+pub struct Put3<'a>([&'a [AtomicU64]; 3]);
+
+impl Put3<'_> {
+    /// Element `i`'s values (the last put stands).
+    #[inline]
+    pub fn put(&self, i: usize, values: [f64; 3]) {
+        for (column, x) in self.0.iter().zip(values) {
+            column[i].store(x.to_bits(), Ordering::Relaxed);
+        }
+    }
+}
+
+/// Three columns of `n` values each, filled by visiting `items` things in order rather
+/// than the elements themselves: `f(item, put)` for every item, in parallel chunks
+/// (progress and cancellation as [`par_fill`]), puts the values of the elements it
+/// reaches; an element never put keeps `fill`. (The topology's per-vertex work goes
+/// through the faces so: each vertex done from one face, its ring's faces read near those
+/// just read however the vertices are numbered.)
+pub fn par_put3<F>(
+    n: usize,
+    fill: [f64; 3],
+    items: usize,
+    stage: Stage,
+    progress: &dyn Progress,
+    f: F,
+) -> Result<[Vec<f64>; 3], Cancelled>
+where
+    F: Fn(usize, &Put3<'_>) + Sync,
+{
+    // Relaxed atomic stores are plain stores on the machines we build for; the columns are
+    // made and unmade in place.
+    let column = |x: f64| -> Vec<AtomicU64> {
+        (0..n)
+            .into_par_iter()
+            .map(|_| AtomicU64::new(x.to_bits()))
+            .collect()
+    };
+    let columns = fill.map(column);
+    let put = Put3([&columns[0][..], &columns[1][..], &columns[2][..]]);
+    let chunks = Chunks::new(items, stage, progress);
+    (0..items.div_ceil(CHUNK)).into_par_iter().for_each(|c| {
+        chunks.run(|| {
+            for item in c * CHUNK..((c + 1) * CHUNK).min(items) {
+                f(item, &put);
+            }
+        })
+    });
+    chunks.finished()?;
+    // In place (the same size and alignment): no second allocation.
+    Ok(columns.map(|c| {
+        c.into_iter()
+            .map(|x| f64::from_bits(x.into_inner()))
+            .collect()
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,6 +367,37 @@ mod tests {
         assert_eq!(
             par_update(&mut values, Stage::Torsion, &cancel, |_, v| *v += 1),
             Err(Cancelled)
+        );
+    }
+
+    /// Every element put by the items that reach it, the rest left as filled, over
+    /// several chunks of items; a cancelled run gives nothing back.
+    #[test]
+    fn puts_reach_their_elements() {
+        let items = 2 * CHUNK + 5;
+        let n = 3 * items;
+        // Item i puts elements 3i + 1 and 3i + 2 (in reverse order: the order is free).
+        let put = |i: usize, out: &Put3<'_>| {
+            for e in [3 * i + 2, 3 * i + 1] {
+                out.put(e, [e as f64, -(e as f64), 0.5]);
+            }
+        };
+        let fill = [f64::NAN, 7.0, -0.0];
+        let [a, b, c] = par_put3(n, fill, items, Stage::Curvature, &Silent, put).unwrap();
+        for e in 0..n {
+            if e % 3 == 0 {
+                assert!(a[e].is_nan() && b[e] == 7.0 && c[e].to_bits() == (-0.0f64).to_bits());
+            } else {
+                assert_eq!((a[e], b[e], c[e]), (e as f64, -(e as f64), 0.5));
+            }
+        }
+        let cancel = CancelAfter {
+            after: 1,
+            reports: AtomicUsize::new(0),
+        };
+        assert_eq!(
+            par_put3(n, fill, items, Stage::Curvature, &cancel, put).unwrap_err(),
+            Cancelled
         );
     }
 
