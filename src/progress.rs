@@ -1,7 +1,7 @@
 //! Progress reports and cancellation for long stages, shared by the library's stages, the
 //! command line (a progress bar) and the viewer's worker thread.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use thiserror::Error;
@@ -275,61 +275,80 @@ where
     Ok((a, b, c))
 }
 
-/// Where [`par_put3`]'s work stores an element's three values.
-pub struct Put3<'a>([&'a [AtomicU64]; 3]);
+/// Where [`par_scatter3`]'s work stores elements' values: three columns, each slot written
+/// at most once.
+pub struct Scatter3<A, B, C> {
+    columns: (*mut A, *mut B, *mut C),
+    n: usize,
+}
 
-impl Put3<'_> {
-    /// Element `i`'s values (the last put stands).
+// SAFETY: the columns are written through these pointers only at distinct slots (the
+// contract of `par_scatter3`), so sharing them between threads races on nothing.
+unsafe impl<A: Send, B: Send, C: Send> Sync for Scatter3<A, B, C> {}
+
+impl<A, B, C> Scatter3<A, B, C> {
+    /// Element `i`'s values.
+    ///
+    /// # Safety
+    /// No other call, on any thread, puts element `i` during the same [`par_scatter3`].
     #[inline]
-    pub fn put(&self, i: usize, values: [f64; 3]) {
-        for (column, x) in self.0.iter().zip(values) {
-            column[i].store(x.to_bits(), Ordering::Relaxed);
+    pub unsafe fn put(&self, i: usize, (a, b, c): (A, B, C)) {
+        assert!(i < self.n, "element {i} of {}", self.n);
+        // SAFETY: in bounds (just checked) of columns of n initialised slots, which no
+        // one else writes or reads meanwhile (the caller's promise); the old values are
+        // Copy (nothing to drop).
+        unsafe {
+            self.columns.0.add(i).write(a);
+            self.columns.1.add(i).write(b);
+            self.columns.2.add(i).write(c);
         }
     }
 }
 
 /// Three columns of `n` values each, filled by visiting `items` things in order rather
-/// than the elements themselves: `f(item, put)` for every item, in parallel chunks
+/// than the elements themselves: `f(item, out)` for every item, in parallel chunks
 /// (progress and cancellation as [`par_fill`]), puts the values of the elements it
-/// reaches; an element never put keeps `fill`. (The topology's per-vertex work goes
-/// through the faces so: each vertex done from one face, its ring's faces read near those
-/// just read however the vertices are numbered.)
-pub fn par_put3<F>(
+/// reaches ([`Scatter3::put`]); an element never put keeps `fill`. (The topology's
+/// per-vertex work goes through the faces so — `Topology::par_vertex_map3` — each vertex
+/// done from one face, its ring's faces read near those just read however the vertices
+/// are numbered.)
+///
+/// # Safety
+/// `f` puts each element at most once over all items: no two items, and no item twice.
+pub unsafe fn par_scatter3<A, B, C, F>(
     n: usize,
-    fill: [f64; 3],
+    fill: (A, B, C),
     items: usize,
     stage: Stage,
     progress: &dyn Progress,
     f: F,
-) -> Result<[Vec<f64>; 3], Cancelled>
+) -> Result<Columns3<A, B, C>, Cancelled>
 where
-    F: Fn(usize, &Put3<'_>) + Sync,
+    A: Send + Sync + Copy,
+    B: Send + Sync + Copy,
+    C: Send + Sync + Copy,
+    F: Fn(usize, &Scatter3<A, B, C>) + Sync,
 {
-    // Relaxed atomic stores are plain stores on the machines we build for; the columns are
-    // made and unmade in place.
-    let column = |x: f64| -> Vec<AtomicU64> {
-        (0..n)
-            .into_par_iter()
-            .map(|_| AtomicU64::new(x.to_bits()))
-            .collect()
+    // Filled in parallel (a serial fill would fault in every page on one thread).
+    let (mut a, mut b, mut c): Columns3<A, B, C> = (
+        (0..n).into_par_iter().map(|_| fill.0).collect(),
+        (0..n).into_par_iter().map(|_| fill.1).collect(),
+        (0..n).into_par_iter().map(|_| fill.2).collect(),
+    );
+    let out = Scatter3 {
+        columns: (a.as_mut_ptr(), b.as_mut_ptr(), c.as_mut_ptr()),
+        n,
     };
-    let columns = fill.map(column);
-    let put = Put3([&columns[0][..], &columns[1][..], &columns[2][..]]);
     let chunks = Chunks::new(items, stage, progress);
-    (0..items.div_ceil(CHUNK)).into_par_iter().for_each(|c| {
+    (0..items.div_ceil(CHUNK)).into_par_iter().for_each(|k| {
         chunks.run(|| {
-            for item in c * CHUNK..((c + 1) * CHUNK).min(items) {
-                f(item, &put);
+            for item in k * CHUNK..((k + 1) * CHUNK).min(items) {
+                f(item, &out);
             }
         })
     });
     chunks.finished()?;
-    // In place (the same size and alignment): no second allocation.
-    Ok(columns.map(|c| {
-        c.into_iter()
-            .map(|x| f64::from_bits(x.into_inner()))
-            .collect()
-    }))
+    Ok((a, b, c))
 }
 
 #[cfg(test)]
@@ -370,35 +389,37 @@ mod tests {
         );
     }
 
-    /// Every element put by the items that reach it, the rest left as filled, over
+    /// Every element put by the item that reaches it, the rest left as filled, over
     /// several chunks of items; a cancelled run gives nothing back.
     #[test]
-    fn puts_reach_their_elements() {
+    fn scatters_reach_their_elements() {
         let items = 2 * CHUNK + 5;
         let n = 3 * items;
-        // Item i puts elements 3i + 1 and 3i + 2 (in reverse order: the order is free).
-        let put = |i: usize, out: &Put3<'_>| {
+        // Item i puts elements 3i + 2 and 3i + 1 (each once: the contract).
+        let put = |i: usize, out: &Scatter3<f64, u32, bool>| {
             for e in [3 * i + 2, 3 * i + 1] {
-                out.put(e, [e as f64, -(e as f64), 0.5]);
+                // SAFETY: element e is put by item e / 3 only, once.
+                unsafe { out.put(e, (e as f64, e as u32 ^ 5, true)) };
             }
         };
-        let fill = [f64::NAN, 7.0, -0.0];
-        let [a, b, c] = par_put3(n, fill, items, Stage::Curvature, &Silent, put).unwrap();
+        let fill = (f64::NAN, 7, false);
+        // SAFETY: `put` puts each element at most once.
+        let (a, b, c) =
+            unsafe { par_scatter3(n, fill, items, Stage::Curvature, &Silent, put) }.unwrap();
         for e in 0..n {
             if e % 3 == 0 {
-                assert!(a[e].is_nan() && b[e] == 7.0 && c[e].to_bits() == (-0.0f64).to_bits());
+                assert!(a[e].is_nan() && b[e] == 7 && !c[e]);
             } else {
-                assert_eq!((a[e], b[e], c[e]), (e as f64, -(e as f64), 0.5));
+                assert_eq!((a[e], b[e], c[e]), (e as f64, e as u32 ^ 5, true));
             }
         }
         let cancel = CancelAfter {
             after: 1,
             reports: AtomicUsize::new(0),
         };
-        assert_eq!(
-            par_put3(n, fill, items, Stage::Curvature, &cancel, put).unwrap_err(),
-            Cancelled
-        );
+        // SAFETY: as above.
+        let cancelled = unsafe { par_scatter3(n, fill, items, Stage::Curvature, &cancel, put) };
+        assert_eq!(cancelled.unwrap_err(), Cancelled);
     }
 
     /// The three columns are the serial map's, over several chunks and a partial last

@@ -12,7 +12,7 @@ use super::labelling::{Direction, Labelling};
 use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
 use super::zweibein::Frame;
 use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
-use crate::progress::{par_map3, par_map_ids, par_put3, par_update, Cancelled, Progress, Stage};
+use crate::progress::{par_map3, par_map_ids, par_update, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
 /// Four torsion solves per face, corner c as bottom-left (start edge c, anticlockwise),
@@ -216,16 +216,17 @@ pub fn dual_area(topo: &Topology, pieces: &DualPieces, v: VertexId) -> f64 {
         .sum()
 }
 
-/// `f(v)` at every interior vertex, in parallel with progress; `fill` at boundary and
-/// isolated vertices (whose curvature no method defines).
+/// `f(v)` at every interior vertex, in parallel with progress (face by face:
+/// [`Topology::par_vertex_map`]); `fill` at boundary and isolated vertices (whose
+/// curvature no method defines).
 pub(crate) fn per_interior_vertex<T: Send + Sync + Copy>(
     topo: &Topology,
     progress: &dyn Progress,
     fill: T,
     f: impl Fn(VertexId) -> T + Sync,
 ) -> Result<VertexData<T>, Cancelled> {
-    par_map_ids(topo.num_vertices, fill, Stage::Curvature, progress, |v| {
-        if topo.is_boundary_vertex(v) || topo.is_isolated(v) {
+    topo.par_vertex_map(fill, Stage::Curvature, progress, |v| {
+        if topo.is_boundary_vertex(v) {
             fill
         } else {
             f(v)
@@ -288,27 +289,22 @@ pub(crate) fn vertex_curvature(
     Ok(from_vertex_columns(method, topo, vertices))
 }
 
-/// `f(v)` at every interior vertex as the vertex columns, in parallel with progress; NaN
-/// at boundary and isolated vertices (whose curvature no method defines). The vertices are
-/// done face by face ([`Topology::ring_starts_in`]), so that each ring's faces are read
-/// near those just read however the vertices are numbered: on a 617k-quad cap numbered at
-/// random, 0.07 s in vertex order.
+/// `f(v)` at every interior vertex as the vertex columns, in parallel with progress (each
+/// value written to its column where it is computed; face by face:
+/// [`Topology::par_vertex_map3`]); NaN at boundary and isolated vertices (whose curvature
+/// no method defines).
 pub(crate) fn interior_vertex_values(
     topo: &Topology,
     progress: &dyn Progress,
     f: impl Fn(VertexId) -> VertexValue + Sync,
 ) -> Result<VertexValues, Cancelled> {
-    let nan = [f64::NAN; 3];
-    let faces = topo.num_faces();
-    let [phi, k, area] = par_put3(topo.num_vertices, nan, faces, Stage::Curvature, progress, {
-        |i, out| {
-            for v in topo.ring_starts_in(FaceId(i as u32)) {
-                if !topo.is_boundary_vertex(v) {
-                    let x = f(v);
-                    out.put(v.index(), [x.angle, x.k, x.area]);
-                }
-            }
+    let nan = (f64::NAN, f64::NAN, f64::NAN);
+    let (phi, k, area) = topo.par_vertex_map3(nan, Stage::Curvature, progress, |v| {
+        if topo.is_boundary_vertex(v) {
+            return nan;
         }
+        let x = f(v);
+        (x.angle, x.k, x.area)
     })?;
     Ok(VertexValues {
         phi: phi.into(),

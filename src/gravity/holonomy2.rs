@@ -238,13 +238,10 @@ pub fn vertex_fits(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<VertexData<Fitted>, Cancelled> {
-    par_map_ids(
-        topo.num_vertices,
-        Fitted::NONE,
-        Stage::Curvature,
-        progress,
-        |v| quadric_fit(topo, positions, v).map_or(Fitted::NONE, |fit| Fitted::of(&fit)),
-    )
+    // Face by face (`par_vertex_map`): each 2-ring read near the last.
+    topo.par_vertex_map(Fitted::NONE, Stage::Curvature, progress, |v| {
+        quadric_fit(topo, positions, v).map_or(Fitted::NONE, |fit| Fitted::of(&fit))
+    })
 }
 
 /// `holonomy-2` from the face frames: Levi-Civita link angles, normal points from the

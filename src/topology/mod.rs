@@ -8,6 +8,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::mesh::QuadMesh;
+use crate::progress::{par_scatter3, Cancelled, Columns3, Progress, Scatter3, Stage};
 
 mod error;
 mod ids;
@@ -252,6 +253,57 @@ impl Topology {
     #[inline]
     pub fn ring_starts_in(&self, f: FaceId) -> impl Iterator<Item = VertexId> + '_ {
         starts_in(self.faces[f], &self.vertex_halfedge, f)
+    }
+
+    /// `f(v)` for every vertex a face uses, as three columns (`fill` at isolated
+    /// vertices), in parallel with progress of `stage`. Done face by face: each vertex from
+    /// the face its ring starts in ([`Topology::ring_starts_in`]), so that the faces
+    /// around it are read near those just read however the vertices are numbered (in
+    /// vertex order the holonomy method's ring sums took 0.07 s on a randomly numbered
+    /// cap of 617k quads, against 0.016 s on a regular 1M).
+    pub fn par_vertex_map3<A, B, C>(
+        &self,
+        fill: (A, B, C),
+        stage: Stage,
+        progress: &dyn Progress,
+        f: impl Fn(VertexId) -> (A, B, C) + Sync,
+    ) -> Result<Columns3<A, B, C>, Cancelled>
+    where
+        A: Send + Sync + Copy,
+        B: Send + Sync + Copy,
+        C: Send + Sync + Copy,
+    {
+        let put = |i: usize, out: &Scatter3<A, B, C>| {
+            for v in self.ring_starts_in(FaceId(i as u32)) {
+                // SAFETY: face i yields v only at the corner k where v's one start
+                // half-edge is 4 i + k: no other face, and no other corner, yields it.
+                unsafe { out.put(v.index(), f(v)) };
+            }
+        };
+        // SAFETY: `put` puts each vertex at most once (above).
+        unsafe {
+            par_scatter3(
+                self.num_vertices,
+                fill,
+                self.num_faces(),
+                stage,
+                progress,
+                put,
+            )
+        }
+    }
+
+    /// [`Topology::par_vertex_map3`] with one column.
+    pub fn par_vertex_map<T: Send + Sync + Copy>(
+        &self,
+        fill: T,
+        stage: Stage,
+        progress: &dyn Progress,
+        f: impl Fn(VertexId) -> T + Sync,
+    ) -> Result<VertexData<T>, Cancelled> {
+        let (values, _, _) =
+            self.par_vertex_map3((fill, (), ()), stage, progress, |v| (f(v), (), ()))?;
+        Ok(VertexData::from_vec(values))
     }
 
     /// True when vertex `v` is on the boundary (some edge at it has a face on one side only).
