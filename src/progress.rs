@@ -275,49 +275,60 @@ where
     Ok((a, b, c))
 }
 
-/// Where [`par_scatter3`]'s work stores elements' values: three columns, each slot written
-/// at most once.
-pub struct Scatter3<A, B, C> {
-    columns: (*mut A, *mut B, *mut C),
+/// The columns [`par_scatter3`] writes, shared by its threads.
+struct Columns<A, B, C> {
+    pointers: (*mut A, *mut B, *mut C),
     n: usize,
 }
 
 // SAFETY: the columns are written through these pointers only at distinct slots (the
 // contract of `par_scatter3`), so sharing them between threads races on nothing.
-unsafe impl<A: Send, B: Send, C: Send> Sync for Scatter3<A, B, C> {}
+unsafe impl<A: Send, B: Send, C: Send> Sync for Columns<A, B, C> {}
 
-impl<A, B, C> Scatter3<A, B, C> {
+/// Where [`par_scatter3`]'s work stores elements' values (one per chunk of items: it
+/// counts what it stores).
+pub struct Scatter3<'a, A, B, C> {
+    columns: &'a Columns<A, B, C>,
+    puts: std::cell::Cell<usize>,
+}
+
+impl<A, B, C> Scatter3<'_, A, B, C> {
     /// Element `i`'s values.
     ///
     /// # Safety
     /// No other call, on any thread, puts element `i` during the same [`par_scatter3`].
     #[inline]
     pub unsafe fn put(&self, i: usize, (a, b, c): (A, B, C)) {
-        assert!(i < self.n, "element {i} of {}", self.n);
-        // SAFETY: in bounds (just checked) of columns of n initialised slots, which no
-        // one else writes or reads meanwhile (the caller's promise); the old values are
-        // Copy (nothing to drop).
+        let Columns { pointers, n } = self.columns;
+        assert!(i < *n, "element {i} of {n}");
+        // SAFETY: in bounds (just checked) of columns with room for n values, a slot no
+        // one else writes or reads meanwhile (the caller's promise); what it held, if
+        // anything, is Copy (nothing to drop).
         unsafe {
-            self.columns.0.add(i).write(a);
-            self.columns.1.add(i).write(b);
-            self.columns.2.add(i).write(c);
+            pointers.0.add(i).write(a);
+            pointers.1.add(i).write(b);
+            pointers.2.add(i).write(c);
         }
+        self.puts.set(self.puts.get() + 1);
     }
 }
 
 /// Three columns of `n` values each, filled by visiting `items` things in order rather
 /// than the elements themselves: `f(item, out)` for every item, in parallel chunks
 /// (progress and cancellation as [`par_fill`]), puts the values of the elements it
-/// reaches ([`Scatter3::put`]); an element never put keeps `fill`. (The topology's
+/// reaches ([`Scatter3::put`]); an element never put holds `fill`. (The topology's
 /// per-vertex work goes through the faces so — `Topology::par_vertex_map3` — each vertex
 /// done from one face, its ring's faces read near those just read however the vertices
-/// are numbered.)
+/// are numbered.) With `reaches_all` the caller expects every element to be put: the
+/// columns are then not filled first, unless fewer than `n` puts are counted (then they
+/// are, and `f` runs again).
 ///
 /// # Safety
 /// `f` puts each element at most once over all items: no two items, and no item twice.
 pub unsafe fn par_scatter3<A, B, C, F>(
     n: usize,
     fill: (A, B, C),
+    reaches_all: bool,
     items: usize,
     stage: Stage,
     progress: &dyn Progress,
@@ -327,27 +338,58 @@ where
     A: Send + Sync + Copy,
     B: Send + Sync + Copy,
     C: Send + Sync + Copy,
-    F: Fn(usize, &Scatter3<A, B, C>) + Sync,
+    F: Fn(usize, &Scatter3<'_, A, B, C>) + Sync,
 {
-    // Filled in parallel (a serial fill would fault in every page on one thread).
-    let (mut a, mut b, mut c): Columns3<A, B, C> = (
-        (0..n).into_par_iter().map(|_| fill.0).collect(),
-        (0..n).into_par_iter().map(|_| fill.1).collect(),
-        (0..n).into_par_iter().map(|_| fill.2).collect(),
-    );
-    let out = Scatter3 {
-        columns: (a.as_mut_ptr(), b.as_mut_ptr(), c.as_mut_ptr()),
+    let (mut a, mut b, mut c): Columns3<A, B, C> = if reaches_all {
+        (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        )
+    } else {
+        // Filled in parallel (a serial fill would fault in every page on one thread).
+        (
+            (0..n).into_par_iter().map(|_| fill.0).collect(),
+            (0..n).into_par_iter().map(|_| fill.1).collect(),
+            (0..n).into_par_iter().map(|_| fill.2).collect(),
+        )
+    };
+    let columns = Columns {
+        pointers: (a.as_mut_ptr(), b.as_mut_ptr(), c.as_mut_ptr()),
         n,
     };
     let chunks = Chunks::new(items, stage, progress);
-    (0..items.div_ceil(CHUNK)).into_par_iter().for_each(|k| {
-        chunks.run(|| {
-            for item in k * CHUNK..((k + 1) * CHUNK).min(items) {
-                f(item, &out);
-            }
+    let puts: usize = (0..items.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|k| {
+            let out = Scatter3 {
+                columns: &columns,
+                puts: std::cell::Cell::new(0),
+            };
+            chunks.run(|| {
+                for item in k * CHUNK..((k + 1) * CHUNK).min(items) {
+                    f(item, &out);
+                }
+            });
+            out.puts.get()
         })
-    });
+        .sum();
     chunks.finished()?;
+    if reaches_all {
+        if puts != n {
+            // Some element was not reached after all: fill, and put again.
+            debug_assert!(puts < n, "{puts} puts into {n} elements");
+            // SAFETY: as the caller promised.
+            return unsafe { par_scatter3(n, fill, false, items, stage, progress, f) };
+        }
+        // SAFETY: n puts at distinct elements (the caller's promise) of n: every slot was
+        // written (the values are Copy: nothing to drop on the way).
+        unsafe {
+            a.set_len(n);
+            b.set_len(n);
+            c.set_len(n);
+        }
+    }
     Ok((a, b, c))
 }
 
@@ -396,29 +438,46 @@ mod tests {
         let items = 2 * CHUNK + 5;
         let n = 3 * items;
         // Item i puts elements 3i + 2 and 3i + 1 (each once: the contract).
-        let put = |i: usize, out: &Scatter3<f64, u32, bool>| {
+        let put = |i: usize, out: &Scatter3<'_, f64, u32, bool>| {
             for e in [3 * i + 2, 3 * i + 1] {
                 // SAFETY: element e is put by item e / 3 only, once.
                 unsafe { out.put(e, (e as f64, e as u32 ^ 5, true)) };
             }
         };
         let fill = (f64::NAN, 7, false);
-        // SAFETY: `put` puts each element at most once.
-        let (a, b, c) =
-            unsafe { par_scatter3(n, fill, items, Stage::Curvature, &Silent, put) }.unwrap();
-        for e in 0..n {
-            if e % 3 == 0 {
-                assert!(a[e].is_nan() && b[e] == 7 && !c[e]);
-            } else {
-                assert_eq!((a[e], b[e], c[e]), (e as f64, e as u32 ^ 5, true));
+        // Told, or not, that every element is reached (it is not): the same columns.
+        for reaches_all in [false, true] {
+            // SAFETY: `put` puts each element at most once.
+            let (a, b, c) = unsafe {
+                par_scatter3(n, fill, reaches_all, items, Stage::Curvature, &Silent, put)
+            }
+            .unwrap();
+            for e in 0..n {
+                if e % 3 == 0 {
+                    assert!(a[e].is_nan() && b[e] == 7 && !c[e]);
+                } else {
+                    assert_eq!((a[e], b[e], c[e]), (e as f64, e as u32 ^ 5, true));
+                }
             }
         }
+        // Every element reached: no fill needed.
+        let all = |i: usize, out: &Scatter3<'_, f64, u32, bool>| {
+            for e in [3 * i + 2, 3 * i + 1, 3 * i] {
+                // SAFETY: element e is put by item e / 3 only, once.
+                unsafe { out.put(e, (e as f64, 0, true)) };
+            }
+        };
+        // SAFETY: `all` puts each element once.
+        let (a, _, c) =
+            unsafe { par_scatter3(n, fill, true, items, Stage::Curvature, &Silent, all) }.unwrap();
+        assert!((0..n).all(|e| a[e] == e as f64 && c[e]));
         let cancel = CancelAfter {
             after: 1,
             reports: AtomicUsize::new(0),
         };
         // SAFETY: as above.
-        let cancelled = unsafe { par_scatter3(n, fill, items, Stage::Curvature, &cancel, put) };
+        let cancelled =
+            unsafe { par_scatter3(n, fill, false, items, Stage::Curvature, &cancel, put) };
         assert_eq!(cancelled.unwrap_err(), Cancelled);
     }
 

@@ -376,6 +376,62 @@ fn lowest_non_manifold_vertex_is_named() {
     ));
 }
 
+/// The same with the vertices numbered at random (so that the rings are walked face by
+/// face, `Topology::walks_by_faces`): still the lowest faulty vertex is named.
+#[test]
+fn lowest_non_manifold_vertex_is_named_when_walking_by_faces() {
+    let a = cube_sphere(60).mesh;
+    let n = a.positions.len() as u32;
+    // A fixed shuffle of the first sphere's vertices; the second sphere shares vertex 5.
+    let mut order: Vec<u32> = (0..n).collect();
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    for i in (1..n as usize).rev() {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        order.swap(i, (state % (i as u64 + 1)) as usize);
+    }
+    let mut new_of = vec![0u32; n as usize];
+    for (new, &old) in order.iter().enumerate() {
+        new_of[old as usize] = new as u32;
+    }
+    let mut positions: Vec<DVec3> = order.iter().map(|&o| a.positions[o as usize]).collect();
+    let faces_a: Vec<[u32; 4]> = a
+        .faces
+        .iter()
+        .map(|f| f.map(|v| new_of[v as usize]))
+        .collect();
+    let alone = QuadMesh {
+        positions: positions.clone(),
+        faces: faces_a.clone(),
+    };
+    assert!(Topology::build(&alone).unwrap().walks_by_faces());
+    let b = cube_sphere(3).mesh;
+    let shared = new_of[5];
+    let shift = positions[shared as usize] - b.positions[0];
+    positions.extend(b.positions.iter().skip(1).map(|p| *p + shift));
+    let other = |v: u32| if v == 0 { shared } else { n + v - 1 };
+    let mut faces = faces_a;
+    faces.extend(b.faces.iter().map(|f| f.map(other)));
+    assert!(matches!(
+        Topology::build(&QuadMesh { positions: positions.clone(), faces: faces.clone() }),
+        Err(TopologyError::NonManifoldVertex { vertex, fans: 2 }) if vertex == shared
+    ));
+    // A second fault at a lower vertex, in a face that comes last: that one is named.
+    let low = (0..n).find(|&v| v < shared && v != 0).unwrap();
+    let far = DVec3::splat(50.0);
+    let t = positions.len() as u32;
+    positions.extend([DVec3::ZERO, DVec3::X, DVec3::Y].map(|p| p + far));
+    // A quad hanging from vertex `low` alone: a second fan there.
+    positions[t as usize] = positions[low as usize] + DVec3::new(0.3, 0.0, 0.0);
+    faces.push([low, t, t + 1, t + 2]);
+    let got = Topology::build(&QuadMesh { positions, faces });
+    assert!(
+        matches!(got, Err(TopologyError::NonManifoldVertex { vertex, .. }) if vertex == low),
+        "{got:?}"
+    );
+}
+
 #[test]
 fn components_and_isolated_vertices_are_counted() {
     let a = cube_sphere(3).mesh;

@@ -8,11 +8,11 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::mesh::QuadMesh;
-use crate::progress::{par_scatter3, Cancelled, Columns3, Progress, Scatter3, Stage};
 
 mod error;
 mod ids;
 mod pairing;
+mod walk;
 pub use error::TopologyError;
 pub use ids::{ElementData, FaceData, FaceId, HalfedgeData, HalfedgeId, VertexData, VertexId};
 use pairing::{pair_halfedges, reorient};
@@ -40,6 +40,9 @@ pub struct Topology {
     /// Number of faces around each vertex (0 for a vertex no face uses): its outgoing
     /// half-edges, counted once by the build (the ring check confirms they form one fan).
     valence: VertexData<u32>,
+    /// Whether per-vertex work goes through the faces ([`walk`]): the vertices are
+    /// numbered without regard to the faces.
+    by_faces: bool,
     /// Connected component of each face (0-based, numbered by lowest face index).
     pub face_component: FaceData<u32>,
     /// Number of connected components (through shared edges).
@@ -110,6 +113,7 @@ impl Topology {
             twin,
             vertex_halfedge: VertexData::default(),
             valence: VertexData::default(),
+            by_faces: false,
             face_component: FaceData::default(),
             num_components: 0,
             num_edges,
@@ -123,12 +127,14 @@ impl Topology {
         let Rest {
             vertex_halfedge,
             valence,
+            by_faces,
             num_isolated_vertices,
             face_component,
             num_components,
             num_boundary_loops,
         } = rest?;
         topo.vertex_halfedge = vertex_halfedge;
+        topo.by_faces = by_faces;
         topo.valence = valence;
         topo.num_isolated_vertices = num_isolated_vertices;
         topo.face_component = face_component;
@@ -150,10 +156,12 @@ impl Topology {
         // side by side.
         let (rings, (face_component, num_components)) =
             rayon::join(|| self.ring_starts(), || self.components());
-        let num_isolated_vertices = self.check_vertex_rings(&rings)?;
+        let by_faces = walk::scattered(&rings.start);
+        let num_isolated_vertices = self.check_vertex_rings(&rings, by_faces)?;
         Ok(Rest {
             vertex_halfedge: rings.start,
             valence: rings.outgoing,
+            by_faces,
             num_isolated_vertices,
             face_component,
             num_components,
@@ -247,65 +255,6 @@ impl Topology {
         }
     }
 
-    /// The vertices whose rings start in face `f` (whose start half-edge, the first of
-    /// [`Topology::vertex_ring`], is one of `f`'s): every vertex a face uses is among one
-    /// face's, so going through the faces reaches each once.
-    #[inline]
-    pub fn ring_starts_in(&self, f: FaceId) -> impl Iterator<Item = VertexId> + '_ {
-        starts_in(self.faces[f], &self.vertex_halfedge, f)
-    }
-
-    /// `f(v)` for every vertex a face uses, as three columns (`fill` at isolated
-    /// vertices), in parallel with progress of `stage`. Done face by face: each vertex from
-    /// the face its ring starts in ([`Topology::ring_starts_in`]), so that the faces
-    /// around it are read near those just read however the vertices are numbered (in
-    /// vertex order the holonomy method's ring sums took 0.07 s on a randomly numbered
-    /// cap of 617k quads, against 0.016 s on a regular 1M).
-    pub fn par_vertex_map3<A, B, C>(
-        &self,
-        fill: (A, B, C),
-        stage: Stage,
-        progress: &dyn Progress,
-        f: impl Fn(VertexId) -> (A, B, C) + Sync,
-    ) -> Result<Columns3<A, B, C>, Cancelled>
-    where
-        A: Send + Sync + Copy,
-        B: Send + Sync + Copy,
-        C: Send + Sync + Copy,
-    {
-        let put = |i: usize, out: &Scatter3<A, B, C>| {
-            for v in self.ring_starts_in(FaceId(i as u32)) {
-                // SAFETY: face i yields v only at the corner k where v's one start
-                // half-edge is 4 i + k: no other face, and no other corner, yields it.
-                unsafe { out.put(v.index(), f(v)) };
-            }
-        };
-        // SAFETY: `put` puts each vertex at most once (above).
-        unsafe {
-            par_scatter3(
-                self.num_vertices,
-                fill,
-                self.num_faces(),
-                stage,
-                progress,
-                put,
-            )
-        }
-    }
-
-    /// [`Topology::par_vertex_map3`] with one column.
-    pub fn par_vertex_map<T: Send + Sync + Copy>(
-        &self,
-        fill: T,
-        stage: Stage,
-        progress: &dyn Progress,
-        f: impl Fn(VertexId) -> T + Sync,
-    ) -> Result<VertexData<T>, Cancelled> {
-        let (values, _, _) =
-            self.par_vertex_map3((fill, (), ()), stage, progress, |v| (f(v), (), ()))?;
-        Ok(VertexData::from_vec(values))
-    }
-
     /// True when vertex `v` is on the boundary (some edge at it has a face on one side only).
     pub fn is_boundary_vertex(&self, v: VertexId) -> bool {
         let h = self.vertex_halfedge[v];
@@ -375,49 +324,6 @@ impl Topology {
         }
     }
 
-    /// The number of vertices no face uses; refuses a vertex whose faces form more than one
-    /// fan (walking each ring from its start in `rings`).
-    fn check_vertex_rings(&self, rings: &RingStarts) -> Result<usize, TopologyError> {
-        let RingStarts {
-            start,
-            outgoing,
-            boundary_out,
-        } = rings;
-        let num_isolated = outgoing.iter().filter(|&&n| n == 0).count();
-        let ring = |v: VertexId| VertexRing {
-            topo: self,
-            start: start[v],
-            current: start[v],
-        };
-        // The lowest vertex whose faces form more than one fan. Each ring is walked when
-        // the faces are, from the face its start half-edge is in: the faces a walk reads
-        // are then near those just read however the vertices are numbered (in vertex order
-        // the walks on a randomly numbered mesh of 617k quads read faces all over it: 0.06
-        // s against 0.02 s for a regular one of 1M).
-        let fans = |v: VertexId| boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize;
-        let fault = (0..self.num_faces() as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter_map(|f| {
-                let f = FaceId(f);
-                starts_in(self.faces[f], start, f)
-                    .filter(|&v| fans(v))
-                    .min()
-            })
-            .min();
-        match fault {
-            None => Ok(num_isolated),
-            Some(v) => Err(TopologyError::NonManifoldVertex {
-                vertex: v.0,
-                fans: if boundary_out[v] > 1 {
-                    boundary_out[v] as usize
-                } else {
-                    2
-                },
-            }),
-        }
-    }
-
     /// The connected component of each face (through shared edges), numbered in the order
     /// of their lowest faces, and their number.
     fn components(&self) -> (FaceData<u32>, usize) {
@@ -479,6 +385,7 @@ impl Topology {
 struct Rest {
     vertex_halfedge: VertexData<u32>,
     valence: VertexData<u32>,
+    by_faces: bool,
     num_isolated_vertices: usize,
     face_component: FaceData<u32>,
     num_components: usize,
@@ -552,19 +459,6 @@ fn check_faces(mesh: &QuadMesh) -> Result<(), TopologyError> {
         }
     }
     Err(TopologyError::ZeroArea { face })
-}
-
-/// The corners of face `f` whose ring starts in it (`start[v]`, v's start half-edge, is
-/// one of f's).
-#[inline]
-fn starts_in(
-    corners: [u32; 4],
-    start: &VertexData<u32>,
-    f: FaceId,
-) -> impl Iterator<Item = VertexId> + '_ {
-    (0..4)
-        .filter(move |&k| start[corners[k] as usize] == HalfedgeId::of(f, k).0)
-        .map(move |k| VertexId(corners[k]))
 }
 
 /// The largest squared edge length of a quad.
