@@ -83,8 +83,11 @@ impl Topology {
         B: Send + Sync + Copy,
         C: Send + Sync + Copy,
     {
+        // `f` is moved into the one closure of the branch taken, so that each calls it
+        // from one place (a closure called from two was compiled out of line: see
+        // `check_vertex_rings`).
         if !self.by_faces {
-            return par_map3(self.num_vertices, stage, progress, |i| {
+            return par_map3(self.num_vertices, stage, progress, move |i| {
                 let v = VertexId(i as u32);
                 if self.is_isolated(v) {
                     fill
@@ -93,7 +96,7 @@ impl Topology {
                 }
             });
         }
-        let put = |i: usize, out: &Scatter3<'_, A, B, C>| {
+        let put = move |i: usize, out: &Scatter3<'_, A, B, C>| {
             for v in self.ring_starts_in(FaceId(i as u32)) {
                 // SAFETY: face i yields v only at the corner k where v's one start
                 // half-edge is 4 i + k: no other face, and no other corner, yields it.
@@ -139,11 +142,13 @@ impl Topology {
             start: start[v],
             current: start[v],
         };
-        let fans = |v: VertexId| {
-            outgoing[v] != 0 && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
-        };
-        // The lowest vertex whose faces form more than one fan.
+        // The lowest vertex whose faces form more than one fan. (The test is written out
+        // in each branch: with one closure called from both, the check in vertex order
+        // took 0.028 s instead of 0.010 s on the 1M-quad sphere — min of 15 builds.)
         let fault = if by_faces {
+            let fans = |v: VertexId| {
+                outgoing[v] != 0 && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
+            };
             (0..self.num_faces() as u32)
                 .into_par_iter()
                 .with_min_len(4096)
@@ -158,7 +163,10 @@ impl Topology {
             (0..self.num_vertices as u32)
                 .into_par_iter()
                 .map(VertexId)
-                .find_first(|&v| fans(v))
+                .find_first(|&v| {
+                    outgoing[v] != 0
+                        && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
+                })
         };
         match fault {
             None => Ok(num_isolated),
