@@ -3,10 +3,11 @@
 //!
 //! On a shared virtual machine the host may run other guests on this one's cores: the
 //! wall-clock time of the same work then grows by a third or more within minutes (measured
-//! on the 2-core VM these numbers come from: the holonomy method at 1M quads took 0.27 s
-//! in one minute and 0.45 s in the next, with 30 % of the VM's time stolen). Linux counts
-//! that time as `steal` in `/proc/stat` and, with paravirtual time accounting, leaves it
-//! out of the process's CPU time, which therefore measures the work itself.
+//! on the 2-core VM these numbers come from: the holonomy method at 1M quads took 0.36 s
+//! in one bench and 0.50 s in the next, with 25 % of the VM's time stolen, its CPU time
+//! 0.67 s a run in both). Linux counts that time as `steal` in `/proc/stat` and, with
+//! paravirtual time accounting, leaves it out of the process's CPU time. (The host's load
+//! can also slow the work without taking the time: the CPU time then grows too.)
 
 /// A reading of both clocks.
 #[derive(Clone, Copy, Debug)]

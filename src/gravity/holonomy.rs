@@ -216,9 +216,9 @@ pub fn dual_area(topo: &Topology, pieces: &DualPieces, v: VertexId) -> f64 {
         .sum()
 }
 
-/// `f(v)` at every interior vertex, in parallel with progress (face by face:
-/// [`Topology::par_vertex_map`]); `fill` at boundary and isolated vertices (whose
-/// curvature no method defines).
+/// `f(v)` at every interior vertex, in parallel with progress (in vertex order or face by
+/// face, as [`Topology::par_vertex_map`] chooses); `fill` at boundary and isolated vertices
+/// (whose curvature no method defines).
 pub(crate) fn per_interior_vertex<T: Send + Sync + Copy>(
     topo: &Topology,
     progress: &dyn Progress,
@@ -290,9 +290,9 @@ pub(crate) fn vertex_curvature(
 }
 
 /// `f(v)` at every interior vertex as the vertex columns, in parallel with progress (each
-/// value written to its column where it is computed; face by face:
-/// [`Topology::par_vertex_map3`]); NaN at boundary and isolated vertices (whose curvature
-/// no method defines).
+/// value written to its column where it is computed, in the order
+/// [`Topology::par_vertex_map3`] chooses); NaN at boundary and isolated vertices (whose
+/// curvature no method defines).
 pub(crate) fn interior_vertex_values(
     topo: &Topology,
     progress: &dyn Progress,

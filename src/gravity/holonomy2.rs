@@ -238,7 +238,8 @@ pub fn vertex_fits(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<VertexData<Fitted>, Cancelled> {
-    // Face by face (`par_vertex_map`): each 2-ring read near the last.
+    // Face by face where the vertices are numbered at random (`par_vertex_map`): each
+    // 2-ring read near the last.
     topo.par_vertex_map(Fitted::NONE, Stage::Curvature, progress, |v| {
         quadric_fit(topo, positions, v).map_or(Fitted::NONE, |fit| Fitted::of(&fit))
     })
