@@ -59,8 +59,9 @@ impl Topology {
         starts_in(self.faces[f], &self.vertex_halfedge, f)
     }
 
-    /// Whether per-vertex work goes face by face (see the [module](self)): the vertices
-    /// are numbered without regard to the faces.
+    /// Whether per-vertex work goes face by face, each vertex from the face its ring
+    /// starts in: the build found the vertices numbered without regard to the faces
+    /// (consecutive vertices' rings far apart, as when random points are triangulated).
     pub fn walks_by_faces(&self) -> bool {
         self.by_faces
     }
