@@ -85,8 +85,8 @@ impl Topology {
         C: Send + Sync + Copy,
     {
         // `f` is moved into the one closure of the branch taken, so that each calls it
-        // from one place (a closure called from two was compiled out of line: see
-        // `check_vertex_rings`).
+        // from one place (a closure called from two made the ring check nearly three
+        // times slower: see `fans_at`).
         if !self.by_faces {
             return par_map3(self.num_vertices, stage, progress, move |i| {
                 let v = VertexId(i as u32);
@@ -124,6 +124,26 @@ impl Topology {
         Ok(VertexData::from_vec(values))
     }
 
+    /// Whether used vertex `v`'s faces form more than one fan: more than one outgoing
+    /// boundary half-edge, or a walk from its start that misses some of its faces. Always
+    /// inlined: as a closure called from both orders of [`Self::check_vertex_rings`], the
+    /// check in vertex order took 0.028 s instead of 0.010 s on the 1M-quad sphere (min of
+    /// 15 builds).
+    #[inline(always)]
+    fn fans_at(&self, rings: &RingStarts, v: VertexId) -> bool {
+        let RingStarts {
+            start,
+            outgoing,
+            boundary_out,
+        } = rings;
+        let ring = VertexRing {
+            topo: self,
+            start: start[v],
+            current: start[v],
+        };
+        outgoing[v] != 0 && (boundary_out[v] > 1 || ring.count() != outgoing[v] as usize)
+    }
+
     /// The number of vertices no face uses; refuses a vertex whose faces form more than one
     /// fan (walking each ring from its start in `rings`; face by face when `by_faces`:
     /// on the randomly numbered 617k-quad cap the walks took 0.06 s in vertex order).
@@ -138,25 +158,15 @@ impl Topology {
             boundary_out,
         } = rings;
         let num_isolated = outgoing.iter().filter(|&&n| n == 0).count();
-        let ring = |v: VertexId| VertexRing {
-            topo: self,
-            start: start[v],
-            current: start[v],
-        };
-        // The lowest vertex whose faces form more than one fan. (The test is written out
-        // in each branch: with one closure called from both, the check in vertex order
-        // took 0.028 s instead of 0.010 s on the 1M-quad sphere — min of 15 builds.)
+        // The lowest vertex whose faces form more than one fan.
         let fault = if by_faces {
-            let fans = |v: VertexId| {
-                outgoing[v] != 0 && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
-            };
             (0..self.num_faces() as u32)
                 .into_par_iter()
                 .with_min_len(4096)
                 .filter_map(|f| {
                     let f = FaceId(f);
                     starts_in(self.faces[f], start, f)
-                        .filter(|&v| fans(v))
+                        .filter(|&v| self.fans_at(rings, v))
                         .min()
                 })
                 .min()
@@ -164,10 +174,7 @@ impl Topology {
             (0..self.num_vertices as u32)
                 .into_par_iter()
                 .map(VertexId)
-                .find_first(|&v| {
-                    outgoing[v] != 0
-                        && (boundary_out[v] > 1 || ring(v).count() != outgoing[v] as usize)
-                })
+                .find_first(|&v| self.fans_at(rings, v))
         };
         match fault {
             None => Ok(num_isolated),
@@ -254,14 +261,15 @@ mod tests {
                 topo.par_vertex_map3(fill, Stage::Curvature, &Silent, value)
                     .unwrap()
             };
-            let by_faces = columns(&topo);
+            // In the order the build chose, then in the other.
+            let chosen = columns(&topo);
             topo.by_faces = !topo.by_faces;
-            let by_vertices = columns(&topo);
-            assert_eq!(by_faces.1, by_vertices.1);
-            assert_eq!(by_faces.2, by_vertices.2);
+            let other = columns(&topo);
+            assert_eq!(chosen.1, other.1);
+            assert_eq!(chosen.2, other.2);
             let bits = |c: &Vec<f64>| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&by_faces.0), bits(&by_vertices.0));
-            assert!(by_faces
+            assert_eq!(bits(&chosen.0), bits(&other.0));
+            assert!(chosen
                 .2
                 .iter()
                 .enumerate()
