@@ -325,6 +325,20 @@ fn bowtie_vertex_is_refused() {
     ));
 }
 
+/// A small closed sphere to append to a mesh of `positions`, sharing its vertex `at`: the
+/// sphere's other vertices (moved so that its first lies on `at`) and its faces, numbered
+/// as in the joined mesh.
+fn sphere_sharing(positions: &[DVec3], at: u32) -> (Vec<DVec3>, Vec<[u32; 4]>) {
+    let sphere = cube_sphere(3).mesh;
+    let shift = positions[at as usize] - sphere.positions[0];
+    let n = positions.len() as u32;
+    let other = |v: u32| if v == 0 { at } else { n + v - 1 };
+    (
+        sphere.positions[1..].iter().map(|p| *p + shift).collect(),
+        sphere.faces.iter().map(|f| f.map(other)).collect(),
+    )
+}
+
 /// Of several vertices with more than one fan, the lowest is named, wherever the faces
 /// that reach it stand: two closed spheres sharing vertex 5 (two closed fans there, no
 /// boundary edge to tell), and a bow-tie at a higher vertex whose faces come first.
@@ -332,11 +346,9 @@ fn bowtie_vertex_is_refused() {
 fn lowest_non_manifold_vertex_is_named() {
     let a = cube_sphere(3).mesh;
     let shared = 5u32;
-    let b = cube_sphere(3).mesh;
-    let shift = a.positions[shared as usize] - b.positions[0];
-    let n = a.positions.len() as u32;
+    let (b_positions, b_faces) = sphere_sharing(&a.positions, shared);
     let mut positions = a.positions.clone();
-    positions.extend(b.positions.iter().skip(1).map(|p| *p + shift));
+    positions.extend(b_positions);
     // The bow-tie's seven vertices, far away, after both spheres'.
     let tie = positions.len() as u32;
     let far = DVec3::splat(10.0);
@@ -357,8 +369,7 @@ fn lowest_non_manifold_vertex_is_named() {
         [tie + 2, tie + 4, tie + 5, tie + 6],
     ];
     faces.extend(&a.faces);
-    let other = |v: u32| if v == 0 { shared } else { n + v - 1 };
-    faces.extend(b.faces.iter().map(|f| f.map(other)));
+    faces.extend(b_faces);
     let mesh = QuadMesh { positions, faces };
     assert!(matches!(
         Topology::build(&mesh),
@@ -376,54 +387,37 @@ fn lowest_non_manifold_vertex_is_named() {
     ));
 }
 
-/// The same with the vertices numbered at random (so that the rings are walked face by
-/// face, `Topology::walks_by_faces`): still the lowest faulty vertex is named.
+/// The same on a mesh whose vertices are numbered at random (the random-Delaunay cap: its
+/// rings are walked face by face, `Topology::walks_by_faces`): a closed sphere sharing one
+/// of its interior vertices, then also a quad hanging at a lower interior vertex.
 #[test]
 fn lowest_non_manifold_vertex_is_named_when_walking_by_faces() {
-    let a = cube_sphere(60).mesh;
-    let n = a.positions.len() as u32;
-    // A fixed shuffle of the first sphere's vertices; the second sphere shares vertex 5.
-    let mut order: Vec<u32> = (0..n).collect();
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    for i in (1..n as usize).rev() {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        order.swap(i, (state % (i as u64 + 1)) as usize);
-    }
-    let mut new_of = vec![0u32; n as usize];
-    for (new, &old) in order.iter().enumerate() {
-        new_of[old as usize] = new as u32;
-    }
-    let mut positions: Vec<DVec3> = order.iter().map(|&o| a.positions[o as usize]).collect();
-    let faces_a: Vec<[u32; 4]> = a
-        .faces
-        .iter()
-        .map(|f| f.map(|v| new_of[v as usize]))
+    let cap = BuiltIn::DelaunayCap.generate(4000).mesh;
+    let topo = Topology::build(&cap).unwrap();
+    assert!(topo.walks_by_faces());
+    let interior: Vec<u32> = topo
+        .vertex_ids()
+        .filter(|&v| !topo.is_isolated(v) && !topo.is_boundary_vertex(v))
+        .map(|v| v.index() as u32)
         .collect();
-    let alone = QuadMesh {
-        positions: positions.clone(),
-        faces: faces_a.clone(),
-    };
-    assert!(Topology::build(&alone).unwrap().walks_by_faces());
-    let b = cube_sphere(3).mesh;
-    let shared = new_of[5];
-    let shift = positions[shared as usize] - b.positions[0];
-    positions.extend(b.positions.iter().skip(1).map(|p| *p + shift));
-    let other = |v: u32| if v == 0 { shared } else { n + v - 1 };
-    let mut faces = faces_a;
-    faces.extend(b.faces.iter().map(|f| f.map(other)));
+    let (low, shared) = (interior[0], interior[interior.len() / 2]);
+    let (mut positions, mut faces) = (cap.positions.clone(), cap.faces.clone());
+    let (more_positions, more_faces) = sphere_sharing(&positions, shared);
+    positions.extend(more_positions);
+    faces.extend(more_faces);
+    let mesh = QuadMesh { positions, faces };
     assert!(matches!(
-        Topology::build(&QuadMesh { positions: positions.clone(), faces: faces.clone() }),
+        Topology::build(&mesh),
         Err(TopologyError::NonManifoldVertex { vertex, fans: 2 }) if vertex == shared
     ));
     // A second fault at a lower vertex, in a face that comes last: that one is named.
-    let low = (0..n).find(|&v| v < shared && v != 0).unwrap();
-    let far = DVec3::splat(50.0);
+    let QuadMesh {
+        mut positions,
+        mut faces,
+    } = mesh;
     let t = positions.len() as u32;
-    positions.extend([DVec3::ZERO, DVec3::X, DVec3::Y].map(|p| p + far));
-    // A quad hanging from vertex `low` alone: a second fan there.
-    positions[t as usize] = positions[low as usize] + DVec3::new(0.3, 0.0, 0.0);
+    let p = positions[low as usize];
+    positions.extend([DVec3::X, DVec3::X + DVec3::Z, DVec3::Z].map(|d| p + 0.1 * d));
     faces.push([low, t, t + 1, t + 2]);
     let got = Topology::build(&QuadMesh { positions, faces });
     assert!(
