@@ -192,9 +192,28 @@ fn distance((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> Lanes {
     map(|c| d1[c] * d1[c] + d2[c] * d2[c])
 }
 
+/// Per lane, 1 where both of a root's angles from the references (`z = e·e^{−i ref}`) are
+/// within 0.4510 rad (`z.x > 0`, `tan² ≤ 0.2346`: d1² + d2² ≤ 0.4068), and as the second,
+/// 1 where one of them is 0.6600 rad or more (`z.x < 0` or `tan² > 1 / 1.66`: d1² + d2² ≥
+/// 0.4356); zero vectors (angle 0) and NaN are neither. No square root, no division.
+#[inline(always)]
+fn near_and_far((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> (Lanes, Lanes) {
+    let (z1, z2) = (e1.mul(ref1), e2.mul(ref2));
+    let near = |z: V2, c: usize| z.x[c] > 0.0 && z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c]);
+    let far = |z: V2, c: usize| z.x[c] < 0.0 || z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]);
+    (
+        map(|c| if near(z1, c) && near(z2, c) { 1.0 } else { 0.0 }),
+        map(|c| if far(z1, c) || far(z2, c) { 1.0 } else { 0.0 }),
+    )
+}
+
 /// Of the closed form's two roots (sines `−sin α`, `sin α`), the one nearest the references
 /// (`e^{−i ref}`), as [`super::torsion::Sides::closed_choice`] chooses: by the cheap
-/// arctangent, a near tie in a `valid` lane by the exact one.
+/// arctangent, a near tie in a `valid` lane by the exact one. Where one root is near the
+/// references and the other far ([`near_and_far`]) in every valid lane — nearly always on
+/// a smooth mesh — the choice is made by those tests alone: there the distances differ by
+/// at least 0.028, so the cheap arctangent (each angle within 3e-4 rad, a distance within
+/// 4e-3) finds no near tie and chooses the same root.
 #[inline(always)]
 pub(super) fn choose_root(
     sides: [V2; 4],
@@ -205,6 +224,46 @@ pub(super) fn choose_root(
 ) -> (V2, V2) {
     let a = root(sides, cos, sines[0]);
     let b = root(sides, cos, sines[1]);
+    let ((near_a, far_a), (near_b, far_b)) =
+        (near_and_far(a, ref1, ref2), near_and_far(b, ref1, ref2));
+    let first = map(|c| {
+        if near_a[c] != 0.0 && far_b[c] != 0.0 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let second = map(|c| {
+        if near_b[c] != 0.0 && far_a[c] != 0.0 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let settled = map(|c| {
+        if valid[c] == 0.0 || first[c] != 0.0 || second[c] != 0.0 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    // Summed rather than tested lane by lane: one horizontal sum, no branch per lane.
+    let first = if settled[0] + settled[1] + settled[2] + settled[3] == 4.0 {
+        first
+    } else {
+        choose_by_angles(a, b, [ref1, ref2], valid)
+    };
+    let pick = |x: Lanes, y: Lanes| map(|c| if first[c] != 0.0 { x[c] } else { y[c] });
+    (
+        V2::new(pick(a.0.x, b.0.x), pick(a.0.y, b.0.y)),
+        V2::new(pick(a.1.x, b.1.x), pick(a.1.y, b.1.y)),
+    )
+}
+
+/// Per lane, 1 where root `a` is the nearer to the references by the cheap arctangent's
+/// distances, a near tie in a `valid` lane by the exact one's.
+#[inline(always)]
+fn choose_by_angles(a: (V2, V2), b: (V2, V2), [ref1, ref2]: [V2; 2], valid: Lanes) -> Lanes {
     let (da, db) = (distance(a, ref1, ref2), distance(b, ref1, ref2));
     let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
     for c in 0..4 {
@@ -220,11 +279,7 @@ pub(super) fn choose_root(
             first[c] = if exact(a) <= exact(b) { 1.0 } else { 0.0 };
         }
     }
-    let pick = |x: Lanes, y: Lanes| map(|c| if first[c] != 0.0 { x[c] } else { y[c] });
-    (
-        V2::new(pick(a.0.x, b.0.x), pick(a.0.y, b.0.y)),
-        V2::new(pick(a.1.x, b.1.x), pick(a.1.y, b.1.y)),
-    )
+    first
 }
 
 /// The torsion residual `|Rot(θ1) u − Rot(θ2) v − w|` of a root (`e1` unnormalised), as the
@@ -388,6 +443,66 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Where [`near_and_far`] settles a lane, the root it takes is the one the distances
+    /// choose ([`choose_by_angles`]): random roots at every angle from the references, half
+    /// of them near (so that every lane is settled in some draws and not in others).
+    #[test]
+    fn settled_choice_is_the_distances_choice() {
+        let mut state = 0x2545f4914f6cdd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut first, mut second, mut unsettled) = (0, 0, 0);
+        let polar =
+            |r: Lanes, a: Lanes| V2::new(map(|c| r[c] * a[c].cos()), map(|c| r[c] * a[c].sin()));
+        for _ in 0..100_000 {
+            // References e^{−iρ}, and a root's e1 (any length) and e2 (unit) at angles d
+            // from them: root a's within ±0.8 rad in half the draws, b's anywhere.
+            let rho: [Lanes; 2] = [0, 1]
+                .map(|_| std::array::from_fn(|_| (2.0 * next() - 1.0) * std::f64::consts::PI));
+            let refs = rho.map(|r| polar([1.0; 4], map(|c| -r[c])));
+            let spread = if next() < 0.5 {
+                0.8
+            } else {
+                std::f64::consts::PI
+            };
+            let mut root = |spread: f64| {
+                let d: [Lanes; 2] =
+                    [0, 1].map(|_| std::array::from_fn(|_| (2.0 * next() - 1.0) * spread));
+                let length = std::array::from_fn(|_| 0.1 + 3.0 * next());
+                (
+                    polar(length, map(|c| d[0][c] + rho[0][c])),
+                    polar([1.0; 4], map(|c| d[1][c] + rho[1][c])),
+                )
+            };
+            let (a, b) = (root(spread), root(std::f64::consts::PI));
+            let ((near_a, far_a), (near_b, far_b)) = (
+                near_and_far(a, refs[0], refs[1]),
+                near_and_far(b, refs[0], refs[1]),
+            );
+            let by_angles = choose_by_angles(a, b, refs, [1.0; 4]);
+            for c in 0..4 {
+                if near_a[c] != 0.0 && far_b[c] != 0.0 {
+                    assert_eq!(by_angles[c], 1.0);
+                    first += 1;
+                } else if near_b[c] != 0.0 && far_a[c] != 0.0 {
+                    assert_eq!(by_angles[c], 0.0);
+                    second += 1;
+                } else {
+                    unsettled += 1;
+                }
+            }
+        }
+        // Both ways settled, and many lanes not (near the thresholds too).
+        assert!(
+            first > 50_000 && second > 5_000 && unsettled > 50_000,
+            "{first} {second} {unsettled}"
+        );
+    }
 
     /// Within two ulps of the C library's atan2 on every octant and near its edges, and the
     /// library's own answer on zeros, infinities and NaN.
