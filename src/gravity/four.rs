@@ -10,7 +10,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::torsion::{cmul, polar};
+use super::torsion::polar;
 use super::zweibein::Frame;
 
 /// Four values, one per lane.
@@ -185,35 +185,57 @@ fn root([u, v, w, base]: [V2; 4], cos: Lanes, sin: Lanes) -> (V2, V2) {
     (u.mul_conj(q), e2)
 }
 
-/// A root's squared distance from the references `ref = e^{−i ref}`, by [`fast_polar`].
-#[inline(always)]
-fn distance((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> Lanes {
-    let (d1, d2) = (fast_polar(e1.mul(ref1)), fast_polar(e2.mul(ref2)));
-    map(|c| d1[c] * d1[c] + d2[c] * d2[c])
+/// A root `(e1, e2)` with its products `(z1, z2) = (e1·ref1, e2·ref2)` by the references
+/// `ref = e^{−i ref}`: the products' angles are the root's offsets from the references.
+#[derive(Clone, Copy)]
+pub(super) struct Root {
+    pub(super) e1: V2,
+    pub(super) e2: V2,
+    pub(super) z1: V2,
+    pub(super) z2: V2,
 }
 
-/// Per lane, 1 where both of a root's angles from the references (`z = e·e^{−i ref}`) are
-/// within 0.4510 rad (`z.x > 0`, `tan² ≤ 0.2346`: d1² + d2² ≤ 0.4068), and as the second,
-/// 1 where one of them is 0.6600 rad or more (`z.x < 0` or `tan² > 1 / 1.66`: d1² + d2² ≥
-/// 0.4356); zero vectors (angle 0) and NaN are neither. No square root, no division.
-#[inline(always)]
-fn near_and_far((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> (Lanes, Lanes) {
-    let (z1, z2) = (e1.mul(ref1), e2.mul(ref2));
-    let near = |z: V2, c: usize| z.x[c] > 0.0 && z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c]);
-    let far = |z: V2, c: usize| z.x[c] < 0.0 || z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]);
-    (
-        map(|c| if near(z1, c) && near(z2, c) { 1.0 } else { 0.0 }),
-        map(|c| if far(z1, c) || far(z2, c) { 1.0 } else { 0.0 }),
-    )
+impl Root {
+    #[inline(always)]
+    fn new((e1, e2): (V2, V2), ref1: V2, ref2: V2) -> Root {
+        Root {
+            e1,
+            e2,
+            z1: e1.mul(ref1),
+            z2: e2.mul(ref2),
+        }
+    }
+
+    /// The squared distance from the references, by [`fast_polar`].
+    #[inline(always)]
+    fn distance(&self) -> Lanes {
+        let (d1, d2) = (fast_polar(self.z1), fast_polar(self.z2));
+        map(|c| d1[c] * d1[c] + d2[c] * d2[c])
+    }
+
+    /// Per lane, 1 where both angles from the references are within 0.4510 rad (`z.x > 0`,
+    /// `tan² ≤ 0.2346`: d1² + d2² ≤ 0.4068), and as the second, 1 where one of them is
+    /// 0.6600 rad or more (`z.x < 0` or `tan² > 1 / 1.66`: d1² + d2² ≥ 0.4356); zero
+    /// vectors (angle 0) and NaN are neither. No square root, no division.
+    #[inline(always)]
+    fn near_and_far(&self) -> (Lanes, Lanes) {
+        let near = |z: V2, c: usize| z.x[c] > 0.0 && z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c]);
+        let far = |z: V2, c: usize| z.x[c] < 0.0 || z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]);
+        let (z1, z2) = (self.z1, self.z2);
+        (
+            map(|c| if near(z1, c) && near(z2, c) { 1.0 } else { 0.0 }),
+            map(|c| if far(z1, c) || far(z2, c) { 1.0 } else { 0.0 }),
+        )
+    }
 }
 
 /// Of the closed form's two roots (sines `−sin α`, `sin α`), the one nearest the references
 /// (`e^{−i ref}`), as [`super::torsion::Sides::closed_choice`] chooses: by the cheap
 /// arctangent, a near tie in a `valid` lane by the exact one. Where one root is near the
-/// references and the other far ([`near_and_far`]) in every valid lane — nearly always on
-/// a smooth mesh — the choice is made by those tests alone: there the distances differ by
-/// at least 0.028, so the cheap arctangent (each angle within 3e-4 rad, a distance within
-/// 4e-3) finds no near tie and chooses the same root.
+/// references and the other far ([`Root::near_and_far`]) in every valid lane — nearly
+/// always on a smooth mesh — the choice is made by those tests alone: there the distances
+/// differ by at least 0.028, so the cheap arctangent (each angle within 3e-4 rad, a
+/// distance within 4e-3) finds no near tie and chooses the same root.
 #[inline(always)]
 pub(super) fn choose_root(
     sides: [V2; 4],
@@ -221,11 +243,10 @@ pub(super) fn choose_root(
     sines: [Lanes; 2],
     [ref1, ref2]: [V2; 2],
     valid: Lanes,
-) -> (V2, V2) {
-    let a = root(sides, cos, sines[0]);
-    let b = root(sides, cos, sines[1]);
-    let ((near_a, far_a), (near_b, far_b)) =
-        (near_and_far(a, ref1, ref2), near_and_far(b, ref1, ref2));
+) -> Root {
+    let a = Root::new(root(sides, cos, sines[0]), ref1, ref2);
+    let b = Root::new(root(sides, cos, sines[1]), ref1, ref2);
+    let ((near_a, far_a), (near_b, far_b)) = (a.near_and_far(), b.near_and_far());
     let first = map(|c| {
         if near_a[c] != 0.0 && far_b[c] != 0.0 {
             1.0
@@ -251,29 +272,33 @@ pub(super) fn choose_root(
     let first = if settled[0] + settled[1] + settled[2] + settled[3] == 4.0 {
         first
     } else {
-        choose_by_angles(a, b, [ref1, ref2], valid)
+        choose_by_angles(&a, &b, valid)
     };
-    let pick = |x: Lanes, y: Lanes| map(|c| if first[c] != 0.0 { x[c] } else { y[c] });
-    (
-        V2::new(pick(a.0.x, b.0.x), pick(a.0.y, b.0.y)),
-        V2::new(pick(a.1.x, b.1.x), pick(a.1.y, b.1.y)),
-    )
+    let pick = |x: V2, y: V2| {
+        V2::new(
+            map(|c| if first[c] != 0.0 { x.x[c] } else { y.x[c] }),
+            map(|c| if first[c] != 0.0 { x.y[c] } else { y.y[c] }),
+        )
+    };
+    Root {
+        e1: pick(a.e1, b.e1),
+        e2: pick(a.e2, b.e2),
+        z1: pick(a.z1, b.z1),
+        z2: pick(a.z2, b.z2),
+    }
 }
 
 /// Per lane, 1 where root `a` is the nearer to the references by the cheap arctangent's
 /// distances, a near tie in a `valid` lane by the exact one's.
 #[inline(always)]
-fn choose_by_angles(a: (V2, V2), b: (V2, V2), [ref1, ref2]: [V2; 2], valid: Lanes) -> Lanes {
-    let (da, db) = (distance(a, ref1, ref2), distance(b, ref1, ref2));
+fn choose_by_angles(a: &Root, b: &Root, valid: Lanes) -> Lanes {
+    let (da, db) = (a.distance(), b.distance());
     let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
     for c in 0..4 {
         if valid[c] != 0.0 && !((da[c] - db[c]).abs() > 1e-2) {
             // A near tie: the exact angles choose, as the scalar form does.
-            let exact = |(e1, e2): (V2, V2)| {
-                let d = [
-                    polar(cmul(e1.lane(c), ref1.lane(c))),
-                    polar(cmul(e2.lane(c), ref2.lane(c))),
-                ];
+            let exact = |r: &Root| {
+                let d = [polar(r.z1.lane(c)), polar(r.z2.lane(c))];
                 d[0] * d[0] + d[1] * d[1]
             };
             first[c] = if exact(a) <= exact(b) { 1.0 } else { 0.0 };
@@ -412,11 +437,11 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     let sin = map(|c| (1.0 - cos[c] * cos[c]).max(0.0).sqrt());
     let base = v_unit.mul_conj(w_unit);
     let sines = [map(|c| -sin[c]), sin];
-    let (e1, e2) = choose_root([u, v, w, base], cos, sines, [ref1, ref2], valid);
-    let (o1, o2) = (e1.mul(ref1), e2.mul(ref2));
+    let chosen = choose_root([u, v, w, base], cos, sines, [ref1, ref2], valid);
+    let (o1, o2) = (chosen.z1, chosen.z2);
     let d1 = atan2(o1.y, o1.x);
     let d2 = atan2(o2.y, o2.x);
-    let residual = root_residual([u, v, w], e1, e2);
+    let residual = root_residual([u, v, w], chosen.e1, chosen.e2);
 
     let mut side = FaceSide {
         reference,
@@ -444,7 +469,7 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
 mod tests {
     use super::*;
 
-    /// Where [`near_and_far`] settles a lane, the root it takes is the one the distances
+    /// Where [`Root::near_and_far`] settles a lane, the root it takes is the one the distances
     /// choose ([`choose_by_angles`]): random roots at every angle from the references, half
     /// of them near (so that every lane is settled in some draws and not in others).
     #[test]
@@ -480,11 +505,12 @@ mod tests {
                 )
             };
             let (a, b) = (root(spread), root(std::f64::consts::PI));
-            let ((near_a, far_a), (near_b, far_b)) = (
-                near_and_far(a, refs[0], refs[1]),
-                near_and_far(b, refs[0], refs[1]),
+            let (a, b) = (
+                Root::new(a, refs[0], refs[1]),
+                Root::new(b, refs[0], refs[1]),
             );
-            let by_angles = choose_by_angles(a, b, refs, [1.0; 4]);
+            let ((near_a, far_a), (near_b, far_b)) = (a.near_and_far(), b.near_and_far());
+            let by_angles = choose_by_angles(&a, &b, [1.0; 4]);
             for c in 0..4 {
                 if near_a[c] != 0.0 && far_b[c] != 0.0 {
                     assert_eq!(by_angles[c], 1.0);

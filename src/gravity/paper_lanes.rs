@@ -110,9 +110,9 @@ pub(super) fn cells_closed(x: &[CellInput; 4]) -> [TorsionSolution; 4] {
     let ref1 = V2::new(r1.x, map(|i| -r1.y[i]));
     let ref2 = V2::new(r2.x, map(|i| -r2.y[i]));
     let sines = [map(|i| -sin[i]), sin];
-    let (e1, e2) = choose_root([u, v, w, base], cos, sines, [ref1, ref2], valid);
-    let (o1, o2) = (e1.mul(ref1), e2.mul(ref2));
-    let residual = root_residual([u, v, w], e1, e2);
+    let chosen = choose_root([u, v, w, base], cos, sines, [ref1, ref2], valid);
+    let (o1, o2) = (chosen.z1, chosen.z2);
+    let residual = root_residual([u, v, w], chosen.e1, chosen.e2);
     // θ = ref + offset, each angle from the four-lane arctangent.
     let (a1, a2) = (atan2(r1.y, r1.x), atan2(r2.y, r2.x));
     let (d1, d2) = (atan2(o1.y, o1.x), atan2(o2.y, o2.x));
