@@ -469,22 +469,15 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
 mod tests {
     use super::*;
 
-    /// Uniform numbers in [0, 1) from a xorshift generator.
-    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::generate::irregular::Rng;
 
     /// Where [`Root::near_and_far`] settles a lane, the root it takes is the one the distances
     /// choose ([`choose_by_angles`]): random roots at every angle from the references, half
     /// of them near (so that every lane is settled in some draws and not in others).
     #[test]
     fn settled_choice_is_the_distances_choice() {
-        let mut next = uniform(0x2545f4914f6cdd1d);
+        let mut rng = Rng::new(0x2545f4914f6cdd1d);
+        let mut next = || rng.uniform();
         let (mut first, mut second, mut unsettled) = (0, 0, 0);
         let polar =
             |r: Lanes, a: Lanes| V2::new(map(|c| r[c] * a[c].cos()), map(|c| r[c] * a[c].sin()));
@@ -539,7 +532,8 @@ mod tests {
     #[test]
     fn atan2_matches_the_c_library() {
         let mut worst = 0.0f64;
-        let mut next = uniform(0x9e3779b97f4a7c15);
+        let mut rng = Rng::new(0x9e3779b97f4a7c15);
+        let mut next = || rng.uniform();
         let tan8 = (std::f64::consts::PI / 8.0).tan();
         for n in 0..400_000 {
             let angle = (next() - 0.5) * std::f64::consts::TAU;

@@ -193,6 +193,7 @@ impl Topology {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::generate::irregular::Rng;
     use crate::generate::{cube_sphere, BuiltIn};
     use crate::mesh::QuadMesh;
     use crate::progress::Silent;
@@ -202,12 +203,9 @@ mod tests {
     fn shuffled(mesh: &QuadMesh) -> QuadMesh {
         let n = mesh.positions.len();
         let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
         for i in (1..n).rev() {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            order.swap(i, (state % (i as u64 + 1)) as usize);
+            order.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
         }
         // order[new] = old; new_of[old] = new.
         let mut new_of = vec![0u32; n];
