@@ -75,12 +75,12 @@ pub struct Cancelled;
 
 /// Chunk size of the parallel loops: large enough that reporting costs nothing, small
 /// enough for smooth progress and quick cancellation on a million faces.
-const CHUNK: usize = 8192;
+pub(crate) const CHUNK: usize = 8192;
 
 /// The chunked loops' protocol: each chunk checks for cancellation before it starts (and is
 /// skipped when asked to stop), reports the fraction done when it ends; the loop fails when
 /// any chunk was skipped or the caller cancelled.
-struct Chunks<'a> {
+pub(crate) struct Chunks<'a> {
     stage: Stage,
     progress: &'a dyn Progress,
     total: f64,
@@ -90,7 +90,7 @@ struct Chunks<'a> {
 
 impl<'a> Chunks<'a> {
     /// The protocol of a loop over `n` elements in chunks of [`CHUNK`].
-    fn new(n: usize, stage: Stage, progress: &'a dyn Progress) -> Chunks<'a> {
+    pub(crate) fn new(n: usize, stage: Stage, progress: &'a dyn Progress) -> Chunks<'a> {
         Chunks {
             stage,
             progress,
@@ -101,7 +101,7 @@ impl<'a> Chunks<'a> {
     }
 
     /// Runs `work` for one chunk unless the caller has cancelled.
-    fn run(&self, work: impl FnOnce()) {
+    pub(crate) fn run(&self, work: impl FnOnce()) {
         if self.progress.cancelled() {
             self.skipped.store(true, Ordering::Relaxed);
             return;
@@ -112,7 +112,7 @@ impl<'a> Chunks<'a> {
     }
 
     /// Whether every chunk ran and the caller did not cancel.
-    fn finished(self) -> Result<(), Cancelled> {
+    pub(crate) fn finished(self) -> Result<(), Cancelled> {
         if self.skipped.into_inner() || self.progress.cancelled() {
             Err(Cancelled)
         } else {

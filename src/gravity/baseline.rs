@@ -9,7 +9,7 @@ use glam::DVec3;
 use super::holonomy::{
     dual_area, from_vertex_columns, interior_vertex_values, DualPieces, VertexValue,
 };
-use super::{Curvature, Method};
+use super::{Curvature, FaceRow, Method};
 pub use crate::mesh::fit::QuadricFit;
 use crate::progress::{Cancelled, Progress};
 use crate::topology::{Topology, VertexId};
@@ -72,7 +72,9 @@ pub fn angle_defect(
         }
         VertexValue::of_angle(TAU - angles, area)
     })?;
-    Ok(from_vertex_columns(Method::AngleDefect, topo, vertices))
+    from_vertex_columns(Method::AngleDefect, topo, vertices, progress, |_| {
+        FaceRow::UNDEFINED
+    })
 }
 
 /// The most vertices a 2-ring may hold for a quadric fit: far beyond any real vertex (24 at
@@ -209,7 +211,9 @@ pub fn quadric(
         }
     })?;
     drop(pieces);
-    Ok(from_vertex_columns(Method::Quadric, topo, vertices))
+    from_vertex_columns(Method::Quadric, topo, vertices, progress, |_| {
+        FaceRow::UNDEFINED
+    })
 }
 
 #[cfg(test)]

@@ -5,13 +5,12 @@
 //! `Σ_v Φ_v = 2π χ` exactly on closed meshes.
 
 use glam::{DVec2, DVec3};
-use rayon::prelude::*;
 
 use super::four::{self, FaceSide, NO_SIDE};
 use super::labelling::{Direction, Labelling};
 use super::torsion::{cmul, conj, polar, wrap, Sides, Solver, TorsionProblem};
 use super::zweibein::Frame;
-use super::{Curvature, FaceValues, Method, Undefined, VertexValues};
+use super::{Curvature, FaceRow, FaceValues, Method, Undefined, VertexValues};
 use crate::progress::{par_map3, par_map_ids, par_update, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
@@ -272,13 +271,15 @@ impl VertexValue {
 }
 
 /// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`
-/// with the centroid dual areas ([`dual_area`]); see [`from_vertex_columns`].
+/// with the centroid dual areas ([`dual_area`]); see [`from_vertex_columns`] (and `row`
+/// there).
 pub(crate) fn vertex_curvature(
     method: Method,
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
     angle: impl Fn(VertexId) -> f64 + Sync,
+    row: impl Fn(FaceId) -> FaceRow + Sync,
 ) -> Result<Curvature, Cancelled> {
     let pieces = DualPieces::of(topo, positions, progress)?;
     let vertices = interior_vertex_values(topo, progress, |v| {
@@ -286,7 +287,7 @@ pub(crate) fn vertex_curvature(
     })?;
     // Let go of the pieces before the face columns are allocated (the peak of memory).
     drop(pieces);
-    Ok(from_vertex_columns(method, topo, vertices))
+    from_vertex_columns(method, topo, vertices, progress, row)
 }
 
 /// `f(v)` at every interior vertex as the vertex columns, in parallel with progress (each
@@ -316,41 +317,43 @@ pub(crate) fn interior_vertex_values(
 
 /// A vertex-based method's result from its vertex columns (NaN at boundary and isolated
 /// vertices): per face `K_f` = mean of its corners, `R = 2K`; faces touching the boundary
-/// are undefined.
+/// are undefined. The faces' other values (θ1, θ2, residual, iterations, Φ) are `row`'s,
+/// written in the same pass ([`FaceRow::UNDEFINED`] for a method that has none).
 pub(crate) fn from_vertex_columns(
     method: Method,
     topo: &Topology,
     vertices: VertexValues,
-) -> Curvature {
+    progress: &dyn Progress,
+    row: impl Fn(FaceId) -> FaceRow + Sync,
+) -> Result<Curvature, Cancelled> {
     let vk = &vertices.k;
-    let mut faces = FaceValues::undefined(topo.num_faces());
-    (
-        faces.k.as_mut_slice(),
-        faces.r.as_mut_slice(),
-        faces.undefined.as_mut_slice(),
-        &topo.faces[..],
-    )
-        .into_par_iter()
-        .for_each(|(k, r, undefined, face)| {
-            let corners = face.map(VertexId);
-            let kf = corners.iter().map(|&v| vk[v]).sum::<f64>() * 0.25;
-            *undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
-                Some(Undefined::Boundary)
-            } else if !kf.is_finite() {
-                Some(Undefined::SolverFailure)
-            } else {
-                None
-            };
-            if undefined.is_none() {
-                *k = kf;
-                *r = 2.0 * kf;
-            }
-        });
-    Curvature {
+    let faces = FaceValues::par_rows(topo.num_faces(), Stage::Curvature, progress, |i| {
+        let f = FaceId(i as u32);
+        let corners = topo.faces[f].map(VertexId);
+        let kf = corners.iter().map(|&v| vk[v]).sum::<f64>() * 0.25;
+        let undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
+            Some(Undefined::Boundary)
+        } else if !kf.is_finite() {
+            Some(Undefined::SolverFailure)
+        } else {
+            None
+        };
+        let (k, r) = match undefined {
+            None => (kf, 2.0 * kf),
+            Some(_) => (f64::NAN, f64::NAN),
+        };
+        FaceRow {
+            k,
+            r,
+            undefined,
+            ..row(f)
+        }
+    })?;
+    Ok(Curvature {
         method,
         faces,
         vertices: Some(vertices),
-    }
+    })
 }
 
 /// The labelling-independent part of the holonomy method: every face's four solves,
@@ -408,28 +411,29 @@ pub fn curvature(
     labelling: &Labelling,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    let mut result = vertex_curvature(Method::Holonomy, topo, positions, progress, |v| {
-        // From outgoing h the next face is across prev(h), the edge ending at v; the link
-        // angle stored on prev(h) is θ_{face(h) ← next face}.
-        wrap(topo.vertex_ring(v).map(|h| links.at(h.prev())).sum::<f64>())
-    })?;
     let o = labelling.orientation;
-    let faces = &mut result.faces;
-    (
-        faces.theta1.as_mut_slice(),
-        faces.theta2.as_mut_slice(),
-        &labelling.cells[..],
-        &links.angle[..],
+    vertex_curvature(
+        Method::Holonomy,
+        topo,
+        positions,
+        progress,
+        |v| {
+            // From outgoing h the next face is across prev(h), the edge ending at v; the
+            // link angle stored on prev(h) is θ_{face(h) ← next face}.
+            wrap(topo.vertex_ring(v).map(|h| links.at(h.prev())).sum::<f64>())
+        },
+        |f| {
+            let s = labelling.cells[f].start_edge as usize;
+            let angle = &links.angle[f];
+            FaceRow {
+                theta1: angle[o.edge(s, Direction::Right)],
+                theta2: angle[o.edge(s, Direction::Top)],
+                residual: links.residual[f],
+                iterations: links.iterations[f],
+                ..FaceRow::UNDEFINED
+            }
+        },
     )
-        .into_par_iter()
-        .for_each(|(theta1, theta2, cell, angle)| {
-            let s = cell.start_edge as usize;
-            *theta1 = angle[o.edge(s, Direction::Right)];
-            *theta2 = angle[o.edge(s, Direction::Top)];
-        });
-    result.faces.residual.clone_from(&links.residual);
-    result.faces.iterations.clone_from(&links.iterations);
-    Ok(result)
 }
 
 #[cfg(test)]

@@ -34,7 +34,7 @@ use super::baseline::{quadric_fit, vertex_normal, QuadricFit};
 use super::holonomy::{dual_area, from_vertex_columns, per_interior_vertex, per_link, DualPieces};
 use super::torsion::{polar, wrap};
 use super::zweibein::Frame;
-use super::{Curvature, Method, VertexValues};
+use super::{Curvature, FaceRow, Method, VertexValues};
 use crate::mesh::fit::hessian_3d;
 
 use crate::progress::{par_map_ids, Cancelled, Progress, Stage};
@@ -292,6 +292,7 @@ pub fn curvature(
         fitted: per_vertex.par_column(|x| x.2),
     };
     drop(per_vertex);
-    let result = from_vertex_columns(Method::Holonomy2, topo, vertices);
-    Ok(result)
+    from_vertex_columns(Method::Holonomy2, topo, vertices, progress, |_| {
+        FaceRow::UNDEFINED
+    })
 }

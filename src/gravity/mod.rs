@@ -24,6 +24,9 @@ use std::f64::consts::TAU;
 pub use labelling::{Labelling, Orientation};
 pub use torsion::Solver;
 
+use rayon::prelude::*;
+
+use crate::progress::{Cancelled, Chunks, Progress, Silent, Stage, CHUNK};
 use crate::topology::{FaceData, VertexData};
 
 /// How curvature is computed.
@@ -166,18 +169,111 @@ impl FaceValues {
     /// `n` faces with every value NaN (iterations 0) and none yet marked undefined: what a
     /// method starts from before it fills in the faces it defines.
     pub fn undefined(n: usize) -> FaceValues {
-        let nan = || FaceData::par_filled(n, f64::NAN);
-        FaceValues {
-            theta1: nan(),
-            theta2: nan(),
-            residual: nan(),
-            iterations: FaceData::par_filled(n, 0),
-            phi: nan(),
-            r: nan(),
-            k: nan(),
-            undefined: FaceData::par_filled(n, None),
-        }
+        FaceValues::par_rows(n, Stage::Curvature, &Silent, |_| FaceRow::UNDEFINED)
+            .expect("Silent never cancels")
     }
+
+    /// Face `i`'s values `f(i)` for every face, in parallel chunks (progress of `stage`,
+    /// stopping early when cancelled), each value written to its column where it is
+    /// computed: no column filled first and written again, no pass per column.
+    pub(crate) fn par_rows(
+        n: usize,
+        stage: Stage,
+        progress: &dyn Progress,
+        f: impl Fn(usize) -> FaceRow + Sync,
+    ) -> Result<FaceValues, Cancelled> {
+        let mut c = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        let chunks = Chunks::new(n, stage, progress);
+        (
+            c.0.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.1.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.2.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.3.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.4.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.5.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.6.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+            c.7.spare_capacity_mut()[..n].par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(
+                |(k, (theta1, theta2, residual, iterations, phi, r, kk, undefined))| {
+                    chunks.run(|| {
+                        for i in 0..theta1.len() {
+                            let row = f(k * CHUNK + i);
+                            theta1[i].write(row.theta1);
+                            theta2[i].write(row.theta2);
+                            residual[i].write(row.residual);
+                            iterations[i].write(row.iterations);
+                            phi[i].write(row.phi);
+                            r[i].write(row.r);
+                            kk[i].write(row.k);
+                            undefined[i].write(row.undefined);
+                        }
+                    })
+                },
+            );
+        chunks.finished()?;
+        // SAFETY: no chunk was skipped, so all n slots of every column were written (the
+        // types are Copy: nothing to drop on the way).
+        unsafe {
+            c.0.set_len(n);
+            c.1.set_len(n);
+            c.2.set_len(n);
+            c.3.set_len(n);
+            c.4.set_len(n);
+            c.5.set_len(n);
+            c.6.set_len(n);
+            c.7.set_len(n);
+        }
+        Ok(FaceValues {
+            theta1: c.0.into(),
+            theta2: c.1.into(),
+            residual: c.2.into(),
+            iterations: c.3.into(),
+            phi: c.4.into(),
+            r: c.5.into(),
+            k: c.6.into(),
+            undefined: c.7.into(),
+        })
+    }
+}
+
+/// One face's values in [`FaceValues`]' columns, as a method computes them together
+/// ([`FaceValues::par_rows`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FaceRow {
+    pub theta1: f64,
+    pub theta2: f64,
+    pub residual: f64,
+    pub iterations: u32,
+    pub phi: f64,
+    pub r: f64,
+    pub k: f64,
+    pub undefined: Option<Undefined>,
+}
+
+impl FaceRow {
+    /// Every value NaN (iterations 0), not marked undefined.
+    pub const UNDEFINED: FaceRow = FaceRow {
+        theta1: f64::NAN,
+        theta2: f64::NAN,
+        residual: f64::NAN,
+        iterations: 0,
+        phi: f64::NAN,
+        r: f64::NAN,
+        k: f64::NAN,
+        undefined: None,
+    };
 }
 
 /// Per-vertex results of the vertex-based methods (NaN on the boundary and at isolated
@@ -275,5 +371,56 @@ impl Curvature {
                 .filter(|r| r.is_finite())
                 .fold(0.0, |a: f64, &b| a.max(b)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Asks every stage to stop.
+    struct Stop;
+    impl Progress for Stop {
+        fn cancelled(&self) -> bool {
+            true
+        }
+    }
+
+    /// Each face's row lands in every column at that face, over several chunks (the last
+    /// one short); a cancelled build gives nothing back.
+    #[test]
+    fn rows_land_in_their_columns() {
+        let n = 2 * CHUNK + 3;
+        let row = |i: usize| {
+            let x = i as f64;
+            FaceRow {
+                theta1: x,
+                theta2: -x,
+                residual: x * 0.5,
+                iterations: i as u32 ^ 9,
+                phi: x + 0.25,
+                r: 2.0 * x,
+                k: x * x,
+                undefined: (i % 3 == 1).then_some(Undefined::IrregularPlaquette),
+            }
+        };
+        let faces = FaceValues::par_rows(n, Stage::Curvature, &Silent, row).unwrap();
+        assert_eq!(faces.k.len(), n);
+        for i in 0..n {
+            let f = crate::topology::FaceId(i as u32);
+            let got = FaceRow {
+                theta1: faces.theta1[f],
+                theta2: faces.theta2[f],
+                residual: faces.residual[f],
+                iterations: faces.iterations[f],
+                phi: faces.phi[f],
+                r: faces.r[f],
+                k: faces.k[f],
+                undefined: faces.undefined[f],
+            };
+            assert_eq!(got, row(i), "face {i}");
+        }
+        let stopped = FaceValues::par_rows(n, Stage::Curvature, &Stop, row);
+        assert_eq!(stopped.err(), Some(Cancelled));
     }
 }

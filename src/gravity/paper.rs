@@ -11,8 +11,8 @@ use super::torsion::{
     cell_system, cell_system_with, wrap, CellAt, CellSystem, Solver, TorsionSolution,
 };
 use super::zweibein::{paper_frame, Cell, Frame};
-use super::{Curvature, FaceValues, Method, Undefined};
-use crate::progress::{par_fill, par_map3, par_map_ids, Cancelled, Progress, Stage};
+use super::{Curvature, FaceRow, FaceValues, Method, Undefined};
+use crate::progress::{par_fill, par_map_ids, Cancelled, Progress, Stage};
 use crate::topology::{FaceData, FaceId, Topology, VertexData};
 
 /// A neighbouring face and the local index there of the edge it shares.
@@ -254,8 +254,8 @@ pub fn curvature(
     drop(lattice_vertex);
     let lattice_face = |g: FaceId| lattice[g];
     let lattice_across = |a: Across| lattice_face(a.face);
-    // Each face's plaquette written to its three columns where it is computed.
-    let (phi, r, undefined) = par_map3(topo.num_faces(), Stage::Curvature, progress, |i| {
+    // Each face's plaquette and solve written to the result's columns where computed.
+    let faces = FaceValues::par_rows(topo.num_faces(), Stage::Curvature, progress, |i| {
         let plaquette = |f: FaceId| {
             let undefined = |reason| Out {
                 phi: f64::NAN,
@@ -295,21 +295,19 @@ pub fn curvature(
                 undefined: None,
             }
         };
-        let o = plaquette(FaceId(i as u32));
-        (o.phi, o.r, o.undefined)
+        let f = FaceId(i as u32);
+        let (o, s) = (plaquette(f), &solves[f]);
+        FaceRow {
+            theta1: s.theta[0],
+            theta2: s.theta[1],
+            residual: s.residual,
+            iterations: s.iterations,
+            phi: o.phi,
+            r: o.r,
+            k: 0.5 * o.r,
+            undefined: o.undefined,
+        }
     })?;
-    let r = FaceData::from_vec(r);
-    let k = r.par_column(|r| 0.5 * r);
-    let faces = FaceValues {
-        theta1: solves.par_column(|s| s.theta[0]),
-        theta2: solves.par_column(|s| s.theta[1]),
-        residual: solves.par_column(|s| s.residual),
-        iterations: solves.par_column(|s| s.iterations),
-        phi: phi.into(),
-        r,
-        k,
-        undefined: undefined.into(),
-    };
     Ok(Curvature {
         method: Method::Paper,
         faces,

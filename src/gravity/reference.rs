@@ -8,9 +8,9 @@ use std::f64::consts::TAU;
 use glam::DVec3;
 
 use super::holonomy::vertex_curvature;
-use super::{Curvature, FaceValues, Method, Undefined};
-use crate::progress::{Cancelled, Progress};
-use crate::topology::Topology;
+use super::{Curvature, FaceRow, FaceValues, Method, Undefined};
+use crate::progress::{Cancelled, Progress, Silent, Stage};
+use crate::topology::{FaceId, Topology};
 
 /// Quad angle defect `K_v = (2π − Σ quad corner angles at v) / A_v` at interior vertices;
 /// faces get the mean of their corners. The corner angles of non-planar quads do not sum
@@ -21,35 +21,45 @@ pub fn quad_angle_defect(
     positions: &[DVec3],
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    vertex_curvature(Method::QuadAngleDefect, topo, positions, progress, |v| {
-        let angles: f64 = topo
-            .vertex_ring(v)
-            .map(|h| {
-                let face = &topo.faces[h.face()];
-                let k = h.local();
-                let p = |i: usize| positions[face[i & 3] as usize];
-                crate::geometry::corner_angle(p(k), p(k + 1), p(k + 3))
-            })
-            .sum();
-        TAU - angles
-    })
+    vertex_curvature(
+        Method::QuadAngleDefect,
+        topo,
+        positions,
+        progress,
+        |v| {
+            let angles: f64 = topo
+                .vertex_ring(v)
+                .map(|h| {
+                    let face = &topo.faces[h.face()];
+                    let k = h.local();
+                    let p = |i: usize| positions[face[i & 3] as usize];
+                    crate::geometry::corner_angle(p(k), p(k + 1), p(k + 3))
+                })
+                .sum();
+            TAU - angles
+        },
+        |_| FaceRow::UNDEFINED,
+    )
 }
 
 /// The exact curvature of a surface known at its vertices: `K_f` = mean of the four
 /// corners' exact K, `R = 2K`.
 pub fn exact(topo: &Topology, exact_gaussian: &[f64]) -> Curvature {
-    let mut faces = FaceValues::undefined(topo.num_faces());
-    for (f, corners) in topo.faces.enumerate() {
+    let faces = FaceValues::par_rows(topo.num_faces(), Stage::Curvature, &Silent, |i| {
         // A vertex the exact curvature does not cover (one a conversion added) is NaN.
-        let k = corners
+        let k = topo.faces[FaceId(i as u32)]
             .iter()
             .map(|&v| exact_gaussian.get(v as usize).copied().unwrap_or(f64::NAN))
             .sum::<f64>()
             * 0.25;
-        faces.k[f] = k;
-        faces.r[f] = 2.0 * k;
-        faces.undefined[f] = (!k.is_finite()).then_some(Undefined::SolverFailure);
-    }
+        FaceRow {
+            k,
+            r: 2.0 * k,
+            undefined: (!k.is_finite()).then_some(Undefined::SolverFailure),
+            ..FaceRow::UNDEFINED
+        }
+    })
+    .expect("Silent never cancels");
     Curvature {
         method: Method::Exact,
         faces,
