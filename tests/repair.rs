@@ -70,7 +70,7 @@ fn two_cubes_touching_at_a_corner_are_split_into_two_closed_surfaces() {
     assert_eq!(p.soup.positions.len(), 16);
     assert_eq!(p.soup.num_faces(), 12);
     let topo = Topology::build(&p.mesh).unwrap();
-    assert_eq!(topo.num_components, 2);
+    assert_eq!(topo.num_components(), 2);
     assert_eq!(topo.num_boundary_loops, 0);
     assert_eq!(topo.euler_characteristic(), 4);
     // Gauss–Bonnet of the repaired surface: two spheres.
@@ -628,7 +628,7 @@ fn a_scan_like_mesh_with_every_defect_is_repaired_to_the_expected_surface() {
     let topo = Topology::build(&p.mesh).unwrap();
     assert_eq!(topo.euler_characteristic(), 5);
     assert_eq!(topo.num_boundary_loops, 9);
-    assert_eq!(topo.num_components, 7);
+    assert_eq!(topo.num_components(), 7);
 
     // Without holes, fins and bow-ties the repaired sphere is closed again, and holonomy-2's
     // Gauss–Bonnet holds on it to 1e-9.

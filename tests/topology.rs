@@ -44,7 +44,7 @@ fn invariants_hold_on_every_builtin_surface() {
             let f = t.num_faces() as i64;
             assert_eq!(v - e + f, expected_chi(kind), "{name}: V − E + F");
             assert_eq!(t.euler_characteristic(), expected_chi(kind), "{name}");
-            assert_eq!(t.num_components, 1, "{name}");
+            assert_eq!(t.num_components(), 1, "{name}");
             let loops = match kind {
                 BuiltIn::Sphere
                 | BuiltIn::Torus
@@ -438,13 +438,13 @@ fn components_and_isolated_vertices_are_counted() {
         .extend(b.faces.iter().map(|f| f.map(|v| v + offset)));
     mesh.positions.push(DVec3::splat(100.0)); // isolated
     let t = Topology::build(&mesh).unwrap();
-    assert_eq!(t.num_components, 2);
+    assert_eq!(t.num_components(), 2);
     assert_eq!(t.num_isolated_vertices, 1);
     assert_eq!(t.euler_characteristic(), 2);
-    assert_eq!(t.face_component[0], 0);
-    assert_eq!(t.face_component[a.faces.len()], 1);
+    assert_eq!(t.face_component()[0], 0);
+    assert_eq!(t.face_component()[a.faces.len()], 1);
     assert_eq!(
-        t.across(FaceId(0), 0).map(|(g, _)| t.face_component[g]),
+        t.across(FaceId(0), 0).map(|(g, _)| t.face_component()[g]),
         Some(0)
     );
     // Half-edge 4 f + k is face f's local edge k.

@@ -930,7 +930,7 @@ fn repairs_are_listed_highlighted_and_the_options_reload_the_file() {
         let doc = h.state().doc.as_ref().unwrap();
         let r = doc.loaded.repairs.as_ref().unwrap();
         assert_eq!(r.non_manifold_edges.count, 1);
-        assert_eq!(doc.loaded.topology.num_components, 2);
+        assert_eq!(doc.loaded.topology.num_components(), 2);
         // The three triangles pair with none (the flat pair would make a quad with a
         // straight corner), so all are split; every quad comes from a repaired face.
         let marks = &doc.loaded.marks;
@@ -1007,7 +1007,7 @@ fn a_defective_scan_opens_repaired_with_its_report() {
         assert_eq!(r.dropped_duplicate_faces.count, injected.duplicates);
         assert_eq!(r.small_components.count, injected.fins + injected.bowties);
         let t = &doc.loaded.topology;
-        assert_eq!(t.num_components, 1 + injected.fins + injected.bowties);
+        assert_eq!(t.num_components(), 1 + injected.fins + injected.bowties);
         assert_eq!(
             t.num_boundary_loops,
             injected.holes + injected.fins + injected.bowties

@@ -92,7 +92,7 @@ fn body(app: &mut App, ui: &mut egui::Ui) {
         t.num_faces(),
         t.euler_characteristic(),
         t.num_boundary_loops,
-        t.num_components
+        t.num_components()
     ));
     if let Some(c) = &doc.loaded.conversion {
         ui.label(format!("Conversion: {}", c.summary()));

@@ -399,6 +399,9 @@ fn load(
     let topology = pipeline
         .topology(progress, &mut BTreeMap::new())
         .map_err(|e| Some(format!("{name}: {e}")))?;
+    // Found here, on the worker, for the panel that reports them (the build leaves them
+    // to first use).
+    topology.num_components();
     check()?;
     let mesh = pipeline.shared_mesh();
     let exact_integral = match &exact {

@@ -263,7 +263,7 @@ impl Report {
             conversion: prepared.quadified.as_ref().map(|q| q.conversion.clone()),
             euler_characteristic: out.topology.euler_characteristic(),
             boundary_loops: out.topology.num_boundary_loops,
-            components: out.topology.num_components,
+            components: out.topology.num_components(),
             method: out.options.method,
             solver: out.options.solver,
             seed: out.options.seed,

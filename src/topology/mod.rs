@@ -43,10 +43,9 @@ pub struct Topology {
     /// Whether per-vertex work goes through the faces ([`walk`]): the vertices are
     /// numbered without regard to the faces.
     by_faces: bool,
-    /// Connected component of each face (0-based, numbered by lowest face index).
-    pub face_component: FaceData<u32>,
-    /// Number of connected components (through shared edges).
-    pub num_components: usize,
+    /// The connected components, found on first use ([`Topology::face_component`]): no
+    /// curvature method needs them.
+    components: std::sync::OnceLock<(FaceData<u32>, usize)>,
     /// Number of edges, interior and boundary.
     pub num_edges: usize,
     /// Number of edges with a face on one side only.
@@ -65,16 +64,17 @@ impl Topology {
     /// Builds the connectivity of `mesh`: checks every face (indices in range, four distinct
     /// corners, non-zero area), pairs half-edges into twins by sorting them by their
     /// vertices, reorients faces when the mesh is orientable but inconsistently wound,
-    /// then finds vertex rings, boundary loops and components.
+    /// then finds vertex rings and boundary loops (the components are found when first
+    /// asked for: [`Topology::face_component`]).
     pub fn build(mesh: &QuadMesh) -> Result<Topology, TopologyError> {
         Topology::build_beside(mesh, |_| ()).map(|(topo, ())| topo)
     }
 
-    /// [`Topology::build`], running `beside` while the vertex rings, components and boundary
-    /// loops are found, on the topology as it is then: faces and twins known (`across`,
-    /// `twin`, `num_faces`, `face_ids`), nothing about vertices or components yet. The
-    /// labelling's search needs only the twins: it and the serial ring and component passes
-    /// run side by side. `beside`'s result is dropped when the build fails.
+    /// [`Topology::build`], running `beside` while the vertex rings and boundary loops are
+    /// found, on the topology as it is then: faces and twins known (`across`, `twin`,
+    /// `num_faces`, `face_ids`), nothing about vertices yet. The labelling's search needs
+    /// only the twins: it and the serial ring pass run side by side. `beside`'s result is
+    /// dropped when the build fails.
     pub(crate) fn build_beside<R: Send>(
         mesh: &QuadMesh,
         beside: impl FnOnce(&Topology) -> R + Send,
@@ -114,8 +114,7 @@ impl Topology {
             vertex_halfedge: VertexData::default(),
             valence: VertexData::default(),
             by_faces: false,
-            face_component: FaceData::default(),
-            num_components: 0,
+            components: std::sync::OnceLock::new(),
             num_edges,
             num_boundary_edges,
             num_boundary_loops: 0,
@@ -123,22 +122,18 @@ impl Topology {
             reoriented_faces: reoriented,
             notes,
         };
-        let (rest, beside) = rayon::join(|| topo.vertices_and_components(), || beside(&topo));
+        let (rest, beside) = rayon::join(|| topo.vertices_and_loops(), || beside(&topo));
         let Rest {
             vertex_halfedge,
             valence,
             by_faces,
             num_isolated_vertices,
-            face_component,
-            num_components,
             num_boundary_loops,
         } = rest?;
         topo.vertex_halfedge = vertex_halfedge;
         topo.by_faces = by_faces;
         topo.valence = valence;
         topo.num_isolated_vertices = num_isolated_vertices;
-        topo.face_component = face_component;
-        topo.num_components = num_components;
         topo.num_boundary_loops = num_boundary_loops;
         if topo.num_isolated_vertices > 0 {
             topo.notes.push(format!(
@@ -150,12 +145,9 @@ impl Topology {
     }
 
     /// What the build finds once the twins are known: the vertex rings (refusing a vertex
-    /// whose faces form more than one fan), the components and the boundary loops.
-    fn vertices_and_components(&self) -> Result<Rest, TopologyError> {
-        // The rings' serial pass and the components' search read only the twins: they run
-        // side by side.
-        let (rings, (face_component, num_components)) =
-            rayon::join(|| self.ring_starts(), || self.components());
+    /// whose faces form more than one fan) and the boundary loops.
+    fn vertices_and_loops(&self) -> Result<Rest, TopologyError> {
+        let rings = self.ring_starts();
         let by_faces = walk::scattered(&rings.start);
         let num_isolated_vertices = self.check_vertex_rings(&rings, by_faces)?;
         Ok(Rest {
@@ -163,8 +155,6 @@ impl Topology {
             valence: rings.outgoing,
             by_faces,
             num_isolated_vertices,
-            face_component,
-            num_components,
             num_boundary_loops: self.count_boundary_loops(),
         })
     }
@@ -325,6 +315,17 @@ impl Topology {
     }
 
     /// The connected component of each face (through shared edges), numbered in the order
+    /// of their lowest faces; found on first use, once.
+    pub fn face_component(&self) -> &FaceData<u32> {
+        &self.components.get_or_init(|| self.components()).0
+    }
+
+    /// Number of connected components (through shared edges); found on first use, once.
+    pub fn num_components(&self) -> usize {
+        self.components.get_or_init(|| self.components()).1
+    }
+
+    /// The connected component of each face (through shared edges), numbered in the order
     /// of their lowest faces, and their number.
     fn components(&self) -> (FaceData<u32>, usize) {
         let mut comp = FaceData::par_filled(self.num_faces(), NONE);
@@ -381,14 +382,12 @@ impl Topology {
     }
 }
 
-/// What [`Topology::vertices_and_components`] finds.
+/// What [`Topology::vertices_and_loops`] finds.
 struct Rest {
     vertex_halfedge: VertexData<u32>,
     valence: VertexData<u32>,
     by_faces: bool,
     num_isolated_vertices: usize,
-    face_component: FaceData<u32>,
-    num_components: usize,
     num_boundary_loops: usize,
 }
 
