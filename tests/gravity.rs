@@ -857,3 +857,58 @@ fn the_experiments_report_steps_and_stop_inside_a_stage_when_cancelled() {
     assert_eq!(*watch.steps.lock().unwrap(), vec![(0, planned)]);
     assert!(watch.reports.load(Ordering::Relaxed) > 0);
 }
+
+/// The holonomy method's solves, made beside the labelling's search: a seed out of range
+/// is refused after them (and they are kept), and a later run with a good seed then gives
+/// the same faces, to the bit, as a fresh pipeline's.
+#[test]
+fn holonomy_solves_beside_the_labelling() {
+    use zweibein::pipeline::PipelineError;
+    use zweibein::progress::Stage;
+    let s = generate::irregular::jittered_torus(16, 0.25, 3);
+    let mut p = Pipeline::new(s.mesh.clone());
+    let n = s.mesh.faces.len();
+    let bad = p.run(
+        Options {
+            seed: n,
+            ..method(Method::Holonomy)
+        },
+        &Silent,
+    );
+    assert!(
+        matches!(
+            bad,
+            Err(PipelineError::Labelling(LabellingError::InvalidSeed { seed, num_faces }))
+                if seed == n && num_faces == n
+        ),
+        "{bad:?}"
+    );
+    let good = Options {
+        seed: 17,
+        ..method(Method::Holonomy)
+    };
+    let again = p.run(good, &Silent).unwrap();
+    assert!(!again.seconds.contains_key(&Stage::Torsion));
+    assert!(again.seconds.contains_key(&Stage::Labelling));
+    let fresh = Pipeline::new(s.mesh.clone()).run(good, &Silent).unwrap();
+    for stage in [
+        Stage::Topology,
+        Stage::Labelling,
+        Stage::Frames,
+        Stage::Torsion,
+        Stage::Curvature,
+    ] {
+        assert!(fresh.seconds.contains_key(&stage), "{stage:?}");
+    }
+    let bits = |c: &Curvature| {
+        let f = &c.faces;
+        (0..n)
+            .map(|i| {
+                let g = FaceId::new(i);
+                [f.k[g], f.theta1[g], f.theta2[g], f.residual[g]].map(f64::to_bits)
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&again.curvature), bits(&fresh.curvature));
+    assert_eq!(again.labelling.cells, fresh.labelling.cells);
+}
