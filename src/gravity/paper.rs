@@ -93,9 +93,9 @@ pub fn torsion(
                 b: cell.b,
                 c: cell.c,
                 d: cell.d,
-                own: frames[f],
-                right: frames[right],
-                top: frames[top],
+                own: &frames[f],
+                right: &frames[right],
+                top: &frames[top],
             })
         };
         let lanes = paper_lanes::kernel();

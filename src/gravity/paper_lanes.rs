@@ -12,32 +12,34 @@ use super::torsion::{wrap, TorsionSolution};
 use super::zweibein::Frame;
 
 /// What one cell's solve reads: its corners B (bottom-right), C (top-left), D (top-right)
-/// and the frames of the face, of the right neighbour and of the top neighbour.
+/// and the frames of the face, of the right neighbour and of the top neighbour (borrowed:
+/// copied into each cell, the frames were a quarter of the torsion stage's time, in
+/// `memcpy`).
 #[derive(Clone, Copy, Debug)]
-pub(super) struct CellInput {
+pub(super) struct CellInput<'a> {
     pub(super) b: DVec3,
     pub(super) c: DVec3,
     pub(super) d: DVec3,
-    pub(super) own: Frame,
-    pub(super) right: Frame,
-    pub(super) top: Frame,
+    pub(super) own: &'a Frame,
+    pub(super) right: &'a Frame,
+    pub(super) top: &'a Frame,
 }
 
-impl CellInput {
+impl CellInput<'static> {
     /// A lane with nothing to solve (its answer is not used).
-    pub(super) const NAN: CellInput = CellInput {
+    pub(super) const NAN: CellInput<'static> = CellInput {
         b: DVec3::NAN,
         c: DVec3::NAN,
         d: DVec3::NAN,
-        own: Frame::NAN,
-        right: Frame::NAN,
-        top: Frame::NAN,
+        own: &Frame::NAN,
+        right: &Frame::NAN,
+        top: &Frame::NAN,
     };
 }
 
 /// The lanes' kernel for this processor: [`cells_closed`], compiled for AVX2 where it has
 /// it (the same operations in wider registers: the same bits; no fused multiply-add).
-pub(super) type Kernel = fn(&[CellInput; 4]) -> [TorsionSolution; 4];
+pub(super) type Kernel = for<'a> fn(&[CellInput<'a>; 4]) -> [TorsionSolution; 4];
 
 /// [`cells_closed`] for this processor.
 pub(super) fn kernel() -> Kernel {
