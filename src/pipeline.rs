@@ -152,17 +152,13 @@ impl Pipeline {
     }
 
     /// [`Pipeline::for_prepared`] with the labelling of `options` built beside the topology's
-    /// vertex rings (`Topology::build_beside`): what a run with those options needs first.
-    /// For the holonomy method the labelling is left to the run, which searches beside the
-    /// torsion solves.
+    /// vertex rings and components (`Topology::build_beside`): what a run with those
+    /// options needs first.
     pub fn for_prepared_labelled(
         prepared: &Prepared,
         path: &Path,
         options: Options,
     ) -> Result<Pipeline, PipelineError> {
-        if options.method == Method::Holonomy {
-            return Pipeline::for_prepared(prepared, path);
-        }
         let mut pipeline = Pipeline::new(prepared.mesh.clone());
         let mut seconds = BTreeMap::new();
         pipeline.topology_with_labelling(
@@ -216,7 +212,7 @@ impl Pipeline {
     }
 
     /// The topology and the labelling of `options` together: the labelling's search (serial)
-    /// runs beside the topology's vertex rings and their check, once the twins are known
+    /// runs beside the topology's vertex rings and components, once the twins are known
     /// ([`Topology::build_beside`]). Each stage's seconds are its own, so they overlap. A
     /// topology fault is given as `fault` makes it; a labelling that fails (a seed out of
     /// range) is left to the run, which reports it.
@@ -258,43 +254,28 @@ impl Pipeline {
                 && o.orientation == options.orientation
                 && o.start_edge == options.start_edge
         };
-        let labelled = matches!(&self.labelling, Some((o, _)) if same_labelling(o));
-        // The holonomy method's solves read no labelling: when they are to be made, the
-        // labelling's search (serial) runs beside them rather than beside the topology.
-        let solves_beside = options.method == Method::Holonomy
-            && !labelled
-            && !matches!(&self.holonomy, Some((s, _)) if *s == options.solver);
-        if self.topology.is_none() && !labelled && !solves_beside {
+        if self.topology.is_none() && !matches!(&self.labelling, Some((o, _)) if same_labelling(o))
+        {
             self.topology_with_labelling(options, progress, &mut seconds, PipelineError::from)?;
         }
         let topo = self.topology(progress, &mut seconds)?;
         if progress.cancelled() {
             return Err(PipelineError::Cancelled);
         }
-        if solves_beside {
-            let positions = self
-                .unit
-                .as_ref()
-                .map_or(&self.mesh.positions[..], |u| &u.1[..]);
-            let (labelling, links) = rayon::join(
-                || timed_labelling(&topo, options, progress),
-                || links_timed(&topo, positions, options.solver, progress),
-            );
-            let (links, frames_seconds, torsion_seconds) = links?;
-            seconds.insert(Stage::Frames, frames_seconds);
-            seconds.insert(Stage::Torsion, torsion_seconds);
-            self.holonomy = Some((options.solver, Arc::new(links)));
-            let (labelling, labelling_seconds) = labelling;
-            seconds.insert(Stage::Labelling, labelling_seconds);
-            self.labelling = Some((options, Arc::new(labelling?)));
-        }
 
         let labelling = match &self.labelling {
             Some((o, l)) if same_labelling(o) => l.clone(),
             _ => {
-                let (l, t) = timed_labelling(&topo, options, progress);
-                seconds.insert(Stage::Labelling, t);
-                let l = Arc::new(l?);
+                let t0 = Instant::now();
+                progress.report(Stage::Labelling, 0.0);
+                let l = Arc::new(Labelling::build(
+                    &topo,
+                    options.seed,
+                    options.orientation,
+                    options.start_edge,
+                )?);
+                progress.report(Stage::Labelling, 1.0);
+                seconds.insert(Stage::Labelling, t0.elapsed().as_secs_f64());
                 self.labelling = Some((options, l.clone()));
                 l
             }
@@ -343,11 +324,18 @@ impl Pipeline {
                 let links = match &self.holonomy {
                     Some((solver, links)) if *solver == options.solver => links.clone(),
                     _ => {
-                        let (links, frames_seconds, torsion_seconds) =
-                            links_timed(&topo, positions, options.solver, progress)?;
-                        seconds.insert(Stage::Frames, frames_seconds);
-                        seconds.insert(Stage::Torsion, torsion_seconds);
-                        let links = Arc::new(links);
+                        let t0 = Instant::now();
+                        let frames = quad_frames(&topo, positions);
+                        timed(Stage::Frames, &mut seconds, t0);
+                        let t0 = Instant::now();
+                        let links = Arc::new(holonomy::links(
+                            &topo,
+                            positions,
+                            frames,
+                            options.solver,
+                            progress,
+                        )?);
+                        timed(Stage::Torsion, &mut seconds, t0);
                         self.holonomy = Some((options.solver, links.clone()));
                         links
                     }
@@ -401,32 +389,4 @@ impl Pipeline {
             seconds,
         })
     }
-}
-
-/// The labelling of `options`, with its progress and its seconds.
-fn timed_labelling(
-    topo: &Topology,
-    options: Options,
-    progress: &dyn Progress,
-) -> (Result<Labelling, LabellingError>, f64) {
-    let t0 = Instant::now();
-    progress.report(Stage::Labelling, 0.0);
-    let l = Labelling::build(topo, options.seed, options.orientation, options.start_edge);
-    progress.report(Stage::Labelling, 1.0);
-    (l, t0.elapsed().as_secs_f64())
-}
-
-/// The holonomy method's frames and link angles, with each stage's seconds.
-fn links_timed(
-    topo: &Topology,
-    positions: &[glam::DVec3],
-    solver: Solver,
-    progress: &dyn Progress,
-) -> Result<(Links, f64, f64), Cancelled> {
-    let t0 = Instant::now();
-    let frames = quad_frames(topo, positions);
-    let frames_seconds = t0.elapsed().as_secs_f64();
-    let t0 = Instant::now();
-    let links = holonomy::links(topo, positions, frames, solver, progress)?;
-    Ok((links, frames_seconds, t0.elapsed().as_secs_f64()))
 }
