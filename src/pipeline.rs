@@ -152,8 +152,7 @@ impl Pipeline {
     }
 
     /// [`Pipeline::for_prepared`] with the labelling of `options` built beside the topology's
-    /// vertex rings and components (`Topology::build_beside`): what a run with those
-    /// options needs first.
+    /// vertex rings (`Topology::build_beside`): what a run with those options needs first.
     pub fn for_prepared_labelled(
         prepared: &Prepared,
         path: &Path,
@@ -212,7 +211,7 @@ impl Pipeline {
     }
 
     /// The topology and the labelling of `options` together: the labelling's search (serial)
-    /// runs beside the topology's vertex rings and components, once the twins are known
+    /// runs beside the topology's vertex rings and their check, once the twins are known
     /// ([`Topology::build_beside`]). Each stage's seconds are its own, so they overlap. A
     /// topology fault is given as `fault` makes it; a labelling that fails (a seed out of
     /// range) is left to the run, which reports it.

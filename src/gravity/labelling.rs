@@ -201,8 +201,8 @@ impl Labelling {
         let mut cells = FaceData::par_filled(n, UNSET);
         let mut bfs_order = Vec::with_capacity(n);
         // (The topology's twins are all the search reads: it may run while the topology's
-        // components are still being found — `Topology::build_beside` — so it finds the
-        // components' seeds itself.)
+        // vertex rings are still being found — `Topology::build_beside` — and it finds the
+        // seeds of the other connected components itself.)
         let mut seeds = Vec::new();
         // The order the search reaches the faces is its queue: faces are appended when
         // labelled and taken from `head` on.
