@@ -226,12 +226,6 @@ pub fn curvature(
     solver: Solver,
     progress: &dyn Progress,
 ) -> Result<Curvature, Cancelled> {
-    #[derive(Clone, Copy)]
-    struct Out {
-        phi: f64,
-        r: f64,
-        undefined: Option<Undefined>,
-    }
     let reads = Stencil {
         topo,
         positions,
@@ -257,10 +251,9 @@ pub fn curvature(
     // Each face's plaquette and solve written to the result's columns where computed.
     let faces = FaceValues::par_rows(topo.num_faces(), Stage::Curvature, progress, |i| {
         let plaquette = |f: FaceId| {
-            let undefined = |reason| Out {
-                phi: f64::NAN,
-                r: f64::NAN,
+            let undefined = |reason| FaceRow {
                 undefined: Some(reason),
+                ..FaceRow::UNDEFINED
             };
             let Some(own) = reads.own(f) else {
                 return undefined(Undefined::Boundary);
@@ -289,23 +282,22 @@ pub fn curvature(
                 plaquette_holonomy(own.solution.theta, right.solution.theta, top.solution.theta);
             let s = labelling.cells[f].start_edge as usize;
             let area = Cell::new(positions, &topo.faces[f], labelling.orientation, s).area();
-            Out {
+            let r = scalar_curvature(phi, area);
+            FaceRow {
                 phi,
-                r: scalar_curvature(phi, area),
-                undefined: None,
+                r,
+                k: 0.5 * r,
+                ..FaceRow::UNDEFINED
             }
         };
         let f = FaceId(i as u32);
-        let (o, s) = (plaquette(f), &solves[f]);
+        let s = &solves[f];
         FaceRow {
             theta1: s.theta[0],
             theta2: s.theta[1],
             residual: s.residual,
             iterations: s.iterations,
-            phi: o.phi,
-            r: o.r,
-            k: 0.5 * o.r,
-            undefined: o.undefined,
+            ..plaquette(f)
         }
     })?;
     Ok(Curvature {
