@@ -3,176 +3,16 @@
 //! Corner c's solve is lane c: every quantity is a `[f64; 4]` and every step the same
 //! arithmetic in each lane, in the order the scalar closed form
 //! ([`super::torsion::Sides::closed_offsets`]) does it, so the compiler can keep the lanes
-//! in vector registers and the results are those of the scalar form. The polar angles come
-//! from [`atan2`], a four-lane arctangent within an ulp or two of the C library's; a lane
-//! it does not cover (a zero or non-finite vector) and a near tie between the two roots
-//! fall back to the scalar code.
+//! in vector registers and the results are those of the scalar form ([`super::lanes`]).
+//! The polar angles come from [`atan2`], a four-lane arctangent within an ulp or two of the
+//! C library's; a lane it does not cover (a zero or non-finite vector) and a near tie
+//! between the two roots fall back to the scalar code.
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 
+use super::lanes::{atan2, dot, fast_polar, finite, map, mask, xyz, Lanes, V2};
 use super::torsion::polar;
 use super::zweibein::Frame;
-
-/// Four values, one per lane.
-pub type Lanes = [f64; 4];
-
-/// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` and arrays' `map` go
-/// through closures the compiler does not always inline, and one left out of line is
-/// compiled without AVX2 (the kernel spent most of its time in three such, two lanes at a
-/// time).
-#[inline(always)]
-pub(super) fn map(f: impl Fn(usize) -> f64) -> Lanes {
-    [f(0), f(1), f(2), f(3)]
-}
-
-/// `[f(0), f(1), f(2)]`: the three coordinates, as [`map`] does the lanes.
-#[inline(always)]
-pub(super) fn xyz<T>(f: impl Fn(usize) -> T) -> [T; 3] {
-    [f(0), f(1), f(2)]
-}
-
-/// A 2D vector in four lanes.
-#[derive(Clone, Copy)]
-pub(super) struct V2 {
-    pub(super) x: Lanes,
-    pub(super) y: Lanes,
-}
-
-impl V2 {
-    #[inline(always)]
-    pub(super) fn new(x: Lanes, y: Lanes) -> V2 {
-        V2 { x, y }
-    }
-    /// The complex product `a b̄` (as `cmul(a, conj(b))`).
-    #[inline(always)]
-    pub(super) fn mul_conj(self, b: V2) -> V2 {
-        let (a, by) = (self, map(|i| -b.y[i]));
-        V2::new(
-            map(|i| a.x[i] * b.x[i] - a.y[i] * by[i]),
-            map(|i| a.x[i] * by[i] + a.y[i] * b.x[i]),
-        )
-    }
-    /// The complex product `a b`.
-    #[inline(always)]
-    pub(super) fn mul(self, b: V2) -> V2 {
-        let a = self;
-        V2::new(
-            map(|i| a.x[i] * b.x[i] - a.y[i] * b.y[i]),
-            map(|i| a.x[i] * b.y[i] + a.y[i] * b.x[i]),
-        )
-    }
-    #[inline(always)]
-    pub(super) fn length(self) -> Lanes {
-        map(|i| (self.x[i] * self.x[i] + self.y[i] * self.y[i]).sqrt())
-    }
-    /// As glam's `normalize_or(fallback)`, lane by lane.
-    #[inline(always)]
-    pub(super) fn normalize_or(self, fallback: f64) -> V2 {
-        let l = self.length();
-        let rcp = map(|i| 1.0 / l[i]);
-        // `rcp` finite and positive, as two comparisons (NaN fails both) that stay in lanes.
-        let ok = |i: usize| rcp[i] > 0.0 && rcp[i] < f64::INFINITY;
-        V2::new(
-            map(|i| if ok(i) { self.x[i] * rcp[i] } else { fallback }),
-            map(|i| if ok(i) { self.y[i] * rcp[i] } else { fallback }),
-        )
-    }
-    #[inline(always)]
-    pub(super) fn lane(self, i: usize) -> DVec2 {
-        DVec2::new(self.x[i], self.y[i])
-    }
-}
-
-/// `a · b` for 3D vectors in lanes, in glam's order.
-#[inline(always)]
-pub(super) fn dot(a: [Lanes; 3], b: [Lanes; 3]) -> Lanes {
-    map(|i| a[0][i] * b[0][i] + a[1][i] * b[1][i] + a[2][i] * b[2][i])
-}
-
-/// `atan2(y, x)` in four lanes. On finite, not both zero, inputs it is within two ulps of
-/// the C library's; other lanes are passed to it. The octant symmetries bring the ratio to
-/// [0, tan π/8] (above it, `atan t = π/4 + atan((t − 1)/(t + 1))`), where
-/// `atan t = t + t³ P(t²)` with P a degree-10 Chebyshev fit (error 3e-17 on P).
-#[inline(always)]
-pub fn atan2(y: Lanes, x: Lanes) -> Lanes {
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-    const P: [f64; 11] = [
-        -0.01917688711906226,
-        0.03923165829558719,
-        -0.0508544973794026,
-        0.0585814891280221,
-        -0.06664511447381948,
-        0.07692183190826087,
-        -0.09090904578123903,
-        0.11111111015256361,
-        -0.14285714284666542,
-        0.1999999999999552,
-        -0.3333333333333333,
-    ];
-    const TAN_PI_8: f64 = 0.41421356237309503;
-    let ax = map(|i| x[i].abs());
-    let ay = map(|i| y[i].abs());
-    let steep = map(|i| if ay[i] > ax[i] { 1.0 } else { 0.0 });
-    let lo = map(|i| if steep[i] != 0.0 { ax[i] } else { ay[i] });
-    let hi = map(|i| if steep[i] != 0.0 { ay[i] } else { ax[i] });
-    let past = map(|i| if lo[i] > TAN_PI_8 * hi[i] { 1.0 } else { 0.0 });
-    let t = map(|i| {
-        if past[i] != 0.0 {
-            (lo[i] - hi[i]) / (lo[i] + hi[i])
-        } else {
-            lo[i] / hi[i]
-        }
-    });
-    let s = map(|i| t[i] * t[i]);
-    let mut p = [P[0]; 4];
-    for c in &P[1..] {
-        p = map(|i| p[i] * s[i] + c);
-    }
-    let r = map(|i| {
-        let a = t[i] + t[i] * s[i] * p[i];
-        let a = if past[i] != 0.0 { FRAC_PI_4 + a } else { a };
-        let a = if steep[i] != 0.0 { FRAC_PI_2 - a } else { a };
-        let a = if x[i] < 0.0 { PI - a } else { a };
-        a.copysign(y[i])
-    });
-    // Zero and non-finite vectors, and NaN, as the C library has them.
-    let plain = |i: usize| hi[i] > 0.0 && hi[i] < f64::INFINITY;
-    if (0..4).all(plain) {
-        r
-    } else {
-        map(|i| if plain(i) { r[i] } else { y[i].atan2(x[i]) })
-    }
-}
-
-/// [`super::torsion`]'s `fast_polar` in lanes: the polar angle to within 3e-4 rad, for
-/// choosing between the roots only. Written out here rather than called lane by lane: the
-/// scalar one's early return keeps the lanes apart (the torsion stage 0.44 → 0.49–0.60 s,
-/// measured).
-#[inline(always)]
-pub(super) fn fast_polar(p: V2) -> Lanes {
-    use std::f64::consts::{FRAC_PI_2, PI};
-    map(|i| {
-        let (ax, ay) = (p.x[i].abs(), p.y[i].abs());
-        // As `min` and `max` on anything but NaN (a NaN lane's choice is never used: it
-        // is not a valid lane), in lanes.
-        let (lo, hi) = if ax < ay { (ax, ay) } else { (ay, ax) };
-        let a = lo / hi;
-        let s = a * a;
-        let mut r = (((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s) * a + a;
-        if ay > ax {
-            r = FRAC_PI_2 - r;
-        }
-        if p.x[i] < 0.0 {
-            r = PI - r;
-        }
-        let r = if p.y[i] < 0.0 { -r } else { r };
-        if hi == 0.0 {
-            0.0
-        } else {
-            r
-        }
-    })
-}
 
 /// The closed form's root `(e^{iθ1}` unnormalised, `e^{iθ2})` for the sines `±sin α`
 /// (each root by a function always inlined: a closure, or an array's `map` over the two,
@@ -219,12 +59,13 @@ impl Root {
     /// vectors (angle 0) and NaN are neither. No square root, no division.
     #[inline(always)]
     fn near_and_far(&self) -> (Lanes, Lanes) {
-        let near = |z: V2, c: usize| z.x[c] > 0.0 && z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c]);
-        let far = |z: V2, c: usize| z.x[c] < 0.0 || z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]);
+        let near =
+            |z: V2, c: usize| (z.x[c] > 0.0) & (z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c]));
+        let far = |z: V2, c: usize| (z.x[c] < 0.0) | (z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]));
         let (z1, z2) = (self.z1, self.z2);
         (
-            map(|c| if near(z1, c) && near(z2, c) { 1.0 } else { 0.0 }),
-            map(|c| if far(z1, c) || far(z2, c) { 1.0 } else { 0.0 }),
+            map(|c| mask(near(z1, c) & near(z2, c))),
+            map(|c| mask(far(z1, c) | far(z2, c))),
         )
     }
 }
@@ -247,27 +88,9 @@ pub(super) fn choose_root(
     let a = Root::new(root(sides, cos, sines[0]), ref1, ref2);
     let b = Root::new(root(sides, cos, sines[1]), ref1, ref2);
     let ((near_a, far_a), (near_b, far_b)) = (a.near_and_far(), b.near_and_far());
-    let first = map(|c| {
-        if near_a[c] != 0.0 && far_b[c] != 0.0 {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let second = map(|c| {
-        if near_b[c] != 0.0 && far_a[c] != 0.0 {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let settled = map(|c| {
-        if valid[c] == 0.0 || first[c] != 0.0 || second[c] != 0.0 {
-            1.0
-        } else {
-            0.0
-        }
-    });
+    let first = map(|c| mask((near_a[c] != 0.0) & (far_b[c] != 0.0)));
+    let second = map(|c| mask((near_b[c] != 0.0) & (far_a[c] != 0.0)));
+    let settled = map(|c| mask((valid[c] == 0.0) | (first[c] != 0.0) | (second[c] != 0.0)));
     // Summed rather than tested lane by lane: one horizontal sum, no branch per lane.
     let first = if settled[0] + settled[1] + settled[2] + settled[3] == 4.0 {
         first
@@ -424,12 +247,8 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
 
     // The closed form, as `Sides::closed_offsets`.
     let valid = map(|c| {
-        let ok = lv[c] > 0.0 && lw[c] > 0.0 && lu[c] > 0.0 && (lu[c] + lv[c] + lw[c]).is_finite();
-        if ok && present[right(c)] && present[top(c)] {
-            1.0
-        } else {
-            0.0
-        }
+        let ok = (lv[c] > 0.0) & (lw[c] > 0.0) & (lu[c] > 0.0) & finite(lu[c] + lv[c] + lw[c]);
+        mask(ok & present[right(c)] & present[top(c)])
     });
     let cos = map(|c| {
         ((lu[c] * lu[c] - lw[c] * lw[c] - lv[c] * lv[c]) / (2.0 * lw[c] * lv[c])).clamp(-1.0, 1.0)
@@ -443,26 +262,53 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     let d2 = atan2(o2.y, o2.x);
     let residual = root_residual([u, v, w], chosen.e1, chosen.e2);
 
-    let mut side = FaceSide {
+    // Lane c's estimates go to edges c+1 (d1) and c+2 (d2) where the lane is valid and the
+    // estimate finite; edge k sums its two as 0 + (from lane k−1) + (from lane k−2) — in
+    // either order the same bits. Lane by lane without branches.
+    let usable = |d: Lanes| map(|c| mask((valid[c] != 0.0) & finite(d[c])));
+    let (use1, use2) = (usable(d1), usable(d2));
+    let (d1, d2) = (wrapped(d1), wrapped(d2));
+    let term = |d: Lanes, used: Lanes, c: usize| if used[c] != 0.0 { d[c] } else { 0.0 };
+    let from1 = |k: usize| (k + 3) & 3;
+    let from2 = |k: usize| (k + 2) & 3;
+    // Residuals are lengths: an invalid lane's times 0 is 0 or NaN, and NaN counts as 0, so
+    // the maximum over the lanes, from 0, is what `f64::max` gives in lane order. Taken by
+    // comparisons in a tree (the compiler leaves a chain of `f64::max` scalar, and with it
+    // every residual, each behind a branch of its own).
+    let kept = map(|c| {
+        let r = residual[c] * valid[c];
+        if r >= 0.0 {
+            r
+        } else {
+            0.0
+        }
+    });
+    let larger = |a: f64, b: f64| if a > b { a } else { b };
+    let pairs = map(|c| larger(kept[c], kept[c ^ 2]));
+    let largest = larger(pairs[0], pairs[1]);
+    FaceSide {
         reference,
-        offset: [0.0; 4],
-        count: [0; 4],
-        residual: 0.0,
+        offset: map(|k| 0.0 + term(d1, use1, from1(k)) + term(d2, use2, from2(k))),
+        count: std::array::from_fn(|k| {
+            (use1[from1(k)] != 0.0) as u8 + (use2[from2(k)] != 0.0) as u8
+        }),
+        residual: largest,
         iterations: 0,
-    };
-    for c in 0..4 {
-        if valid[c] == 0.0 {
-            continue;
-        }
-        side.residual = side.residual.max(residual[c]);
-        for (k, d) in [(right(c), d1[c]), (top(c), d2[c])] {
-            if d.is_finite() {
-                side.offset[k] += super::torsion::wrap(d);
-                side.count[k] += 1;
-            }
-        }
     }
-    side
+}
+
+/// [`super::torsion::wrap`] lane by lane: the lanes already in (−π, π] (every arctangent
+/// but one of exactly −π) and NaN are kept as they are, without a branch per lane.
+#[inline(always)]
+fn wrapped(d: Lanes) -> Lanes {
+    use std::f64::consts::PI;
+    // NaN is kept as wrap keeps it.
+    let outside = |c: usize| (d[c] <= -PI) | (d[c] > PI);
+    if !(outside(0) | outside(1) | outside(2) | outside(3)) {
+        d
+    } else {
+        map(|c| super::torsion::wrap(d[c]))
+    }
 }
 
 #[cfg(test)]
@@ -470,6 +316,21 @@ mod tests {
     use super::*;
 
     use crate::generate::irregular::Rng;
+
+    /// The lanes' wrap is the scalar one: −π and 7 wrapped, in-range lanes and NaN kept.
+    #[test]
+    fn wrapped_lanes_are_wrapped_angles() {
+        for (d, want) in [
+            (-std::f64::consts::PI, std::f64::consts::PI),
+            (7.0, 7.0 - std::f64::consts::TAU),
+        ] {
+            let got = wrapped([0.5, d, f64::NAN, -3.0]);
+            assert_eq!(got[1].to_bits(), super::super::torsion::wrap(d).to_bits());
+            assert!((got[1] - want).abs() < 1e-15);
+            assert_eq!((got[0], got[3]), (0.5, -3.0));
+            assert!(got[2].is_nan());
+        }
+    }
 
     /// Where [`Root::near_and_far`] settles a lane, the root it takes is the one the distances
     /// choose ([`choose_by_angles`]): random roots at every angle from the references, half
@@ -525,60 +386,5 @@ mod tests {
             first > 50_000 && second > 5_000 && unsettled > 50_000,
             "{first} {second} {unsettled}"
         );
-    }
-
-    /// Within two ulps of the C library's atan2 on every octant and near its edges, and the
-    /// library's own answer on zeros, infinities and NaN.
-    #[test]
-    fn atan2_matches_the_c_library() {
-        let mut worst = 0.0f64;
-        let mut rng = Rng::new(0x9e3779b97f4a7c15);
-        let mut next = || rng.uniform();
-        let tan8 = (std::f64::consts::PI / 8.0).tan();
-        for n in 0..400_000 {
-            let angle = (next() - 0.5) * std::f64::consts::TAU;
-            let r = 10f64.powf(next() * 40.0 - 20.0);
-            let (mut y, mut x) = (r * angle.sin(), r * angle.cos());
-            if n % 4 == 1 {
-                // Near the reduction's switch, t = tan π/8.
-                x = 1.0;
-                y = tan8 * (1.0 + (next() - 0.5) * 1e-12);
-            } else if n % 4 == 2 {
-                // Tiny angles.
-                y = x * 1e-10 * (next() - 0.5);
-            }
-            let got = atan2([y; 4], [x; 4])[0];
-            let want = y.atan2(x);
-            let ulp = want.abs().max(f64::MIN_POSITIVE) * f64::EPSILON;
-            worst = worst.max((got - want).abs() / ulp);
-        }
-        assert!(worst <= 2.0, "{worst} ulps");
-        // Special lanes beside ordinary ones: each lane gets its own answer.
-        let special = [
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NAN,
-        ];
-        for &y in &special {
-            for &x in &special {
-                let got = atan2([y, 1.0, -0.5, y], [x, 2.0, -3.0, x]);
-                let want = y.atan2(x);
-                for lane in [0, 3] {
-                    assert!(
-                        got[lane].to_bits() == want.to_bits()
-                            || (got[lane].is_nan() && want.is_nan()),
-                        "atan2({y}, {x}): {} against {want}",
-                        got[lane]
-                    );
-                }
-                for (lane, (y, x)) in [(1, (1.0f64, 2.0)), (2, (-0.5, -3.0))] {
-                    assert!((got[lane] - y.atan2(x)).abs() <= 4.0 * f64::EPSILON);
-                }
-            }
-        }
     }
 }

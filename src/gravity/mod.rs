@@ -11,6 +11,7 @@ pub mod holonomy;
 pub mod holonomy2;
 pub mod invariants;
 pub mod labelling;
+mod lanes;
 pub mod paper;
 mod paper_lanes;
 pub mod reference;

@@ -7,7 +7,8 @@
 
 use glam::DVec3;
 
-use super::four::{atan2, choose_root, dot, map, root_residual, xyz, Lanes, V2};
+use super::four::{choose_root, root_residual};
+use super::lanes::{atan2, dot, finite, map, mask, xyz, Lanes, V2};
 use super::torsion::{wrap, TorsionSolution};
 use super::zweibein::Frame;
 
@@ -90,12 +91,7 @@ pub(super) fn cells_closed(x: &[CellInput; 4]) -> [TorsionSolution; 4] {
     let w_unit = V2::new(map(|i| w.x[i] / lw[i]), map(|i| w.y[i] / lw[i]));
     // The closed form, as `Sides::closed_choice`.
     let valid = map(|i| {
-        let ok = lv[i] > 0.0 && lw[i] > 0.0 && lu[i] > 0.0 && (lu[i] + lv[i] + lw[i]).is_finite();
-        if ok {
-            1.0
-        } else {
-            0.0
-        }
+        mask((lv[i] > 0.0) & (lw[i] > 0.0) & (lu[i] > 0.0) & finite(lu[i] + lv[i] + lw[i]))
     });
     let cos = map(|i| (lu[i] * lu[i] - lw[i] * lw[i] - lv[i] * lv[i]) / (2.0 * lw[i] * lv[i]));
     // Beyond rounding (a few ulps of c) there is no exact root.

@@ -497,7 +497,7 @@ pub fn cell_system_with(
     let [o1, o2] = choice.map_or([DVec2::NAN; 2], |c| c.offsets);
     let [r1, r2] = reference_unit;
     // The references' angles and the offsets', in one four-lane arctangent.
-    let angle = super::four::atan2([r1.y, r2.y, o1.y, o2.y], [r1.x, r2.x, o1.x, o2.x]);
+    let angle = super::lanes::atan2([r1.y, r2.y, o1.y, o2.y], [r1.x, r2.x, o1.x, o2.x]);
     let reference = [angle[0], angle[1]];
     let closed = match choice {
         Some(c) => TorsionSolution {
