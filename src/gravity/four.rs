@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 
-use super::lanes::{atan2, dot, fast_polar, finite, map, mask, xyz, Lanes, V2};
+use super::lanes::{atan2, dot, fast_polar, finite, map, mask, wrapped, xyz, Lanes, V2};
 use super::torsion::polar;
 use super::zweibein::Frame;
 
@@ -297,40 +297,11 @@ pub(super) fn face_side(p: [DVec3; 4], own: &Frame, across: [Option<&Frame>; 4])
     }
 }
 
-/// [`super::torsion::wrap`] lane by lane: the lanes already in (−π, π] (every arctangent
-/// but one of exactly −π) and NaN are kept as they are, without a branch per lane.
-#[inline(always)]
-fn wrapped(d: Lanes) -> Lanes {
-    use std::f64::consts::PI;
-    // NaN is kept as wrap keeps it.
-    let outside = |c: usize| (d[c] <= -PI) | (d[c] > PI);
-    if !(outside(0) | outside(1) | outside(2) | outside(3)) {
-        d
-    } else {
-        map(|c| super::torsion::wrap(d[c]))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     use crate::generate::irregular::Rng;
-
-    /// The lanes' wrap is the scalar one: −π and 7 wrapped, in-range lanes and NaN kept.
-    #[test]
-    fn wrapped_lanes_are_wrapped_angles() {
-        for (d, want) in [
-            (-std::f64::consts::PI, std::f64::consts::PI),
-            (7.0, 7.0 - std::f64::consts::TAU),
-        ] {
-            let got = wrapped([0.5, d, f64::NAN, -3.0]);
-            assert_eq!(got[1].to_bits(), super::super::torsion::wrap(d).to_bits());
-            assert!((got[1] - want).abs() < 1e-15);
-            assert_eq!((got[0], got[3]), (0.5, -3.0));
-            assert!(got[2].is_nan());
-        }
-    }
 
     /// Where [`Root::near_and_far`] settles a lane, the root it takes is the one the distances
     /// choose ([`choose_by_angles`]): random roots at every angle from the references, half

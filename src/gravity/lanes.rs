@@ -195,6 +195,20 @@ pub(super) fn fast_polar(p: V2) -> Lanes {
     })
 }
 
+/// [`super::torsion::wrap`] lane by lane: the lanes already in (−π, π] (every arctangent
+/// but one of exactly −π) and NaN are kept as they are, without a branch per lane.
+#[inline(always)]
+pub(super) fn wrapped(d: Lanes) -> Lanes {
+    use std::f64::consts::PI;
+    // NaN is kept as wrap keeps it.
+    let outside = |c: usize| (d[c] <= -PI) | (d[c] > PI);
+    if !(outside(0) | outside(1) | outside(2) | outside(3)) {
+        d
+    } else {
+        map(|c| super::torsion::wrap(d[c]))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,6 +236,21 @@ mod tests {
         for x in values {
             assert_eq!(finite(x), x.is_finite(), "{x}");
             assert_eq!(positive(x), x > 0.0 && x < f64::INFINITY, "{x}");
+        }
+    }
+
+    /// The lanes' wrap is the scalar one: −π and 7 wrapped, in-range lanes and NaN kept.
+    #[test]
+    fn wrapped_lanes_are_wrapped_angles() {
+        for (d, want) in [
+            (-std::f64::consts::PI, std::f64::consts::PI),
+            (7.0, 7.0 - std::f64::consts::TAU),
+        ] {
+            let got = wrapped([0.5, d, f64::NAN, -3.0]);
+            assert_eq!(got[1].to_bits(), super::super::torsion::wrap(d).to_bits());
+            assert!((got[1] - want).abs() < 1e-15);
+            assert_eq!((got[0], got[3]), (0.5, -3.0));
+            assert!(got[2].is_nan());
         }
     }
 

@@ -8,8 +8,8 @@
 use glam::DVec3;
 
 use super::four::{choose_root, root_residual};
-use super::lanes::{atan2, dot, finite, map, mask, xyz, Lanes, V2};
-use super::torsion::{wrap, TorsionSolution};
+use super::lanes::{atan2, dot, finite, map, mask, wrapped, xyz, Lanes, V2};
+use super::torsion::TorsionSolution;
 use super::zweibein::Frame;
 
 /// What one cell's solve reads: its corners B (bottom-right), C (top-left), D (top-right)
@@ -114,16 +114,17 @@ pub(super) fn cells_closed(x: &[CellInput; 4]) -> [TorsionSolution; 4] {
     // θ = ref + offset, each angle from the four-lane arctangent.
     let (a1, a2) = (atan2(r1.y, r1.x), atan2(r2.y, r2.x));
     let (d1, d2) = (atan2(o1.y, o1.x), atan2(o2.y, o2.x));
-    let solution = |i: usize| {
-        if valid[i] == 0.0 {
-            return TorsionSolution::FAILED;
-        }
-        TorsionSolution {
-            theta: [wrap(a1[i] + d1[i]), wrap(a2[i] + d2[i])],
-            residual: residual[i],
-            converged: exact[i] != 0.0,
-            iterations: 0,
-        }
+    // An invalid lane gets `TorsionSolution::FAILED`'s values. Chosen lane by lane without
+    // branches: a branch per lane left the residuals scalar, each computed behind its own.
+    let or_failed = |x: Lanes| map(|i| if valid[i] != 0.0 { x[i] } else { f64::NAN });
+    let theta1 = or_failed(wrapped(map(|i| a1[i] + d1[i])));
+    let theta2 = or_failed(wrapped(map(|i| a2[i] + d2[i])));
+    let residual = or_failed(residual);
+    let solution = |i: usize| TorsionSolution {
+        theta: [theta1[i], theta2[i]],
+        residual: residual[i],
+        converged: (valid[i] != 0.0) & (exact[i] != 0.0),
+        iterations: 0,
     };
     [solution(0), solution(1), solution(2), solution(3)]
 }
