@@ -32,15 +32,16 @@ impl Buckets {
     }
 }
 
-/// The items `0..n` in buckets by `key(i)` (below `keys`), each stored as `value(i)`. In
+/// The items `0..n` in buckets by their key (below `keys`), each stored as its value:
+/// `item(i)` is `(key, value)`, one function so that what both are computed from is read
+/// once where both are needed (the counting pass uses only the key). In
 /// parallel: each of a few contiguous runs of items counts into its own histogram and
 /// scatters to its own offsets, so that every bucket holds its items in increasing order,
 /// as a serial counting sort would. `None` when there are more than `u32::MAX` items.
 pub(crate) fn bucket_sort(
     n: usize,
     keys: usize,
-    key: impl Fn(usize) -> u32 + Sync,
-    value: impl Fn(usize) -> u64 + Sync,
+    item: impl Fn(usize) -> (u32, u64) + Sync,
 ) -> Option<Buckets> {
     if n > u32::MAX as usize {
         return None;
@@ -56,7 +57,7 @@ pub(crate) fn bucket_sort(
         .map(|r| {
             let mut count = vec![0u32; keys];
             for i in run_range(r) {
-                count[key(i) as usize] += 1;
+                count[item(i).0 as usize] += 1;
             }
             count
         })
@@ -77,8 +78,9 @@ pub(crate) fn bucket_sort(
     let sorted: Vec<AtomicU64> = (0..n).into_par_iter().map(|_| AtomicU64::new(0)).collect();
     offsets.par_iter_mut().enumerate().for_each(|(r, fill)| {
         for i in run_range(r) {
-            let slot = &mut fill[key(i) as usize];
-            sorted[*slot as usize].store(value(i), Relaxed);
+            let (key, value) = item(i);
+            let slot = &mut fill[key as usize];
+            sorted[*slot as usize].store(value, Relaxed);
             *slot += 1;
         }
     });
@@ -99,7 +101,7 @@ mod tests {
         let n = 300_000;
         let keys = 1000;
         let key = |i: usize| ((i * 7919) % keys) as u32;
-        let mut b = bucket_sort(n, keys, key, |i| i as u64 * 3).unwrap();
+        let mut b = bucket_sort(n, keys, |i| (key(i), i as u64 * 3)).unwrap();
         let mut serial: Vec<Vec<u64>> = vec![Vec::new(); keys];
         for i in 0..n {
             serial[key(i) as usize].push(i as u64 * 3);
@@ -110,7 +112,7 @@ mod tests {
         }
         let lengths: Vec<usize> = b.buckets_mut().iter().map(|s| s.len()).collect();
         assert_eq!(lengths, serial.iter().map(Vec::len).collect::<Vec<_>>());
-        assert!(bucket_sort(0, 3, key, |i| i as u64)
+        assert!(bucket_sort(0, 3, |i| (key(i), i as u64))
             .unwrap()
             .bucket(2)
             .is_empty());

@@ -32,12 +32,13 @@ fn weld_by(soup: &mut PolygonSoup, fingerprint: fn([u64; 3]) -> u64) -> usize {
         .into_par_iter()
         .map(|i| fingerprint(key(i)))
         .collect();
-    let Some(mut buckets) = crate::buckets::bucket_sort(
-        n,
-        1 << bits,
-        |i| (fingerprints[i] >> (64 - bits)) as u32,
-        |i| (fingerprints[i] as u32 as u64) << 32 | i as u64,
-    ) else {
+    let Some(mut buckets) = crate::buckets::bucket_sort(n, 1 << bits, |i| {
+        let print = fingerprints[i];
+        (
+            (print >> (64 - bits)) as u32,
+            (print as u32 as u64) << 32 | i as u64,
+        )
+    }) else {
         return 0; // over u32::MAX vertices: more than faces can number; left as they are
     };
     drop(fingerprints);

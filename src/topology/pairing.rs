@@ -30,20 +30,12 @@ pub(super) fn pair_halfedges(
         let f = &faces[h / 4];
         (f[h % 4], f[(h + 1) % 4])
     };
-    // Each item: the larger vertex (high 32 bits) and the half-edge, by the smaller vertex
-    // (`build` refused more than u32::MAX / 4 faces, so the half-edges fit).
-    let Some(buckets) = crate::buckets::bucket_sort(
-        nh,
-        num_vertices,
-        |h| {
-            let (a, b) = ends(h);
-            a.min(b)
-        },
-        |h| {
-            let (a, b) = ends(h);
-            (a.max(b) as u64) << 32 | h as u64
-        },
-    ) else {
+    // Each item by the smaller vertex, stored as the larger vertex (high 32 bits) and the
+    // half-edge (`build` refused more than u32::MAX / 4 faces, so the half-edges fit).
+    let Some(buckets) = crate::buckets::bucket_sort(nh, num_vertices, |h| {
+        let (a, b) = ends(h);
+        (a.min(b), (a.max(b) as u64) << 32 | h as u64)
+    }) else {
         return Err(TopologyError::TooLarge {
             count: faces.len(),
             limit: (u32::MAX / 4) as usize - 1,
