@@ -116,7 +116,7 @@ pub(super) fn choose_root(
 #[inline(always)]
 fn choose_by_angles(a: &Root, b: &Root, valid: Lanes) -> Lanes {
     let (da, db) = (a.distance(), b.distance());
-    let mut first = map(|c| if da[c] < db[c] { 1.0 } else { 0.0 });
+    let mut first = map(|c| mask(da[c] < db[c]));
     for c in 0..4 {
         if valid[c] != 0.0 && !((da[c] - db[c]).abs() > 1e-2) {
             // A near tie: the exact angles choose, as the scalar form does.

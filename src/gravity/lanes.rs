@@ -133,10 +133,10 @@ pub fn atan2(y: Lanes, x: Lanes) -> Lanes {
     const TAN_PI_8: f64 = 0.41421356237309503;
     let ax = map(|i| x[i].abs());
     let ay = map(|i| y[i].abs());
-    let steep = map(|i| if ay[i] > ax[i] { 1.0 } else { 0.0 });
+    let steep = map(|i| mask(ay[i] > ax[i]));
     let lo = map(|i| if steep[i] != 0.0 { ax[i] } else { ay[i] });
     let hi = map(|i| if steep[i] != 0.0 { ay[i] } else { ax[i] });
-    let past = map(|i| if lo[i] > TAN_PI_8 * hi[i] { 1.0 } else { 0.0 });
+    let past = map(|i| mask(lo[i] > TAN_PI_8 * hi[i]));
     let t = map(|i| {
         if past[i] != 0.0 {
             (lo[i] - hi[i]) / (lo[i] + hi[i])

@@ -95,13 +95,7 @@ pub(super) fn cells_closed(x: &[CellInput; 4]) -> [TorsionSolution; 4] {
     });
     let cos = map(|i| (lu[i] * lu[i] - lw[i] * lw[i] - lv[i] * lv[i]) / (2.0 * lw[i] * lv[i]));
     // Beyond rounding (a few ulps of c) there is no exact root.
-    let exact = map(|i| {
-        if cos[i].abs() <= 1.0 + 1e-12 {
-            1.0
-        } else {
-            0.0
-        }
-    });
+    let exact = map(|i| mask(cos[i].abs() <= 1.0 + 1e-12));
     let cos = map(|i| cos[i].clamp(-1.0, 1.0));
     let sin = map(|i| (1.0 - cos[i] * cos[i]).max(0.0).sqrt());
     let base = v_unit.mul_conj(w_unit);
