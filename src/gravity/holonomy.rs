@@ -270,20 +270,28 @@ impl VertexValue {
     }
 }
 
-/// Per-vertex values from a per-vertex angle (holonomy or defect): `K_v = angle / A_v`
-/// with the centroid dual areas ([`dual_area`]); see [`from_vertex_columns`] (and `row`
-/// there).
+/// Per-vertex values from a per-vertex angle (holonomy or defect) that is a sum over the
+/// vertex's ring: `angle = finish(Σ term(h))` over its outgoing half-edges `h`, and
+/// `K_v = angle / A_v` with the centroid dual areas ([`dual_area`]), both sums in one walk
+/// of the ring (each in ring order from −0.0, as `Sum` adds: the same bits as two walks);
+/// see [`from_vertex_columns`] (and `row` there).
 pub(crate) fn vertex_curvature(
     method: Method,
     topo: &Topology,
     positions: &[DVec3],
     progress: &dyn Progress,
-    angle: impl Fn(VertexId) -> f64 + Sync,
+    term: impl Fn(HalfedgeId) -> f64 + Sync,
+    finish: impl Fn(f64) -> f64 + Sync,
     row: impl Fn(FaceId) -> FaceRow + Sync,
 ) -> Result<Curvature, Cancelled> {
     let pieces = DualPieces::of(topo, positions, progress)?;
     let vertices = interior_vertex_values(topo, progress, |v| {
-        VertexValue::of_angle(angle(v), dual_area(topo, &pieces, v))
+        let (mut angle, mut area) = (-0.0, -0.0);
+        for h in topo.vertex_ring(v) {
+            angle += term(h);
+            area += pieces.0[h.face()][h.local()];
+        }
+        VertexValue::of_angle(finish(angle), area)
     })?;
     // Let go of the pieces before the face columns are allocated (the peak of memory).
     drop(pieces);
@@ -417,11 +425,10 @@ pub fn curvature(
         topo,
         positions,
         progress,
-        |v| {
-            // From outgoing h the next face is across prev(h), the edge ending at v; the
-            // link angle stored on prev(h) is θ_{face(h) ← next face}.
-            wrap(topo.vertex_ring(v).map(|h| links.at(h.prev())).sum::<f64>())
-        },
+        // From outgoing h the next face is across prev(h), the edge ending at v; the link
+        // angle stored on prev(h) is θ_{face(h) ← next face}.
+        |h| links.at(h.prev()),
+        wrap,
         |f| {
             let s = labelling.cells[f].start_edge as usize;
             let angle = &links.angle[f];

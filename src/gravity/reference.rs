@@ -26,18 +26,13 @@ pub fn quad_angle_defect(
         topo,
         positions,
         progress,
-        |v| {
-            let angles: f64 = topo
-                .vertex_ring(v)
-                .map(|h| {
-                    let face = &topo.faces[h.face()];
-                    let k = h.local();
-                    let p = |i: usize| positions[face[i & 3] as usize];
-                    crate::geometry::corner_angle(p(k), p(k + 1), p(k + 3))
-                })
-                .sum();
-            TAU - angles
+        |h| {
+            let face = &topo.faces[h.face()];
+            let k = h.local();
+            let p = |i: usize| positions[face[i & 3] as usize];
+            crate::geometry::corner_angle(p(k), p(k + 1), p(k + 3))
         },
+        |angles| TAU - angles,
         |_| FaceRow::UNDEFINED,
     )
 }
