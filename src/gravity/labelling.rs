@@ -14,7 +14,7 @@
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::topology::{FaceData, FaceId, HalfedgeId, Topology};
+use crate::topology::{prefetch, FaceData, FaceId, HalfedgeId, Topology};
 
 /// Whether `+n1 → +n2` turns anticlockwise or clockwise relative to the faces' winding.
 #[derive(
@@ -146,6 +146,11 @@ pub enum LabellingError {
     },
 }
 
+/// How many places on in the search's queue a face's twins are asked for (and half as
+/// many, its neighbours' labels): on the 1M-quad cube-sphere the serial search took
+/// 45–56 ms asking for nothing ahead, 35–36 ms at 32 (64 no better).
+const AHEAD: usize = 32;
+
 /// What a face is given by the labelling: its start edge and (n1, n2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct CellLabel {
@@ -218,6 +223,19 @@ impl Labelling {
             };
             bfs_order.push(s_face);
             while let Some(&f) = bfs_order.get(head) {
+                // Faces come off the queue far apart in the mesh: what the faces a few
+                // places on will read is asked for now (their twins, then their
+                // neighbours' labels), so that it is at hand when they come.
+                if let Some(&ahead) = bfs_order.get(head + AHEAD) {
+                    topo.prefetch_twins(ahead);
+                }
+                if let Some(&near) = bfs_order.get(head + AHEAD / 2) {
+                    for k in 0..4 {
+                        if let Some((g, _)) = topo.across(near, k) {
+                            prefetch(&cells[g]);
+                        }
+                    }
+                }
                 head += 1;
                 let here = cells[f];
                 for d in Direction::PAPER_ORDER {

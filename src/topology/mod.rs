@@ -187,6 +187,15 @@ impl Topology {
         (t != NONE).then_some(HalfedgeId(t))
     }
 
+    /// Asks the processor to start reading face `f`'s twins (the four across its edges)
+    /// into its caches, for a walk that will soon need them and would otherwise wait.
+    #[inline(always)]
+    pub(crate) fn prefetch_twins(&self, f: FaceId) {
+        if let Some(t) = self.twin.as_slice().get(4 * f.index()) {
+            prefetch(t);
+        }
+    }
+
     /// The face across face `f`'s local edge `k`, with that edge's local index in it.
     #[inline]
     pub fn across(&self, f: FaceId, k: usize) -> Option<(FaceId, usize)> {
@@ -396,6 +405,21 @@ struct RingStarts {
     start: VertexData<u32>,
     outgoing: VertexData<u32>,
     boundary_out: VertexData<u32>,
+}
+
+/// Asks the processor to start reading `x`'s cache line (nothing where it has no such
+/// hint): a hint only, never a read that can fault.
+#[inline(always)]
+pub(crate) fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch of any address reads nothing and cannot fault (SSE, which every
+    // x86-64 processor has).
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>(x as *const T as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
 }
 
 /// Iterator over a vertex's outgoing half-edges, anticlockwise; see [`Topology::vertex_ring`].
