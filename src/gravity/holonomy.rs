@@ -339,12 +339,14 @@ pub(crate) fn from_vertex_columns(
         let f = FaceId(i as u32);
         let corners = topo.faces[f].map(VertexId);
         let kf = corners.iter().map(|&v| vk[v]).sum::<f64>() * 0.25;
-        let undefined = if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
-            Some(Undefined::Boundary)
-        } else if !kf.is_finite() {
-            Some(Undefined::SolverFailure)
-        } else {
+        // A boundary corner's K is NaN, so only a face whose mean is not finite asks
+        // whether one of its corners is on the boundary.
+        let undefined = if kf.is_finite() {
             None
+        } else if corners.iter().any(|&v| topo.is_boundary_vertex(v)) {
+            Some(Undefined::Boundary)
+        } else {
+            Some(Undefined::SolverFailure)
         };
         let (k, r) = match undefined {
             None => (kf, 2.0 * kf),
