@@ -32,32 +32,37 @@ impl Buckets {
     }
 }
 
-/// The items `0..n` in buckets by their key (below `keys`), each stored as its value:
-/// `item(i)` is `(key, value)`, one function so that what both are computed from is read
-/// once where both are needed (the counting pass uses only the key). In
-/// parallel: each of a few contiguous runs of items counts into its own histogram and
-/// scatters to its own offsets, so that every bucket holds its items in increasing order,
-/// as a serial counting sort would. `None` when there are more than `u32::MAX` items.
-pub(crate) fn bucket_sort(
+/// The items `0..G n` in buckets by their key (below `keys`), each stored as its value:
+/// the items come `G` at a time, `item(g)` giving items `G g .. G g + G` as `(key, value)`
+/// pairs — one function, so that what keys and values are computed from is read once
+/// for the group (a face's four half-edges from its four corners) and once where both are
+/// needed (the counting pass uses only the keys). In parallel: each of a few contiguous
+/// runs of groups counts into its own histogram and scatters to its own offsets, so that
+/// every bucket holds its items in increasing order, as a serial counting sort would.
+/// `None` when there are more than `u32::MAX` items.
+pub(crate) fn bucket_sort<const G: usize>(
     n: usize,
     keys: usize,
-    item: impl Fn(usize) -> (u32, u64) + Sync,
+    item: impl Fn(usize) -> [(u32, u64); G] + Sync,
 ) -> Option<Buckets> {
-    if n > u32::MAX as usize {
+    let items = n.checked_mul(G)?;
+    if items > u32::MAX as usize {
         return None;
     }
     // A histogram per run: few runs, so that they cost little memory beside the mesh.
     let runs = rayon::current_num_threads()
         .clamp(1, 4)
-        .min(n.div_ceil(1 << 16))
+        .min(items.div_ceil(1 << 16))
         .max(1);
     let run_range = |r: usize| (r * n / runs)..((r + 1) * n / runs);
     let mut offsets: Vec<Vec<u32>> = (0..runs)
         .into_par_iter()
         .map(|r| {
             let mut count = vec![0u32; keys];
-            for i in run_range(r) {
-                count[item(i).0 as usize] += 1;
+            for g in run_range(r) {
+                for (key, _) in item(g) {
+                    count[key as usize] += 1;
+                }
             }
             count
         })
@@ -75,13 +80,17 @@ pub(crate) fn bucket_sort(
     }
     start[keys] = total;
     // Initialised in parallel: a serial pass would fault in every page on one thread.
-    let sorted: Vec<AtomicU64> = (0..n).into_par_iter().map(|_| AtomicU64::new(0)).collect();
+    let sorted: Vec<AtomicU64> = (0..items)
+        .into_par_iter()
+        .map(|_| AtomicU64::new(0))
+        .collect();
     offsets.par_iter_mut().enumerate().for_each(|(r, fill)| {
-        for i in run_range(r) {
-            let (key, value) = item(i);
-            let slot = &mut fill[key as usize];
-            sorted[*slot as usize].store(value, Relaxed);
-            *slot += 1;
+        for g in run_range(r) {
+            for (key, value) in item(g) {
+                let slot = &mut fill[key as usize];
+                sorted[*slot as usize].store(value, Relaxed);
+                *slot += 1;
+            }
         }
     });
     drop(offsets);
@@ -101,7 +110,7 @@ mod tests {
         let n = 300_000;
         let keys = 1000;
         let key = |i: usize| ((i * 7919) % keys) as u32;
-        let mut b = bucket_sort(n, keys, |i| (key(i), i as u64 * 3)).unwrap();
+        let mut b = bucket_sort(n, keys, |i| [(key(i), i as u64 * 3)]).unwrap();
         let mut serial: Vec<Vec<u64>> = vec![Vec::new(); keys];
         for i in 0..n {
             serial[key(i) as usize].push(i as u64 * 3);
@@ -112,7 +121,14 @@ mod tests {
         }
         let lengths: Vec<usize> = b.buckets_mut().iter().map(|s| s.len()).collect();
         assert_eq!(lengths, serial.iter().map(Vec::len).collect::<Vec<_>>());
-        assert!(bucket_sort(0, 3, |i| (key(i), i as u64))
+        // Groups of items: the same buckets as the items one by one.
+        let grouped = bucket_sort(n / 3, keys, |g| {
+            [0, 1, 2].map(|j| (key(3 * g + j), (3 * g + j) as u64 * 3))
+        })
+        .unwrap();
+        assert_eq!(grouped.start, b.start);
+        assert_eq!(grouped.values, b.values);
+        assert!(bucket_sort(0, 3, |i| [(key(i), i as u64)])
             .unwrap()
             .bucket(2)
             .is_empty());

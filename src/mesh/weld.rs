@@ -34,10 +34,10 @@ fn weld_by(soup: &mut PolygonSoup, fingerprint: fn([u64; 3]) -> u64) -> usize {
         .collect();
     let Some(mut buckets) = crate::buckets::bucket_sort(n, 1 << bits, |i| {
         let print = fingerprints[i];
-        (
+        [(
             (print >> (64 - bits)) as u32,
             (print as u32 as u64) << 32 | i as u64,
-        )
+        )]
     }) else {
         return 0; // over u32::MAX vertices: more than faces can number; left as they are
     };

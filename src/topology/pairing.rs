@@ -32,9 +32,13 @@ pub(super) fn pair_halfedges(
     };
     // Each item by the smaller vertex, stored as the larger vertex (high 32 bits) and the
     // half-edge (`build` refused more than u32::MAX / 4 faces, so the half-edges fit).
-    let Some(buckets) = crate::buckets::bucket_sort(nh, num_vertices, |h| {
-        let (a, b) = ends(h);
-        (a.min(b), (a.max(b) as u64) << 32 | h as u64)
+    // A face at a time: its four corners read once for its four half-edges.
+    let Some(buckets) = crate::buckets::bucket_sort::<4>(faces.len(), num_vertices, |f| {
+        let c = faces[f];
+        std::array::from_fn(|k| {
+            let (a, b) = (c[k], c[(k + 1) % 4]);
+            (a.min(b), (a.max(b) as u64) << 32 | (4 * f + k) as u64)
+        })
     }) else {
         return Err(TopologyError::TooLarge {
             count: faces.len(),
