@@ -306,14 +306,17 @@ impl Topology {
         let mut start = VertexData::par_filled(self.num_vertices, NONE);
         let mut outgoing: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
         let mut boundary_out: VertexData<u32> = VertexData::filled(self.num_vertices, 0);
-        for h in HalfedgeId::all(self.num_halfedges()) {
-            let v = self.tail(h);
-            outgoing[v] += 1;
-            if self.twin[h] == NONE {
-                boundary_out[v] += 1;
-                start[v] = h.0;
-            } else if start[v] == NONE {
-                start[v] = h.0;
+        // In half-edge order, a face (its four corners and twins) at a time.
+        for (f, (corners, twins)) in self.faces.iter().zip(self.twin.chunks_exact(4)).enumerate() {
+            for k in 0..4 {
+                let (v, h) = (corners[k] as usize, (4 * f + k) as u32);
+                outgoing[v] += 1;
+                if twins[k] == NONE {
+                    boundary_out[v] += 1;
+                    start[v] = h;
+                } else if start[v] == NONE {
+                    start[v] = h;
+                }
             }
         }
         RingStarts {
