@@ -205,14 +205,18 @@ impl DualPieces {
         )
         .map(DualPieces)
     }
+
+    /// The piece of half-edge `h`'s face that belongs to the vertex `h` starts at.
+    #[inline]
+    pub fn at(&self, h: HalfedgeId) -> f64 {
+        self.0[h.face()][h.local()]
+    }
 }
 
 /// Area of vertex `v`'s dual cell: the sum of its pieces of the quads around it, in ring
 /// order.
 pub fn dual_area(topo: &Topology, pieces: &DualPieces, v: VertexId) -> f64 {
-    topo.vertex_ring(v)
-        .map(|h| pieces.0[h.face()][h.local()])
-        .sum()
+    topo.vertex_ring(v).map(|h| pieces.at(h)).sum()
 }
 
 /// `f(v)` at every interior vertex, in parallel with progress (in vertex order or face by
@@ -289,7 +293,7 @@ pub(crate) fn vertex_curvature(
         let (mut angle, mut area) = (-0.0, -0.0);
         for h in topo.vertex_ring(v) {
             angle += term(h);
-            area += pieces.0[h.face()][h.local()];
+            area += pieces.at(h);
         }
         VertexValue::of_angle(finish(angle), area)
     })?;

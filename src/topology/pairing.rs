@@ -26,10 +26,8 @@ pub(super) fn pair_halfedges(
 ) -> Result<Pairing, TopologyError> {
     use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let nh = faces.len() * 4;
-    let ends = |h: usize| {
-        let f = &faces[h / 4];
-        (f[h % 4], f[(h + 1) % 4])
-    };
+    // The vertex half-edge h starts at (its face's corner h mod 4).
+    let tail = |h: usize| faces[h / 4][h % 4];
     // Each item by the smaller vertex, stored as the larger vertex (high 32 bits) and the
     // half-edge (`build` refused more than u32::MAX / 4 faces, so the half-edges fit).
     // A face at a time: its four corners read once for its four half-edges.
@@ -74,7 +72,7 @@ pub(super) fn pair_halfedges(
                             let (h1, h2) = (half(0), half(1));
                             partner[h1 as usize].store(h2, Relaxed);
                             partner[h2 as usize].store(h1, Relaxed);
-                            if ends(h1 as usize).0 == ends(h2 as usize).0 {
+                            if tail(h1 as usize) == tail(h2 as usize) {
                                 same_direction += 1;
                             }
                         }
