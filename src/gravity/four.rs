@@ -59,14 +59,32 @@ impl Root {
     /// vectors (angle 0) and NaN are neither. No square root, no division.
     #[inline(always)]
     fn near_and_far(&self) -> (Lanes, Lanes) {
-        let near =
-            |z: V2, c: usize| (z.x[c] > 0.0) & (z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c]));
-        let far = |z: V2, c: usize| (z.x[c] < 0.0) | (z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]));
-        let (z1, z2) = (self.z1, self.z2);
+        // As lane masks (1 or 0), `&` a product and `|` the larger: the compiler turns `|`
+        // and `&` of lane comparisons into a branch on one lane, taken half the time.
+        let near = |z: V2| {
+            let ahead = map(|c| mask(z.x[c] > 0.0));
+            map(|c| ahead[c] * mask(z.y[c] * z.y[c] <= 0.2346 * (z.x[c] * z.x[c])))
+        };
+        let far = |z: V2| {
+            let behind = map(|c| mask(z.x[c] < 0.0));
+            map(|c| either(behind[c], mask(z.x[c] * z.x[c] < 1.66 * (z.y[c] * z.y[c]))))
+        };
+        let (near1, near2) = (near(self.z1), near(self.z2));
+        let (far1, far2) = (far(self.z1), far(self.z2));
         (
-            map(|c| mask(near(z1, c) & near(z2, c))),
-            map(|c| mask(far(z1, c) | far(z2, c))),
+            map(|c| near1[c] * near2[c]),
+            map(|c| either(far1[c], far2[c])),
         )
+    }
+}
+
+/// `a | b` for lane masks (1 or 0).
+#[inline(always)]
+fn either(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 
@@ -88,9 +106,9 @@ pub(super) fn choose_root(
     let a = Root::new(root(sides, cos, sines[0]), ref1, ref2);
     let b = Root::new(root(sides, cos, sines[1]), ref1, ref2);
     let ((near_a, far_a), (near_b, far_b)) = (a.near_and_far(), b.near_and_far());
-    let first = map(|c| mask((near_a[c] != 0.0) & (far_b[c] != 0.0)));
-    let second = map(|c| mask((near_b[c] != 0.0) & (far_a[c] != 0.0)));
-    let settled = map(|c| mask((valid[c] == 0.0) | (first[c] != 0.0) | (second[c] != 0.0)));
+    let first = map(|c| near_a[c] * far_b[c]);
+    let second = map(|c| near_b[c] * far_a[c]);
+    let settled = map(|c| either(1.0 - valid[c], either(first[c], second[c])));
     // Summed rather than tested lane by lane: one horizontal sum, no branch per lane.
     let first = if settled[0] + settled[1] + settled[2] + settled[3] == 4.0 {
         first

@@ -137,13 +137,11 @@ pub fn atan2(y: Lanes, x: Lanes) -> Lanes {
     let lo = map(|i| if steep[i] != 0.0 { ax[i] } else { ay[i] });
     let hi = map(|i| if steep[i] != 0.0 { ay[i] } else { ax[i] });
     let past = map(|i| mask(lo[i] > TAN_PI_8 * hi[i]));
-    let t = map(|i| {
-        if past[i] != 0.0 {
-            (lo[i] - hi[i]) / (lo[i] + hi[i])
-        } else {
-            lo[i] / hi[i]
-        }
-    });
+    // One division: the quotient's operands chosen first (the same quotient, bit for bit,
+    // as either division chosen after).
+    let num = map(|i| if past[i] != 0.0 { lo[i] - hi[i] } else { lo[i] });
+    let den = map(|i| if past[i] != 0.0 { lo[i] + hi[i] } else { hi[i] });
+    let t = map(|i| num[i] / den[i]);
     let s = map(|i| t[i] * t[i]);
     let mut p = [P[0]; 4];
     for c in &P[1..] {
