@@ -58,10 +58,57 @@ pub struct EdgeSide {
 pub struct SortedEdges(Vec<EdgeSide>);
 
 impl SortedEdges {
-    /// Sorts `sides`.
+    /// Sorts `sides` (into `EdgeSide`'s order: low, high, face, direction): by a counting
+    /// sort on the low vertex ([`crate::buckets`]) and a small sort of each vertex's sides
+    /// (a few, packed as one integer each), O(sides); sparse vertex numbers (more than
+    /// twice as many as the sides) or faces past 2³¹ by a comparison sort.
     pub fn new(mut sides: Vec<EdgeSide>) -> SortedEdges {
-        use rayon::slice::ParallelSliceMut;
-        sides.par_sort_unstable();
+        use rayon::prelude::*;
+        let (keys, faces) = sides
+            .par_iter()
+            .map(|s| (s.low as usize + 1, s.face as usize + 1))
+            .reduce(|| (0, 0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        let pack = |s: &EdgeSide| (s.high as u64) << 32 | (s.face as u64) << 1 | s.forward as u64;
+        let buckets = if keys <= 2 * sides.len() + 1024 && faces <= 1 << 31 {
+            crate::buckets::bucket_sort::<1>(sides.len(), keys, |i| {
+                [(sides[i].low, pack(&sides[i]))]
+            })
+        } else {
+            None
+        };
+        let Some(buckets) = buckets else {
+            sides.par_sort_unstable();
+            return SortedEdges(sides);
+        };
+        // Runs of vertices, each sorting its buckets and writing its sides back in place.
+        const RUN: usize = 1 << 14;
+        let start = &buckets.start;
+        let mut values = buckets.values;
+        let mut runs = Vec::with_capacity(keys.div_ceil(RUN));
+        let (mut v_rest, mut s_rest) = (&mut values[..], &mut sides[..]);
+        for k0 in (0..keys).step_by(RUN) {
+            let k1 = (k0 + RUN).min(keys);
+            let len = (start[k1] - start[k0]) as usize;
+            let (v, v_tail) = std::mem::take(&mut v_rest).split_at_mut(len);
+            let (s, s_tail) = std::mem::take(&mut s_rest).split_at_mut(len);
+            (v_rest, s_rest) = (v_tail, s_tail);
+            runs.push((k0..k1, v, s));
+        }
+        runs.into_par_iter().for_each(|(vertices, v, s)| {
+            let base = start[vertices.start] as usize;
+            for k in vertices {
+                let bucket = (start[k] as usize - base)..(start[k + 1] as usize - base);
+                v[bucket.clone()].sort_unstable();
+                for (&x, side) in v[bucket.clone()].iter().zip(&mut s[bucket]) {
+                    *side = EdgeSide {
+                        low: k as u32,
+                        high: (x >> 32) as u32,
+                        face: (x >> 1) as u32 & 0x7FFF_FFFF,
+                        forward: x & 1 == 1,
+                    };
+                }
+            }
+        });
         SortedEdges(sides)
     }
 
@@ -119,6 +166,35 @@ mod tests {
             .map(|k| corner_angle(p[k], p[(k + 1) % 4], p[(k + 3) % 4]))
             .sum();
         assert!((angles - std::f64::consts::TAU).abs() < 1e-14, "{angles}");
+    }
+
+    /// The counting sort gives the comparison sort's order, on sides with repeats, both
+    /// directions and many vertices (several runs of buckets), and on sparse vertex
+    /// numbers and high face numbers (the comparison sort's cases).
+    #[test]
+    fn sorted_edges_are_sorted_as_a_comparison_sort_sorts_them() {
+        let mut rng = crate::generate::irregular::Rng::new(0x51de5);
+        let mut draw = |n: f64| (rng.uniform() * n) as u32;
+        for (vertices, faces) in [(40_000.0, 30_000.0), (5.0, 9.0), (4e9, 100.0), (50.0, 3e9)] {
+            let sides: Vec<EdgeSide> = (0..60_000)
+                .map(|_| {
+                    let (a, b) = (draw(vertices), draw(vertices));
+                    EdgeSide {
+                        low: a.min(b),
+                        high: a.max(b),
+                        face: draw(faces),
+                        forward: a < b,
+                    }
+                })
+                .collect();
+            let mut want = sides.clone();
+            want.sort();
+            assert_eq!(
+                SortedEdges::new(sides).sides(),
+                &want[..],
+                "{vertices} {faces}"
+            );
+        }
     }
 
     #[test]
