@@ -1,6 +1,7 @@
 //! A stable counting sort in parallel: items grouped by a small integer key in O(items),
 //! with no hashing and no comparison sort. The topology pairs half-edges with it (by their
-//! smaller vertex), the weld groups positions (by the top bits of their fingerprint).
+//! smaller vertex), the weld groups positions (by the top bits of their fingerprint), and
+//! [`crate::geometry::SortedEdges`] a polygon mesh's face sides (by their lower vertex).
 
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
