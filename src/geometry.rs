@@ -59,7 +59,7 @@ pub struct SortedEdges(Vec<EdgeSide>);
 
 impl SortedEdges {
     /// Sorts `sides` (into `EdgeSide`'s order: low, high, face, direction): by a counting
-    /// sort on the low vertex ([`crate::buckets`]) and a small sort of each vertex's sides
+    /// sort on the low vertex (`crate::buckets`) and a small sort of each vertex's sides
     /// (a few, packed as one integer each), O(sides); sparse vertex numbers (more than
     /// twice as many as the sides) or faces past 2³¹ by a comparison sort.
     pub fn new(mut sides: Vec<EdgeSide>) -> SortedEdges {
