@@ -22,15 +22,21 @@ impl Buckets {
 
     /// Every bucket, mutable, in key order.
     pub fn buckets_mut(&mut self) -> Vec<&mut [u64]> {
-        let mut rest: &mut [u64] = &mut self.values;
-        let mut out = Vec::with_capacity(self.start.len() - 1);
-        for w in self.start.windows(2) {
-            let (bucket, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) as usize);
-            out.push(bucket);
-            rest = tail;
-        }
-        out
+        split_like(&self.start, &mut self.values)
     }
+}
+
+/// `items` (as many as the values) cut where the buckets starting at `start` cut their
+/// values, in key order: a column kept beside the values, bucket by bucket.
+pub(crate) fn split_like<'a, T>(start: &[u32], items: &'a mut [T]) -> Vec<&'a mut [T]> {
+    let mut rest = items;
+    let mut out = Vec::with_capacity(start.len().saturating_sub(1));
+    for w in start.windows(2) {
+        let (bucket, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) as usize);
+        out.push(bucket);
+        rest = tail;
+    }
+    out
 }
 
 /// The items `0..G n` in buckets by their key (below `keys`), each stored as its value:

@@ -80,35 +80,25 @@ impl SortedEdges {
             sides.par_sort_unstable();
             return SortedEdges(sides);
         };
-        // Runs of vertices, each sorting its buckets and writing its sides back in place.
-        const RUN: usize = 1 << 14;
-        let start = &buckets.start;
-        let mut values = buckets.values;
-        let mut runs = Vec::with_capacity(keys.div_ceil(RUN));
-        let (mut v_rest, mut s_rest) = (&mut values[..], &mut sides[..]);
-        for k0 in (0..keys).step_by(RUN) {
-            let k1 = (k0 + RUN).min(keys);
-            let len = (start[k1] - start[k0]) as usize;
-            let (v, v_tail) = std::mem::take(&mut v_rest).split_at_mut(len);
-            let (s, s_tail) = std::mem::take(&mut s_rest).split_at_mut(len);
-            (v_rest, s_rest) = (v_tail, s_tail);
-            runs.push((k0..k1, v, s));
-        }
-        runs.into_par_iter().for_each(|(vertices, v, s)| {
-            let base = start[vertices.start] as usize;
-            for k in vertices {
-                let bucket = (start[k] as usize - base)..(start[k + 1] as usize - base);
-                v[bucket.clone()].sort_unstable();
-                for (&x, side) in v[bucket.clone()].iter().zip(&mut s[bucket]) {
+        // Each vertex's sides sorted and written back in place, vertices in parallel.
+        let crate::buckets::Buckets { start, mut values } = buckets;
+        let by_low = crate::buckets::split_like(&start, &mut values);
+        let sides_by_low = crate::buckets::split_like(&start, &mut sides);
+        by_low
+            .into_par_iter()
+            .zip(sides_by_low)
+            .enumerate()
+            .for_each(|(low, (v, s))| {
+                v.sort_unstable();
+                for (&x, side) in v.iter().zip(s) {
                     *side = EdgeSide {
-                        low: k as u32,
+                        low: low as u32,
                         high: (x >> 32) as u32,
                         face: (x >> 1) as u32 & 0x7FFF_FFFF,
                         forward: x & 1 == 1,
                     };
                 }
-            }
-        });
+            });
         SortedEdges(sides)
     }
 
