@@ -47,8 +47,8 @@ pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// The candidate pairs sorted by score (best first), and each vertex's edge count (`None`
-/// on the boundary or a non-manifold edge).
+/// The candidate pairs in the order of their shared edges, and each vertex's edge count
+/// (`None` on the boundary or a non-manifold edge).
 fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<Option<i32>>) {
     // Candidate pairs: edges shared by exactly two triangles (non-manifold edges are not
     // split edges). Each vertex's edge count and whether it is on the boundary.
@@ -71,7 +71,7 @@ fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<O
                 score: 0.0,
                 a: t1,
                 b: t2,
-                edge: (va, vb),
+                edge: [va, vb],
             });
         }
     }
@@ -80,14 +80,80 @@ fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<O
         candidates.par_iter_mut().for_each(|c| {
             c.score = pair_score(soup, c.a, c.b).unwrap_or(f64::NAN);
         });
-        candidates.retain(|c| !c.score.is_nan());
-        candidates.par_sort_unstable_by(|x, y| {
-            x.score
-                .total_cmp(&y.score)
-                .then((x.a, x.b).cmp(&(y.a, y.b)))
-        });
     }
+    candidates.retain(|c| !c.score.is_nan());
     (candidates, valence)
+}
+
+/// Each face's candidate pairs, best first: by score, then by the pair's triangles (as
+/// the candidate names them), an order in which no two candidates tie.
+fn options_of(nf: usize, candidates: &[Candidate]) -> Vec<Options> {
+    let mut options = vec![Options::EMPTY; nf];
+    for c in candidates {
+        for (t, other, first) in [(c.a, c.b, true), (c.b, c.a, false)] {
+            let o = &mut options[t as usize];
+            let i = o.len as usize;
+            // A triangle has three sides and each is one candidate at most.
+            debug_assert!(i < 3);
+            o.score[i] = c.score;
+            o.other[i] = other;
+            o.edge[i] = c.edge;
+            o.first |= u8::from(first) << i;
+            o.len += 1;
+        }
+    }
+    use rayon::prelude::*;
+    options.par_iter_mut().enumerate().for_each(|(t, o)| {
+        if o.len > 1 {
+            o.sort(t as u32);
+        }
+    });
+    options
+}
+
+/// The greedy matching by score (best pair first, each pair taken when both its triangles
+/// are free), found without sorting all the pairs: a pair is taken when neither triangle
+/// has a better free partner left (a locally dominant pair), which, in an order without
+/// ties, picks the pairs going down the sorted list picks.
+fn greedy(options: &[Options]) -> Vec<u32> {
+    let n = options.len();
+    let mut mate = vec![NONE; n];
+    // Each triangle's first partner not yet matched: partners only ever get matched, so
+    // this only moves on.
+    let mut next = vec![0u8; n];
+    let best = |t: u32, mate: &[u32], next: &mut [u8]| {
+        let o = &options[t as usize];
+        let mut i = next[t as usize] as usize;
+        while i < o.len as usize && mate[o.other[i] as usize] != NONE {
+            i += 1;
+        }
+        next[t as usize] = i as u8;
+        o.others().get(i).copied().unwrap_or(NONE)
+    };
+    let mut stack = Vec::new();
+    for t0 in 0..n as u32 {
+        stack.push(t0);
+        while let Some(t) = stack.pop() {
+            if mate[t as usize] != NONE {
+                continue;
+            }
+            let u = best(t, &mate, &mut next);
+            if u == NONE || best(u, &mate, &mut next) != t {
+                continue;
+            }
+            mate[t as usize] = u;
+            mate[u as usize] = t;
+            // Their other partners' best may be free now, and dominant.
+            for w in [t, u] {
+                for &x in options[w as usize].others() {
+                    if mate[x as usize] == NONE {
+                        stack.push(x);
+                    }
+                }
+            }
+        }
+    }
+    mate
 }
 
 /// Pairs of triangles (lower face index first), a maximum matching of the candidate
@@ -99,51 +165,32 @@ pub(super) fn pair_triangles(soup: &PolygonSoup, edges: &SortedEdges) -> Vec<(u3
     if candidates.is_empty() {
         return Vec::new();
     }
-    let mut mate = vec![NONE; nf];
-    for c in &candidates {
-        if mate[c.a as usize] == NONE && mate[c.b as usize] == NONE {
-            mate[c.a as usize] = c.b;
-            mate[c.b as usize] = c.a;
-        }
-    }
+    let options = options_of(nf, &candidates);
+    drop(candidates);
+    let mut mate = greedy(&options);
     let unmatched = (0..nf).any(|f| soup.face(f).len() == 3 && mate[f] == NONE);
     if unmatched {
-        let mut graph = Graph::new(nf, &candidates);
+        let mut graph = Graph::new(&options);
         graph.mate = mate;
         graph.augment_all(soup);
         mate = graph.mate;
     }
 
     // Valences of the quad mesh the matching makes, then local improvement.
-    for c in &candidates {
-        if mate[c.a as usize] == c.b {
-            for v in [c.edge.0, c.edge.1] {
-                if let Some(n) = &mut valence[v as usize] {
-                    *n -= 1;
+    for (t, o) in options.iter().enumerate() {
+        let m = mate[t];
+        if m != NONE && (t as u32) < m {
+            if let Some((_, edge)) = o.with(m) {
+                for v in edge {
+                    if let Some(n) = &mut valence[v as usize] {
+                        *n -= 1;
+                    }
                 }
             }
         }
     }
-    let mut offsets = vec![0u32; nf + 1];
-    for c in &candidates {
-        offsets[c.a as usize + 1] += 1;
-        offsets[c.b as usize + 1] += 1;
-    }
-    for f in 0..nf {
-        offsets[f + 1] += offsets[f];
-    }
-    let mut fill = offsets.clone();
-    let mut by_triangle = vec![0u32; 2 * candidates.len()];
-    for (k, c) in candidates.iter().enumerate() {
-        for t in [c.a, c.b] {
-            by_triangle[fill[t as usize] as usize] = k as u32;
-            fill[t as usize] += 1;
-        }
-    }
     let mut improver = Improver {
-        candidates: &candidates,
-        offsets,
-        by_triangle,
+        options: &options,
         mate: &mut mate,
         valence,
         on_path: vec![false; nf],
@@ -173,7 +220,70 @@ struct Candidate {
     score: f64,
     a: u32,
     b: u32,
-    edge: (u32, u32),
+    edge: [u32; 2],
+}
+
+/// A face's candidate pairs (three at most: one a side), best first, in one cache line:
+/// the searches below read a line a triangle.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Options {
+    score: [f64; 3],
+    other: [u32; 3],
+    /// The shared edge's endpoints.
+    edge: [[u32; 2]; 3],
+    len: u8,
+    /// Bit i: this face is the candidate's first triangle (`Candidate::a`).
+    first: u8,
+}
+
+impl Options {
+    const EMPTY: Options = Options {
+        score: [0.0; 3],
+        other: [NONE; 3],
+        edge: [[NONE; 2]; 3],
+        len: 0,
+        first: 0,
+    };
+
+    fn others(&self) -> &[u32] {
+        &self.other[..self.len as usize]
+    }
+
+    /// The score and shared edge of the candidate with `other`.
+    fn with(&self, other: u32) -> Option<(f64, [u32; 2])> {
+        let i = self.others().iter().position(|&o| o == other)?;
+        Some((self.score[i], self.edge[i]))
+    }
+
+    /// Face `t`'s candidates in order of (score, first triangle, second triangle).
+    fn sort(&mut self, t: u32) {
+        let key = |i: usize| {
+            let pair = if self.first >> i & 1 == 1 {
+                (t, self.other[i])
+            } else {
+                (self.other[i], t)
+            };
+            (self.score[i], pair)
+        };
+        let mut order = [0, 1, 2];
+        let order = &mut order[..self.len as usize];
+        order.sort_unstable_by(|&i, &j| {
+            let (ki, kj) = (key(i), key(j));
+            ki.0.total_cmp(&kj.0).then(ki.1.cmp(&kj.1))
+        });
+        let was = *self;
+        for (k, &i) in order.iter().enumerate() {
+            self.score[k] = was.score[i];
+            self.other[k] = was.other[i];
+            self.edge[k] = was.edge[i];
+        }
+        self.first = order
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| (was.first >> i & 1) << k)
+            .sum();
+    }
 }
 
 /// Lowers the matching's cost — the shape scores of its pairs plus the valence errors of
@@ -181,10 +291,7 @@ struct Candidate {
 /// pairs in turn), until none is left: a local step towards the best matching, which keeps
 /// every matched triangle matched.
 struct Improver<'a> {
-    candidates: &'a [Candidate],
-    /// For each triangle, the indices of its candidates.
-    offsets: Vec<u32>,
-    by_triangle: Vec<u32>,
+    options: &'a [Options],
     mate: &'a mut [u32],
     /// Quad-mesh valence of each vertex (its edges minus its shared edges of matched pairs);
     /// `None` on the boundary, where no valence is preferred.
@@ -200,23 +307,15 @@ impl Improver<'_> {
     }
 
     /// Adds `delta` to the valence of the shared edge's endpoints; returns the cost change.
-    fn shift(&mut self, edge: (u32, u32), delta: i32) -> f64 {
+    fn shift(&mut self, edge: [u32; 2], delta: i32) -> f64 {
         let mut change = 0.0;
-        for v in [edge.0, edge.1] {
+        for v in edge {
             let before = self.valence[v as usize];
             let after = before.map(|n| n + delta);
             change += Self::valence_cost(after) - Self::valence_cost(before);
             self.valence[v as usize] = after;
         }
         change
-    }
-
-    fn candidate(&self, a: u32, b: u32) -> Option<Candidate> {
-        let r = self.offsets[a as usize] as usize..self.offsets[a as usize + 1] as usize;
-        self.by_triangle[r]
-            .iter()
-            .map(|&c| self.candidates[c as usize])
-            .find(|c| c.a == b || c.b == b)
     }
 
     fn run(&mut self) {
@@ -262,21 +361,20 @@ impl Improver<'_> {
         if self.steps > CYCLE_STEPS {
             return false;
         }
-        let Some(matched) = self.candidate(at, m) else {
+        let Some((score, edge)) = self.options[at as usize].with(m) else {
             return false;
         };
         self.path.extend([at, m]);
         self.on_path[at as usize] = true;
         self.on_path[m as usize] = true;
-        let gain = gain + matched.score - self.shift(matched.edge, 1);
-        let r = self.offsets[m as usize] as usize..self.offsets[m as usize + 1] as usize;
-        for idx in r {
-            let c = self.candidates[self.by_triangle[idx] as usize];
-            let next = if c.a == m { c.b } else { c.a };
+        let gain = gain + score - self.shift(edge, 1);
+        let options = &self.options[m as usize];
+        for i in 0..options.len as usize {
+            let (next, score, c_edge) = (options.other[i], options.score[i], options.edge[i]);
             if next == at {
                 continue;
             }
-            let g = gain - c.score - self.shift(c.edge, -1);
+            let g = gain - score - self.shift(c_edge, -1);
             // Every improving cycle has a starting point from which all partial gains are
             // positive (the Lin–Kernighan gain criterion), so paths that lose are cut.
             let found = if next == start {
@@ -287,9 +385,9 @@ impl Improver<'_> {
             if found {
                 return true;
             }
-            self.shift(c.edge, 1);
+            self.shift(c_edge, 1);
         }
-        self.shift(matched.edge, -1);
+        self.shift(edge, -1);
         self.path.truncate(self.path.len() - 2);
         self.on_path[at as usize] = false;
         self.on_path[m as usize] = false;
@@ -298,9 +396,9 @@ impl Improver<'_> {
 }
 
 /// The candidate-pair graph and Edmonds' blossom search for augmenting paths.
-struct Graph {
-    offsets: Vec<u32>,
-    adjacent: Vec<u32>,
+struct Graph<'a> {
+    /// Each triangle's neighbours, best-scored first.
+    options: &'a [Options],
     mate: Vec<u32>,
     parent: Vec<u32>,
     base: Vec<u32>,
@@ -316,29 +414,11 @@ struct Graph {
 const SEARCH_NODES: usize = 1_000;
 const NODES_PER_TRIANGLE: usize = 200;
 
-impl Graph {
-    fn new(n: usize, pairs: &[Candidate]) -> Graph {
-        let mut degree = vec![0u32; n + 1];
-        for &Candidate { a, b, .. } in pairs {
-            degree[a as usize + 1] += 1;
-            degree[b as usize + 1] += 1;
-        }
-        for i in 0..n {
-            degree[i + 1] += degree[i];
-        }
-        let offsets = degree;
-        let mut fill = offsets.clone();
-        let mut adjacent = vec![0u32; pairs.len() * 2];
-        // Best-scored neighbours first: pairs are sorted by score.
-        for &Candidate { a, b, .. } in pairs {
-            adjacent[fill[a as usize] as usize] = b;
-            fill[a as usize] += 1;
-            adjacent[fill[b as usize] as usize] = a;
-            fill[b as usize] += 1;
-        }
+impl Graph<'_> {
+    fn new(options: &[Options]) -> Graph<'_> {
+        let n = options.len();
         Graph {
-            offsets,
-            adjacent,
+            options,
             mate: vec![NONE; n],
             parent: vec![NONE; n],
             base: (0..n as u32).collect(),
@@ -351,7 +431,7 @@ impl Graph {
     }
 
     fn neighbours(&self, v: u32) -> &[u32] {
-        &self.adjacent[self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize]
+        self.options[v as usize].others()
     }
 
     fn augment_all(&mut self, soup: &PolygonSoup) {
@@ -436,9 +516,7 @@ impl Graph {
             if self.touched.len() > limit {
                 return None;
             }
-            let range = self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize;
-            for idx in range {
-                let to = self.adjacent[idx];
+            for &to in self.options[v as usize].others() {
                 if self.base[v as usize] == self.base[to as usize] || self.mate[v as usize] == to {
                     continue;
                 }
@@ -473,5 +551,111 @@ impl Graph {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::irregular::delaunay_sphere_soup;
+
+    /// The greedy matching as its definition says: down the candidates sorted by (score,
+    /// first triangle, second triangle), each taken when both its triangles are free.
+    fn greedy_by_the_sorted_list(nf: usize, candidates: &[Candidate]) -> Vec<u32> {
+        let mut sorted = candidates.to_vec();
+        sorted.sort_by(|x, y| {
+            x.score
+                .total_cmp(&y.score)
+                .then((x.a, x.b).cmp(&(y.a, y.b)))
+        });
+        let mut mate = vec![NONE; nf];
+        for c in &sorted {
+            if mate[c.a as usize] == NONE && mate[c.b as usize] == NONE {
+                mate[c.a as usize] = c.b;
+                mate[c.b as usize] = c.a;
+            }
+        }
+        mate
+    }
+
+    /// The locally dominant pairs are the sorted list's greedy matching, pair for pair: on
+    /// random Delaunay spheres with holes (every score distinct) and on split grids, where
+    /// the scores tie and the triangles' numbers decide.
+    #[test]
+    fn greedy_by_dominant_pairs_is_greedy_by_the_sorted_list() {
+        let mut soups = Vec::new();
+        for seed in 1..=12u64 {
+            let sphere = delaunay_sphere_soup(1.0, 50 + 97 * seed as usize, seed);
+            let mut soup = PolygonSoup::new();
+            soup.positions = sphere.positions.clone();
+            for f in 0..sphere.num_faces() {
+                if (f as u64 ^ seed).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 60 != 0 {
+                    soup.push_face(sphere.face(f));
+                }
+            }
+            soups.push(soup);
+        }
+        // Lattices of triangles: unit squares split along a diagonal chosen by hash, and the
+        // lattice of (2, 0) and (1, 2), where each triangle's best two pairs tie.
+        for (k, u, v, hashed) in [
+            (8, [1.0, 0.0], [0.0, 1.0], true),
+            (20, [1.0, 0.0], [0.0, 1.0], true),
+        ]
+        .into_iter()
+        .chain([
+            (5, [2.0, 0.0], [1.0, 2.0], false),
+            (16, [2.0, 0.0], [1.0, 2.0], false),
+        ]) {
+            let mut soup = PolygonSoup::new();
+            let at = |i: u32, j: u32| i * (k + 1) + j;
+            for i in 0..=k {
+                for j in 0..=k {
+                    let (i, j) = (i as f64, j as f64);
+                    soup.positions.push(glam::DVec3::new(
+                        i * u[0] + j * v[0],
+                        i * u[1] + j * v[1],
+                        0.0,
+                    ));
+                }
+            }
+            for i in 0..k {
+                for j in 0..k {
+                    let q = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+                    if !hashed || (i * 31 + j * 17) % 3 == 0 {
+                        // Without the first triangle of a row, the row's chain of tied
+                        // pairs has odd length: the tie-break decides which end is left.
+                        if hashed || i > 0 {
+                            soup.push_face(&[q[0], q[1], q[3]]);
+                        }
+                        soup.push_face(&[q[1], q[2], q[3]]);
+                    } else {
+                        soup.push_face(&[q[1], q[2], q[0]]);
+                        soup.push_face(&[q[2], q[3], q[0]]);
+                    }
+                }
+            }
+            soups.push(soup);
+        }
+        let mut ties = 0;
+        for soup in &soups {
+            let (candidates, _) = candidates(soup, &soup.sorted_edges());
+            assert!(!candidates.is_empty());
+            let options = options_of(soup.num_faces(), &candidates);
+            let mate = greedy(&options);
+            assert_eq!(
+                mate,
+                greedy_by_the_sorted_list(soup.num_faces(), &candidates)
+            );
+            let mut scores: Vec<u64> = candidates.iter().map(|c| c.score.to_bits()).collect();
+            scores.sort_unstable();
+            scores.dedup();
+            ties += options
+                .iter()
+                .filter(|o| o.len > 1 && o.score[0] == o.score[1])
+                .count();
+        }
+        // Triangles whose best two pairs tie: where the order of the triangles' numbers
+        // decides.
+        assert!(ties > 100, "only {ties} triangles with tied best pairs");
     }
 }
