@@ -7,6 +7,8 @@
 //! ([`Quadified::origin`]), so values computed on the quads can be carried back to the input
 //! faces ([`Quadified::to_input_faces`]).
 
+mod improve;
+mod order;
 mod pair;
 pub use pair::candidate_pairs;
 mod split;

@@ -1,7 +1,9 @@
 //! Triangles paired back into quads: a maximum matching of the candidate pairs that prefers
 //! planar, near-rectangular quads and valence 4.
 
+use super::improve::{Improver, PATCH_BITS};
 use super::join_corners;
+use super::order::Order;
 use crate::geometry::SortedEdges;
 use crate::mesh::PolygonSoup;
 
@@ -86,12 +88,13 @@ fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<O
 }
 
 /// Each face's candidate pairs, best first: by score, then by the pair's triangles (as
-/// the candidate names them), an order in which no two candidates tie.
-fn options_of(nf: usize, candidates: &[Candidate]) -> Vec<Options> {
+/// the candidate names them), an order in which no two candidates tie. Indexed and naming
+/// the faces by `order`'s inside numbers.
+fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options> {
     let mut options = vec![Options::EMPTY; nf];
     for c in candidates {
         for (t, other, first) in [(c.a, c.b, true), (c.b, c.a, false)] {
-            let o = &mut options[t as usize];
+            let o = &mut options[order.inside(t) as usize];
             let i = o.len as usize;
             // A triangle has three sides and each is one candidate at most.
             debug_assert!(i < 3);
@@ -103,9 +106,12 @@ fn options_of(nf: usize, candidates: &[Candidate]) -> Vec<Options> {
         }
     }
     use rayon::prelude::*;
-    options.par_iter_mut().enumerate().for_each(|(t, o)| {
+    options.par_iter_mut().enumerate().for_each(|(i, o)| {
         if o.len > 1 {
-            o.sort(t as u32);
+            o.sort(order.outside(i as u32));
+        }
+        for k in 0..o.len as usize {
+            o.other[k] = order.inside(o.other[k]);
         }
     });
     options
@@ -160,19 +166,45 @@ fn greedy(options: &[Options]) -> Vec<u32> {
 /// pairs ([`candidate_pairs`]) as far as the search budget allows, starting from the
 /// greedy matching by score.
 pub(super) fn pair_triangles(soup: &PolygonSoup, edges: &SortedEdges) -> Vec<(u32, u32)> {
+    pair_with(soup, edges, None, Some(PATCH_BITS))
+}
+
+/// [`pair_triangles`], its searches numbering the faces by `order` (by default: the
+/// file's numbers when most candidates are near in them, else a Morton order) and keeping
+/// failed searches by patches of `2^bits` faces when `remember` is `Some(bits)` — neither
+/// of which changes the pairs.
+fn pair_with(
+    soup: &PolygonSoup,
+    edges: &SortedEdges,
+    order: Option<Order>,
+    remember: Option<u32>,
+) -> Vec<(u32, u32)> {
     let nf = soup.num_faces();
     let (candidates, mut valence) = candidates(soup, edges);
     if candidates.is_empty() {
         return Vec::new();
     }
-    let options = options_of(nf, &candidates);
+    // Faces numbered near their neighbours (most files) keep their numbers.
+    let order = order.unwrap_or_else(|| {
+        let near = candidates
+            .iter()
+            .filter(|c| c.a.abs_diff(c.b) < NEAR)
+            .count();
+        if 2 * near >= candidates.len() {
+            Order::identity()
+        } else {
+            Order::morton(soup)
+        }
+    });
+    let options = options_of(nf, &candidates, &order);
     drop(candidates);
     let mut mate = greedy(&options);
-    let unmatched = (0..nf).any(|f| soup.face(f).len() == 3 && mate[f] == NONE);
+    let unmatched = (0..nf as u32)
+        .any(|f| soup.face(f as usize).len() == 3 && mate[order.inside(f) as usize] == NONE);
     if unmatched {
         let mut graph = Graph::new(&options);
         graph.mate = mate;
-        graph.augment_all(soup);
+        graph.augment_all(soup, &order);
         mate = graph.mate;
     }
 
@@ -189,30 +221,23 @@ pub(super) fn pair_triangles(soup: &PolygonSoup, edges: &SortedEdges) -> Vec<(u3
             }
         }
     }
-    let mut improver = Improver {
-        options: &options,
-        mate: &mut mate,
-        valence,
-        on_path: vec![false; nf],
-        path: Vec::new(),
-        steps: 0,
-    };
-    improver.run();
+    Improver::new(soup, &options, &order, &mut mate, valence, remember).run();
 
     (0..nf as u32)
-        .filter(|&f| mate[f as usize] != NONE && f < mate[f as usize])
-        .map(|f| (f, mate[f as usize]))
+        .filter_map(|f| {
+            let m = mate[order.inside(f) as usize];
+            (m != NONE).then(|| (f, order.outside(m)))
+        })
+        .filter(|&(f, m)| f < m)
         .collect()
 }
 
-const NONE: u32 = u32::MAX;
+/// Faces this close in number are near each other on the surface, as a file that numbers
+/// faces near their neighbours has most of its candidate pairs.
+const NEAR: u32 = 32;
 
-/// The most matched pairs an improving cycle may pass through, and the most steps one
-/// search for such a cycle may take.
-const CYCLE_PAIRS: usize = 64;
-const CYCLE_STEPS: usize = 512;
-/// Weight of a vertex's valence error (valence − 4)² against the pairs' shape scores.
-const VALENCE_WEIGHT: f64 = 10.0;
+/// No face: an unmatched triangle's mate, an empty option.
+pub(super) const NONE: u32 = u32::MAX;
 
 /// A candidate pair: its score, its triangles, and the endpoints of their shared edge.
 #[derive(Clone, Copy)]
@@ -227,12 +252,12 @@ struct Candidate {
 /// the searches below read a line a triangle.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
-struct Options {
-    score: [f64; 3],
-    other: [u32; 3],
+pub(super) struct Options {
+    pub score: [f64; 3],
+    pub other: [u32; 3],
     /// The shared edge's endpoints.
-    edge: [[u32; 2]; 3],
-    len: u8,
+    pub edge: [[u32; 2]; 3],
+    pub len: u8,
     /// Bit i: this face is the candidate's first triangle (`Candidate::a`).
     first: u8,
 }
@@ -246,12 +271,12 @@ impl Options {
         first: 0,
     };
 
-    fn others(&self) -> &[u32] {
+    pub fn others(&self) -> &[u32] {
         &self.other[..self.len as usize]
     }
 
     /// The score and shared edge of the candidate with `other`.
-    fn with(&self, other: u32) -> Option<(f64, [u32; 2])> {
+    pub fn with(&self, other: u32) -> Option<(f64, [u32; 2])> {
         let i = self.others().iter().position(|&o| o == other)?;
         Some((self.score[i], self.edge[i]))
     }
@@ -283,115 +308,6 @@ impl Options {
             .enumerate()
             .map(|(k, &i)| (was.first >> i & 1) << k)
             .sum();
-    }
-}
-
-/// Lowers the matching's cost — the shape scores of its pairs plus the valence errors of
-/// the quad mesh it makes — by flipping alternating cycles (matched and unmatched candidate
-/// pairs in turn), until none is left: a local step towards the best matching, which keeps
-/// every matched triangle matched.
-struct Improver<'a> {
-    options: &'a [Options],
-    mate: &'a mut [u32],
-    /// Quad-mesh valence of each vertex (its edges minus its shared edges of matched pairs);
-    /// `None` on the boundary, where no valence is preferred.
-    valence: Vec<Option<i32>>,
-    on_path: Vec<bool>,
-    path: Vec<u32>,
-    steps: usize,
-}
-
-impl Improver<'_> {
-    fn valence_cost(v: Option<i32>) -> f64 {
-        v.map_or(0.0, |n| VALENCE_WEIGHT * ((n - 4) * (n - 4)) as f64)
-    }
-
-    /// Adds `delta` to the valence of the shared edge's endpoints; returns the cost change.
-    fn shift(&mut self, edge: [u32; 2], delta: i32) -> f64 {
-        let mut change = 0.0;
-        for v in edge {
-            let before = self.valence[v as usize];
-            let after = before.map(|n| n + delta);
-            change += Self::valence_cost(after) - Self::valence_cost(before);
-            self.valence[v as usize] = after;
-        }
-        change
-    }
-
-    fn run(&mut self) {
-        let n = self.mate.len();
-        for _pass in 0..50 {
-            let mut changed = false;
-            for start in 0..n as u32 {
-                if self.mate[start as usize] == NONE {
-                    continue;
-                }
-                self.steps = 0;
-                if self.search(start, start, 0.0) {
-                    // path = [t0, m0, t1, m1, …]: re-pair each m_i with t_{i+1}. The
-                    // valences were updated on the way.
-                    let k = self.path.len();
-                    for i in (1..k).step_by(2) {
-                        let (a, b) = (self.path[i], self.path[(i + 1) % k]);
-                        self.mate[a as usize] = b;
-                        self.mate[b as usize] = a;
-                    }
-                    for &t in &self.path {
-                        self.on_path[t as usize] = false;
-                    }
-                    self.path.clear();
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-        }
-    }
-
-    /// Depth-first search for an improving alternating cycle through `start`; `gain` is the
-    /// cost removed so far. On success `path` holds the cycle and the valences are those
-    /// after the flip.
-    fn search(&mut self, start: u32, at: u32, gain: f64) -> bool {
-        let m = self.mate[at as usize];
-        self.steps += 1;
-        if m == NONE || self.on_path[at as usize] || self.on_path[m as usize] {
-            return false;
-        }
-        if self.steps > CYCLE_STEPS {
-            return false;
-        }
-        let Some((score, edge)) = self.options[at as usize].with(m) else {
-            return false;
-        };
-        self.path.extend([at, m]);
-        self.on_path[at as usize] = true;
-        self.on_path[m as usize] = true;
-        let gain = gain + score - self.shift(edge, 1);
-        let options = &self.options[m as usize];
-        for i in 0..options.len as usize {
-            let (next, score, c_edge) = (options.other[i], options.score[i], options.edge[i]);
-            if next == at {
-                continue;
-            }
-            let g = gain - score - self.shift(c_edge, -1);
-            // Every improving cycle has a starting point from which all partial gains are
-            // positive (the Lin–Kernighan gain criterion), so paths that lose are cut.
-            let found = if next == start {
-                g > 1e-12 && self.path.len() > 2
-            } else {
-                g > 0.0 && self.path.len() < 2 * CYCLE_PAIRS && self.search(start, next, g)
-            };
-            if found {
-                return true;
-            }
-            self.shift(c_edge, 1);
-        }
-        self.shift(edge, -1);
-        self.path.truncate(self.path.len() - 2);
-        self.on_path[at as usize] = false;
-        self.on_path[m as usize] = false;
-        false
     }
 }
 
@@ -434,11 +350,12 @@ impl Graph<'_> {
         self.options[v as usize].others()
     }
 
-    fn augment_all(&mut self, soup: &PolygonSoup) {
+    /// Augments from each unmatched triangle in turn, in the file's order.
+    fn augment_all(&mut self, soup: &PolygonSoup, order: &Order) {
         let n = self.mate.len();
         let triangles = (0..n).filter(|&f| soup.face(f).len() == 3).count();
         let mut budget = triangles.saturating_mul(NODES_PER_TRIANGLE);
-        for root in 0..n as u32 {
+        for root in (0..n as u32).map(|f| order.inside(f)) {
             if self.mate[root as usize] != NONE || self.neighbours(root).is_empty() || budget == 0 {
                 continue;
             }
@@ -640,7 +557,11 @@ mod tests {
         for soup in &soups {
             let (candidates, _) = candidates(soup, &soup.sorted_edges());
             assert!(!candidates.is_empty());
-            let options = options_of(soup.num_faces(), &candidates);
+            let options = options_of(
+                soup.num_faces(),
+                &candidates,
+                &super::super::order::Order::identity(),
+            );
             let mate = greedy(&options);
             assert_eq!(
                 mate,
@@ -657,5 +578,44 @@ mod tests {
         // Triangles whose best two pairs tie: where the order of the triangles' numbers
         // decides.
         assert!(ties > 100, "only {ties} triangles with tied best pairs");
+    }
+
+    /// The searches' numbering of the faces and the skipping of searches that would fail
+    /// again change nothing: the same pairs as searching everywhere in the file's numbers,
+    /// on meshes where the local improvement flips hundreds of cycles.
+    #[test]
+    fn pairs_do_not_depend_on_the_search_order_or_the_memo() {
+        for (n, seed, cut) in [(6000, 3, 0), (9000, 8, 13)] {
+            let sphere = delaunay_sphere_soup(1.0, n, seed);
+            let mut soup = PolygonSoup::new();
+            soup.positions = sphere.positions.clone();
+            for f in 0..sphere.num_faces() {
+                if cut == 0 || f % cut != 5 {
+                    soup.push_face(sphere.face(f));
+                }
+            }
+            let edges = soup.sorted_edges();
+            let plain = pair_with(&soup, &edges, Some(Order::identity()), None);
+            // The greedy matching's pairs, for counting what the improvement changed.
+            let (candidates, _) = candidates(&soup, &edges);
+            let options = options_of(soup.num_faces(), &candidates, &Order::identity());
+            let greedy = greedy(&options);
+            let changed = plain
+                .iter()
+                .filter(|&&(a, b)| greedy[a as usize] != b)
+                .count();
+            assert!(changed > 100, "seed {seed}: only {changed} pairs changed");
+            // Patches of one face: a search kept by exactly the faces it read.
+            for (order, remember) in [
+                (Order::identity(), Some(0)),
+                (Order::identity(), Some(PATCH_BITS)),
+                (Order::morton(&soup), None),
+                (Order::morton(&soup), Some(0)),
+                (Order::morton(&soup), Some(PATCH_BITS)),
+            ] {
+                assert_eq!(pair_with(&soup, &edges, Some(order), remember), plain);
+            }
+            assert_eq!(pair_triangles(&soup, &edges), plain);
+        }
     }
 }

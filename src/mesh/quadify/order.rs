@@ -1,0 +1,118 @@
+//! The numbers the triangle pairing's searches give the faces: the file's own when faces
+//! near each other on the surface are already numbered near each other, else the order of
+//! their centroids along a Morton curve. A search then reads few cache lines, and the
+//! patches of consecutive faces its reads are kept by ([`super::improve`]) are small
+//! pieces of surface. Nothing of the result depends on it: every order a result depends
+//! on (the candidates' tie-break, which triangles the searches start from first) is the
+//! file's.
+
+use rayon::prelude::*;
+
+use crate::mesh::PolygonSoup;
+
+/// Face numbers, the file's ("outside") and the searches' ("inside").
+pub(super) struct Order {
+    /// Inside number of each outside face; empty when they are the same.
+    inside: Vec<u32>,
+    /// Outside number of each inside face; empty when they are the same.
+    outside: Vec<u32>,
+}
+
+impl Order {
+    /// The file's order, unchanged.
+    pub fn identity() -> Order {
+        Order {
+            inside: Vec::new(),
+            outside: Vec::new(),
+        }
+    }
+
+    /// The faces of `soup` by the Morton code of their centroids in its bounding box, ten
+    /// bits an axis (ties by face number).
+    pub fn morton(soup: &PolygonSoup) -> Order {
+        let Some((lo, hi)) = soup.bounding_box() else {
+            return Order::identity();
+        };
+        let size = (hi - lo).max_element();
+        let scale = if size > 0.0 { 1023.0 / size } else { 0.0 };
+        let mut keys: Vec<u64> = (0..soup.num_faces())
+            .into_par_iter()
+            .map(|f| {
+                let corners = soup.face(f);
+                let sum = corners
+                    .iter()
+                    .map(|&v| soup.positions[v as usize])
+                    .sum::<glam::DVec3>();
+                let c = (sum / corners.len() as f64 - lo) * scale;
+                let cell = |x: f64| (x.clamp(0.0, 1023.0) as u64) & 1023;
+                let code = spread(cell(c.x)) | spread(cell(c.y)) << 1 | spread(cell(c.z)) << 2;
+                code << 32 | f as u64
+            })
+            .collect();
+        keys.par_sort_unstable();
+        let outside: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+        drop(keys);
+        let mut inside = vec![0u32; outside.len()];
+        for (i, &f) in outside.iter().enumerate() {
+            inside[f as usize] = i as u32;
+        }
+        Order { inside, outside }
+    }
+
+    /// The searches' number of face `f`.
+    #[inline(always)]
+    pub fn inside(&self, f: u32) -> u32 {
+        if self.inside.is_empty() {
+            f
+        } else {
+            self.inside[f as usize]
+        }
+    }
+
+    /// The file's number of the searches' face `i`.
+    #[inline(always)]
+    pub fn outside(&self, i: u32) -> u32 {
+        if self.outside.is_empty() {
+            i
+        } else {
+            self.outside[i as usize]
+        }
+    }
+}
+
+/// The ten low bits of `x` spread to every third bit.
+fn spread(x: u64) -> u64 {
+    let mut x = x & 0x3ff;
+    x = (x | x << 16) & 0x0300_00ff;
+    x = (x | x << 8) & 0x0300_f00f;
+    x = (x | x << 4) & 0x030c_30c3;
+    (x | x << 2) & 0x0924_9249
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_puts_each_bit_three_apart() {
+        for x in [0u64, 1, 2, 3, 0x155, 0x2aa, 0x3ff, 777] {
+            let slow: u64 = (0..10).map(|i| (x >> i & 1) << (3 * i)).sum();
+            assert_eq!(spread(x), slow, "{x:#x}");
+        }
+    }
+
+    #[test]
+    fn inside_and_outside_are_inverse_permutations() {
+        let soup = crate::generate::irregular::delaunay_sphere_soup(1.0, 300, 5);
+        let order = Order::morton(&soup);
+        let n = soup.num_faces() as u32;
+        let mut seen = vec![false; n as usize];
+        for f in 0..n {
+            assert_eq!(order.outside(order.inside(f)), f);
+            seen[order.inside(f) as usize] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+        let identity = Order::identity();
+        assert!((0..n).all(|f| identity.inside(f) == f && identity.outside(f) == f));
+    }
+}
