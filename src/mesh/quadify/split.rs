@@ -1,8 +1,6 @@
 //! The conforming split: faces through their edge midpoints and centroids, with the new
 //! points placed on quadric fits of the input.
 
-use std::collections::HashMap;
-
 use glam::DVec3;
 
 use super::{area, NewPoints, Poly};
@@ -13,8 +11,10 @@ use crate::mesh::{PolygonSoup, QuadMesh};
 /// a face that is not a quad, then closed under two rules — an edge split on one side is
 /// split on the other, and a quad with one edge split has its opposite edge split. The
 /// split edges run in strips of quads from one non-quad face to another (or to the
-/// boundary): the least a conforming split through edge midpoints must touch.
-fn split_edges(polys: &[Poly]) -> (Vec<usize>, Vec<bool>) {
+/// boundary): the least a conforming split through edge midpoints must touch. With the
+/// offsets and, for each poly edge, the number of its edge (the poly edges between the
+/// same two vertices share one).
+fn split_edges(polys: &[Poly]) -> SplitEdges {
     use rayon::prelude::*;
     let mut offsets = Vec::with_capacity(polys.len() + 1);
     offsets.push(0usize);
@@ -36,11 +36,17 @@ fn split_edges(polys: &[Poly]) -> (Vec<usize>, Vec<bool>) {
     }
     keys.par_sort_unstable();
     let mut twin = vec![u32::MAX; total];
+    let mut edge = vec![0u32; total];
+    let mut edges = 0u32;
     for run in keys.chunk_by(|x, y| x.0 == y.0) {
         if let [x, y] = run {
             twin[x.1 as usize] = y.1;
             twin[y.1 as usize] = x.1;
         }
+        for x in run {
+            edge[x.1 as usize] = edges;
+        }
+        edges += 1;
     }
     let mut owner = vec![0u32; total];
     for p in 0..polys.len() {
@@ -68,7 +74,23 @@ fn split_edges(polys: &[Poly]) -> (Vec<usize>, Vec<bool>) {
             }
         }
     }
-    (offsets, split)
+    SplitEdges {
+        offsets,
+        split,
+        edge,
+        edges: edges as usize,
+    }
+}
+
+/// [`split_edges`]'s answer.
+struct SplitEdges {
+    /// Where each poly's edges start (one entry more than polys).
+    offsets: Vec<usize>,
+    /// Whether each poly edge is split.
+    split: Vec<bool>,
+    /// Each poly edge's edge number, and how many edges there are.
+    edge: Vec<u32>,
+    edges: usize,
 }
 
 /// The split mesh and what it is made of.
@@ -120,7 +142,12 @@ fn area_beside(poly: &[DVec3], a: DVec3, b: DVec3, side: DVec3) -> f64 {
 /// quads on the strips between them ([`split_edges`]) split in two (or in four where two
 /// strips cross), every other quad left whole.
 pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
-    let (offsets, split) = split_edges(polys);
+    let SplitEdges {
+        offsets,
+        split,
+        edge,
+        edges,
+    } = split_edges(polys);
     let mut out = Split {
         mesh: QuadMesh {
             positions: soup.positions.clone(),
@@ -134,15 +161,15 @@ pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
         in_two: 0,
         in_four: 0,
     };
-    let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
+    // Each edge's midpoint (a new point), made when a poly first asks for it.
+    let mut midpoint = vec![u32::MAX; edges];
+    let mut corner_points = Vec::new();
     for (p, poly) in polys.iter().enumerate() {
         let n = poly.corners.len();
         let cut = &split[offsets[p]..offsets[p + 1]];
-        let pts: Vec<DVec3> = poly
-            .corners
-            .iter()
-            .map(|&v| soup.positions[v as usize])
-            .collect();
+        corner_points.clear();
+        corner_points.extend(poly.corners.iter().map(|&v| soup.positions[v as usize]));
+        let pts = &corner_points[..];
         if n == 4 && !cut.iter().any(|c| *c) {
             out.mesh.faces.push([
                 poly.corners[0],
@@ -159,12 +186,13 @@ pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
         let sources = &mut out.sources;
         let mut mid = |i: usize| {
             let (a, b) = (poly.corners[i], poly.corners[(i + 1) % n]);
-            let key = (a.min(b), a.max(b));
-            *midpoint.entry(key).or_insert_with(|| {
+            let m = &mut midpoint[edge[offsets[p] + i] as usize];
+            if *m == u32::MAX {
                 positions.push((soup.positions[a as usize] + soup.positions[b as usize]) * 0.5);
                 sources.push(vec![a, b]);
-                (positions.len() - 1) as u32
-            })
+                *m = (positions.len() - 1) as u32;
+            }
+            *m
         };
         if n == 4 && !(cut[0] && cut[1]) {
             // In two, across the pair of opposite edges that is cut.
@@ -305,13 +333,11 @@ pub(super) fn place_on_fit(
         .enumerate()
         .map(|(i, src)| {
             let flat = positions[n + i];
-            let unit: Vec<DVec3> = src
-                .iter()
-                .map(|&v| normals[v as usize].normalize_or(DVec3::NAN))
-                .collect();
-            let smooth = unit
-                .iter()
-                .all(|a| a.is_finite() && unit.iter().all(|b| a.dot(*b) >= FEATURE_ANGLE_COS));
+            let unit = |v: u32| normals[v as usize].normalize_or(DVec3::NAN);
+            let smooth = src.iter().all(|&a| {
+                let a = unit(a);
+                a.is_finite() && src.iter().all(|&b| a.dot(unit(b)) >= FEATURE_ANGLE_COS)
+            });
             if !smooth {
                 return None;
             }
