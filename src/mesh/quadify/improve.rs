@@ -40,7 +40,8 @@ pub(super) struct Improver<'a> {
 impl<'a> Improver<'a> {
     /// The improvement of the matching `mate` of `soup`'s triangles, whose candidates are
     /// `options` (both numbering the faces by `order`'s inside numbers); `valence` is each
-    /// vertex's valence in the quad mesh `mate` makes. Failed searches are kept, by patches
+    /// vertex's valence in the quad mesh `mate` makes (by inside numbers too, as the
+    /// options' edges name the vertices). Failed searches are kept, by patches
     /// of `2^bits` faces, and not run again while what they read is unchanged, when
     /// `remember` is `Some(bits)`.
     pub fn new(

@@ -1,8 +1,8 @@
 //! The numbers the triangle pairing's searches give the faces: the file's own when faces
 //! near each other on the surface are already numbered near each other, else the order of
-//! their centroids along a Morton curve. A search then reads few cache lines, and the
-//! patches of consecutive faces its reads are kept by ([`super::improve`]) are small
-//! pieces of surface. Nothing of the result depends on it: every order a result depends
+//! their centroids along a Morton curve (and the vertices in the order those faces first
+//! use them). A search then reads few cache lines, and the patches of consecutive faces
+//! its reads are kept by ([`super::improve`]) are small pieces of surface. Nothing of the result depends on it: every order a result depends
 //! on (the candidates' tie-break, which triangles the searches start from first) is the
 //! file's.
 
@@ -10,12 +10,15 @@ use rayon::prelude::*;
 
 use crate::mesh::PolygonSoup;
 
-/// Face numbers, the file's ("outside") and the searches' ("inside").
+/// Face numbers, the file's ("outside") and the searches' ("inside"), and vertex numbers
+/// likewise (inside: in the order the inside faces first use them).
 pub(super) struct Order {
     /// Inside number of each outside face; empty when they are the same.
     inside: Vec<u32>,
     /// Outside number of each inside face; empty when they are the same.
     outside: Vec<u32>,
+    /// Inside number of each outside vertex; empty when they are the same.
+    vertices: Vec<u32>,
 }
 
 impl Order {
@@ -24,6 +27,7 @@ impl Order {
         Order {
             inside: Vec::new(),
             outside: Vec::new(),
+            vertices: Vec::new(),
         }
     }
 
@@ -56,7 +60,26 @@ impl Order {
         for (i, &f) in outside.iter().enumerate() {
             inside[f as usize] = i as u32;
         }
-        Order { inside, outside }
+        // Vertices in the order the faces first use them, then those no face uses.
+        let mut vertices = vec![u32::MAX; soup.positions.len()];
+        let mut next = 0u32;
+        for &f in &outside {
+            for &v in soup.face(f as usize) {
+                if vertices[v as usize] == u32::MAX {
+                    vertices[v as usize] = next;
+                    next += 1;
+                }
+            }
+        }
+        for v in vertices.iter_mut().filter(|v| **v == u32::MAX) {
+            *v = next;
+            next += 1;
+        }
+        Order {
+            inside,
+            outside,
+            vertices,
+        }
     }
 
     /// The searches' number of face `f`.
@@ -67,6 +90,28 @@ impl Order {
         } else {
             self.inside[f as usize]
         }
+    }
+
+    /// The searches' number of vertex `v`.
+    #[inline(always)]
+    pub fn vertex(&self, v: u32) -> u32 {
+        if self.vertices.is_empty() {
+            v
+        } else {
+            self.vertices[v as usize]
+        }
+    }
+
+    /// Per-vertex `data` (by the file's numbers) by the searches' numbers.
+    pub fn vertex_data<T: Copy>(&self, data: Vec<T>) -> Vec<T> {
+        if self.vertices.is_empty() {
+            return data;
+        }
+        let mut inside = data.clone();
+        for (v, &x) in data.iter().enumerate() {
+            inside[self.vertices[v] as usize] = x;
+        }
+        inside
     }
 
     /// The file's number of the searches' face `i`.
@@ -112,7 +157,17 @@ mod tests {
             seen[order.inside(f) as usize] = true;
         }
         assert!(seen.iter().all(|&s| s));
+        let nv = soup.positions.len() as u32;
+        let mut seen = vec![false; nv as usize];
+        for v in 0..nv {
+            seen[order.vertex(v) as usize] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+        let data: Vec<u32> = (0..nv).collect();
+        let inside = order.vertex_data(data);
+        assert!((0..nv).all(|v| inside[order.vertex(v) as usize] == v));
         let identity = Order::identity();
         assert!((0..n).all(|f| identity.inside(f) == f && identity.outside(f) == f));
+        assert!((0..nv).all(|v| identity.vertex(v) == v));
     }
 }

@@ -89,7 +89,7 @@ fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<O
 
 /// Each face's candidate pairs, best first: by score, then by the pair's triangles (as
 /// the candidate names them), an order in which no two candidates tie. Indexed and naming
-/// the faces by `order`'s inside numbers.
+/// the faces (and the edges' vertices) by `order`'s inside numbers.
 fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options> {
     let mut options = vec![Options::EMPTY; nf];
     for c in candidates {
@@ -100,7 +100,7 @@ fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options
             debug_assert!(i < 3);
             o.score[i] = c.score;
             o.other[i] = other;
-            o.edge[i] = c.edge;
+            o.edge[i] = c.edge.map(|v| order.vertex(v));
             o.first |= u8::from(first) << i;
             o.len += 1;
         }
@@ -180,7 +180,7 @@ fn pair_with(
     remember: Option<u32>,
 ) -> Vec<(u32, u32)> {
     let nf = soup.num_faces();
-    let (candidates, mut valence) = candidates(soup, edges);
+    let (candidates, valence) = candidates(soup, edges);
     if candidates.is_empty() {
         return Vec::new();
     }
@@ -198,6 +198,7 @@ fn pair_with(
     });
     let options = options_of(nf, &candidates, &order);
     drop(candidates);
+    let mut valence = order.vertex_data(valence);
     let mut mate = greedy(&options);
     let unmatched = (0..nf as u32)
         .any(|f| soup.face(f as usize).len() == 3 && mate[order.inside(f) as usize] == NONE);
