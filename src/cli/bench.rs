@@ -266,9 +266,12 @@ pub(crate) fn bench_load(mesh: &QuadMesh, runs: usize, peers: &[(String, f64)]) 
 }
 
 /// Times the quad conversion on the cube-sphere with every quad split along a diagonal
-/// chosen by a hash (pairing recovers every quad), and with one triangle removed (an odd
-/// count: its partner stays unpaired, and the strips from it are split); then the whole
-/// preparation, strict on that mesh and repairing it with defects added.
+/// chosen by a hash (pairing recovers every quad), with one triangle removed (an odd
+/// count: its partner stays unpaired, and the strips from it are split), and on the
+/// Delaunay triangles of as many random points on the sphere as the cube-sphere has faces
+/// (a triangle mesh as scans and remeshers make them: irregular valences, no perfect
+/// pairing, hundreds of improving flips); then the whole preparation, strict on the holed
+/// mesh and repairing it with defects added.
 pub(crate) fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
     let mut soup = PolygonSoup::new();
     soup.positions = mesh.positions.clone();
@@ -286,7 +289,12 @@ pub(crate) fn bench_convert(mesh: &QuadMesh, runs: usize) -> Result<()> {
     for f in 1..soup.num_faces() {
         holed.push_face(soup.face(f));
     }
-    for (name, soup) in [("pairing", &soup), ("pairing + split", &holed)] {
+    let delaunay = zweibein::generate::irregular::delaunay_sphere_soup(1.0, mesh.faces.len(), 7);
+    for (name, soup) in [
+        ("pairing", &soup),
+        ("pairing + split", &holed),
+        ("Delaunay", &delaunay),
+    ] {
         let mut times = Vec::new();
         let mut summary = String::new();
         for _ in 0..runs {
