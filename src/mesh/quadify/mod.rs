@@ -214,7 +214,7 @@ pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
             origin,
         )
     } else {
-        converted_polygons(soup, &partner, &mut conversion, &mut from_non_quad)
+        converted_polygons(soup, edges, &partner, &mut conversion, &mut from_non_quad)
     };
     if !conversion.split {
         conversion.unchanged_quads = conversion.kept_quads;
@@ -235,6 +235,7 @@ pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
 /// are not quads (an unpaired triangle, an n-gon): split into quads ([`split`]).
 fn converted_polygons(
     soup: &PolygonSoup,
+    edges: &SortedEdges,
     partner: &[u32],
     conversion: &mut Conversion,
     from_non_quad: &mut Vec<bool>,
@@ -273,7 +274,12 @@ fn converted_polygons(
         .zip(&cut.whole_polys)
         .filter(|(p, &w)| w && p.edge_owner.iter().all(|&o| o == p.edge_owner[0]))
         .count();
-    conversion.new_points = Some(place_on_fit(soup, &mut cut.mesh.positions, &cut.sources));
+    conversion.new_points = Some(place_on_fit(
+        soup,
+        edges,
+        &mut cut.mesh.positions,
+        &cut.sources,
+    ));
     *from_non_quad = cut.from_non_quad;
     (cut.mesh, cut.origin)
 }

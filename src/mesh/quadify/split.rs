@@ -4,6 +4,7 @@
 use glam::DVec3;
 
 use super::{area, NewPoints, Poly};
+use crate::geometry::SortedEdges;
 use crate::mesh::fit::QuadricFit;
 use crate::mesh::{PolygonSoup, QuadMesh};
 
@@ -253,44 +254,16 @@ pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
 const FEATURE_ANGLE_COS: f64 = 0.866_025_403_784_438_6; // cos 30°
 
 /// Moves each new point (index `soup.positions.len() + i`, made from `sources[i]`) onto the
-/// mean of its sources' quadric fits, except at features; see [`NewPoints`].
+/// mean of its sources' quadric fits, except at features; see [`NewPoints`]. `edges` are
+/// `soup.sorted_edges()`.
 pub(super) fn place_on_fit(
     soup: &PolygonSoup,
+    edges: &SortedEdges,
     positions: &mut [DVec3],
     sources: &[Vec<u32>],
 ) -> NewPoints {
     use rayon::prelude::*;
     let n = soup.positions.len();
-    // Vertex → neighbours across edges, and area-weighted (Newell) normals.
-    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(2 * soup.face_indices.len());
-    let mut normals = vec![DVec3::ZERO; n];
-    for f in 0..soup.num_faces() {
-        let c = soup.face(f);
-        let mut newell = DVec3::ZERO;
-        for i in 0..c.len() {
-            let (a, b) = (c[i], c[(i + 1) % c.len()]);
-            pairs.push((a, b));
-            pairs.push((b, a));
-            newell += soup.positions[a as usize].cross(soup.positions[b as usize]);
-        }
-        for &v in c {
-            normals[v as usize] += newell;
-        }
-    }
-    pairs.par_sort_unstable();
-    pairs.dedup();
-    let mut start = vec![0usize; n + 1];
-    for &(a, _) in &pairs {
-        start[a as usize + 1] += 1;
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    let neighbours = |v: u32| {
-        pairs[start[v as usize]..start[v as usize + 1]]
-            .iter()
-            .map(|p| p.1)
-    };
     let used: Vec<bool> = {
         let mut u = vec![false; n];
         for s in sources {
@@ -300,6 +273,55 @@ pub(super) fn place_on_fit(
         }
         u
     };
+    // Vertex → neighbours across edges, each list ascending: the edges in their sorted
+    // order give each vertex its lower neighbours (as the higher end) before its higher
+    // ones (as the lower end), each in ascending order.
+    let mut start = vec![0usize; n + 1];
+    for run in edges.runs() {
+        let (a, b) = (run[0].low, run[0].high);
+        start[a as usize + 1] += 1;
+        if a != b {
+            start[b as usize + 1] += 1;
+        }
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut adjacent = vec![0u32; start[n]];
+    {
+        let mut fill = start.clone();
+        for run in edges.runs() {
+            let (a, b) = (run[0].low, run[0].high);
+            adjacent[fill[a as usize]] = b;
+            fill[a as usize] += 1;
+            if a != b {
+                adjacent[fill[b as usize]] = a;
+                fill[b as usize] += 1;
+            }
+        }
+    }
+    let neighbours = |v: u32| {
+        adjacent[start[v as usize]..start[v as usize + 1]]
+            .iter()
+            .copied()
+    };
+    // Area-weighted (Newell) normals of the vertices new points come from (the only ones
+    // read), each a sum over its faces in face order.
+    let mut normals = vec![DVec3::ZERO; n];
+    for f in 0..soup.num_faces() {
+        let c = soup.face(f);
+        if !c.iter().any(|&v| used[v as usize]) {
+            continue;
+        }
+        let mut newell = DVec3::ZERO;
+        for i in 0..c.len() {
+            let (a, b) = (c[i], c[(i + 1) % c.len()]);
+            newell += soup.positions[a as usize].cross(soup.positions[b as usize]);
+        }
+        for &v in c {
+            normals[v as usize] += newell;
+        }
+    }
     let fits: Vec<Option<QuadricFit>> = (0..n as u32)
         .into_par_iter()
         .map_init(
