@@ -34,28 +34,18 @@ impl Order {
     /// The faces of `soup` by the Morton code of their centroids in its bounding box, ten
     /// bits an axis (ties by face number).
     pub fn morton(soup: &PolygonSoup) -> Order {
-        let Some((lo, hi)) = soup.bounding_box() else {
+        if soup.bounding_box().is_none() {
             return Order::identity();
-        };
-        let size = (hi - lo).max_element();
-        let scale = if size > 0.0 { 1023.0 / size } else { 0.0 };
-        let mut keys: Vec<u64> = (0..soup.num_faces())
-            .into_par_iter()
-            .map(|f| {
-                let corners = soup.face(f);
-                let sum = corners
-                    .iter()
-                    .map(|&v| soup.positions[v as usize])
-                    .sum::<glam::DVec3>();
-                let c = (sum / corners.len() as f64 - lo) * scale;
-                let cell = |x: f64| (x.clamp(0.0, 1023.0) as u64) & 1023;
-                let code = spread(cell(c.x)) | spread(cell(c.y)) << 1 | spread(cell(c.z)) << 2;
-                code << 32 | f as u64
-            })
-            .collect();
-        keys.par_sort_unstable();
-        let outside: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
-        drop(keys);
+        }
+        let mut outside: Vec<u32> = (0..soup.num_faces() as u32).collect();
+        morton_sort(&mut outside, |f| {
+            let corners = soup.face(f as usize);
+            let sum = corners
+                .iter()
+                .map(|&v| soup.positions[v as usize])
+                .sum::<glam::DVec3>();
+            sum / corners.len() as f64
+        });
         let mut inside = vec![0u32; outside.len()];
         for (i, &f) in outside.iter().enumerate() {
             inside[f as usize] = i as u32;
@@ -122,6 +112,34 @@ impl Order {
         } else {
             self.outside[i as usize]
         }
+    }
+}
+
+/// Sorts `items` by the Morton code of their points `at(item)` in the points' bounding box,
+/// ten bits an axis (ties by item).
+pub(super) fn morton_sort(items: &mut [u32], at: impl Fn(u32) -> glam::DVec3 + Sync) {
+    let (lo, hi) = items.iter().fold(
+        (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+        |(lo, hi), &i| (lo.min(at(i)), hi.max(at(i))),
+    );
+    let size = (hi - lo).max_element();
+    let scale = if size > 0.0 && size.is_finite() {
+        1023.0 / size
+    } else {
+        0.0
+    };
+    let mut keys: Vec<u64> = items
+        .par_iter()
+        .map(|&i| {
+            let c = (at(i) - lo) * scale;
+            let cell = |x: f64| (x.clamp(0.0, 1023.0) as u64) & 1023;
+            let code = spread(cell(c.x)) | spread(cell(c.y)) << 1 | spread(cell(c.z)) << 2;
+            code << 32 | i as u64
+        })
+        .collect();
+    keys.par_sort_unstable();
+    for (item, key) in items.iter_mut().zip(keys) {
+        *item = key as u32;
     }
 }
 

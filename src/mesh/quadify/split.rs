@@ -250,6 +250,10 @@ pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
     out
 }
 
+/// Vertices this close in number are near each other on the surface, as in a file that
+/// numbers vertices near their neighbours.
+const NEAR_VERTICES: u32 = 64;
+
 /// Largest angle between source normals at which a new point still goes onto the fit.
 const FEATURE_ANGLE_COS: f64 = 0.866_025_403_784_438_6; // cos 30°
 
@@ -322,14 +326,31 @@ pub(super) fn place_on_fit(
             normals[v as usize] += newell;
         }
     }
-    let fits: Vec<Option<QuadricFit>> = (0..n as u32)
-        .into_par_iter()
+    // The fits, of the vertices new points come from only, in the order of their Morton
+    // codes when the vertex numbers are not near their neighbours' (a file numbering them
+    // at random): a ring's positions are then mostly read from cache. Which order the fits
+    // are made in changes none of them.
+    let mut fitted: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize]).collect();
+    let near = (0..n)
+        .map(|v| {
+            adjacent[start[v]..start[v + 1]]
+                .iter()
+                .filter(|&&w| w.abs_diff(v as u32) < NEAR_VERTICES)
+                .count()
+        })
+        .sum::<usize>();
+    if 2 * near < adjacent.len() {
+        super::order::morton_sort(&mut fitted, |v| soup.positions[v as usize]);
+    }
+    let mut slot = vec![u32::MAX; n];
+    for (i, &v) in fitted.iter().enumerate() {
+        slot[v as usize] = i as u32;
+    }
+    let fits: Vec<Option<QuadricFit>> = fitted
+        .par_iter()
         .map_init(
             || Vec::with_capacity(64),
-            |ring: &mut Vec<u32>, v| {
-                if !used[v as usize] {
-                    return None;
-                }
+            |ring: &mut Vec<u32>, &v| {
                 // The 2-ring, without v; rings are short, so a linear membership test beats
                 // sorting.
                 ring.clear();
@@ -350,6 +371,7 @@ pub(super) fn place_on_fit(
             },
         )
         .collect();
+    let fit = |v: u32| fits[slot[v as usize] as usize];
     let moved: Vec<Option<(DVec3, f64)>> = sources
         .par_iter()
         .enumerate()
@@ -365,7 +387,7 @@ pub(super) fn place_on_fit(
             }
             let mut sum = DVec3::ZERO;
             for &v in src {
-                sum += fits[v as usize]?.lift(flat);
+                sum += fit(v)?.lift(flat);
             }
             let p = sum / src.len() as f64;
             let size = (0..src.len())
