@@ -377,11 +377,22 @@ pub(super) fn place_on_fit(
         .enumerate()
         .map(|(i, src)| {
             let flat = positions[n + i];
-            let unit = |v: u32| normals[v as usize].normalize_or(DVec3::NAN);
-            let smooth = src.iter().all(|&a| {
-                let a = unit(a);
-                a.is_finite() && src.iter().all(|&b| a.dot(unit(b)) >= FEATURE_ANGLE_COS)
-            });
+            // The sources' unit normals, on the stack for an edge or a small face.
+            let unit_of = |v: &u32| normals[*v as usize].normalize_or(DVec3::NAN);
+            let mut few = [DVec3::ZERO; 8];
+            let many: Vec<DVec3>;
+            let unit: &[DVec3] = if src.len() <= few.len() {
+                for (u, v) in few.iter_mut().zip(src) {
+                    *u = unit_of(v);
+                }
+                &few[..src.len()]
+            } else {
+                many = src.iter().map(unit_of).collect();
+                &many
+            };
+            let smooth = unit
+                .iter()
+                .all(|a| a.is_finite() && unit.iter().all(|b| a.dot(*b) >= FEATURE_ANGLE_COS));
             if !smooth {
                 return None;
             }
