@@ -2,9 +2,9 @@
 //! near each other on the surface are already numbered near each other, else the order of
 //! their centroids along a Morton curve (and the vertices in the order those faces first
 //! use them). A search then reads few cache lines, and the patches of consecutive faces
-//! its reads are kept by ([`super::improve`]) are small pieces of surface. Nothing of the result depends on it: every order a result depends
-//! on (the candidates' tie-break, which triangles the searches start from first) is the
-//! file's.
+//! its reads are kept by ([`super::improve`]) are small pieces of surface. Nothing of the
+//! result depends on it: every order a result depends on (the candidates' tie-break,
+//! which triangles the searches start from first) is the file's.
 
 use rayon::prelude::*;
 
@@ -31,8 +31,8 @@ impl Order {
         }
     }
 
-    /// The faces of `soup` by the Morton code of their centroids in its bounding box, ten
-    /// bits an axis (ties by face number).
+    /// The faces of `soup` by the Morton code of their centroids in the centroids' bounding
+    /// box, ten bits an axis (ties by face number).
     pub fn morton(soup: &PolygonSoup) -> Order {
         if soup.bounding_box().is_none() {
             return Order::identity();
