@@ -7,6 +7,7 @@
 
 use super::order::Order;
 use super::pair::{Options, NONE};
+use crate::buckets::Buckets;
 use crate::mesh::PolygonSoup;
 
 /// The most matched pairs an improving cycle may pass through, and the most steps one
@@ -200,9 +201,10 @@ struct Memo {
     current: Vec<u32>,
     seen: Vec<u32>,
     search: u32,
-    /// The triangles at each vertex (offsets into `faces`), made at the first flip.
-    incident: Option<(Vec<u32>, Vec<u32>)>,
-    /// Whether failed searches are still kept (not after the epochs or the entries ran out).
+    /// The triangles at each vertex, made at the first flip.
+    incident: Option<Buckets>,
+    /// Whether failed searches are kept: when asked, and not once the epochs have run out
+    /// or where the triangles at the vertices cannot be listed (past `u32::MAX` corners).
     on: bool,
 }
 
@@ -273,19 +275,24 @@ impl Memo {
     /// A cycle through the triangles `path` was flipped: their mates and the valences at
     /// their corners changed, which every triangle at those corners reads.
     fn flipped(&mut self, soup: &PolygonSoup, order: &Order, path: &[u32]) {
-        if self.epoch == u32::MAX {
-            // No epoch left to tell later changes apart: search everywhere from now on.
+        if !self.on {
+            return;
+        }
+        if self.incident.is_none() {
+            self.incident = incident(soup, order);
+        }
+        // No epoch left to tell later changes apart, or no room to list the triangles at
+        // each vertex: search everywhere from now on.
+        let Some(incident) = self.incident.as_ref().filter(|_| self.epoch < u32::MAX) else {
             self.on = false;
             self.failed_at.fill(0);
             return;
-        }
+        };
         self.epoch += 1;
-        let (offsets, faces) = self.incident.get_or_insert_with(|| incident(soup, order));
         for &t in path {
             self.stamp[(t >> self.bits) as usize] = self.epoch;
             for &v in soup.face(order.outside(t) as usize) {
-                let at = offsets[v as usize] as usize..offsets[v as usize + 1] as usize;
-                for &f in &faces[at] {
+                for &f in incident.bucket(v as usize) {
                     self.stamp[(f >> self.bits) as usize] = self.epoch;
                 }
             }
@@ -293,26 +300,16 @@ impl Memo {
     }
 }
 
-/// The triangles at each vertex of `soup`: offsets (one a vertex, and one more) into the
-/// list of faces, by `order`'s inside numbers.
-fn incident(soup: &PolygonSoup, order: &Order) -> (Vec<u32>, Vec<u32>) {
-    let triangles = || (0..soup.num_faces()).filter(|&f| soup.face(f).len() == 3);
-    let mut offsets = vec![0u32; soup.positions.len() + 1];
-    for f in triangles() {
-        for &v in soup.face(f) {
-            offsets[v as usize + 1] += 1;
+/// The triangles at each vertex of `soup`, by `order`'s inside numbers, in the project's
+/// counting sort by vertex (faces that are not triangles put their corners in a bucket
+/// past the last vertex, which no lookup reads); `None` past `u32::MAX` corners.
+fn incident(soup: &PolygonSoup, order: &Order) -> Option<Buckets> {
+    let n = soup.positions.len() as u32;
+    crate::buckets::bucket_sort::<3>(soup.num_faces(), n as usize + 1, |f| {
+        let inside = order.inside(f as u32) as u64;
+        match *soup.face(f) {
+            [a, b, c] => [a, b, c].map(|v| (v, inside)),
+            _ => [(n, inside); 3],
         }
-    }
-    for v in 0..soup.positions.len() {
-        offsets[v + 1] += offsets[v];
-    }
-    let mut fill = offsets.clone();
-    let mut faces = vec![0u32; offsets[soup.positions.len()] as usize];
-    for f in triangles() {
-        for &v in soup.face(f) {
-            faces[fill[v as usize] as usize] = order.inside(f as u32);
-            fill[v as usize] += 1;
-        }
-    }
-    (offsets, faces)
+    })
 }
