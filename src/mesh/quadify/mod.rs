@@ -7,6 +7,7 @@
 //! ([`Quadified::origin`]), so values computed on the quads can be carried back to the input
 //! faces ([`Quadified::to_input_faces`]).
 
+mod blossom;
 mod improve;
 mod order;
 mod pair;
