@@ -34,9 +34,6 @@ impl Order {
     /// The faces of `soup` by the Morton code of their centroids in the centroids' bounding
     /// box, ten bits an axis (ties by face number).
     pub fn morton(soup: &PolygonSoup) -> Order {
-        if soup.bounding_box().is_none() {
-            return Order::identity();
-        }
         let mut outside: Vec<u32> = (0..soup.num_faces() as u32).collect();
         morton_sort(&mut outside, |f| {
             let corners = soup.face(f as usize);
@@ -113,6 +110,16 @@ impl Order {
             self.outside[i as usize]
         }
     }
+}
+
+/// Whether most of `pairs` — the numbers of neighbours on the surface — are within
+/// `within` of each other: a file that numbers faces or vertices near their neighbours,
+/// whose order is kept.
+pub(super) fn mostly_near(pairs: impl Iterator<Item = (u32, u32)>, within: u32) -> bool {
+    let (near, all) = pairs.fold((0usize, 0usize), |(near, all), (a, b)| {
+        (near + usize::from(a.abs_diff(b) < within), all + 1)
+    });
+    2 * near >= all
 }
 
 /// Sorts `items` by the Morton code of their points `at(item)` in the points' bounding box,

@@ -4,7 +4,7 @@
 use super::blossom::Graph;
 use super::improve::{Improver, PATCH_BITS};
 use super::join_corners;
-use super::order::Order;
+use super::order::{mostly_near, Order};
 use crate::geometry::SortedEdges;
 use crate::mesh::PolygonSoup;
 
@@ -187,11 +187,7 @@ fn pair_with(
     }
     // Faces numbered near their neighbours (most files) keep their numbers.
     let order = order.unwrap_or_else(|| {
-        let near = candidates
-            .iter()
-            .filter(|c| c.a.abs_diff(c.b) < NEAR)
-            .count();
-        if 2 * near >= candidates.len() {
+        if mostly_near(candidates.iter().map(|c| (c.a, c.b)), NEAR) {
             Order::identity()
         } else {
             Order::morton(soup)

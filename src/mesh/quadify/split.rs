@@ -3,6 +3,7 @@
 
 use glam::DVec3;
 
+use super::order::mostly_near;
 use super::{area, NewPoints, Poly};
 use crate::geometry::SortedEdges;
 use crate::mesh::fit::QuadricFit;
@@ -331,15 +332,8 @@ pub(super) fn place_on_fit(
     // at random): a ring's positions are then mostly read from cache. Which order the fits
     // are made in changes none of them.
     let mut fitted: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize]).collect();
-    let near = (0..n)
-        .map(|v| {
-            adjacent[start[v]..start[v + 1]]
-                .iter()
-                .filter(|&&w| w.abs_diff(v as u32) < NEAR_VERTICES)
-                .count()
-        })
-        .sum::<usize>();
-    if 2 * near < adjacent.len() {
+    let pairs = (0..n as u32).flat_map(|v| neighbours(v).map(move |w| (v, w)));
+    if !mostly_near(pairs, NEAR_VERTICES) {
         super::order::morton_sort(&mut fitted, |v| soup.positions[v as usize]);
     }
     let mut slot = vec![u32::MAX; n];
