@@ -8,13 +8,15 @@ use thiserror::Error;
 
 use crate::topology::ElementData;
 
-/// The stages of the work on a surface, in order: a formula's surface sampled, then the
-/// pipeline's stages.
+/// The stages of the work on a surface, in order: a formula's surface sampled, a file's
+/// faces prepared, then the pipeline's stages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
     /// A surface typed as a formula, sampled (and, on a lattice, projected).
     Sampling,
+    /// A file's faces (or a formula's lattice) repaired and converted to quads.
+    Preparing,
     /// Connectivity.
     Topology,
     /// The (n1, n2) labelling.
@@ -29,8 +31,9 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; 7] = [
         Stage::Sampling,
+        Stage::Preparing,
         Stage::Topology,
         Stage::Labelling,
         Stage::Frames,
@@ -41,6 +44,7 @@ impl Stage {
     pub fn name(self) -> &'static str {
         match self {
             Stage::Sampling => "sampling",
+            Stage::Preparing => "preparing",
             Stage::Topology => "topology",
             Stage::Labelling => "labelling",
             Stage::Frames => "frames",
@@ -67,6 +71,99 @@ pub trait Progress: Sync {
 /// Reports nowhere and never cancels.
 pub struct Silent;
 impl Progress for Silent {}
+
+/// A part of a stage: the reports of the work inside it, whatever stage they name, become
+/// `from + fraction × (to − from)` of `stage`; a cancel passes through. Work made of
+/// several steps gives each its part, and the steps report as if each were all there is.
+pub struct Part<'a> {
+    /// Where the reports go.
+    pub progress: &'a dyn Progress,
+    /// The stage they are reported as.
+    pub stage: Stage,
+    /// The stage's fraction done when this part starts.
+    pub from: f64,
+    /// The stage's fraction done when this part ends.
+    pub to: f64,
+}
+
+impl<'a> dyn Progress + 'a {
+    /// The part of this progress from `from` to `to` of `stage` (see [`Part`]).
+    pub fn part(&'a self, stage: Stage, from: f64, to: f64) -> Part<'a> {
+        Part {
+            progress: self,
+            stage,
+            from,
+            to,
+        }
+    }
+}
+
+impl Progress for Part<'_> {
+    fn report(&self, _stage: Stage, fraction: f64) {
+        let f = fraction.clamp(0.0, 1.0);
+        self.progress
+            .report(self.stage, self.from + f * (self.to - self.from));
+    }
+    fn step(&self, done: usize, total: usize, what: &str) {
+        self.progress.step(done, total, what);
+    }
+    fn cancelled(&self) -> bool {
+        self.progress.cancelled()
+    }
+}
+
+/// A serial loop's checks: at every [`CHUNK`]-th element it reports the fraction done and
+/// asks whether to stop, so that a cancel is seen within a chunk of elements.
+pub(crate) struct Ticks<'a> {
+    progress: &'a dyn Progress,
+    stage: Stage,
+    total: f64,
+    next: usize,
+}
+
+impl<'a> Ticks<'a> {
+    /// The checks of a loop over `n` elements of `stage`.
+    pub(crate) fn new(n: usize, stage: Stage, progress: &'a dyn Progress) -> Ticks<'a> {
+        Ticks {
+            progress,
+            stage,
+            total: n.max(1) as f64,
+            next: 0,
+        }
+    }
+
+    /// Element `i` is next: a report and a check when a chunk has passed since the last.
+    #[inline]
+    pub(crate) fn at(&mut self, i: usize) -> Result<(), Cancelled> {
+        if i < self.next {
+            return Ok(());
+        }
+        self.next = i + CHUNK;
+        self.progress.report(self.stage, i as f64 / self.total);
+        if self.progress.cancelled() {
+            Err(Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// `Err(Cancelled)` when the caller has asked to stop: the check between the steps of work.
+pub(crate) fn checkpoint(progress: &dyn Progress) -> Result<(), Cancelled> {
+    if progress.cancelled() {
+        Err(Cancelled)
+    } else {
+        Ok(())
+    }
+}
+
+/// What work run with [`Silent`] gave: it cannot have been cancelled.
+pub(crate) fn uncancelled<T>(result: Result<T, Cancelled>) -> T {
+    match result {
+        Ok(t) => t,
+        Err(Cancelled) => unreachable!("work run with Silent was cancelled"),
+    }
+}
 
 /// The work was abandoned at the caller's request.
 #[derive(Clone, Copy, Debug, Error, PartialEq, Eq)]

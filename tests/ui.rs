@@ -1213,6 +1213,52 @@ fn cancel_during_loading_keeps_the_previous_mesh() {
     assert!(app.results().is_some());
 }
 
+/// Cancel while a triangle mesh is being prepared (its triangles paired into quads: seconds
+/// on a big scan) stops the preparation inside it, where it is, with its progress shown on
+/// the way; the mesh before it stays and no later stage starts.
+#[test]
+fn cancel_while_preparing_a_file_keeps_the_previous_mesh() {
+    use zweibein::progress::Stage;
+    let dir = common::scratch("ui_cancel_prepare");
+    let path = dir.join("scan.obj");
+    let scan = zweibein::generate::irregular::delaunay_sphere_soup(1.0, 100_000, 3);
+    zweibein::mesh::obj::write(&scan, &path).unwrap();
+    let mut h = harness(Source::Builtin(BuiltIn::Torus, 6), false).unwrap();
+    settle(&mut h, computed);
+    h.state_mut().commands.push(Command::Open(path));
+    h.step();
+    // Wait until the preparation is under way (past its repairs), then cancel.
+    let start = Instant::now();
+    let preparing = |h: &Harness<'_, App>| {
+        let s = h.state().worker.status();
+        s.stages.get(&Stage::Preparing).copied().filter(|_| s.busy)
+    };
+    while !preparing(&h).is_some_and(|f| f > 0.15) {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the preparation never got under way"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    h.get_by_label_contains("preparing");
+    let at = preparing(&h).unwrap();
+    assert!(at < 1.0);
+    h.state_mut().commands.push(Command::Cancel);
+    let cancelled = Instant::now();
+    settle(&mut h, |a| !a.busy());
+    let took = cancelled.elapsed();
+    let status = h.state().worker.status();
+    let last = status.stages.get(&Stage::Preparing).copied();
+    assert!(last.is_none_or(|f| f < 1.0), "the preparation ran to {last:?}");
+    assert!(!status.stages.contains_key(&Stage::Topology), "the topology started");
+    assert!(took < Duration::from_secs(5), "cancel took {took:?}");
+    let app = h.state();
+    assert!(app.doc.as_ref().unwrap().loaded.name.contains("torus"));
+    assert!(app.messages.iter().any(|m| m.contains("loading cancelled")));
+    assert!(app.results().is_some());
+}
+
 /// Without a desktop file-dialog service, File ▸ Open, Export and Save screenshot use the
 /// in-app browser; the status bar says so; saving names the absolute path it wrote.
 #[test]

@@ -344,8 +344,11 @@ fn load(
     // named as the file numbers its elements); `exact` at the soup's vertices carried to
     // the quads'.
     let prepared_parts = |soup, path: &std::path::Path, exact: Option<&[f64]>| {
-        let prepared = mesh::prepare::prepare_with(soup, path, &input.repair)
-            .map_err(|e| Some(e.to_string()))?;
+        let prepared = mesh::prepare::prepare_reporting(soup, path, &input.repair, progress)
+            .map_err(|e| match e {
+                mesh::MeshError::Cancelled { .. } => None,
+                e => Some(e.to_string()),
+            })?;
         check()?;
         progress.report(Stage::Topology, 0.0);
         let mut pipeline =

@@ -55,7 +55,11 @@ pub(crate) fn compute(
     let load = t0.elapsed().as_secs_f64();
     let input_faces = loaded.soup.num_faces();
     let t0 = Instant::now();
-    let prepared = loaded.prepare()?;
+    let bar = Bar::for_faces(input_faces);
+    let prepared = loaded.prepare(bar.as_ref().map_or(&Silent, |b| b))?;
+    if let Some(b) = &bar {
+        b.0.finish_and_clear();
+    }
     let prepare = t0.elapsed().as_secs_f64();
     let inputs = export::input_files(loaded.path.as_deref());
     for out in exports.paths().chain(&exports.vertex_csv) {
@@ -83,10 +87,7 @@ pub(crate) fn compute(
         pipeline = pipeline.with_exact(k.clone());
     }
     let bar = Bar::for_faces(pipeline.mesh().faces.len());
-    let progress: &dyn Progress = match &bar {
-        Some(b) => b,
-        None => &Silent,
-    };
+    let progress: &dyn Progress = bar.as_ref().map_or(&Silent, |b| b);
     let t0 = Instant::now();
     let out = pipeline
         .run(options, progress)

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use zweibein::generate::Surface;
 use zweibein::mesh::prepare::Prepared;
 use zweibein::mesh::{self, PolygonSoup};
+use zweibein::progress::Progress;
 
 use super::args::Input;
 use super::{builtin_resolution, Usage};
@@ -95,12 +96,13 @@ impl Loaded {
     /// The soup moves into the preparation, and `soup` is left empty (no faces; read nothing
     /// from it afterwards): `compute` would otherwise hold the file's polygons twice beside
     /// the quads (44 bytes a quad).
-    pub fn prepare(&mut self) -> Result<Prepared> {
+    pub fn prepare(&mut self, progress: &dyn Progress) -> Result<Prepared> {
         let soup = std::mem::replace(&mut self.soup, PolygonSoup::new());
-        Ok(mesh::prepare::prepare_with(
+        Ok(mesh::prepare::prepare_reporting(
             soup,
             &self.path_or_name(),
             &self.repair,
+            progress,
         )?)
     }
 }

@@ -372,6 +372,13 @@ pub enum MeshError {
         /// What is wrong, in words.
         message: String,
     },
+    #[error("{}: cancelled", path.display())]
+    /// The work on the file was abandoned at the caller's request (see
+    /// [`prepare::prepare_reporting`]).
+    Cancelled {
+        /// The file.
+        path: PathBuf,
+    },
     /// A file whose layout contradicts itself (a binary header's counts against its size).
     #[error("{}: {message}", path.display())]
     Invalid {

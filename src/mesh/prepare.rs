@@ -9,10 +9,11 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use super::numbering::Numbering;
-use super::quadify::{quadify_with, Quadified};
-use super::repair::{repair, Options, Repairs};
+use super::quadify::{quadify_reporting, Quadified};
+use super::repair::{repair_reporting, Options, Repairs};
 use super::{MeshError, PolygonSoup, QuadMesh};
 use crate::geometry::SortedEdges;
+use crate::progress::{checkpoint, Cancelled, Progress, Silent, Stage};
 
 /// A surface ready for the engine.
 #[derive(Clone, Debug)]
@@ -92,10 +93,29 @@ pub fn prepare(soup: PolygonSoup, path: &Path) -> Result<Prepared, MeshError> {
 /// degenerate face or non-manifold edge is refused, naming it (a non-manifold vertex is
 /// refused by the topology).
 pub fn prepare_with(
-    mut soup: PolygonSoup,
+    soup: PolygonSoup,
     path: &Path,
     options: &Options,
 ) -> Result<Prepared, MeshError> {
+    prepare_reporting(soup, path, options, &Silent)
+}
+
+/// Where the repairs end, as a fraction of the preparation's progress (the conversion to
+/// quads, when needed, takes most of the rest).
+const REPAIRS_END: f64 = 0.1;
+
+/// As [`prepare_with`], reporting its progress as [`Stage::Preparing`] and stopping, within
+/// a chunk of faces of the conversion (between the passes of the repairs), when `progress`
+/// is cancelled: [`MeshError::Cancelled`].
+pub fn prepare_reporting(
+    mut soup: PolygonSoup,
+    path: &Path,
+    options: &Options,
+    progress: &dyn Progress,
+) -> Result<Prepared, MeshError> {
+    let cancelled = |_: Cancelled| MeshError::Cancelled {
+        path: path.to_path_buf(),
+    };
     let mut notes = std::mem::take(&mut soup.notes);
     // Extreme magnitudes are brought to about 1 for the repairs and the conversion (whose
     // areas would overflow or underflow), and back afterwards: exactly, powers of two.
@@ -111,7 +131,12 @@ pub fn prepare_with(
     }
     let input_faces = soup.num_faces();
     let input_vertices = soup.positions.len();
-    let mut repairs = repair(&mut soup, options);
+    let mut repairs = repair_reporting(
+        &mut soup,
+        options,
+        &progress.part(Stage::Preparing, 0.0, REPAIRS_END),
+    )
+    .map_err(cancelled)?;
     notes.extend(repairs.notes());
     if soup.num_faces() == 0 {
         if input_faces > 0 {
@@ -166,12 +191,21 @@ pub fn prepare_with(
         None => Some((0..input_vertices as u32).chain(copied_from).collect()),
     };
     // The quads as they are, or as the conversion made them.
-    let mut converted: Result<QuadMesh, Quadified> = soup.to_quad_mesh().map_err(|_| {
-        let edges = edges.unwrap_or_else(|| soup.sorted_edges());
-        let q = quadify_with(&soup, &edges);
-        notes.push(format!("converted to quads: {}", q.conversion.summary()));
-        q
-    });
+    let mut converted: Result<QuadMesh, Quadified> = match soup.to_quad_mesh() {
+        Ok(mesh) => Ok(mesh),
+        Err(_) => {
+            checkpoint(progress).map_err(cancelled)?;
+            let edges = edges.unwrap_or_else(|| soup.sorted_edges());
+            let q = quadify_reporting(
+                &soup,
+                &edges,
+                &progress.part(Stage::Preparing, REPAIRS_END, 1.0),
+            )
+            .map_err(cancelled)?;
+            notes.push(format!("converted to quads: {}", q.conversion.summary()));
+            Err(q)
+        }
+    };
     if scale != 1.0 {
         let back = 1.0 / scale;
         soup.positions.iter_mut().for_each(|p| *p *= back);
@@ -187,6 +221,7 @@ pub fn prepare_with(
         Ok(mesh) => (Arc::new(mesh), None),
         Err(q) => (q.mesh.clone(), Some(q)),
     };
+    progress.report(Stage::Preparing, 1.0);
     Ok(Prepared {
         soup,
         mesh,

@@ -4,6 +4,7 @@
 use super::order::Order;
 use super::pair::{Options, NONE};
 use crate::mesh::PolygonSoup;
+use crate::progress::{Cancelled, Progress, Stage, Ticks};
 
 /// The candidate-pair graph and Edmonds' blossom search for augmenting paths.
 pub(super) struct Graph<'a> {
@@ -44,12 +45,20 @@ impl Graph<'_> {
         self.options[v as usize].others()
     }
 
-    /// Augments from each unmatched triangle in turn, in the file's order.
-    pub fn augment_all(&mut self, soup: &PolygonSoup, order: &Order) {
+    /// Augments from each unmatched triangle in turn, in the file's order (a cancel is seen
+    /// within a chunk of roots, the matching then left as it is: valid, less grown).
+    pub fn augment_all(
+        &mut self,
+        soup: &PolygonSoup,
+        order: &Order,
+        progress: &dyn Progress,
+    ) -> Result<(), Cancelled> {
         let n = self.mate.len();
         let triangles = (0..n).filter(|&f| soup.face(f).len() == 3).count();
         let mut budget = triangles.saturating_mul(NODES_PER_TRIANGLE);
-        for root in (0..n as u32).map(|f| order.inside(f)) {
+        let mut ticks = Ticks::new(n, Stage::Preparing, progress);
+        for (f, root) in (0..n as u32).map(|f| (f, order.inside(f))) {
+            ticks.at(f as usize)?;
             if self.mate[root as usize] != NONE || self.neighbours(root).is_empty() || budget == 0 {
                 continue;
             }
@@ -68,6 +77,7 @@ impl Graph<'_> {
             }
             self.reset();
         }
+        Ok(())
     }
 
     fn touch(&mut self, v: u32) {

@@ -9,6 +9,7 @@ use super::order::Order;
 use super::pair::{Options, NONE};
 use crate::buckets::Buckets;
 use crate::mesh::PolygonSoup;
+use crate::progress::{Cancelled, Progress, Stage, Ticks};
 
 /// The most matched pairs an improving cycle may pass through, and the most steps one
 /// search for such a cycle may take.
@@ -84,12 +85,19 @@ impl<'a> Improver<'a> {
     }
 
     /// Searches from every matched triangle in turn (in the file's order) and flips each
-    /// improving cycle found, until a pass flips none (or `PASSES` passes).
-    pub fn run(&mut self) {
+    /// improving cycle found, until a pass flips none (or `PASSES` passes). Pass `p`
+    /// reports from 1 − 2⁻ᵖ to 1 − 2⁻⁽ᵖ⁺¹⁾ (each pass searches fewer starts than the last),
+    /// and a cancel is seen within a chunk of starts (the matching is then left as it is:
+    /// valid, less improved).
+    pub fn run(&mut self, progress: &dyn Progress) -> Result<(), Cancelled> {
         let n = self.mate.len();
-        for _pass in 0..PASSES {
+        for pass in 0..PASSES {
+            let share = 0.5f64.powi(pass as i32);
+            let part = progress.part(Stage::Preparing, 1.0 - share, 1.0 - share / 2.0);
+            let mut ticks = Ticks::new(n, Stage::Preparing, &part);
             let mut changed = false;
-            for start in (0..n as u32).map(|f| self.order.inside(f)) {
+            for (f, start) in (0..n as u32).map(|f| (f, self.order.inside(f))) {
+                ticks.at(f as usize)?;
                 if self.mate[start as usize] == NONE || self.memo.fails_again(start) {
                     continue;
                 }
@@ -118,6 +126,7 @@ impl<'a> Improver<'a> {
                 break;
             }
         }
+        Ok(())
     }
 
     /// Depth-first search for an improving alternating cycle through `start`; `gain` is the

@@ -20,6 +20,7 @@ use glam::DVec3;
 
 use super::{PolygonSoup, QuadMesh};
 use crate::geometry::SortedEdges;
+use crate::progress::{checkpoint, uncancelled, Cancelled, Progress, Silent, Stage};
 use pair::pair_triangles;
 use split::{place_on_fit, split};
 
@@ -167,8 +168,29 @@ pub fn quadify(soup: &PolygonSoup) -> Quadified {
 /// As [`quadify`], with the soup's sides sorted by edge already at hand (`edges` must be
 /// `soup.sorted_edges()`, as [`crate::mesh::prepare`] has it from its strict check).
 pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
+    uncancelled(quadify_reporting(soup, edges, &Silent))
+}
+
+/// Where the conversion's steps end, as fractions of its progress (about their shares of
+/// its time on an irregular mesh of a million triangles).
+const PAIRING_END: f64 = 0.75;
+const SPLIT_END: f64 = 0.85;
+/// The fits end here: the count of irregular vertices takes the rest.
+const FITS_END: f64 = 0.97;
+
+/// As [`quadify_with`], reporting its progress as [`Stage::Preparing`] and stopping,
+/// within a chunk of faces, when `progress` is cancelled.
+pub fn quadify_reporting(
+    soup: &PolygonSoup,
+    edges: &SortedEdges,
+    progress: &dyn Progress,
+) -> Result<Quadified, Cancelled> {
     let nf = soup.num_faces();
-    let pairs = pair_triangles(soup, edges);
+    let pairs = pair_triangles(
+        soup,
+        edges,
+        &progress.part(Stage::Preparing, 0.0, PAIRING_END),
+    )?;
     let mut conversion = Conversion {
         input_faces: nf,
         input_faces_by_arity: soup.faces_by_arity(),
@@ -215,7 +237,14 @@ pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
             origin,
         )
     } else {
-        converted_polygons(soup, edges, &partner, &mut conversion, &mut from_non_quad)
+        converted_polygons(
+            soup,
+            edges,
+            &partner,
+            &mut conversion,
+            &mut from_non_quad,
+            &progress.part(Stage::Preparing, PAIRING_END, FITS_END),
+        )?
     };
     if !conversion.split {
         conversion.unchanged_quads = conversion.kept_quads;
@@ -223,14 +252,19 @@ pub fn quadify_with(soup: &PolygonSoup, edges: &SortedEdges) -> Quadified {
     }
     debug_assert_eq!(from_non_quad.len(), mesh.faces.len());
     conversion.output_faces = mesh.faces.len();
+    checkpoint(progress)?;
     conversion.irregular_vertices = irregular_vertices(&mesh);
-    Quadified {
+    progress.report(Stage::Preparing, 1.0);
+    Ok(Quadified {
         mesh: Arc::new(mesh),
         origin,
         conversion,
         from_non_quad,
-    }
+    })
 }
+
+/// The quads of a conversion and where each came from ([`Quadified::origin`]).
+type Converted = (QuadMesh, Vec<[(u32, f64); 2]>);
 
 /// [`quadify_with`]'s polygons after pairing (each with the owners of its edges) when some
 /// are not quads (an unpaired triangle, an n-gon): split into quads ([`split`]).
@@ -240,7 +274,10 @@ fn converted_polygons(
     partner: &[u32],
     conversion: &mut Conversion,
     from_non_quad: &mut Vec<bool>,
-) -> (QuadMesh, Vec<[(u32, f64); 2]>) {
+    progress: &dyn Progress,
+) -> Result<Converted, Cancelled> {
+    // This part's own progress: the split to `SPLIT`, the fits after.
+    const SPLIT: f64 = (SPLIT_END - PAIRING_END) / (FITS_END - PAIRING_END);
     let mut polys: Vec<Poly> = Vec::with_capacity(partner.len());
     for (f, &p) in partner.iter().enumerate() {
         let corners = soup.face(f);
@@ -264,9 +301,10 @@ fn converted_polygons(
         }
     }
 
+    checkpoint(progress)?;
     conversion.split = true;
     conversion.irregular_introduced = polys.iter().filter(|p| p.corners.len() != 4).count();
-    let mut cut = split(soup, &polys);
+    let mut cut = split(soup, &polys, &progress.part(Stage::Preparing, 0.0, SPLIT))?;
     conversion.split_faces = cut.through_centre + cut.in_two;
     conversion.strip_quads = cut.in_two;
     conversion.crossed_quads = cut.in_four;
@@ -280,9 +318,10 @@ fn converted_polygons(
         edges,
         &mut cut.mesh.positions,
         &cut.sources,
-    ));
+        &progress.part(Stage::Preparing, SPLIT, 1.0),
+    )?);
     *from_non_quad = cut.from_non_quad;
-    (cut.mesh, cut.origin)
+    Ok((cut.mesh, cut.origin))
 }
 
 /// Interior vertices of valence ≠ 4 and boundary vertices of valence ≠ 2.

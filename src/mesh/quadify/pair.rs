@@ -7,6 +7,9 @@ use super::join_corners;
 use super::order::{mostly_near, Order};
 use crate::geometry::SortedEdges;
 use crate::mesh::PolygonSoup;
+use crate::progress::{
+    checkpoint, par_update, uncancelled, Cancelled, Progress, Silent, Stage, Ticks,
+};
 
 /// How badly two triangles make a quad: 0 for a planar rectangle; `None` when they make no
 /// convex quad or fold by more than 60°.
@@ -41,7 +44,7 @@ fn pair_score(soup: &PolygonSoup, t1: u32, t2: u32) -> Option<f64> {
 /// two triangles on a manifold edge whose quad is convex and folds by less than 60°. The
 /// pairing is a matching of this graph.
 pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
-    let mut pairs: Vec<(u32, u32)> = candidates(soup, &soup.sorted_edges())
+    let mut pairs: Vec<(u32, u32)> = uncancelled(candidates(soup, &soup.sorted_edges(), &Silent))
         .0
         .iter()
         .map(|c| (c.a.min(c.b), c.a.max(c.b)))
@@ -52,12 +55,21 @@ pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
 
 /// The candidate pairs in the order of their shared edges, and each vertex's edge count
 /// (`None` on the boundary or a non-manifold edge).
-fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<Option<i32>>) {
+fn candidates(
+    soup: &PolygonSoup,
+    edges: &SortedEdges,
+    progress: &dyn Progress,
+) -> Result<(Vec<Candidate>, Vec<Option<i32>>), Cancelled> {
     // Candidate pairs: edges shared by exactly two triangles (non-manifold edges are not
     // split edges). Each vertex's edge count and whether it is on the boundary.
     let mut candidates: Vec<Candidate> = Vec::new();
     let mut valence: Vec<Option<i32>> = vec![Some(0); soup.positions.len()];
+    let listing = progress.part(Stage::Preparing, 0.0, 0.5);
+    let mut ticks = Ticks::new(edges.sides().len(), Stage::Preparing, &listing);
+    let mut at = 0;
     for run in edges.runs() {
+        ticks.at(at)?;
+        at += run.len();
         let (va, vb) = (run[0].low, run[0].high);
         for v in [va, vb] {
             let n = &mut valence[v as usize];
@@ -78,14 +90,14 @@ fn candidates(soup: &PolygonSoup, edges: &SortedEdges) -> (Vec<Candidate>, Vec<O
             });
         }
     }
-    {
-        use rayon::prelude::*;
-        candidates.par_iter_mut().for_each(|c| {
-            c.score = pair_score(soup, c.a, c.b).unwrap_or(f64::NAN);
-        });
-    }
+    par_update(
+        &mut candidates,
+        Stage::Preparing,
+        &progress.part(Stage::Preparing, 0.5, 1.0),
+        |_, c| c.score = pair_score(soup, c.a, c.b).unwrap_or(f64::NAN),
+    )?;
     candidates.retain(|c| !c.score.is_nan());
-    (candidates, valence)
+    Ok((candidates, valence))
 }
 
 /// Each face's candidate pairs, best first: by score, then by the pair's triangles (as
@@ -122,7 +134,7 @@ fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options
 /// are free), found without sorting all the pairs: a pair is taken when neither triangle
 /// has a better free partner left (a locally dominant pair), which, in an order without
 /// ties, picks the pairs going down the sorted list picks.
-fn greedy(options: &[Options]) -> Vec<u32> {
+fn greedy(options: &[Options], progress: &dyn Progress) -> Result<Vec<u32>, Cancelled> {
     let n = options.len();
     let mut mate = vec![NONE; n];
     // Each triangle's first partner not yet matched: partners only ever get matched, so
@@ -138,7 +150,9 @@ fn greedy(options: &[Options]) -> Vec<u32> {
         o.others().get(i).copied().unwrap_or(NONE)
     };
     let mut stack = Vec::new();
+    let mut ticks = Ticks::new(n, Stage::Preparing, progress);
     for t0 in 0..n as u32 {
+        ticks.at(t0 as usize)?;
         stack.push(t0);
         while let Some(t) = stack.pop() {
             if mate[t as usize] != NONE {
@@ -160,15 +174,26 @@ fn greedy(options: &[Options]) -> Vec<u32> {
             }
         }
     }
-    mate
+    Ok(mate)
 }
 
 /// Pairs of triangles (lower face index first), a maximum matching of the candidate
 /// pairs ([`candidate_pairs`]) as far as the search budget allows, starting from the
-/// greedy matching by score.
-pub(super) fn pair_triangles(soup: &PolygonSoup, edges: &SortedEdges) -> Vec<(u32, u32)> {
-    pair_with(soup, edges, None, Some(PATCH_BITS))
+/// greedy matching by score. Reports its progress as [`Stage::Preparing`] and stops,
+/// within a chunk of faces, when cancelled.
+pub(super) fn pair_triangles(
+    soup: &PolygonSoup,
+    edges: &SortedEdges,
+    progress: &dyn Progress,
+) -> Result<Vec<(u32, u32)>, Cancelled> {
+    pair_with(soup, edges, None, Some(PATCH_BITS), progress)
 }
+
+/// Where the pairing's steps end, as fractions of its progress (about their shares of its
+/// time on an irregular mesh of a million triangles, where the improvement takes most).
+const CANDIDATES_END: f64 = 0.08;
+const GREEDY_END: f64 = 0.14;
+const AUGMENT_END: f64 = 0.2;
 
 /// [`pair_triangles`], its searches numbering the faces by `order` (by default: the
 /// file's numbers when most candidates are near in them, else a Morton order) and keeping
@@ -179,11 +204,16 @@ fn pair_with(
     edges: &SortedEdges,
     order: Option<Order>,
     remember: Option<u32>,
-) -> Vec<(u32, u32)> {
+    progress: &dyn Progress,
+) -> Result<Vec<(u32, u32)>, Cancelled> {
     let nf = soup.num_faces();
-    let (candidates, valence) = candidates(soup, edges);
+    let (candidates, valence) = candidates(
+        soup,
+        edges,
+        &progress.part(Stage::Preparing, 0.0, CANDIDATES_END),
+    )?;
     if candidates.is_empty() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     // Faces numbered near their neighbours (most files) keep their numbers.
     let order = order.unwrap_or_else(|| {
@@ -193,16 +223,25 @@ fn pair_with(
             Order::morton(soup)
         }
     });
+    checkpoint(progress)?;
     let options = options_of(nf, &candidates, &order);
     drop(candidates);
     let mut valence = order.vertex_data(valence);
-    let mut mate = greedy(&options);
+    checkpoint(progress)?;
+    let mut mate = greedy(
+        &options,
+        &progress.part(Stage::Preparing, CANDIDATES_END, GREEDY_END),
+    )?;
     let unmatched = (0..nf as u32)
         .any(|f| soup.face(f as usize).len() == 3 && mate[order.inside(f) as usize] == NONE);
     if unmatched {
         let mut graph = Graph::new(&options);
         graph.mate = mate;
-        graph.augment_all(soup, &order);
+        graph.augment_all(
+            soup,
+            &order,
+            &progress.part(Stage::Preparing, GREEDY_END, AUGMENT_END),
+        )?;
         mate = graph.mate;
     }
 
@@ -219,15 +258,20 @@ fn pair_with(
             }
         }
     }
-    Improver::new(soup, &options, &order, &mut mate, valence, remember).run();
+    Improver::new(soup, &options, &order, &mut mate, valence, remember).run(&progress.part(
+        Stage::Preparing,
+        AUGMENT_END,
+        1.0,
+    ))?;
+    progress.report(Stage::Preparing, 1.0);
 
-    (0..nf as u32)
+    Ok((0..nf as u32)
         .filter_map(|f| {
             let m = mate[order.inside(f) as usize];
             (m != NONE).then(|| (f, order.outside(m)))
         })
         .filter(|&(f, m)| f < m)
-        .collect()
+        .collect())
 }
 
 /// Faces this close in number are near each other on the surface, as a file that numbers
@@ -393,14 +437,14 @@ mod tests {
         }
         let mut ties = 0;
         for soup in &soups {
-            let (candidates, _) = candidates(soup, &soup.sorted_edges());
+            let (candidates, _) = candidates(soup, &soup.sorted_edges(), &Silent).unwrap();
             assert!(!candidates.is_empty());
             let options = options_of(
                 soup.num_faces(),
                 &candidates,
                 &super::super::order::Order::identity(),
             );
-            let mate = greedy(&options);
+            let mate = greedy(&options, &Silent).unwrap();
             assert_eq!(
                 mate,
                 greedy_by_the_sorted_list(soup.num_faces(), &candidates)
@@ -433,11 +477,11 @@ mod tests {
                 }
             }
             let edges = soup.sorted_edges();
-            let plain = pair_with(&soup, &edges, Some(Order::identity()), None);
+            let plain = pair_with(&soup, &edges, Some(Order::identity()), None, &Silent).unwrap();
             // The greedy matching's pairs, for counting what the improvement changed.
-            let (candidates, _) = candidates(&soup, &edges);
+            let (candidates, _) = candidates(&soup, &edges, &Silent).unwrap();
             let options = options_of(soup.num_faces(), &candidates, &Order::identity());
-            let greedy = greedy(&options);
+            let greedy = greedy(&options, &Silent).unwrap();
             let changed = plain
                 .iter()
                 .filter(|&&(a, b)| greedy[a as usize] != b)
@@ -451,9 +495,12 @@ mod tests {
                 (Order::morton(&soup), Some(0)),
                 (Order::morton(&soup), Some(PATCH_BITS)),
             ] {
-                assert_eq!(pair_with(&soup, &edges, Some(order), remember), plain);
+                assert_eq!(
+                    pair_with(&soup, &edges, Some(order), remember, &Silent).unwrap(),
+                    plain
+                );
             }
-            assert_eq!(pair_triangles(&soup, &edges), plain);
+            assert_eq!(pair_triangles(&soup, &edges, &Silent).unwrap(), plain);
         }
     }
 }

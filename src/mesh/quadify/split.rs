@@ -8,6 +8,7 @@ use super::{area, NewPoints, Poly};
 use crate::geometry::SortedEdges;
 use crate::mesh::fit::QuadricFit;
 use crate::mesh::{PolygonSoup, QuadMesh};
+use crate::progress::{checkpoint, par_fill, par_map, Cancelled, Progress, Stage, Ticks};
 
 /// Which edges of the paired mesh are split, by poly edge (`offsets[p] + k`): every edge of
 /// a face that is not a quad, then closed under two rules — an edge split on one side is
@@ -142,14 +143,19 @@ fn area_beside(poly: &[DVec3], a: DVec3, b: DVec3, side: DVec3) -> f64 {
 
 /// Faces that are not quads split into quads through their edge midpoints and centroid, the
 /// quads on the strips between them ([`split_edges`]) split in two (or in four where two
-/// strips cross), every other quad left whole.
-pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
+/// strips cross), every other quad left whole. A cancel is seen within a chunk of polys.
+pub(super) fn split(
+    soup: &PolygonSoup,
+    polys: &[Poly],
+    progress: &dyn Progress,
+) -> Result<Split, Cancelled> {
     let SplitEdges {
         offsets,
         split,
         edge,
         edges,
     } = split_edges(polys);
+    checkpoint(progress)?;
     let mut out = Split {
         mesh: QuadMesh {
             positions: soup.positions.clone(),
@@ -166,7 +172,11 @@ pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
     // Each edge's midpoint (a new point), made when a poly first asks for it.
     let mut midpoint = vec![u32::MAX; edges];
     let mut corner_points = Vec::new();
+    // The polys' loop after the edges' sort (about as long).
+    let polys_part = progress.part(Stage::Preparing, 0.4, 1.0);
+    let mut ticks = Ticks::new(polys.len(), Stage::Preparing, &polys_part);
     for (p, poly) in polys.iter().enumerate() {
+        ticks.at(p)?;
         let n = poly.corners.len();
         let cut = &split[offsets[p]..offsets[p + 1]];
         corner_points.clear();
@@ -248,7 +258,7 @@ pub(super) fn split(soup: &PolygonSoup, polys: &[Poly]) -> Split {
             out.in_four += 1;
         }
     }
-    out
+    Ok(out)
 }
 
 /// Vertices this close in number are near each other on the surface, as in a file that
@@ -260,14 +270,16 @@ const FEATURE_ANGLE_COS: f64 = 0.866_025_403_784_438_6; // cos 30°
 
 /// Moves each new point (index `soup.positions.len() + i`, made from `sources[i]`) onto the
 /// mean of its sources' quadric fits, except at features; see [`NewPoints`]. `edges` are
-/// `soup.sorted_edges()`.
+/// `soup.sorted_edges()`. The fits report the first half of the progress, the new points
+/// the second; a cancel is seen within a chunk of either (`positions` are then as they
+/// were).
 pub(super) fn place_on_fit(
     soup: &PolygonSoup,
     edges: &SortedEdges,
     positions: &mut [DVec3],
     sources: &[Vec<u32>],
-) -> NewPoints {
-    use rayon::prelude::*;
+    progress: &dyn Progress,
+) -> Result<NewPoints, Cancelled> {
     let n = soup.positions.len();
     let used: Vec<bool> = {
         let mut u = vec![false; n];
@@ -331,22 +343,27 @@ pub(super) fn place_on_fit(
     // codes when the vertex numbers are not near their neighbours' (a file numbering them
     // at random): a ring's positions are then mostly read from cache. Which order the fits
     // are made in changes none of them.
+    checkpoint(progress)?;
     let mut fitted: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize]).collect();
     let pairs = (0..n as u32).flat_map(|v| neighbours(v).map(move |w| (v, w)));
     if !mostly_near(pairs, NEAR_VERTICES) {
         super::order::morton_sort(&mut fitted, |v| soup.positions[v as usize]);
     }
+    checkpoint(progress)?;
     let mut slot = vec![u32::MAX; n];
     for (i, &v) in fitted.iter().enumerate() {
         slot[v as usize] = i as u32;
     }
-    let fits: Vec<Option<QuadricFit>> = fitted
-        .par_iter()
-        .map_init(
-            || Vec::with_capacity(64),
-            |ring: &mut Vec<u32>, &v| {
-                // The 2-ring, without v; rings are short, so a linear membership test beats
-                // sorting.
+    let fits: Vec<Option<QuadricFit>> = par_fill(
+        fitted.len(),
+        None,
+        Stage::Preparing,
+        &progress.part(Stage::Preparing, 0.0, 0.5),
+        |start, chunk| {
+            let mut ring: Vec<u32> = Vec::with_capacity(64);
+            for (slot, &v) in chunk.iter_mut().zip(&fitted[start..]) {
+                // The 2-ring, without v; rings are short, so a linear membership test
+                // beats sorting.
                 ring.clear();
                 ring.extend(neighbours(v));
                 let first = ring.len();
@@ -357,19 +374,22 @@ pub(super) fn place_on_fit(
                         }
                     }
                 }
-                QuadricFit::new(
+                *slot = QuadricFit::new(
                     soup.positions[v as usize],
                     normals[v as usize].normalize_or(DVec3::NAN),
                     ring.iter().map(|&w| soup.positions[w as usize]),
-                )
-            },
-        )
-        .collect();
+                );
+            }
+        },
+    )?;
     let fit = |v: u32| fits[slot[v as usize] as usize];
-    let moved: Vec<Option<(DVec3, f64)>> = sources
-        .par_iter()
-        .enumerate()
-        .map(|(i, src)| {
+    let moved: Vec<Option<(DVec3, f64)>> = par_map(
+        sources.len(),
+        None,
+        Stage::Preparing,
+        &progress.part(Stage::Preparing, 0.5, 1.0),
+        |i| {
+            let src = &sources[i];
             let flat = positions[n + i];
             // The sources' unit normals, on the stack for an edge or a small face.
             let unit_of = |v: &u32| normals[*v as usize].normalize_or(DVec3::NAN);
@@ -402,8 +422,8 @@ pub(super) fn place_on_fit(
                 })
                 .fold(0.0f64, f64::max);
             p.is_finite().then(|| (p, flat.distance(p) / size))
-        })
-        .collect();
+        },
+    )?;
     let mut report = NewPoints {
         placement: "quadric-fit",
         ..Default::default()
@@ -418,5 +438,5 @@ pub(super) fn place_on_fit(
             None => report.flat += 1,
         }
     }
-    report
+    Ok(report)
 }

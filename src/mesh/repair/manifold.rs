@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use super::{Repairs, SmallComponent, Work, SMALL_COMPONENT};
 use crate::mesh::disjoint::DisjointSets;
 use crate::mesh::PolygonSoup;
+use crate::progress::{checkpoint, Cancelled, Progress, Stage, Ticks};
 
 /// For every vertex, its corners' two edges as (other end, corner), sorted: a counting
 /// sort by vertex, then a small sort per vertex (linear in the corners, unlike one sort of
@@ -155,10 +156,24 @@ fn corner_towards(soup: &PolygonSoup, f: usize, corner: u32, b: u32) -> u32 {
 
 /// Detaches faces from non-manifold edges, splits non-manifold vertices, lists small
 /// components.
-pub(super) fn mend(work: &mut Work, report: &mut Repairs) {
+/// A cancel is seen between the steps of each pass and within a chunk of vertices of its
+/// serial loops; the soup is then left part-mended.
+pub(super) fn mend(
+    work: &mut Work,
+    report: &mut Repairs,
+    progress: &dyn Progress,
+) -> Result<(), Cancelled> {
     let mut first = true;
     loop {
-        let decisions = split(work, report, first);
+        // The first pass reports its progress; the rare later ones (each after dropping a
+        // face) stay at its end.
+        let from = if first { 0.0 } else { 1.0 };
+        let decisions = split(
+            work,
+            report,
+            first,
+            &progress.part(Stage::Preparing, from, 1.0),
+        )?;
         first = false;
         // A face that still shares the edge with the kept pair after the split (its corners
         // at both ends have the same vertices as the pair's) was tied to the sheet around
@@ -181,7 +196,7 @@ pub(super) fn mend(work: &mut Work, report: &mut Repairs) {
             }
         }
         if !any {
-            return;
+            return Ok(());
         }
         for (f, _) in drop.iter().enumerate().filter(|d| *d.1) {
             report
@@ -271,9 +286,15 @@ fn fans_at(
 /// One pass: decides the pair kept on each non-manifold edge (when `first`, reporting it),
 /// gives every fan after a vertex's first a new vertex, and lists the small components.
 /// Returns the decisions.
-fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
+fn split(
+    work: &mut Work,
+    report: &mut Repairs,
+    first: bool,
+    progress: &dyn Progress,
+) -> Result<Vec<Decision>, Cancelled> {
     let soup = &*work.soup;
     let around = Around::new(soup);
+    checkpoint(progress)?;
     let corner_face = corner_faces(soup);
     // Non-manifold edges, found in parallel, decided in order.
     #[allow(clippy::type_complexity)]
@@ -318,9 +339,13 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
             pair,
         });
     }
+    checkpoint(progress)?;
     // Components: faces joined across every edge (on a non-manifold one, the kept pair).
     let mut components = DisjointSets::new(soup.num_faces());
+    let joining = progress.part(Stage::Preparing, 0.25, 0.75);
+    let mut ticks = Ticks::new(around.vertices(), Stage::Preparing, &joining);
     for a in 0..around.vertices() {
+        ticks.at(a)?;
         for run in around.runs(a) {
             let b = run[0].0;
             if (a as u32) > b {
@@ -350,6 +375,7 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
         })
         .flatten()
         .collect();
+    checkpoint(progress)?;
     for (v, fans) in split_at {
         let first_copy = work.soup.positions.len() as u32;
         // A copy of a copy (a later pass) copies the same input vertex.
@@ -378,7 +404,10 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
     let nf = work.soup.num_faces();
     report.small_components = Default::default();
     let mut size = vec![0usize; nf];
+    let counting = progress.part(Stage::Preparing, 0.75, 1.0);
+    let mut ticks = Ticks::new(nf, Stage::Preparing, &counting);
     for f in 0..nf as u32 {
+        ticks.at(f as usize)?;
         size[components.find(f) as usize] += 1;
     }
     let roots: Vec<usize> = (0..nf).filter(|&f| size[f] > 0).collect();
@@ -396,5 +425,5 @@ fn split(work: &mut Work, report: &mut Repairs, first: bool) -> Vec<Decision> {
             report.small_components.add(c);
         }
     }
-    decisions
+    Ok(decisions)
 }

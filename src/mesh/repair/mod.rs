@@ -30,6 +30,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::PolygonSoup;
+use crate::progress::{checkpoint, uncancelled, Cancelled, Progress, Silent, Stage};
 
 pub use faces::{NEEDLE, SLIVER};
 
@@ -384,6 +385,21 @@ impl Work<'_> {
 /// the soup's before the repair; vertices stay numbered as they were (unused ones are left
 /// for `prepare` to drop), copies made by splits come after them.
 pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
+    uncancelled(repair_reporting(soup, options, &Silent))
+}
+
+/// As [`repair`], asking `progress` between its passes whether to stop (the soup is then
+/// left part-repaired) and reporting each pass done as a share of [`Stage::Preparing`].
+pub fn repair_reporting(
+    soup: &mut PolygonSoup,
+    options: &Options,
+    progress: &dyn Progress,
+) -> Result<Repairs, Cancelled> {
+    let done = |fraction| {
+        progress.report(Stage::Preparing, fraction);
+        checkpoint(progress)
+    };
+    done(0.0)?;
     let mut report = Repairs::default();
     let base = soup.first_number;
     let mut work = Work {
@@ -394,13 +410,20 @@ pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
     };
     if let Some(tolerance) = options.weld_tolerance {
         faces::weld_within(&mut work, tolerance, &mut report);
+        done(0.25)?;
     }
     if !options.strict {
         faces::mend_degenerate(&mut work, &mut report);
+        done(0.5)?;
     }
     faces::drop_duplicates(&mut work, &mut report);
+    done(0.75)?;
     if !options.strict {
-        manifold::mend(&mut work, &mut report);
+        manifold::mend(
+            &mut work,
+            &mut report,
+            &progress.part(Stage::Preparing, 0.75, 1.0),
+        )?;
     }
     // The passes rebuild the soup; it keeps the file's numbering.
     work.soup.first_number = base;
@@ -426,5 +449,6 @@ pub fn repair(soup: &mut PolygonSoup, options: &Options) -> Repairs {
     report.touched = touched;
     report.face_origin = work.origin;
     report.number_from(base as usize);
-    report
+    progress.report(Stage::Preparing, 1.0);
+    Ok(report)
 }
