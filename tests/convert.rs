@@ -701,7 +701,10 @@ fn preparing_reports_its_progress_and_stops_where_it_is_cancelled() {
         .chain([1.0 - at_checks.last().unwrap()])
         .fold(0.0f64, f64::max);
     println!("{checks} checks, at most {widest:.3} of the progress between two");
-    assert!(widest <= 0.1, "{widest} of the progress passed without a check");
+    assert!(
+        widest <= 0.1,
+        "{widest} of the progress passed without a check"
+    );
 
     let threads = rayon::current_num_threads();
     for k in (0..checks).step_by(checks.div_ceil(25)) {

@@ -1250,8 +1250,14 @@ fn cancel_while_preparing_a_file_keeps_the_previous_mesh() {
     let took = cancelled.elapsed();
     let status = h.state().worker.status();
     let last = status.stages.get(&Stage::Preparing).copied();
-    assert!(last.is_none_or(|f| f < 1.0), "the preparation ran to {last:?}");
-    assert!(!status.stages.contains_key(&Stage::Topology), "the topology started");
+    assert!(
+        last.is_none_or(|f| f < 1.0),
+        "the preparation ran to {last:?}"
+    );
+    assert!(
+        !status.stages.contains_key(&Stage::Topology),
+        "the topology started"
+    );
     assert!(took < Duration::from_secs(5), "cancel took {took:?}");
     let app = h.state();
     assert!(app.doc.as_ref().unwrap().loaded.name.contains("torus"));

@@ -203,32 +203,36 @@ pub fn quadify_reporting(
         partner[b as usize] = a;
     }
     let mut from_non_quad = Vec::new();
+    // Counted from the soup when every face pairs or is a quad.
+    let mut irregular = None;
     let (mesh, origin) = if partner
         .iter()
         .enumerate()
         .all(|(f, &p)| p != u32::MAX || soup.face(f).len() == 4)
     {
         // Every face pairs or is a quad (a triangle mesh split from quads): the quads
-        // straight away, in the order the polygons below would give them, without a
-        // polygon record (two small vectors) per quad.
-        let mut faces = Vec::with_capacity(nf - pairs.len());
-        let mut origin = Vec::with_capacity(nf - pairs.len());
-        for (f, &p) in partner.iter().enumerate() {
-            let f = f as u32;
-            if p != u32::MAX {
-                if p < f {
-                    continue; // emitted with its partner
+        // straight away, in parallel and in the order the polygons below would give them,
+        // without a polygon record (two small vectors) per quad.
+        use rayon::prelude::*;
+        let (faces, origin): (Vec<[u32; 4]>, Origins) = partner
+            .par_iter()
+            .enumerate()
+            .filter_map(|(f, &p)| {
+                let f = f as u32;
+                if p == u32::MAX {
+                    let c = soup.face(f as usize);
+                    Some(([c[0], c[1], c[2], c[3]], whole_origin_of(soup, &[f; 4])))
+                } else if f < p {
+                    let origin = whole_origin_of(soup, &[f, f, p, p]);
+                    Some((join_corners(soup, f, p), origin))
+                } else {
+                    None // emitted with its partner
                 }
-                faces.push(join_corners(soup, f, p));
-                origin.push(whole_origin_of(soup, &[f, f, p, p]));
-                conversion.paired += 1;
-            } else {
-                let c = soup.face(f as usize);
-                faces.push([c[0], c[1], c[2], c[3]]);
-                origin.push(whole_origin_of(soup, &[f; 4]));
-                conversion.kept_quads += 1;
-            }
-        }
+            })
+            .unzip();
+        conversion.paired = pairs.len();
+        conversion.kept_quads = faces.len() - pairs.len();
+        irregular = Some(irregular_when_paired(soup, edges, &pairs));
         (
             QuadMesh {
                 positions: soup.positions.clone(),
@@ -253,7 +257,13 @@ pub fn quadify_reporting(
     debug_assert_eq!(from_non_quad.len(), mesh.faces.len());
     conversion.output_faces = mesh.faces.len();
     checkpoint(progress)?;
-    conversion.irregular_vertices = irregular_vertices(&mesh);
+    conversion.irregular_vertices = match irregular {
+        Some(count) => {
+            debug_assert_eq!(count, irregular_vertices(&mesh));
+            count
+        }
+        None => irregular_vertices(&mesh),
+    };
     progress.report(Stage::Preparing, 1.0);
     Ok(Quadified {
         mesh: Arc::new(mesh),
@@ -263,8 +273,11 @@ pub fn quadify_reporting(
     })
 }
 
-/// The quads of a conversion and where each came from ([`Quadified::origin`]).
-type Converted = (QuadMesh, Vec<[(u32, f64); 2]>);
+/// Where each quad came from ([`Quadified::origin`]).
+type Origins = Vec<[(u32, f64); 2]>;
+
+/// The quads of a conversion and where each came from.
+type Converted = (QuadMesh, Origins);
 
 /// [`quadify_with`]'s polygons after pairing (each with the owners of its edges) when some
 /// are not quads (an unpaired triangle, an n-gon): split into quads ([`split`]).
@@ -322,6 +335,37 @@ fn converted_polygons(
     )?);
     *from_non_quad = cut.from_non_quad;
     Ok((cut.mesh, cut.origin))
+}
+
+/// [`irregular_vertices`] of the quads that `pairs` of triangles and the other faces (all
+/// quads) of `soup` make, from the soup's sorted sides (`edges`) without sorting the quads'
+/// edges: a quad edge is a side of the soup's other than a pair's shared edge (whose run is
+/// the pair's two sides), on as many faces; a vertex has the soup's corners less one for
+/// each pair whose shared edge ends there.
+fn irregular_when_paired(soup: &PolygonSoup, edges: &SortedEdges, pairs: &[(u32, u32)]) -> usize {
+    let n = soup.positions.len();
+    let mut boundary = vec![false; n];
+    for run in edges.runs() {
+        if run.len() == 1 {
+            boundary[run[0].low as usize] = true;
+            boundary[run[0].high as usize] = true;
+        }
+    }
+    let mut valence = vec![0u32; n];
+    for &v in &soup.face_indices {
+        valence[v as usize] += 1;
+    }
+    for &(a, b) in pairs {
+        let other = soup.face(b as usize);
+        for &v in soup.face(a as usize) {
+            if other.contains(&v) {
+                valence[v as usize] -= 1;
+            }
+        }
+    }
+    (0..n)
+        .filter(|&v| valence[v] > 0 && valence[v] != if boundary[v] { 2 } else { 4 })
+        .count()
 }
 
 /// Interior vertices of valence ≠ 4 and boundary vertices of valence ≠ 2.
@@ -391,13 +435,18 @@ fn whole_origin_of(soup: &PolygonSoup, owners: &[u32]) -> [(u32, f64); 2] {
     match owners.iter().find(|&&o| o != first) {
         None => [(first, 1.0), (first, 0.0)],
         Some(&second) => {
+            // The face's corners on the stack (a triangle or a quad here).
             let a = |f: u32| {
-                let pts: Vec<DVec3> = soup
-                    .face(f as usize)
-                    .iter()
-                    .map(|&v| soup.positions[v as usize])
-                    .collect();
-                polygon_area(&pts)
+                let c = soup.face(f as usize);
+                let mut few = [DVec3::ZERO; 4];
+                if c.len() > few.len() {
+                    let pts: Vec<DVec3> = c.iter().map(|&v| soup.positions[v as usize]).collect();
+                    return polygon_area(&pts);
+                }
+                for (p, &v) in few.iter_mut().zip(c) {
+                    *p = soup.positions[v as usize];
+                }
+                polygon_area(&few[..c.len()])
             };
             [(first, a(first)), (second, a(second))]
         }
@@ -422,4 +471,37 @@ fn join_corners(soup: &PolygonSoup, t1: u32, t2: u32) -> [u32; 4] {
     let r2 = *b.iter().find(|&&v| v != p && v != q).unwrap_or(&r1);
     // t1 runs p → q → r1; the quad keeps q → r1 → p from t1 and p → r2 → q from t2.
     [q, r1, p, r2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The irregular vertices counted from the soup when every face pairs or is a quad are
+    /// those counted on the quads' sorted edges: on a closed cube-sphere (its eight corners
+    /// of valence 3) and on half of it (three of the cube's faces: a boundary),
+    /// two thirds of its quads split into triangles, the rest kept.
+    #[test]
+    fn irregular_vertices_from_the_soup_are_those_of_the_quads() {
+        let sphere = crate::generate::cube_sphere(6).mesh;
+        for keep in [sphere.faces.len(), sphere.faces.len() / 2] {
+            let mut soup = PolygonSoup::new();
+            soup.positions = sphere.positions.clone();
+            for (f, q) in sphere.faces[..keep].iter().enumerate() {
+                if f % 3 == 0 {
+                    soup.push_face(q);
+                } else {
+                    soup.push_face(&[q[0], q[1], q[2]]);
+                    soup.push_face(&[q[0], q[2], q[3]]);
+                }
+            }
+            let q = quadify(&soup);
+            assert!(!q.conversion.split, "every triangle paired");
+            assert_eq!(q.conversion.irregular_vertices, irregular_vertices(&q.mesh));
+            // Half: the corner the three faces share (valence 3) and their three outer
+            // corners on the boundary (valence 1).
+            let expected = if keep == sphere.faces.len() { 8 } else { 4 };
+            assert_eq!(q.conversion.irregular_vertices, expected);
+        }
+    }
 }
