@@ -156,6 +156,7 @@ fn corner_towards(soup: &PolygonSoup, f: usize, corner: u32, b: u32) -> u32 {
 
 /// Detaches faces from non-manifold edges, splits non-manifold vertices, lists small
 /// components.
+///
 /// A cancel is seen between the steps of each pass and within a chunk of vertices of its
 /// serial loops; the soup is then left part-mended.
 pub(super) fn mend(
