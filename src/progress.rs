@@ -8,11 +8,13 @@ use thiserror::Error;
 
 use crate::topology::ElementData;
 
-/// The stages of the work on a surface, in order: a formula's surface sampled, a file's
-/// faces prepared, then the pipeline's stages.
+/// The stages of the work on a surface, in order: a file read (or a formula's surface
+/// sampled), its faces prepared, then the pipeline's stages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
+    /// A file read and parsed.
+    Reading,
     /// A surface typed as a formula, sampled (and, on a lattice, projected).
     Sampling,
     /// A file's faces (or a formula's lattice) repaired and converted to quads.
@@ -31,7 +33,8 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Stage; 7] = [
+    pub const ALL: [Stage; 8] = [
+        Stage::Reading,
         Stage::Sampling,
         Stage::Preparing,
         Stage::Topology,
@@ -43,6 +46,7 @@ impl Stage {
     /// Its name on screen.
     pub fn name(self) -> &'static str {
         match self {
+            Stage::Reading => "reading",
             Stage::Sampling => "sampling",
             Stage::Preparing => "preparing",
             Stage::Topology => "topology",
@@ -194,6 +198,15 @@ impl<'a> Chunks<'a> {
             total: n.div_ceil(CHUNK).max(1) as f64,
             done: AtomicUsize::new(0),
             skipped: AtomicBool::new(false),
+        }
+    }
+
+    /// The protocol of a loop over `n` pieces of work of its own size (a file's chunks of
+    /// lines), each reported as one.
+    pub(crate) fn pieces(n: usize, stage: Stage, progress: &'a dyn Progress) -> Chunks<'a> {
+        Chunks {
+            total: n.max(1) as f64,
+            ..Chunks::new(0, stage, progress)
         }
     }
 

@@ -610,51 +610,6 @@ proptest::proptest! {
     }
 }
 
-/// Records a preparation's reports and cancellation checks; cancels from the `cancel_at`-th
-/// check on.
-struct Recorder {
-    reports: std::sync::Mutex<Vec<(zweibein::progress::Stage, f64)>>,
-    checks: std::sync::atomic::AtomicUsize,
-    cancel_at: Option<usize>,
-    reports_after_cancel: std::sync::atomic::AtomicUsize,
-    /// The fraction last reported when each check came.
-    at_checks: std::sync::Mutex<Vec<f64>>,
-}
-
-impl Recorder {
-    fn new(cancel_at: Option<usize>) -> Recorder {
-        Recorder {
-            reports: Default::default(),
-            checks: Default::default(),
-            cancel_at,
-            reports_after_cancel: Default::default(),
-            at_checks: Default::default(),
-        }
-    }
-    fn stopping(&self) -> bool {
-        use std::sync::atomic::Ordering::Relaxed;
-        self.cancel_at
-            .is_some_and(|k| self.checks.load(Relaxed) > k)
-    }
-}
-
-impl zweibein::progress::Progress for Recorder {
-    fn report(&self, stage: zweibein::progress::Stage, fraction: f64) {
-        use std::sync::atomic::Ordering::Relaxed;
-        if self.stopping() {
-            self.reports_after_cancel.fetch_add(1, Relaxed);
-        }
-        self.reports.lock().unwrap().push((stage, fraction));
-    }
-    fn cancelled(&self) -> bool {
-        use std::sync::atomic::Ordering::Relaxed;
-        self.checks.fetch_add(1, Relaxed);
-        let last = self.reports.lock().unwrap().last().map_or(0.0, |r| r.1);
-        self.at_checks.lock().unwrap().push(last);
-        self.stopping()
-    }
-}
-
 /// Preparing a defective triangle soup (repairs, pairing with its augmenting and improving
 /// searches, the split and the fits all run) reports one stage, `preparing`, whose fraction
 /// only grows and ends at 1, and gives the mesh preparing it silently gives. Cancelled at
@@ -677,7 +632,7 @@ fn preparing_reports_its_progress_and_stops_where_it_is_cancelled() {
     assert!(silent.quadified.as_ref().unwrap().conversion.split);
     assert!(silent.repairs.non_manifold_edges.count > 0);
 
-    let full = Recorder::new(None);
+    let full = common::Recorder::new(None);
     let reported = prepare_reporting(soup.clone(), path, &options, &full).unwrap();
     assert_eq!(reported.mesh.positions, silent.mesh.positions);
     assert_eq!(reported.mesh.faces, silent.mesh.faces);
@@ -694,12 +649,7 @@ fn preparing_reports_its_progress_and_stops_where_it_is_cancelled() {
     let checks = full.checks.into_inner();
     assert!(checks > 50, "{checks} checks");
     // Checks all the way: no tenth of the progress passes without one.
-    let at_checks = full.at_checks.into_inner().unwrap();
-    let widest = at_checks
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .chain([1.0 - at_checks.last().unwrap()])
-        .fold(0.0f64, f64::max);
+    let widest = common::widest_unchecked(&full.at_checks.into_inner().unwrap());
     println!("{checks} checks, at most {widest:.3} of the progress between two");
     assert!(
         widest <= 0.1,
@@ -708,7 +658,7 @@ fn preparing_reports_its_progress_and_stops_where_it_is_cancelled() {
 
     let threads = rayon::current_num_threads();
     for k in (0..checks).step_by(checks.div_ceil(25)) {
-        let cut = Recorder::new(Some(k));
+        let cut = common::Recorder::new(Some(k));
         match prepare_reporting(soup.clone(), path, &options, &cut) {
             Err(mesh::MeshError::Cancelled { path: p }) => assert_eq!(p, path),
             other => panic!(

@@ -713,3 +713,46 @@ fn gltf_node_dags_are_bounded_before_expanding() {
     let soup = zweibein::mesh::gltf::read_bytes(Path::new("chain.gltf"), chain.as_bytes()).unwrap();
     assert_eq!(soup.num_faces(), 1);
 }
+
+/// Reading a big plain OBJ reports one stage, `reading`, whose fraction only grows and ends
+/// at 1, with checks all the way (the file's blocks of bytes, then the parse's chunks of
+/// lines), and gives what reading it silently gives. Cancelled at any of its checks, it
+/// stops there: `MeshError::Cancelled` naming the file.
+#[test]
+fn reading_reports_its_progress_and_stops_where_it_is_cancelled() {
+    use zweibein::progress::Stage;
+    let dir = common::scratch("read_progress");
+    let path = dir.join("scan.obj");
+    let scan = zweibein::generate::irregular::delaunay_sphere_soup(1.0, 250_000, 2);
+    mesh::obj::write(&scan, &path).unwrap();
+    let size = std::fs::metadata(&path).unwrap().len();
+    assert!(size > 24 << 20, "{size} bytes: several blocks");
+    let grid = mesh::grid::GridOptions::default();
+    let silent = mesh::read(&path).unwrap();
+
+    let full = common::Recorder::new(None);
+    assert_eq!(mesh::read_reporting(&path, &grid, &full).unwrap(), silent);
+    let reports = full.reports.into_inner().unwrap();
+    assert!(reports.iter().all(|r| r.0 == Stage::Reading));
+    assert!(
+        reports.windows(2).all(|w| w[0].1 <= w[1].1),
+        "the fraction went back"
+    );
+    assert_eq!(reports.last().map(|r| r.1), Some(1.0));
+    let widest = common::widest_unchecked(&full.at_checks.into_inner().unwrap());
+    assert!(
+        widest <= 0.1,
+        "{widest} of the progress passed without a check"
+    );
+    let checks = full.checks.into_inner();
+    for k in (0..checks).step_by(checks.div_ceil(20)) {
+        let cut = common::Recorder::new(Some(k));
+        match mesh::read_reporting(&path, &grid, &cut) {
+            Err(MeshError::Cancelled { path: p }) => assert_eq!(p, path),
+            other => panic!(
+                "cancelled at check {k} of {checks}: {:?}",
+                other.map(|_| ())
+            ),
+        }
+    }
+}

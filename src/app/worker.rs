@@ -323,6 +323,11 @@ fn load(
             Ok(())
         }
     };
+    // A file that cannot be read or prepared, named; a cancel is the cancelled load.
+    let failed = |e: mesh::MeshError| match e {
+        mesh::MeshError::Cancelled { .. } => None,
+        e => Some(e.to_string()),
+    };
     // The pipeline owns the topology (built once, here); for a file a topology fault names
     // the file's own vertex and face numbers.
     // A generated surface: its quads as they are, and its exact curvature.
@@ -345,10 +350,7 @@ fn load(
     // the quads'.
     let prepared_parts = |soup, path: &std::path::Path, exact: Option<&[f64]>| {
         let prepared = mesh::prepare::prepare_reporting(soup, path, &input.repair, progress)
-            .map_err(|e| match e {
-                mesh::MeshError::Cancelled { .. } => None,
-                e => Some(e.to_string()),
-            })?;
+            .map_err(failed)?;
         check()?;
         progress.report(Stage::Topology, 0.0);
         let mut pipeline =
@@ -382,7 +384,7 @@ fn load(
             prepared_parts(s.mesh.to_soup(), &path, Some(&s.exact_gaussian))?
         }
         Source::File(path) => {
-            let soup = mesh::read_with(path, &input.grid).map_err(|e| Some(e.to_string()))?;
+            let soup = mesh::read_reporting(path, &input.grid, progress).map_err(failed)?;
             check()?;
             prepared_parts(soup, path, None)?
         }

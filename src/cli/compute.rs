@@ -20,11 +20,21 @@ use super::args::{Exports, Input};
 use super::input::Loaded;
 
 /// A progress bar on stderr for big meshes, when stderr is a terminal.
-pub(crate) struct Bar(indicatif::ProgressBar);
+pub(crate) struct Bar(pub(crate) indicatif::ProgressBar);
 
 impl Bar {
     fn for_faces(faces: usize) -> Option<Bar> {
-        if faces <= 100_000 || !std::io::stderr().is_terminal() {
+        Bar::when(faces > 100_000)
+    }
+
+    /// For reading a file of `bytes` (above 32 MiB: about half a million faces).
+    pub(crate) fn for_bytes(bytes: u64) -> Option<Bar> {
+        Bar::when(bytes > 32 << 20)
+    }
+
+    /// A bar when the work is `big` and stderr is a terminal.
+    fn when(big: bool) -> Option<Bar> {
+        if !big || !std::io::stderr().is_terminal() {
             return None;
         }
         let bar = indicatif::ProgressBar::new(1000);

@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use zweibein::generate::Surface;
 use zweibein::mesh::prepare::Prepared;
 use zweibein::mesh::{self, PolygonSoup};
-use zweibein::progress::Progress;
+use zweibein::progress::{Progress, Silent};
 
 use super::args::Input;
 use super::{builtin_resolution, Usage};
@@ -39,6 +39,8 @@ impl Input {
         }
     }
 
+    /// The input read (or generated); a big file's reading shows a progress bar on a
+    /// terminal.
     pub fn load(&self) -> Result<Loaded> {
         // A generated surface: its quads, and its exact curvature for `--method exact`.
         let generated = |surface: Surface| Loaded {
@@ -64,7 +66,14 @@ impl Input {
             ))
             .into());
         }
-        let soup = mesh::read_with(&path, &self.grid_options())?;
+        // A progress bar on a terminal while a big file is read.
+        let size = std::fs::metadata(&path).map_or(0, |m| m.len());
+        let bar = super::compute::Bar::for_bytes(size);
+        let progress: &dyn Progress = bar.as_ref().map_or(&Silent, |b| b);
+        let soup = mesh::read_reporting(&path, &self.grid_options(), progress)?;
+        if let Some(b) = &bar {
+            b.0.finish_and_clear();
+        }
         Ok(Loaded {
             name: path.display().to_string(),
             path: Some(path),

@@ -26,6 +26,7 @@ use glam::DVec3;
 use thiserror::Error;
 
 use crate::geometry::{EdgeSide, SortedEdges};
+use crate::progress::{Progress, Silent, Stage};
 
 /// The most vertices or faces a file may declare. Counts are checked against it before
 /// anything of that size is allocated, so a hostile file fails fast instead of exhausting
@@ -403,6 +404,48 @@ pub enum MeshError {
     },
 }
 
+/// Bytes read at a time by [`read_file`], between its reports and checks.
+const READ_BLOCK: usize = 1 << 22;
+
+/// The file's bytes, read a block at a time: each block reports the fraction of the file's
+/// size read so far and asks whether to stop ([`MeshError::Cancelled`]). The buffer is
+/// reserved for the size the file has when opened, and a reservation that cannot be met
+/// is an error rather than an abort.
+pub(crate) fn read_file(path: &Path, progress: &dyn Progress) -> Result<Vec<u8>, MeshError> {
+    use std::io::Read;
+    let unreadable = |cause| MeshError::Unreadable {
+        path: path.to_path_buf(),
+        cause,
+    };
+    let mut file = std::fs::File::open(path).map_err(unreadable)?;
+    let size = file.metadata().map_err(unreadable)?.len();
+    let mut bytes = Vec::new();
+    usize::try_from(size)
+        .ok()
+        .and_then(|n| bytes.try_reserve_exact(n).ok())
+        .ok_or_else(|| {
+            unreadable(std::io::Error::new(
+                std::io::ErrorKind::OutOfMemory,
+                format!("{size} bytes do not fit in memory"),
+            ))
+        })?;
+    loop {
+        progress.report(Stage::Reading, bytes.len() as f64 / size.max(1) as f64);
+        if progress.cancelled() {
+            return Err(MeshError::Cancelled {
+                path: path.to_path_buf(),
+            });
+        }
+        let got = (&mut file)
+            .take(READ_BLOCK as u64)
+            .read_to_end(&mut bytes)
+            .map_err(unreadable)?;
+        if got == 0 {
+            return Ok(bytes);
+        }
+    }
+}
+
 /// `bytes` as UTF-8 text, or a parse error naming the line of the first bad byte.
 pub(crate) fn utf8_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str, MeshError> {
     // A UTF-8 byte-order mark (as Windows editors write) is not part of the first line.
@@ -447,6 +490,21 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
 
 /// As [`read`], with the spacing and height scale of height fields.
 pub fn read_with(path: &Path, grid_options: &grid::GridOptions) -> Result<PolygonSoup, MeshError> {
+    read_reporting(path, grid_options, &Silent)
+}
+
+/// Where reading the file's bytes ends, as a fraction of reading it: an OBJ's parse (in
+/// parallel chunks) reports the rest; other formats report the rest when they are done.
+const BYTES_END: f64 = 0.4;
+
+/// As [`read_with`], reporting its progress as [`Stage::Reading`] and stopping, when
+/// `progress` is cancelled, within a block of the file's bytes or a chunk of an OBJ's
+/// lines: [`MeshError::Cancelled`].
+pub fn read_reporting(
+    path: &Path,
+    grid_options: &grid::GridOptions,
+    progress: &dyn Progress,
+) -> Result<PolygonSoup, MeshError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -458,15 +516,14 @@ pub fn read_with(path: &Path, grid_options: &grid::GridOptions) -> Result<Polygo
             ext,
         });
     }
-    let bytes = || {
-        std::fs::read(path).map_err(|cause| MeshError::Unreadable {
-            path: path.to_path_buf(),
-            cause,
-        })
-    };
+    let bytes = || read_file(path, &progress.part(Stage::Reading, 0.0, BYTES_END));
     let soup = match ext.as_str() {
-        "obj" => obj::read(path)?,
-        "gltf" | "glb" => gltf::read(path)?,
+        "obj" => obj::read_bytes_reporting(
+            path,
+            &bytes()?,
+            &progress.part(Stage::Reading, BYTES_END, 1.0),
+        )?,
+        "gltf" | "glb" => gltf::read_bytes(path, &bytes()?)?,
         "ply" => ply::read_bytes(path, &bytes()?)?,
         "stl" => stl::read_bytes(path, &bytes()?)?,
         "off" => off::read_bytes(path, &bytes()?)?,
@@ -474,6 +531,7 @@ pub fn read_with(path: &Path, grid_options: &grid::GridOptions) -> Result<Polygo
         "png" => grid::read_png(path, &bytes()?, grid_options)?,
         _ => grid::read_xyz(path, &bytes()?)?,
     };
+    progress.report(Stage::Reading, 1.0);
     soup.validate(path)?;
     Ok(soup)
 }

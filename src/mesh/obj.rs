@@ -11,6 +11,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::{MeshError, PolygonSoup, MAX_ELEMENTS};
+use crate::progress::{Cancelled, Chunks, Progress, Silent, Stage};
 
 /// Reads an OBJ file: `v` and `f` records (`v`, `v/vt`, `v//vn`, `v/vt/vn` corner forms,
 /// negative relative indices), any number of objects and groups merged into one soup,
@@ -27,8 +28,22 @@ pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
 
 /// As [`read`], from the file's contents; `path` is used in messages only.
 pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<PolygonSoup, MeshError> {
+    read_bytes_reporting(path, bytes, &Silent)
+}
+
+/// As [`read_bytes`], the fast path reporting its progress as [`Stage::Reading`] chunk by
+/// chunk and stopping when cancelled ([`MeshError::Cancelled`]); the way of record reports
+/// nothing until it is done.
+pub fn read_bytes_reporting(
+    path: &Path,
+    bytes: &[u8],
+    progress: &dyn Progress,
+) -> Result<PolygonSoup, MeshError> {
     let text = super::utf8_text(path, bytes)?;
-    match read_plain(text) {
+    let plain = read_plain(text, progress).map_err(|Cancelled| MeshError::Cancelled {
+        path: path.to_path_buf(),
+    })?;
+    match plain {
         Some(soup) => Ok(soup),
         None => read_text(path, text),
     }
@@ -132,8 +147,9 @@ const PLAIN_CHUNK: usize = 1 << 18;
 /// form of one: `v` with other than three numbers, `f` corners with `/`) or anything the
 /// scan would refuse — the way of record then reads it, and names the error. The same rules
 /// as [`scan`]: the same number parsing, relative indices counting back from the vertices
-/// before their line, the same limits.
-fn read_plain(text: &str) -> Option<PolygonSoup> {
+/// before their line, the same limits. The counting pass reports the first fifth of the
+/// progress, the parse the rest, chunk by chunk, each chunk skipped once cancelled.
+fn read_plain(text: &str, progress: &dyn Progress) -> Result<Option<PolygonSoup>, Cancelled> {
     use rayon::prelude::*;
     // Chunks of whole lines (cut after a newline, so always at a character boundary).
     let bytes = text.as_bytes();
@@ -163,23 +179,28 @@ fn read_plain(text: &str) -> Option<PolygonSoup> {
         faces: usize,
         corners: usize,
     }
+    let counting_part = progress.part(Stage::Reading, 0.0, 0.2);
+    let counting = Chunks::pieces(chunks.len(), Stage::Reading, &counting_part);
     let counts: Vec<Counts> = chunks
         .par_iter()
         .map(|c| {
             let mut n = Counts::default();
-            for line in c.lines() {
-                match record(line) {
-                    (Some("v"), _) => n.vertices += 1,
-                    (Some("f"), t) => {
-                        n.faces += 1;
-                        n.corners += t.count();
+            counting.run(|| {
+                for line in c.lines() {
+                    match record(line) {
+                        (Some("v"), _) => n.vertices += 1,
+                        (Some("f"), t) => {
+                            n.faces += 1;
+                            n.corners += t.count();
+                        }
+                        _ => {}
                     }
-                    _ => {}
                 }
-            }
+            });
             n
         })
         .collect();
+    counting.finished()?;
     let total = counts.iter().fold(Counts::default(), |a, b| Counts {
         vertices: a.vertices + b.vertices,
         faces: a.faces + b.faces,
@@ -190,7 +211,7 @@ fn read_plain(text: &str) -> Option<PolygonSoup> {
         || total.faces == 0
         || total.corners >= u32::MAX as usize
     {
-        return None;
+        return Ok(None);
     }
     let mut soup = PolygonSoup::new();
     soup.first_number = 1;
@@ -216,7 +237,9 @@ fn read_plain(text: &str) -> Option<PolygonSoup> {
     }
     // Second pass: parse. A chunk that meets anything the fast path does not read says so.
     let vertices = total.vertices;
-    let read = jobs.into_par_iter().all(|(chunk, first, p, i, o)| {
+    let parsing_part = progress.part(Stage::Reading, 0.2, 1.0);
+    let parsing = Chunks::pieces(jobs.len(), Stage::Reading, &parsing_part);
+    let parse = |(chunk, first, p, i, o): (&str, Counts, &mut [DVec3], &mut [u32], &mut [u32])| {
         let (mut nv, mut nc, mut nf) = (0usize, 0usize, 0usize);
         for line in chunk.lines() {
             match record(line) {
@@ -263,8 +286,15 @@ fn read_plain(text: &str) -> Option<PolygonSoup> {
             }
         }
         true
+    };
+    let read = jobs.into_par_iter().all(|job| {
+        // A chunk skipped for a cancel reads as fine: `finished` says it was skipped.
+        let mut fine = true;
+        parsing.run(|| fine = parse(job));
+        fine
     });
-    read.then_some(soup)
+    parsing.finished()?;
+    Ok(read.then_some(soup))
 }
 
 /// What the validating scan found: every vertex position and the file's (0-based) vertex
@@ -460,7 +490,7 @@ mod tests {
     fn same_as_record(name: &str, text: &str) -> bool {
         let path = Path::new(name);
         let record = read_text(path, text);
-        match read_plain(text) {
+        match read_plain(text, &Silent).unwrap() {
             Some(fast) => {
                 let record = record.unwrap_or_else(|e| {
                     panic!("{name}: fast path read what the record refuses: {e}")

@@ -191,3 +191,58 @@ pub fn base64(bytes: &[u8]) -> String {
     }
     s
 }
+
+/// Records a long task's reports and cancellation checks; cancels from the `cancel_at`-th
+/// check on.
+pub struct Recorder {
+    pub reports: std::sync::Mutex<Vec<(zweibein::progress::Stage, f64)>>,
+    pub checks: std::sync::atomic::AtomicUsize,
+    pub cancel_at: Option<usize>,
+    pub reports_after_cancel: std::sync::atomic::AtomicUsize,
+    /// The fraction last reported when each check came.
+    pub at_checks: std::sync::Mutex<Vec<f64>>,
+}
+
+impl Recorder {
+    pub fn new(cancel_at: Option<usize>) -> Recorder {
+        Recorder {
+            reports: Default::default(),
+            checks: Default::default(),
+            cancel_at,
+            reports_after_cancel: Default::default(),
+            at_checks: Default::default(),
+        }
+    }
+    fn stopping(&self) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.cancel_at
+            .is_some_and(|k| self.checks.load(Relaxed) > k)
+    }
+}
+
+impl zweibein::progress::Progress for Recorder {
+    fn report(&self, stage: zweibein::progress::Stage, fraction: f64) {
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.stopping() {
+            self.reports_after_cancel.fetch_add(1, Relaxed);
+        }
+        self.reports.lock().unwrap().push((stage, fraction));
+    }
+    fn cancelled(&self) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.checks.fetch_add(1, Relaxed);
+        let last = self.reports.lock().unwrap().last().map_or(0.0, |r| r.1);
+        self.at_checks.lock().unwrap().push(last);
+        self.stopping()
+    }
+}
+
+/// The most of the progress that passed between two checks (or after the last), from the
+/// fraction last reported at each check.
+pub fn widest_unchecked(at_checks: &[f64]) -> f64 {
+    at_checks
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .chain([1.0 - at_checks.last().copied().unwrap_or(0.0)])
+        .fold(0.0f64, f64::max)
+}
