@@ -636,25 +636,10 @@ fn preparing_reports_its_progress_and_stops_where_it_is_cancelled() {
     let reported = prepare_reporting(soup.clone(), path, &options, &full).unwrap();
     assert_eq!(reported.mesh.positions, silent.mesh.positions);
     assert_eq!(reported.mesh.faces, silent.mesh.faces);
-    let reports = full.reports.into_inner().unwrap();
-    assert!(reports.iter().all(|r| r.0 == Stage::Preparing));
-    assert!(
-        reports.windows(2).all(|w| w[0].1 <= w[1].1),
-        "the fraction went back"
-    );
-    assert_eq!(reports.last().map(|r| r.1), Some(1.0));
-    // Reports on the way, not only at the start and end.
-    let between = reports.iter().filter(|r| r.1 > 0.0 && r.1 < 1.0).count();
+    let (checks, between) = full.assert_grew_to_one(Stage::Preparing);
+    // Reports and checks on the way, not only at the start and end.
     assert!(between > 20, "{between} reports between 0 and 1");
-    let checks = full.checks.into_inner();
     assert!(checks > 50, "{checks} checks");
-    // Checks all the way: no tenth of the progress passes without one.
-    let widest = common::widest_unchecked(&full.at_checks.into_inner().unwrap());
-    println!("{checks} checks, at most {widest:.3} of the progress between two");
-    assert!(
-        widest <= 0.1,
-        "{widest} of the progress passed without a check"
-    );
 
     let threads = rayon::current_num_threads();
     for k in (0..checks).step_by(checks.div_ceil(25)) {

@@ -732,19 +732,7 @@ fn reading_reports_its_progress_and_stops_where_it_is_cancelled() {
 
     let full = common::Recorder::new(None);
     assert_eq!(mesh::read_reporting(&path, &grid, &full).unwrap(), silent);
-    let reports = full.reports.into_inner().unwrap();
-    assert!(reports.iter().all(|r| r.0 == Stage::Reading));
-    assert!(
-        reports.windows(2).all(|w| w[0].1 <= w[1].1),
-        "the fraction went back"
-    );
-    assert_eq!(reports.last().map(|r| r.1), Some(1.0));
-    let widest = common::widest_unchecked(&full.at_checks.into_inner().unwrap());
-    assert!(
-        widest <= 0.1,
-        "{widest} of the progress passed without a check"
-    );
-    let checks = full.checks.into_inner();
+    let (checks, _) = full.assert_grew_to_one(Stage::Reading);
     for k in (0..checks).step_by(checks.div_ceil(20)) {
         let cut = common::Recorder::new(Some(k));
         match mesh::read_reporting(&path, &grid, &cut) {

@@ -237,12 +237,30 @@ impl zweibein::progress::Progress for Recorder {
     }
 }
 
-/// The most of the progress that passed between two checks (or after the last), from the
-/// fraction last reported at each check.
-pub fn widest_unchecked(at_checks: &[f64]) -> f64 {
-    at_checks
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .chain([1.0 - at_checks.last().copied().unwrap_or(0.0)])
-        .fold(0.0f64, f64::max)
+impl Recorder {
+    /// Asserts what a finished task reported: every report of `stage`, its fraction only
+    /// growing and ending at 1, and no tenth of it passing without a check. Returns the
+    /// number of checks and of reports strictly between 0 and 1.
+    pub fn assert_grew_to_one(self, stage: zweibein::progress::Stage) -> (usize, usize) {
+        let reports = self.reports.into_inner().unwrap();
+        assert!(reports.iter().all(|r| r.0 == stage));
+        assert!(
+            reports.windows(2).all(|w| w[0].1 <= w[1].1),
+            "the fraction went back"
+        );
+        assert_eq!(reports.last().map(|r| r.1), Some(1.0));
+        let at_checks = self.at_checks.into_inner().unwrap();
+        // The most of the progress that passed between two checks (or after the last).
+        let widest = at_checks
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .chain([1.0 - at_checks.last().copied().unwrap_or(0.0)])
+            .fold(0.0f64, f64::max);
+        assert!(
+            widest <= 0.1,
+            "{widest} of the progress passed without a check"
+        );
+        let between = reports.iter().filter(|r| r.1 > 0.0 && r.1 < 1.0).count();
+        (self.checks.into_inner(), between)
+    }
 }
