@@ -655,3 +655,53 @@ fn a_vanishing_weld_tolerance_neither_hangs_nor_welds_the_distinct() {
     assert!(d > 0.0 && d < 1e-10, "{d}");
     assert_eq!(shape_of(&p), (0, 2, 1));
 }
+
+/// One stray vertex far out — at 1e300, where squares of coordinates overflow, as a broken
+/// export may write — costs its own faces, not the mesh: the bulk of the coordinates sets
+/// the unit scale (scaling by the stray one had pushed every other face's area to zero and
+/// refused the file as all degenerate), the stray vertex's faces go as the needles they
+/// are, and the rest is prepared and computed: nearly every face has a K, their median that
+/// of the sphere without the stray vertex.
+#[test]
+fn a_stray_vertex_far_out_costs_its_faces_not_the_mesh() {
+    let sphere = zweibein::generate::irregular::delaunay_sphere_soup(1.0, 2000, 1);
+    // The median K over the faces that have one, and their share of the faces.
+    let median_k = |p: &zweibein::mesh::prepare::Prepared| {
+        let mut pipeline =
+            zweibein::pipeline::Pipeline::for_prepared(p, Path::new("stray.obj")).unwrap();
+        let options = zweibein::pipeline::Options {
+            method: Method::Holonomy,
+            ..Default::default()
+        };
+        let out = pipeline.run(options, &zweibein::progress::Silent).unwrap();
+        let all = &out.curvature.faces.k;
+        let mut k: Vec<f64> = all.iter().copied().filter(|k| k.is_finite()).collect();
+        k.sort_by(f64::total_cmp);
+        (k[k.len() / 2], k.len() as f64 / all.len() as f64)
+    };
+    let (clean, _) = median_k(&prepare(sphere.clone(), Path::new("stray.obj")).unwrap());
+    for far in [1e60, 1e300] {
+        let mut soup = sphere.clone();
+        soup.positions[5] = DVec3::new(far, 0.0, 0.0);
+        let p = prepare(soup, Path::new("stray.obj")).unwrap();
+        assert!(p.repairs.collapsed_needles.count > 0, "{far:e}");
+        assert!(
+            p.mesh.positions.iter().all(|q| q.length() < 1.5),
+            "{far:e}: the stray vertex stays"
+        );
+        assert!(
+            !p.notes
+                .iter()
+                .any(|n| n.contains("coordinates of magnitude")),
+            "{far:e}: computed at a scale: {:?}",
+            p.notes
+        );
+        let (median, defined) = median_k(&p);
+        println!("{far:e}: median K {median}, {clean} without the stray vertex");
+        assert!(defined > 0.9, "{far:e}: {defined} of the faces have a K");
+        assert!(
+            (median / clean - 1.0).abs() < 0.005,
+            "{far:e}: median K {median}, {clean} without the stray vertex"
+        );
+    }
+}

@@ -464,16 +464,44 @@ pub(crate) fn utf8_text<'a>(path: &Path, bytes: &'a [u8]) -> Result<&'a str, Mes
 /// 1, so that their squares and cross products stay finite and normal; 1 for every other
 /// mesh. Multiplying by a power of two is exact, and every quantity the method computes
 /// scales with it exactly (lengths by s, areas by s², curvature by 1/s²).
+///
+/// The largest magnitude sets it, unless that would shrink the bulk of the coordinates (their
+/// median magnitude, from a sample) below 2^-100 — one stray vertex far out, as a broken
+/// export writes — where the bulk sets it instead: the stray vertex's faces then overflow,
+/// and the repairs take them for the needles they are.
 pub fn unit_scale(positions: &[DVec3]) -> f64 {
-    let m = positions
-        .iter()
-        .flat_map(|p| p.to_array())
-        .filter(|x| x.is_finite())
-        .fold(0.0f64, |a, x| a.max(x.abs()));
-    if m == 0.0 || (m > 2f64.powi(-100) && m < 2f64.powi(100)) {
-        return 1.0;
+    let finite = || {
+        positions
+            .iter()
+            .flat_map(|p| p.to_array())
+            .filter(|x| x.is_finite() && *x != 0.0)
+            .map(f64::abs)
+    };
+    let to_unit = |m: f64| {
+        if m == 0.0 || (m > 2f64.powi(-100) && m < 2f64.powi(100)) {
+            1.0
+        } else {
+            2f64.powi(-(m.log2().ceil() as i32))
+        }
+    };
+    let largest = finite().fold(0.0f64, f64::max);
+    let scale = to_unit(largest);
+    if scale >= 1.0 {
+        return scale;
     }
-    2f64.powi(-(m.log2().ceil() as i32))
+    // Beyond 2^100: is the largest magnitude the bulk's, or a stray one's?
+    let stride = (3 * positions.len()).div_ceil(1 << 16).max(1);
+    let mut sample: Vec<f64> = finite().step_by(stride).collect();
+    let middle = sample.len() / 2;
+    let median = match sample.is_empty() {
+        true => largest,
+        false => *sample.select_nth_unstable_by(middle, f64::total_cmp).1,
+    };
+    if median * scale < 2f64.powi(-100) {
+        to_unit(median)
+    } else {
+        scale
+    }
 }
 
 /// The file extensions [`read`] knows: meshes, height matrices, heightmaps, point lists.
