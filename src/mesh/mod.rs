@@ -374,8 +374,8 @@ pub enum MeshError {
         message: String,
     },
     #[error("{}: cancelled", path.display())]
-    /// The work on the file was abandoned at the caller's request (see
-    /// [`prepare::prepare_reporting`]).
+    /// The work on the file was abandoned at the caller's request (see [`read_reporting`]
+    /// and [`prepare::prepare_reporting`]).
     Cancelled {
         /// The file.
         path: PathBuf,
