@@ -363,8 +363,16 @@ fn irregular_when_paired(soup: &PolygonSoup, edges: &SortedEdges, pairs: &[(u32,
             }
         }
     }
-    (0..n)
-        .filter(|&v| valence[v] > 0 && valence[v] != if boundary[v] { 2 } else { 4 })
+    count_irregular(&valence, &boundary)
+}
+
+/// Of the vertices with `valence` (their quads) and on the `boundary` or not, those used
+/// whose valence is not 4 inside or 2 on the boundary.
+fn count_irregular(valence: &[u32], boundary: &[bool]) -> usize {
+    valence
+        .iter()
+        .zip(boundary)
+        .filter(|&(&n, &b)| n > 0 && n != if b { 2 } else { 4 })
         .count()
 }
 
@@ -402,9 +410,7 @@ fn irregular_vertices(mesh: &QuadMesh) -> usize {
             valence[v as usize] += 1;
         }
     }
-    (0..n)
-        .filter(|&v| valence[v] > 0 && valence[v] != if boundary[v] { 2 } else { 4 })
-        .count()
+    count_irregular(&valence, &boundary)
 }
 
 /// A face of the paired mesh: its corners and, for each edge `k` (corner k → k+1), the
