@@ -197,37 +197,49 @@ pub fn quadify_reporting(
         ..Default::default()
     };
 
-    let mut partner = vec![u32::MAX; nf];
-    for &(a, b) in &pairs {
-        partner[a as usize] = b;
-        partner[b as usize] = a;
-    }
+    use rayon::prelude::*;
+    let partner = {
+        use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+        let partner: Vec<AtomicU32> = (0..nf)
+            .into_par_iter()
+            .map(|_| AtomicU32::new(u32::MAX))
+            .collect();
+        pairs.par_iter().for_each(|&(a, b)| {
+            partner[a as usize].store(b, Relaxed);
+            partner[b as usize].store(a, Relaxed);
+        });
+        partner
+            .into_par_iter()
+            .map(AtomicU32::into_inner)
+            .collect::<Vec<u32>>()
+    };
     let mut from_non_quad = Vec::new();
     // Counted from the soup when every face pairs or is a quad.
     let mut irregular = None;
     let (mesh, origin) = if partner
-        .iter()
+        .par_iter()
         .enumerate()
         .all(|(f, &p)| p != u32::MAX || soup.face(f).len() == 4)
     {
         // Every face pairs or is a quad (a triangle mesh split from quads): the quads
         // straight away, in parallel and in the order the polygons below would give them,
-        // without a polygon record (two small vectors) per quad.
-        use rayon::prelude::*;
-        let (faces, origin): (Vec<[u32; 4]>, Origins) = partner
+        // without a polygon record (two small vectors) per quad: each from the face that
+        // leads it (a quad, or the lower of a pair).
+        let leads: Vec<u32> = (0..nf as u32)
+            .into_par_iter()
+            .filter(|&f| partner[f as usize] > f)
+            .collect();
+        let (faces, origin): (Vec<[u32; 4]>, Origins) = leads
             .par_iter()
-            .enumerate()
-            .filter_map(|(f, &p)| {
-                let f = f as u32;
-                if p == u32::MAX {
+            .map(|&f| match partner[f as usize] {
+                u32::MAX => {
                     let c = soup.face(f as usize);
-                    Some(([c[0], c[1], c[2], c[3]], whole_origin_of(soup, &[f; 4])))
-                } else if f < p {
-                    let origin = whole_origin_of(soup, &[f, f, p, p]);
-                    Some((join_corners(soup, f, p), origin))
-                } else {
-                    None // emitted with its partner
+                    ([c[0], c[1], c[2], c[3]], whole_origin_of(soup, &[f; 4]))
                 }
+                p => (
+                    join_corners(soup, f, p),
+                    whole_origin_of(soup, &[f, f, p, p]),
+                ),
             })
             .unzip();
         conversion.paired = pairs.len();

@@ -8,7 +8,7 @@ use super::order::{mostly_near, Order};
 use crate::geometry::SortedEdges;
 use crate::mesh::PolygonSoup;
 use crate::progress::{
-    checkpoint, par_update, uncancelled, Cancelled, Progress, Silent, Stage, Ticks,
+    checkpoint, uncancelled, Cancelled, Chunks, Progress, Silent, Stage, Ticks, CHUNK,
 };
 
 /// How badly two triangles make a quad: 0 for a planar rectangle; `None` when they make no
@@ -54,57 +54,95 @@ pub fn candidate_pairs(soup: &PolygonSoup) -> Vec<(u32, u32)> {
 }
 
 /// The candidate pairs in the order of their shared edges, and each vertex's edge count
-/// (`None` on the boundary or a non-manifold edge).
+/// (`None` on the boundary or a non-manifold edge). Listed and scored in parallel, by
+/// pieces of whole edges ([`edge_pieces`]) kept in order.
 fn candidates(
     soup: &PolygonSoup,
     edges: &SortedEdges,
     progress: &dyn Progress,
 ) -> Result<(Vec<Candidate>, Vec<Option<i32>>), Cancelled> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     // Candidate pairs: edges shared by exactly two triangles (non-manifold edges are not
-    // split edges). Each vertex's edge count and whether it is on the boundary.
-    let mut candidates: Vec<Candidate> = Vec::new();
-    let mut valence: Vec<Option<i32>> = vec![Some(0); soup.positions.len()];
-    let listing = progress.part(Stage::Preparing, 0.0, 0.5);
-    let mut ticks = Ticks::new(edges.sides().len(), Stage::Preparing, &listing);
-    let mut at = 0;
-    for run in edges.runs() {
-        ticks.at(at)?;
-        at += run.len();
-        let (va, vb) = (run[0].low, run[0].high);
-        for v in [va, vb] {
-            let n = &mut valence[v as usize];
-            *n = if run.len() == 2 {
-                n.map(|n| n + 1)
-            } else {
-                None
-            };
-        }
-        let (t1, t2) = (run[0].face, run[run.len().min(2) - 1].face);
-        let triangles = soup.face(t1 as usize).len() == 3 && soup.face(t2 as usize).len() == 3;
-        if run.len() == 2 && t1 != t2 && triangles {
-            candidates.push(Candidate {
-                score: 0.0,
-                a: t1,
-                b: t2,
-                edge: [va, vb],
+    // split edges). Each vertex's edge count, and a flag once it is on an edge that is not
+    // shared by two faces (the boundary, a non-manifold edge).
+    const OFF: u32 = 1 << 31;
+    let count: Vec<AtomicU32> = (0..soup.positions.len())
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    let sides = edges.sides();
+    let cuts = edge_pieces(sides, CHUNK);
+    let chunks = Chunks::pieces(cuts.len() - 1, Stage::Preparing, progress);
+    let candidates: Vec<Candidate> = cuts
+        .par_windows(2)
+        .flat_map_iter(|w| {
+            let mut found = Vec::new();
+            chunks.run(|| {
+                for run in sides[w[0]..w[1]].chunk_by(|a, b| (a.low, a.high) == (b.low, b.high)) {
+                    let (va, vb) = (run[0].low, run[0].high);
+                    for v in [va, vb] {
+                        if run.len() == 2 {
+                            count[v as usize].fetch_add(1, Relaxed);
+                        } else {
+                            count[v as usize].fetch_or(OFF, Relaxed);
+                        }
+                    }
+                    let (t1, t2) = (run[0].face, run[run.len().min(2) - 1].face);
+                    let triangles =
+                        soup.face(t1 as usize).len() == 3 && soup.face(t2 as usize).len() == 3;
+                    if run.len() == 2 && t1 != t2 && triangles {
+                        if let Some(score) = pair_score(soup, t1, t2) {
+                            found.push(Candidate {
+                                score,
+                                a: t1,
+                                b: t2,
+                                edge: [va, vb],
+                            });
+                        }
+                    }
+                }
             });
-        }
-    }
-    par_update(
-        &mut candidates,
-        Stage::Preparing,
-        &progress.part(Stage::Preparing, 0.5, 1.0),
-        |_, c| c.score = pair_score(soup, c.a, c.b).unwrap_or(f64::NAN),
-    )?;
-    candidates.retain(|c| !c.score.is_nan());
+            found
+        })
+        .collect();
+    chunks.finished()?;
+    let valence = count
+        .into_par_iter()
+        .map(|c| {
+            let c = c.into_inner();
+            (c & OFF == 0).then_some(c as i32)
+        })
+        .collect();
     Ok((candidates, valence))
+}
+
+/// Where to cut `sides` into pieces of about `size` sides for parallel work, each of whole
+/// edges (runs of one edge's sides): the first piece starts at 0, the last ends at the
+/// end; empty sides give one empty piece.
+fn edge_pieces(sides: &[crate::geometry::EdgeSide], size: usize) -> Vec<usize> {
+    let mut cuts = vec![0];
+    let mut at = size;
+    while at < sides.len() {
+        let edge = (sides[at - 1].low, sides[at - 1].high);
+        while at < sides.len() && (sides[at].low, sides[at].high) == edge {
+            at += 1;
+        }
+        if at < sides.len() {
+            cuts.push(at);
+        }
+        at += size;
+    }
+    cuts.push(sides.len());
+    cuts
 }
 
 /// Each face's candidate pairs, best first: by score, then by the pair's triangles (as
 /// the candidate names them), an order in which no two candidates tie. Indexed and naming
 /// the faces (and the edges' vertices) by `order`'s inside numbers.
 fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options> {
-    let mut options = vec![Options::EMPTY; nf];
+    use rayon::prelude::*;
+    // Made in parallel: its pages are faulted in by both threads.
+    let mut options: Vec<Options> = (0..nf).into_par_iter().map(|_| Options::EMPTY).collect();
     for c in candidates {
         for (t, other, first) in [(c.a, c.b, true), (c.b, c.a, false)] {
             let o = &mut options[order.inside(t) as usize];
@@ -118,7 +156,6 @@ fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options
             o.len += 1;
         }
     }
-    use rayon::prelude::*;
     options.par_iter_mut().enumerate().for_each(|(i, o)| {
         if o.len > 1 {
             o.sort(order.outside(i as u32));
