@@ -28,6 +28,7 @@ pub mod generate;
 pub mod geometry;
 pub mod gravity;
 pub mod levelplot;
+pub mod memory;
 pub mod mesh;
 pub mod pick;
 pub mod pipeline;

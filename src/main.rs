@@ -5,10 +5,7 @@ use clap::Parser;
 
 mod cli;
 
-#[cfg(target_os = "linux")]
-#[global_allocator]
-static ALLOCATOR: cli::pages::HugePages = cli::pages::HugePages;
-
 fn main() -> std::process::ExitCode {
+    zweibein::memory::keep_freed();
     cli::run(cli::Cli::parse())
 }

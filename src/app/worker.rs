@@ -293,6 +293,10 @@ fn worker_loop(
             return;
         }
         shared.set_busy(false, "");
+        if pending.is_empty() {
+            // Idle until the next job: the pages its temporaries freed go back.
+            crate::memory::release_freed();
+        }
     }
 }
 

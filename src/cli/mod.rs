@@ -10,7 +10,6 @@ mod cpu;
 mod info;
 mod input;
 #[cfg(target_os = "linux")]
-pub(crate) mod pages;
 mod paper;
 mod validate;
 mod view;
