@@ -1,6 +1,8 @@
 //! Triangles paired back into quads: a maximum matching of the candidate pairs that prefers
 //! planar, near-rectangular quads and valence 4.
 
+use glam::DVec3;
+
 use super::blossom::Graph;
 use super::improve::{Improver, PATCH_BITS};
 use super::join_corners;
@@ -27,9 +29,10 @@ fn pair_score(soup: &PolygonSoup, t1: u32, t2: u32) -> Option<f64> {
     }
     let normal = (n1 + n2).normalize_or_zero();
     let mut score = 2.0 * (1.0 - fold);
+    // Each side's direction, once: side i runs from corner i to corner i + 1.
+    let side: [DVec3; 4] = std::array::from_fn(|i| (p[(i + 1) % 4] - p[i]).normalize_or_zero());
     for i in 0..4 {
-        let e_in = (p[i] - p[(i + 3) % 4]).normalize_or_zero();
-        let e_out = (p[(i + 1) % 4] - p[i]).normalize_or_zero();
+        let (e_in, e_out) = (side[(i + 3) % 4], side[i]);
         // A convex corner turns left about the normal.
         if !(e_in.cross(e_out).dot(normal) > 0.0) {
             return None;
@@ -172,8 +175,17 @@ fn options_of(nf: usize, candidates: &[Candidate], order: &Order) -> Vec<Options
 /// has a better free partner left (a locally dominant pair), which, in an order without
 /// ties, picks the pairs going down the sorted list picks.
 fn greedy(options: &[Options], progress: &dyn Progress) -> Result<Vec<u32>, Cancelled> {
+    greedy_with(options, 1 << 14, progress)
+}
+
+/// [`greedy`], its parallel rounds running while more than `few` triangles are looking.
+fn greedy_with(
+    options: &[Options],
+    few: usize,
+    progress: &dyn Progress,
+) -> Result<Vec<u32>, Cancelled> {
     let n = options.len();
-    let mut mate = vec![NONE; n];
+    let mut mate = dominant_rounds(options, few, progress)?;
     // Each triangle's first partner not yet matched: partners only ever get matched, so
     // this only moves on.
     let mut next = vec![0u8; n];
@@ -212,6 +224,64 @@ fn greedy(options: &[Options], progress: &dyn Progress) -> Result<Vec<u32>, Canc
         }
     }
     Ok(mate)
+}
+
+/// The first of [`greedy`]'s pairs, found in parallel rounds: in each, every free triangle
+/// names its best free partner, and two that name each other are matched — a locally
+/// dominant pair, so one the greedy matching takes. The rounds stop when one leaves more
+/// than seven eighths of the triangles still looking, or `few` are left, and the serial
+/// search finishes from the pairs they found. Each triangle's mate (or [`NONE`]).
+fn dominant_rounds(
+    options: &[Options],
+    few: usize,
+    progress: &dyn Progress,
+) -> Result<Vec<u32>, Cancelled> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+    let n = options.len();
+    let mate: Vec<AtomicU32> = (0..n)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(NONE))
+        .collect();
+    let best: Vec<AtomicU32> = (0..n)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(NONE))
+        .collect();
+    // The free triangles that had a free partner at the last round.
+    let mut looking: Vec<u32> = (0..n as u32)
+        .into_par_iter()
+        .filter(|&t| options[t as usize].len > 0)
+        .collect();
+    while looking.len() > few {
+        checkpoint(progress)?;
+        // Mates are only written after every best is read, bests only read after all are
+        // written: each step is a parallel loop of its own.
+        looking.par_iter().for_each(|&t| {
+            let free = options[t as usize]
+                .others()
+                .iter()
+                .find(|&&u| mate[u as usize].load(Relaxed) == NONE);
+            best[t as usize].store(free.copied().unwrap_or(NONE), Relaxed);
+        });
+        looking.par_iter().for_each(|&t| {
+            let u = best[t as usize].load(Relaxed);
+            if u != NONE && best[u as usize].load(Relaxed) == t {
+                mate[t as usize].store(u, Relaxed);
+            }
+        });
+        let before = looking.len();
+        // A triangle with no free partner never has one again: partners only get matched.
+        looking = looking
+            .into_par_iter()
+            .filter(|&t| {
+                mate[t as usize].load(Relaxed) == NONE && best[t as usize].load(Relaxed) != NONE
+            })
+            .collect();
+        if looking.len() > before - before / 8 {
+            break;
+        }
+    }
+    Ok(mate.into_par_iter().map(AtomicU32::into_inner).collect())
 }
 
 /// Pairs of triangles (lower face index first), a maximum matching of the candidate
@@ -414,9 +484,10 @@ mod tests {
         mate
     }
 
-    /// The locally dominant pairs are the sorted list's greedy matching, pair for pair: on
-    /// random Delaunay spheres with holes (every score distinct) and on split grids, where
-    /// the scores tie and the triangles' numbers decide.
+    /// The locally dominant pairs are the sorted list's greedy matching, pair for pair,
+    /// found serially, in parallel rounds, or both: on random Delaunay spheres with holes
+    /// (every score distinct) and on split grids, where the scores tie and the triangles'
+    /// numbers decide.
     #[test]
     fn greedy_by_dominant_pairs_is_greedy_by_the_sorted_list() {
         let mut soups = Vec::new();
@@ -481,11 +552,11 @@ mod tests {
                 &candidates,
                 &super::super::order::Order::identity(),
             );
-            let mate = greedy(&options, &Silent).unwrap();
-            assert_eq!(
-                mate,
-                greedy_by_the_sorted_list(soup.num_faces(), &candidates)
-            );
+            let by_list = greedy_by_the_sorted_list(soup.num_faces(), &candidates);
+            assert_eq!(greedy(&options, &Silent).unwrap(), by_list);
+            // With the parallel rounds for as long as they match many (and with none).
+            assert_eq!(greedy_with(&options, 0, &Silent).unwrap(), by_list);
+            assert_eq!(greedy_with(&options, usize::MAX, &Silent).unwrap(), by_list);
             let mut scores: Vec<u64> = candidates.iter().map(|c| c.score.to_bits()).collect();
             scores.sort_unstable();
             scores.dedup();
