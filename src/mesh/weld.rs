@@ -9,9 +9,10 @@ use super::PolygonSoup;
 ///
 /// By fingerprints of the positions' bits grouped in buckets, not a hash map: a parallel
 /// counting sort by the fingerprint's top bits (`src/buckets.rs`), then a small sort per
-/// bucket by its low 32 bits and the index; positions that share a fingerprint are told
-/// apart by a sort of their full bits, so no file can make it slow by choosing positions
-/// that collide (the worst case stays O(n log n)). The new numbers are a prefix count over
+/// bucket by its low 32 bits and the index, which groups the vertices without reading a
+/// position; a check in vertex order that each has its group's position, and only when
+/// two positions share a fingerprint a sort of their full bits, so no file can make it
+/// slow by choosing positions that collide (the worst case stays O(n log n)). The new numbers are a prefix count over
 /// the first vertex of each position, in parallel chunks.
 pub fn weld_identical(soup: &mut PolygonSoup) -> usize {
     weld_by(soup, fingerprint)
@@ -43,33 +44,41 @@ fn weld_by(soup: &mut PolygonSoup, fingerprint: fn([u64; 3]) -> u64) -> usize {
     };
     drop(fingerprints);
     // The first vertex at each vertex's position, bucket by bucket in parallel (each vertex
-    // is in one bucket).
-    let first: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
-    buckets.buckets_mut().into_par_iter().for_each_init(
-        Vec::new,
-        |group: &mut Vec<([u64; 3], u32)>, bucket| {
-            bucket.sort_unstable();
-            let index = |e: u64| e as u32;
-            for run in bucket.chunk_by(|a, b| a >> 32 == b >> 32) {
-                let lead = index(run[0]);
-                if run.iter().all(|&e| key(index(e)) == key(lead)) {
-                    // One position (the usual case): its lowest index comes first.
-                    for &e in run.iter() {
-                        first[index(e) as usize].store(lead, Relaxed);
-                    }
-                    continue;
-                }
-                group.clear();
-                group.extend(run.iter().map(|&e| (key(index(e)), index(e))));
-                group.sort_unstable();
-                for same in group.chunk_by(|a, b| a.0 == b.0) {
-                    for &(_, i) in same {
-                        first[i as usize].store(same[0].1, Relaxed);
-                    }
-                }
+    // is in one bucket): first by fingerprint alone, which reads no position; then checked
+    // in vertex order (a vertex's first is usually near it in the file), and only if some
+    // vertex's position differs from its first's — two positions sharing a fingerprint —
+    // grouped again by the positions themselves.
+    let first: Vec<AtomicU32> = (0..n).into_par_iter().map(|_| AtomicU32::new(0)).collect();
+    let index = |e: u64| e as u32;
+    buckets.buckets_mut().into_par_iter().for_each(|bucket| {
+        bucket.sort_unstable();
+        for run in bucket.chunk_by(|a, b| a >> 32 == b >> 32) {
+            // Sorted by index within a fingerprint: the lowest comes first.
+            for &e in run.iter() {
+                first[index(e) as usize].store(index(run[0]), Relaxed);
             }
-        },
-    );
+        }
+    });
+    let collided = (0..n as u32)
+        .into_par_iter()
+        .any(|i| key(i) != key(first[i as usize].load(Relaxed)));
+    if collided {
+        buckets.buckets_mut().into_par_iter().for_each_init(
+            Vec::new,
+            |group: &mut Vec<([u64; 3], u32)>, bucket| {
+                for run in bucket.chunk_by(|a, b| a >> 32 == b >> 32) {
+                    group.clear();
+                    group.extend(run.iter().map(|&e| (key(index(e)), index(e))));
+                    group.sort_unstable();
+                    for same in group.chunk_by(|a, b| a.0 == b.0) {
+                        for &(_, i) in same {
+                            first[i as usize].store(same[0].1, Relaxed);
+                        }
+                    }
+                }
+            },
+        );
+    }
     drop(buckets);
     let first: Vec<u32> = first.into_iter().map(AtomicU32::into_inner).collect();
     debug_assert!(first.iter().enumerate().all(|(i, &f)| f as usize <= i));
