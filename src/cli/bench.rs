@@ -131,6 +131,9 @@ pub(crate) fn bench(
         let mut peak_extra = 0u64;
         let mut peak_total = 0u64;
         let (mut cpu, mut steal) = (Vec::new(), Vec::new());
+        // The memory the last method freed and the binary kept goes back first, so that
+        // this method's peak is its own (its later runs reuse what its first freed).
+        zweibein::memory::release_freed();
         for _ in 0..runs {
             let before = current_rss();
             let resettable = reset_peak_rss();
