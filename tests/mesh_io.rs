@@ -299,8 +299,18 @@ fn gltf_index_beyond_positions_is_an_error() {
         None,
     );
     match mesh::read(&p) {
-        Err(e @ MeshError::IndexOutOfRange { index: 7, .. }) => {
-            assert!(e.to_string().contains("range.glb"))
+        // glTF numbers its vertices and triangles from 0.
+        Err(
+            e @ MeshError::IndexOutOfRange {
+                index: 7, face: 0, ..
+            },
+        ) => {
+            assert!(e.to_string().contains("range.glb"), "{e}");
+            assert!(
+                e.to_string()
+                    .ends_with("expected 0..=2 (the file has 3 vertices)"),
+                "{e}"
+            );
         }
         other => panic!("{other:?}"),
     }

@@ -179,10 +179,12 @@ impl PolygonSoup {
         if self.num_faces() == 0 || self.positions.is_empty() {
             return Err(MeshError::Empty { path });
         }
+        // Elements named as the file numbers them.
+        let first = self.first_number as usize;
         if let Some(v) = self.positions.iter().position(|p| !p.is_finite()) {
             return Err(MeshError::NonFinite {
                 path,
-                vertex: v,
+                vertex: v + first,
                 line: None,
             });
         }
@@ -192,7 +194,7 @@ impl PolygonSoup {
             if loop_.len() < 3 {
                 return Err(MeshError::FaceTooSmall {
                     path,
-                    face: f,
+                    face: f + first,
                     line: None,
                     arity: loop_.len(),
                 });
@@ -200,10 +202,11 @@ impl PolygonSoup {
             if let Some(&i) = loop_.iter().find(|&&i| i as usize >= n) {
                 return Err(MeshError::IndexOutOfRange {
                     path,
-                    face: f,
+                    face: f + first,
                     line: None,
-                    index: i as i64,
+                    index: i as i64 + first as i64,
                     count: n,
+                    first,
                 });
             }
         }
@@ -252,6 +255,15 @@ pub struct NotQuads {
     pub arity: usize,
 }
 
+/// The vertex indices a file may give when it has `count` vertices numbered from `first`.
+fn index_range(first: usize, count: usize) -> String {
+    match (first, count) {
+        (_, 0) => "none: the file has no vertices".to_string(),
+        (1, n) => format!("1..={n} (or -{n}..=-1)"),
+        (f, n) => format!("{f}..={} (the file has {n} vertices)", f + n - 1),
+    }
+}
+
 fn line_suffix(line: &Option<usize>) -> String {
     match line {
         Some(l) => format!(" (line {l})"),
@@ -289,7 +301,7 @@ pub enum MeshError {
         /// What is wrong, in words.
         message: String,
     },
-    #[error("{}: face {face}{}: vertex index {index} is out of range, expected 1..={count} (or -{count}..=-1)", path.display(), line_suffix(line))]
+    #[error("{}: face {face}{}: vertex index {index} is out of range, expected {}", path.display(), line_suffix(line), index_range(*first, *count))]
     /// A face refers to a vertex that does not exist.
     IndexOutOfRange {
         /// The file.
@@ -302,6 +314,9 @@ pub enum MeshError {
         index: i64,
         /// How many vertices there are.
         count: usize,
+        /// The number the file gives its first vertex (1 for OBJ, whose negative indices
+        /// count back from the last vertex; 0 for the rest).
+        first: usize,
     },
     #[error("{}: face {face}{}: has {arity} vertices, expected at least 3", path.display(), line_suffix(line))]
     /// A face has fewer than three corners.

@@ -389,6 +389,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                         line: Some(line),
                         index,
                         count: vertices,
+                        first: 1,
                     };
                     if index == 0 || (index < 0 && -index > vertices as i64) {
                         return Err(out_of_range());
@@ -442,6 +443,7 @@ fn scan(path: &Path, text: &str) -> Result<Records, MeshError> {
                 line: Some(line),
                 index,
                 count: vertices,
+                first: 1,
             });
         }
     }
