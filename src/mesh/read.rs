@@ -53,7 +53,11 @@ pub fn read_reporting(
             &bytes()?,
             &progress.part(Stage::Reading, BYTES_END, 1.0),
         )?,
-        "gltf" | "glb" => gltf::read_bytes(path, &bytes()?)?,
+        "gltf" | "glb" => {
+            // A GLB's positions and indices only, where they are a small part of it.
+            let part = gltf::read_in_part(path, &progress.part(Stage::Reading, 0.0, BYTES_END))?;
+            gltf::read_bytes(path, &part.map_or_else(bytes, Ok)?)?
+        }
         "ply" => ply::read_bytes(path, &bytes()?)?,
         "stl" => stl::read_bytes(path, &bytes()?)?,
         "off" => off::read_bytes(path, &bytes()?)?,

@@ -10,11 +10,13 @@ use rayon::prelude::*;
 
 mod accessor;
 mod buffers;
+mod glb;
 
 use super::{weld_identical, MeshError, PolygonSoup, MAX_ELEMENTS};
 use accessor::{check_accessor, check_position_indices, Column, Role};
 use buffers::load_buffers;
 pub use buffers::{side_files, MAX_BUFFER_BYTES};
+pub(crate) use glb::read_in_part;
 
 /// Reads every triangle primitive (modes triangles, strip and fan) of the default scene
 /// (or of the first scene; or every mesh, untransformed, when there is no scene). Vertices
@@ -331,4 +333,39 @@ fn add_mesh(
         }
     }
     Ok(())
+}
+
+/// The byte ranges (from, to) of the buffer views that some primitive's POSITION or
+/// indices accessor lies in, in buffers without a URI (a GLB's binary chunk); `None` when
+/// the JSON does not parse. Indices that point nowhere are passed over: the reading that
+/// follows reports them.
+fn position_and_index_views(json: &[u8]) -> Option<Vec<(u64, u64)>> {
+    let root: gltf::json::Root = gltf::json::deserialize::from_slice(json).ok()?;
+    let positions = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    let mut views = Vec::new();
+    for primitive in root.meshes.iter().flat_map(|m| &m.primitives) {
+        let accessors = [
+            primitive.attributes.get(&positions),
+            primitive.indices.as_ref(),
+        ];
+        for a in accessors.into_iter().flatten() {
+            let Some(view) = root
+                .accessors
+                .get(a.value())
+                .and_then(|a| a.buffer_view)
+                .and_then(|v| root.buffer_views.get(v.value()))
+            else {
+                continue;
+            };
+            if root
+                .buffers
+                .get(view.buffer.value())
+                .is_some_and(|b| b.uri.is_none())
+            {
+                let from = view.byte_offset.map_or(0, |o| o.0);
+                views.push((from, from.saturating_add(view.byte_length.0)));
+            }
+        }
+    }
+    Some(views)
 }
