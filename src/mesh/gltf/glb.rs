@@ -40,7 +40,17 @@ pub(crate) fn read_in_part(
     if json_end + 8 > size {
         return Ok(None);
     }
+    let out_of_memory = |size: u64| {
+        unreadable(std::io::Error::new(
+            std::io::ErrorKind::OutOfMemory,
+            format!("{size} bytes do not fit in memory"),
+        ))
+    };
     let mut json = Vec::new();
+    usize::try_from(json_end - 20 + 8)
+        .ok()
+        .and_then(|n| json.try_reserve_exact(n).ok())
+        .ok_or_else(|| out_of_memory(json_end - 20 + 8))?;
     (&mut file)
         .take(json_end - 20 + 8)
         .read_to_end(&mut json)
@@ -74,12 +84,7 @@ pub(crate) fn read_in_part(
     if 2 * wanted > bin_length {
         return Ok(None);
     }
-    let mut bytes = zeroed(size).ok_or_else(|| {
-        unreadable(std::io::Error::new(
-            std::io::ErrorKind::OutOfMemory,
-            format!("{size} bytes do not fit in memory"),
-        ))
-    })?;
+    let mut bytes = zeroed(size).ok_or_else(|| out_of_memory(size))?;
     bytes[..20].copy_from_slice(&head);
     bytes[20..bin_start as usize].copy_from_slice(&[json, bin_head].concat());
     let mut done = 0u64;
