@@ -12,8 +12,8 @@ use super::PolygonSoup;
 /// bucket by its low 32 bits and the index, which groups the vertices without reading a
 /// position; a check in vertex order that each has its group's position, and only when
 /// two positions share a fingerprint a sort of their full bits, so no file can make it
-/// slow by choosing positions that collide (the worst case stays O(n log n)). The new numbers are a prefix count over
-/// the first vertex of each position, in parallel chunks.
+/// slow by choosing positions that collide (the worst case stays O(n log n)). The new
+/// numbers are a prefix count over the first vertex of each position, in parallel chunks.
 pub fn weld_identical(soup: &mut PolygonSoup) -> usize {
     weld_by(soup, fingerprint)
 }
