@@ -8,6 +8,7 @@
 //! faces ([`Quadified::to_input_faces`]).
 
 mod blossom;
+mod greedy;
 mod improve;
 mod order;
 mod pair;
