@@ -19,11 +19,7 @@ use crate::progress::{Cancelled, Chunks, Progress, Silent, Stage};
 /// change nothing (coincident vertices are not welded, vertices no face uses stay, for
 /// `prepare` to drop).
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
-        path: path.to_path_buf(),
-        cause,
-    })?;
-    read_bytes(path, &bytes)
+    read_bytes(path, &super::read::whole_file(path)?)
 }
 
 /// As [`read`], from the file's contents; `path` is used in messages only.

@@ -70,8 +70,42 @@ pub fn read_reporting(
     Ok(soup)
 }
 
-/// Bytes read at a time by [`read_file`], between its reports and checks.
-const READ_BLOCK: usize = 1 << 22;
+/// Bytes read at a time by [`read_file`] (and a GLB read in part), between reports and
+/// checks.
+pub(crate) const READ_BLOCK: usize = 1 << 22;
+
+/// The whole file's bytes, read as [`read_reporting`] reads them (a block at a time into
+/// one reservation), with no progress: for a format's own `read`.
+pub(crate) fn whole_file(path: &Path) -> Result<Vec<u8>, MeshError> {
+    read_file(path, &Silent)
+}
+
+/// Reports `fraction` of the file read, then asks whether to stop: the check between two
+/// blocks of a file's bytes.
+pub(crate) fn block_check(
+    path: &Path,
+    progress: &dyn Progress,
+    fraction: f64,
+) -> Result<(), MeshError> {
+    progress.report(Stage::Reading, fraction);
+    if progress.cancelled() {
+        return Err(MeshError::Cancelled {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(())
+}
+
+/// The error for `size` bytes of a file that cannot be had in memory.
+pub(crate) fn too_large_for_memory(path: &Path, size: u64) -> MeshError {
+    MeshError::Unreadable {
+        path: path.to_path_buf(),
+        cause: std::io::Error::new(
+            std::io::ErrorKind::OutOfMemory,
+            format!("{size} bytes do not fit in memory"),
+        ),
+    }
+}
 
 /// The file's bytes, read a block at a time: each block reports the fraction of the file's
 /// size read so far and asks whether to stop ([`MeshError::Cancelled`]). The buffer is
@@ -89,19 +123,9 @@ fn read_file(path: &Path, progress: &dyn Progress) -> Result<Vec<u8>, MeshError>
     usize::try_from(size)
         .ok()
         .and_then(|n| bytes.try_reserve_exact(n).ok())
-        .ok_or_else(|| {
-            unreadable(std::io::Error::new(
-                std::io::ErrorKind::OutOfMemory,
-                format!("{size} bytes do not fit in memory"),
-            ))
-        })?;
+        .ok_or_else(|| too_large_for_memory(path, size))?;
     loop {
-        progress.report(Stage::Reading, bytes.len() as f64 / size.max(1) as f64);
-        if progress.cancelled() {
-            return Err(MeshError::Cancelled {
-                path: path.to_path_buf(),
-            });
-        }
+        block_check(path, progress, bytes.len() as f64 / size.max(1) as f64)?;
         let got = (&mut file)
             .take(READ_BLOCK as u64)
             .read_to_end(&mut bytes)

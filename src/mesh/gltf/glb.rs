@@ -9,11 +9,9 @@
 use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
+use crate::mesh::read::{block_check, too_large_for_memory, READ_BLOCK};
 use crate::mesh::MeshError;
-use crate::progress::{Progress, Stage};
-
-/// Bytes read at a time, between reports and checks.
-const BLOCK: usize = 1 << 22;
+use crate::progress::Progress;
 
 /// The file's bytes with only what the reader needs read (see the module's notes);
 /// `Ok(None)` when the file should be read whole: not a plain GLB, or its positions and
@@ -40,17 +38,11 @@ pub(crate) fn read_in_part(
     if json_end + 8 > size {
         return Ok(None);
     }
-    let out_of_memory = |size: u64| {
-        unreadable(std::io::Error::new(
-            std::io::ErrorKind::OutOfMemory,
-            format!("{size} bytes do not fit in memory"),
-        ))
-    };
     let mut json = Vec::new();
     usize::try_from(json_end - 20 + 8)
         .ok()
         .and_then(|n| json.try_reserve_exact(n).ok())
-        .ok_or_else(|| out_of_memory(json_end - 20 + 8))?;
+        .ok_or_else(|| too_large_for_memory(path, json_end - 20 + 8))?;
     (&mut file)
         .take(json_end - 20 + 8)
         .read_to_end(&mut json)
@@ -84,7 +76,7 @@ pub(crate) fn read_in_part(
     if 2 * wanted > bin_length {
         return Ok(None);
     }
-    let mut bytes = zeroed(size).ok_or_else(|| out_of_memory(size))?;
+    let mut bytes = zeroed(size).ok_or_else(|| too_large_for_memory(path, size))?;
     bytes[..20].copy_from_slice(&head);
     bytes[20..bin_start as usize].copy_from_slice(&[json, bin_head].concat());
     let mut done = 0u64;
@@ -93,13 +85,8 @@ pub(crate) fn read_in_part(
         let end = bin_start + to;
         file.seek(SeekFrom::Start(at)).map_err(unreadable)?;
         while at < end {
-            progress.report(Stage::Reading, done as f64 / wanted.max(1) as f64);
-            if progress.cancelled() {
-                return Err(MeshError::Cancelled {
-                    path: path.to_path_buf(),
-                });
-            }
-            let n = (end - at).min(BLOCK as u64);
+            block_check(path, progress, done as f64 / wanted.max(1) as f64)?;
+            let n = (end - at).min(READ_BLOCK as u64);
             file.read_exact(&mut bytes[at as usize..(at + n) as usize])
                 .map_err(unreadable)?;
             at += n;

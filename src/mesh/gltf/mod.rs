@@ -23,11 +23,7 @@ pub(crate) use glb::read_in_part;
 /// with bitwise-identical positions are welded, since glTF splits vertices wherever a
 /// normal or texture coordinate changes and the surface would otherwise fall apart.
 pub fn read(path: &Path) -> Result<PolygonSoup, MeshError> {
-    let bytes = std::fs::read(path).map_err(|cause| MeshError::Unreadable {
-        path: path.to_path_buf(),
-        cause,
-    })?;
-    read_bytes(path, &bytes)
+    read_bytes(path, &crate::mesh::read::whole_file(path)?)
 }
 
 /// As [`read`], from the file's contents; side buffers are looked up beside `path`.
