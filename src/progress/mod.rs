@@ -1,7 +1,7 @@
 //! Progress reports and cancellation for long stages, shared by the library's stages, the
 //! command line (a progress bar) and the viewer's worker thread.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use thiserror::Error;
 
@@ -187,7 +187,9 @@ pub(crate) struct Chunks<'a> {
     stage: Stage,
     progress: &'a dyn Progress,
     total: f64,
-    done: AtomicUsize,
+    /// Chunks done; counted and reported under one lock, so that the reports of two
+    /// threads finishing at once arrive in order and the fraction only grows.
+    done: std::sync::Mutex<usize>,
     skipped: AtomicBool,
 }
 
@@ -198,7 +200,7 @@ impl<'a> Chunks<'a> {
             stage,
             progress,
             total: n.div_ceil(CHUNK).max(1) as f64,
-            done: AtomicUsize::new(0),
+            done: std::sync::Mutex::new(0),
             skipped: AtomicBool::new(false),
         }
     }
@@ -219,8 +221,9 @@ impl<'a> Chunks<'a> {
             return;
         }
         work();
-        let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        self.progress.report(self.stage, d as f64 / self.total);
+        let mut done = self.done.lock().unwrap_or_else(|e| e.into_inner());
+        *done += 1;
+        self.progress.report(self.stage, *done as f64 / self.total);
     }
 
     /// Whether every chunk ran and the caller did not cancel.
